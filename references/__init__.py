@@ -1,0 +1,1 @@
+"""Reference solutions and measured data, independent of the SPH solver."""
