@@ -1,0 +1,446 @@
+"""Planar slip walls represented by ghost (mirror) particles (thesis section 2.2.3).
+
+A ``Wall`` is a segment with the fluid on its left when walking from ``start`` to ``end``; its ``motion``
+translates it rigidly (fixed, constant velocity, or any prescribed position/velocity/acceleration law such as
+a piston wave-maker). Every fluid particle closer to a wall than the kernel support, whose projection falls
+on the segment, gets a mirror ghost:
+
+- position mirrored in the wall (eq. 2.28);
+- velocity with its normal part reversed relative to the wall, tangential part kept (slip, eq. 2.34 for a
+  translating wall: u_g = u_i - 2 ((u_i - u_wall) . n) n);
+- density from the normal momentum balance at the wall, dP/dn = rho (g - a_wall) . n, integrated exactly
+  through the EOS (eq. 2.40, see ``eos.hydrostatic_density``);
+- the fluid particle's volume, so m_g = rho_g V_i (eq. 2.41).
+
+Corners. A particle that mirrors in two walls also gets the ghost mirrored in both, kept only if it lies
+behind both walls: at a right-angled concave corner that is the point-symmetric ghost of Fig. 2.3a, and the
+same rule serves a moving piston meeting a fixed bottom. Near-flat concave joints (a beach toe) keep just the
+two mirrors. Convex corners (two walls sharing an end point, fluid outside the open angle, Fig. 2.3b) are
+found from the geometry; near one, the space splits into three zones (projection on wall A, on wall B, or
+on neither), the third zone's particles get a point ghost through the corner, and a fluid particle sees
+only the ghosts generated from its own zone (Guilcher's visibility rule). Convex corners must be fixed.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numba as nb
+import numpy as np
+
+from .eos import hydrostatic_density, sound_speed
+
+
+# --------------------------------------------------------------------------------------------- motions
+class Motion:
+    """Rigid translation of a wall: displacement from its given position, velocity and acceleration."""
+
+    moving = True
+
+    def displacement(self, t: float) -> np.ndarray:
+        raise NotImplementedError
+
+    def velocity(self, t: float) -> np.ndarray:
+        raise NotImplementedError
+
+    def acceleration(self, t: float) -> np.ndarray:
+        raise NotImplementedError
+
+    def describe(self) -> dict:
+        return {"kind": type(self).__name__}
+
+
+@dataclass(frozen=True)
+class Fixed(Motion):
+    moving = False
+
+    def displacement(self, t):
+        return np.zeros(2)
+
+    def velocity(self, t):
+        return np.zeros(2)
+
+    def acceleration(self, t):
+        return np.zeros(2)
+
+
+@dataclass(frozen=True)
+class ConstantVelocity(Motion):
+    """A wall translating at a constant velocity (the jet's pushing wall)."""
+
+    velocity_xy: tuple[float, float]
+
+    def displacement(self, t):
+        return np.asarray(self.velocity_xy, dtype=float) * t
+
+    def velocity(self, t):
+        return np.asarray(self.velocity_xy, dtype=float)
+
+    def acceleration(self, t):
+        return np.zeros(2)
+
+    def describe(self):
+        return {"kind": "ConstantVelocity", "velocity": list(self.velocity_xy)}
+
+
+@dataclass(frozen=True)
+class PrescribedMotion(Motion):
+    """Translation along a fixed ``direction`` by s(t), with s'(t) and s''(t) given (e.g. a piston law)."""
+
+    direction: tuple[float, float]
+    position: Callable[[float], float]
+    speed: Callable[[float], float]
+    accel: Callable[[float], float]
+    label: str = "prescribed"
+
+    def _unit(self):
+        d = np.asarray(self.direction, dtype=float)
+        return d / np.linalg.norm(d)
+
+    def displacement(self, t):
+        return self._unit() * float(self.position(t))
+
+    def velocity(self, t):
+        return self._unit() * float(self.speed(t))
+
+    def acceleration(self, t):
+        return self._unit() * float(self.accel(t))
+
+    def describe(self):
+        return {"kind": "PrescribedMotion", "direction": list(self.direction), "label": self.label}
+
+
+# ----------------------------------------------------------------------------------------------- walls
+@dataclass(frozen=True)
+class Wall:
+    """A planar slip wall from ``start`` to ``end``; the fluid lies on its left (normal = tangent turned +90°)."""
+
+    start: tuple[float, float]
+    end: tuple[float, float]
+    motion: Motion = field(default_factory=Fixed)
+    name: str = ""
+
+    def __post_init__(self):
+        if not all(math.isfinite(v) for v in (*self.start, *self.end)):
+            raise ValueError(f"wall {self.name!r}: start and end must be finite, got {self.start}, {self.end}")
+        if self.length <= 0:
+            raise ValueError(f"wall {self.name!r}: start and end must differ")
+
+    @property
+    def length(self) -> float:
+        return float(math.hypot(self.end[0] - self.start[0], self.end[1] - self.start[1]))
+
+    @property
+    def tangent(self) -> np.ndarray:
+        return (np.asarray(self.end, float) - np.asarray(self.start, float)) / self.length
+
+    @property
+    def normal(self) -> np.ndarray:
+        t = self.tangent
+        return np.array([-t[1], t[0]])
+
+    def describe(self) -> dict:
+        return {"name": self.name, "start": list(self.start), "end": list(self.end), "motion": self.motion.describe()}
+
+
+def box_walls(x0, x1, y0, y1, top=False, names=("bottom", "right", "top", "left")):
+    """The walls of a rectangular tank with the fluid inside (top wall optional)."""
+    walls = [
+        Wall((x0, y0), (x1, y0), name=names[0]),
+        Wall((x1, y0), (x1, y1), name=names[1]),
+        Wall((x0, y1), (x0, y0), name=names[3]),
+    ]
+    if top:
+        walls.insert(2, Wall((x1, y1), (x0, y1), name=names[2]))
+    return walls
+
+
+@dataclass(frozen=True)
+class ConvexCorner:
+    """Two fixed walls meeting at ``point`` with the fluid outside the open angle."""
+
+    wall_a: int
+    wall_b: int
+    point: tuple[float, float]
+
+
+def find_convex_corners(walls, tol=1e-9):
+    """Convex corners between walls sharing an end point (fluid side of one wall sees the other go away)."""
+    corners = []
+    for a in range(len(walls)):
+        for b in range(a + 1, len(walls)):
+            wa, wb = walls[a], walls[b]
+            for pa in (wa.start, wa.end):
+                for pb, other in ((wb.start, wb.end), (wb.end, wb.start)):
+                    if math.hypot(pa[0] - pb[0], pa[1] - pb[1]) > tol:
+                        continue
+                    away = np.asarray(other, float) - np.asarray(pb, float)
+                    if np.dot(away, wa.normal) < -tol * max(1.0, wb.length):
+                        if wa.motion.moving or wb.motion.moving:
+                            raise ValueError(f"convex corner between walls {wa.name!r} and {wb.name!r}: "
+                                             "convex corners must be fixed")
+                        corners.append(ConvexCorner(a, b, (float(pa[0]), float(pa[1]))))
+    return corners
+
+
+class WallSet:
+    """The scene's walls as numba-ready arrays, moved to a given time."""
+
+    def __init__(self, walls):
+        self.walls = list(walls)
+        n = len(self.walls)
+        self.p0 = np.array([w.start for w in self.walls], dtype=float).reshape(n, 2)
+        self.tangent = np.array([w.tangent for w in self.walls]).reshape(n, 2)
+        self.normal = np.array([w.normal for w in self.walls]).reshape(n, 2)
+        self.length = np.array([w.length for w in self.walls], dtype=float)
+        self.convex = find_convex_corners(self.walls)
+        self.cc_point = np.array([c.point for c in self.convex], dtype=float).reshape(len(self.convex), 2)
+        self.cc_walls = np.array([(c.wall_a, c.wall_b) for c in self.convex], dtype=np.int64).reshape(-1, 2)
+
+    @property
+    def moving(self) -> bool:
+        return any(w.motion.moving for w in self.walls)
+
+    def state(self, t):
+        """(origin, velocity, acceleration) arrays of every wall at time t."""
+        n = len(self.walls)
+        origin = self.p0.copy()
+        vel = np.zeros((n, 2))
+        acc = np.zeros((n, 2))
+        for k, w in enumerate(self.walls):
+            if w.motion.moving:
+                origin[k] += w.motion.displacement(t)
+                vel[k] = w.motion.velocity(t)
+                acc[k] = w.motion.acceleration(t)
+        return origin, vel, acc
+
+
+# ------------------------------------------------------------------------------------ ghost generation
+@nb.njit(cache=True, inline="always")
+def _on_segment(px, py, ox, oy, tx, ty, length):
+    s = (px - ox) * tx + (py - oy) * ty
+    return 0.0 <= s <= length
+
+
+@nb.njit(cache=True, inline="always")
+def _mirror_tag(xi, yi, w, cc_point, cc_walls, radius):
+    """Visibility tag of a mirror ghost of wall w: corner*3 + side when near a convex corner of w, else -1."""
+    for k in range(cc_walls.shape[0]):
+        for side in range(2):
+            if cc_walls[k, side] == w:
+                dx = xi - cc_point[k, 0]
+                dy = yi - cc_point[k, 1]
+                if dx * dx + dy * dy < 4.0 * radius * radius:
+                    return 3 * k + side
+    return -1
+
+
+@nb.njit(cache=True)
+def _emit(i, fill, out_at, x, y, u, v, rho, vol, origin, tang, nrm, length, wvel, wacc, cc_point, cc_walls,
+          radius, gx, gy, rho0, c0, gamma, linear, concave, ox, oy, ou, ov, orho, ovol, osrc, otag, omap,
+          want_map):
+    """Ghosts of fluid particle i: returns how many; writes them from ``out_at`` when ``fill``."""
+    nw = origin.shape[0]
+    count = 0
+    xi = x[i]
+    yi = y[i]
+    mirrored = np.empty(nw, np.bool_)
+    for w in range(nw):
+        d = (xi - origin[w, 0]) * nrm[w, 0] + (yi - origin[w, 1]) * nrm[w, 1]
+        mirrored[w] = 0.0 <= d < radius and _on_segment(xi, yi, origin[w, 0], origin[w, 1], tang[w, 0],
+                                                         tang[w, 1], length[w])
+        if not mirrored[w]:
+            continue
+        if fill:
+            k = out_at + count
+            nx = nrm[w, 0]
+            ny = nrm[w, 1]
+            ox[k] = xi - 2.0 * d * nx
+            oy[k] = yi - 2.0 * d * ny
+            un = (u[i] - wvel[w, 0]) * nx + (v[i] - wvel[w, 1]) * ny
+            ou[k] = u[i] - 2.0 * un * nx
+            ov[k] = v[i] - 2.0 * un * ny
+            fx = gx - wacc[w, 0]
+            fy = gy - wacc[w, 1]
+            orho[k] = hydrostatic_density(rho[i], -2.0 * d * (fx * nx + fy * ny), rho0, c0, gamma, linear)
+            ovol[k] = vol[i]
+            osrc[k] = i
+            otag[k] = _mirror_tag(xi, yi, w, cc_point, cc_walls, radius)
+            if want_map:
+                c = sound_speed(rho[i], rho0, c0, gamma, linear)
+                g = 2.0 * rho[i] * (fx * nx + fy * ny) / (c * c)
+                omap[k, 0] = 1.0 - 2.0 * nx * nx
+                omap[k, 1] = -2.0 * nx * ny
+                omap[k, 2] = -2.0 * nx * ny
+                omap[k, 3] = 1.0 - 2.0 * ny * ny
+                omap[k, 4] = g * nx
+                omap[k, 5] = g * ny
+        count += 1
+    # concave corners: mirror of the mirror, kept where it lies behind both walls
+    for a in range(nw if concave else 0):
+        if not mirrored[a]:
+            continue
+        for b in range(a + 1, nw):
+            if not mirrored[b]:
+                continue
+            da = (xi - origin[a, 0]) * nrm[a, 0] + (yi - origin[a, 1]) * nrm[a, 1]
+            xa = xi - 2.0 * da * nrm[a, 0]
+            ya = yi - 2.0 * da * nrm[a, 1]
+            db = (xa - origin[b, 0]) * nrm[b, 0] + (ya - origin[b, 1]) * nrm[b, 1]
+            xab = xa - 2.0 * db * nrm[b, 0]
+            yab = ya - 2.0 * db * nrm[b, 1]
+            behind_a = (xab - origin[a, 0]) * nrm[a, 0] + (yab - origin[a, 1]) * nrm[a, 1] < 0.0
+            behind_b = (xab - origin[b, 0]) * nrm[b, 0] + (yab - origin[b, 1]) * nrm[b, 1] < 0.0
+            if not (behind_a and behind_b):
+                continue
+            if fill:
+                k = out_at + count
+                ox[k] = xab
+                oy[k] = yab
+                una = (u[i] - wvel[a, 0]) * nrm[a, 0] + (v[i] - wvel[a, 1]) * nrm[a, 1]
+                ua = u[i] - 2.0 * una * nrm[a, 0]
+                va = v[i] - 2.0 * una * nrm[a, 1]
+                unb = (ua - wvel[b, 0]) * nrm[b, 0] + (va - wvel[b, 1]) * nrm[b, 1]
+                ou[k] = ua - 2.0 * unb * nrm[b, 0]
+                ov[k] = va - 2.0 * unb * nrm[b, 1]
+                phia = (gx - wacc[a, 0]) * (xa - xi) + (gy - wacc[a, 1]) * (ya - yi)
+                phib = (gx - wacc[b, 0]) * (xab - xa) + (gy - wacc[b, 1]) * (yab - ya)
+                rhoa = hydrostatic_density(rho[i], phia, rho0, c0, gamma, linear)
+                orho[k] = hydrostatic_density(rhoa, phib, rho0, c0, gamma, linear)
+                ovol[k] = vol[i]
+                osrc[k] = i
+                otag[k] = -1
+                if want_map:
+                    _compose_maps(omap, k, nrm[a, 0], nrm[a, 1], nrm[b, 0], nrm[b, 1], rho[i], rhoa,
+                                  gx - wacc[a, 0], gy - wacc[a, 1], gx - wacc[b, 0], gy - wacc[b, 1],
+                                  rho0, c0, gamma, linear)
+            count += 1
+    # convex corners: point ghost for particles that project on neither wall
+    for k in range(cc_walls.shape[0]):
+        cx = cc_point[k, 0]
+        cy = cc_point[k, 1]
+        if (xi - cx) ** 2 + (yi - cy) ** 2 >= radius * radius:
+            continue
+        wa = cc_walls[k, 0]
+        wb = cc_walls[k, 1]
+        if _on_segment(xi, yi, origin[wa, 0], origin[wa, 1], tang[wa, 0], tang[wa, 1], length[wa]):
+            continue
+        if _on_segment(xi, yi, origin[wb, 0], origin[wb, 1], tang[wb, 0], tang[wb, 1], length[wb]):
+            continue
+        if fill:
+            m = out_at + count
+            ox[m] = 2.0 * cx - xi
+            oy[m] = 2.0 * cy - yi
+            ou[m] = -u[i]
+            ov[m] = -v[i]
+            orho[m] = hydrostatic_density(rho[i], gx * (ox[m] - xi) + gy * (oy[m] - yi), rho0, c0, gamma, linear)
+            ovol[m] = vol[i]
+            osrc[m] = i
+            otag[m] = 3 * k + 2
+            if want_map:
+                c = sound_speed(rho[i], rho0, c0, gamma, linear)
+                omap[m, 0] = -1.0
+                omap[m, 1] = 0.0
+                omap[m, 2] = 0.0
+                omap[m, 3] = -1.0
+                omap[m, 4] = 2.0 * rho[i] * gx / (c * c)
+                omap[m, 5] = 2.0 * rho[i] * gy / (c * c)
+        count += 1
+    return count
+
+
+@nb.njit(cache=True, inline="always")
+def _compose_maps(omap, k, nax, nay, nbx, nby, rho_i, rho_a, fax, fay, fbx, fby, rho0, c0, gamma, linear):
+    """Gradient map of a double mirror: grad_g = R_b (R_a grad_i + b_a) + b_b."""
+    ca = sound_speed(rho_i, rho0, c0, gamma, linear)
+    cb = sound_speed(rho_a, rho0, c0, gamma, linear)
+    ga = 2.0 * rho_i * (fax * nax + fay * nay) / (ca * ca)
+    gb = 2.0 * rho_a * (fbx * nbx + fby * nby) / (cb * cb)
+    ra00 = 1.0 - 2.0 * nax * nax
+    ra01 = -2.0 * nax * nay
+    ra11 = 1.0 - 2.0 * nay * nay
+    rb00 = 1.0 - 2.0 * nbx * nbx
+    rb01 = -2.0 * nbx * nby
+    rb11 = 1.0 - 2.0 * nby * nby
+    omap[k, 0] = rb00 * ra00 + rb01 * ra01
+    omap[k, 1] = rb00 * ra01 + rb01 * ra11
+    omap[k, 2] = rb01 * ra00 + rb11 * ra01
+    omap[k, 3] = rb01 * ra01 + rb11 * ra11
+    bax = ga * nax
+    bay = ga * nay
+    omap[k, 4] = rb00 * bax + rb01 * bay + gb * nbx
+    omap[k, 5] = rb01 * bax + rb11 * bay + gb * nby
+
+
+@nb.njit(cache=True)
+def generate_ghosts(x, y, u, v, rho, vol, origin, tang, nrm, length, wvel, wacc, cc_point, cc_walls, radius,
+                    gx, gy, rho0, c0, gamma, linear, concave, want_map):
+    """All ghosts of all fluid particles, in fluid-particle order.
+
+    Returns (x, y, u, v, rho, vol, source, tag, gradient_map); ``gradient_map`` rows (m00, m01, m10, m11, b0, b1)
+    give grad rho_g = M grad rho_source + b and are only filled when ``want_map`` (delta-SPH needs them).
+    """
+    n = x.size
+    offsets = np.zeros(n + 1, np.int64)
+    dummy_f = np.empty(0)
+    dummy_i = np.empty(0, np.int64)
+    dummy_m = np.empty((0, 6))
+    for i in range(n):
+        offsets[i + 1] = _emit(i, False, 0, x, y, u, v, rho, vol, origin, tang, nrm, length, wvel, wacc,
+                               cc_point, cc_walls, radius, gx, gy, rho0, c0, gamma, linear, concave, dummy_f, dummy_f,
+                               dummy_f, dummy_f, dummy_f, dummy_f, dummy_i, dummy_i, dummy_m, False)
+    for i in range(n):
+        offsets[i + 1] += offsets[i]
+    ng = offsets[n]
+    ox = np.empty(ng)
+    oy = np.empty(ng)
+    ou = np.empty(ng)
+    ov = np.empty(ng)
+    orho = np.empty(ng)
+    ovol = np.empty(ng)
+    osrc = np.empty(ng, np.int64)
+    otag = np.empty(ng, np.int64)
+    omap = np.empty((ng if want_map else 0, 6))
+    for i in range(n):
+        if offsets[i + 1] > offsets[i]:
+            _emit(i, True, offsets[i], x, y, u, v, rho, vol, origin, tang, nrm, length, wvel, wacc, cc_point,
+                  cc_walls, radius, gx, gy, rho0, c0, gamma, linear, concave, ox, oy, ou, ov, orho, ovol, osrc, otag,
+                  omap, want_map)
+    return ox, oy, ou, ov, orho, ovol, osrc, otag, omap
+
+
+@nb.njit(cache=True)
+def convex_zone_tags(x, y, origin, tang, length, cc_point, cc_walls, radius):
+    """Zone of each fluid particle near a convex corner (corner*3 + 0|1|2), -1 elsewhere (visibility rule)."""
+    tags = np.full(x.size, -1, np.int64)
+    reach2 = 9.0 * radius * radius  # ghosts tagged within 2 radii of the corner reach fluid within 3
+    for i in range(x.size):
+        for k in range(cc_walls.shape[0]):
+            dx = x[i] - cc_point[k, 0]
+            dy = y[i] - cc_point[k, 1]
+            if dx * dx + dy * dy >= reach2:
+                continue
+            wa = cc_walls[k, 0]
+            wb = cc_walls[k, 1]
+            if _on_segment(x[i], y[i], origin[wa, 0], origin[wa, 1], tang[wa, 0], tang[wa, 1], length[wa]):
+                tags[i] = 3 * k
+            elif _on_segment(x[i], y[i], origin[wb, 0], origin[wb, 1], tang[wb, 0], tang[wb, 1], length[wb]):
+                tags[i] = 3 * k + 1
+            else:
+                tags[i] = 3 * k + 2
+            break
+    return tags
+
+
+@nb.njit(cache=True)
+def first_wall_crossing(x, y, origin, tang, nrm, length):
+    """(particle, wall) of the first particle behind a wall whose projection falls on it, or (-1, -1)."""
+    for i in range(x.size):
+        for w in range(origin.shape[0]):
+            d = (x[i] - origin[w, 0]) * nrm[w, 0] + (y[i] - origin[w, 1]) * nrm[w, 1]
+            if d < 0.0 and d > -length[w] and _on_segment(x[i], y[i], origin[w, 0], origin[w, 1], tang[w, 0],
+                                                          tang[w, 1], length[w]):
+                return i, w
+    return -1, -1
