@@ -1,0 +1,69 @@
+"""The feature set of a scene: which optional physics its right-hand side is compiled with.
+
+Derived from the scene alone, never set by hand, so that a scene pays for nothing it does not use.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from .walls import WallSet
+
+
+@dataclass(frozen=True)
+class Features:
+    gravity: bool
+    diffusion: str              # none | rusanov | delta
+    hydrostatic_correction: bool  # Rusanov's Delta rho term (needs gravity)
+    viscosity: bool
+    walls: bool
+    moving_walls: bool
+    concave_corners: bool
+    convex_corners: bool
+
+    @classmethod
+    def from_scene(cls, scene) -> "Features":
+        wallset = WallSet(scene.walls)
+        diffusion = scene.scheme.diffusion
+        return cls(
+            gravity=scene.has_gravity,
+            diffusion=diffusion,
+            hydrostatic_correction=diffusion == "rusanov" and scene.has_gravity,
+            viscosity=scene.scheme.viscosity > 0.0,
+            walls=bool(scene.walls),
+            moving_walls=wallset.moving,
+            concave_corners=_has_concave_corner(wallset, scene.support),
+            convex_corners=bool(wallset.convex),
+        )
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
+def _segment_distance(a0, a1, b0, b1) -> float:
+    """Shortest distance between two segments (they do not cross in a valid scene, but may touch)."""
+    def point_segment(p, s0, s1):
+        d = s1 - s0
+        t = np.clip(np.dot(p - s0, d) / np.dot(d, d), 0.0, 1.0)
+        return float(np.linalg.norm(p - (s0 + t * d)))
+    return min(point_segment(a0, b0, b1), point_segment(a1, b0, b1),
+               point_segment(b0, a0, a1), point_segment(b1, a0, a1))
+
+
+def _has_concave_corner(wallset: WallSet, support: float) -> bool:
+    """Two non-parallel walls close enough for one particle to mirror in both, other than convex corners."""
+    convex = {tuple(sorted(p)) for p in wallset.cc_walls.tolist()}
+    walls = wallset.walls
+    for a in range(len(walls)):
+        for b in range(a + 1, len(walls)):
+            if (a, b) in convex:
+                continue
+            if abs(np.cross(walls[a].normal, walls[b].normal)) < 1e-9:
+                continue
+            a0, a1 = np.asarray(walls[a].start, float), np.asarray(walls[a].end, float)
+            b0, b1 = np.asarray(walls[b].start, float), np.asarray(walls[b].end, float)
+            if _segment_distance(a0, a1, b0, b1) < 2.0 * support:
+                return True
+    return False
