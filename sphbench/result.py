@@ -1,0 +1,592 @@
+"""The record of one simulation run, stored as one HDF5 file.
+
+A :class:`RunResult` holds everything a benchmark run produces: the resolved
+case parameters, the scene and solver descriptions, timings and counters, the
+probe and diagnostic time series, snapshots, the final particle state and the
+scores.  ``RunResult.write(path)`` stores it atomically, ``RunResult.read(path)``
+loads it back, ``RunResult.write_metrics(path, metrics)`` rewrites only the
+scores of an existing file and ``RunResult.to_csv(directory)`` exports the time
+series for spreadsheet users.
+
+File layout (``format = "sphbench-result"``, ``format_version = 1``)::
+
+    /                    attrs: format, format_version, case, version, created,
+                                wall_time_s, setup_time_s, loop_time_s,
+                                particles, ghosts_mean, steps, rhs_evaluations,
+                                t_reached, stable                      (scalars)
+                                parameters, scene, solver, diagnosis,
+                                machine, metrics                (JSON strings)
+    /probes/<key>        datasets time (n,), values (n,) or (n, k)
+                         attrs name, columns (JSON list), unit, description
+    /diagnostics/<key>   same as probes
+    /snapshots/000000    attr time; one dataset per particle array
+    /final_state         one dataset per particle array
+
+Arrays with more than 1000 elements are gzip-compressed (level 4).  Groups keep
+insertion order, so probes come back in the order they were added.  JSON
+attributes may contain ``NaN``/``Infinity`` (Python's json extension), so NaN
+scores survive the round trip.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import csv
+import io
+import json
+import os
+import platform
+import re
+import secrets
+import shutil
+import socket
+from dataclasses import dataclass, field
+from datetime import datetime, timezone
+from importlib.metadata import PackageNotFoundError, version as _pkg_version
+from pathlib import Path
+from typing import Any, Iterator
+
+import h5py
+import numpy as np
+
+__all__ = [
+    "FORMAT",
+    "FORMAT_VERSION",
+    "ResultFileError",
+    "Series",
+    "Snapshot",
+    "RunResult",
+    "machine_info",
+]
+
+FORMAT = "sphbench-result"
+FORMAT_VERSION = 1
+
+#: arrays with more elements than this are stored gzip-compressed
+_COMPRESS_ABOVE = 1000
+_GZIP_LEVEL = 4
+#: oldest HDF5 file format that allows attributes over 64 KiB (large scenes)
+_LIBVER = ("v108", "latest")
+
+_JSON_ATTRS = ("parameters", "scene", "solver", "diagnosis", "machine", "metrics")
+
+
+class ResultFileError(ValueError):
+    """A file cannot be read as a sphbench result (one-line message naming it)."""
+
+
+# --------------------------------------------------------------------------- #
+# helpers
+# --------------------------------------------------------------------------- #
+
+
+def _json_default(obj: Any) -> Any:
+    """Convert what ``json`` does not know: numpy scalars/arrays, paths, sets."""
+    if isinstance(obj, np.generic):
+        return obj.item()
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    if isinstance(obj, os.PathLike):
+        return os.fspath(obj)
+    if isinstance(obj, (set, frozenset)):
+        return sorted(obj, key=repr)
+    raise TypeError(f"object of type {type(obj).__name__} is not JSON serialisable")
+
+
+def _dumps(obj: Any) -> str:
+    return json.dumps(obj, default=_json_default)
+
+
+def _now_iso() -> str:
+    return datetime.now(timezone.utc).isoformat(timespec="seconds")
+
+
+def _default_version() -> str:
+    from sphbench import __version__
+
+    return __version__
+
+
+def _dist_version(name: str) -> str | None:
+    try:
+        return _pkg_version(name)
+    except PackageNotFoundError:
+        return None
+
+
+def machine_info() -> dict:
+    """Describe this machine for ``RunResult.machine`` (does not import numba)."""
+    return {
+        "python": platform.python_version(),
+        "implementation": platform.python_implementation(),
+        "numpy": np.__version__,
+        "numba": _dist_version("numba"),
+        "h5py": h5py.__version__,
+        "cpu_count": os.cpu_count(),
+        "platform": platform.platform(),
+        "machine": platform.machine(),
+        "hostname": socket.gethostname(),
+    }
+
+
+def _check_key(kind: str, key: str) -> None:
+    if not isinstance(key, str) or not key or "/" in key or key in (".", ".."):
+        raise ValueError(f"{kind} key {key!r} is not usable as an HDF5 name "
+                         "(must be a non-empty string without '/')")
+
+
+def _fsync_dir(directory: Path) -> None:
+    """Make a rename durable (POSIX); silently skipped where unsupported."""
+    try:
+        fd = os.open(directory, os.O_RDONLY)
+    except OSError:
+        return
+    try:
+        os.fsync(fd)
+    except OSError:
+        pass
+    finally:
+        os.close(fd)
+
+
+@contextlib.contextmanager
+def _atomic_target(path: str | os.PathLike) -> Iterator[Path]:
+    """Yield a temporary path next to ``path``; on success fsync it and
+    ``os.replace`` it onto ``path``, on failure remove it and re-raise.
+
+    The caller must have closed whatever it wrote to the temporary path by the
+    end of the ``with`` block.
+    """
+    final = Path(path)
+    final.parent.mkdir(parents=True, exist_ok=True)
+    tmp = final.parent / f".{final.name}.tmp-{os.getpid()}-{secrets.token_hex(4)}"
+    try:
+        yield tmp
+        with open(tmp, "rb+") as fh:
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, final)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            tmp.unlink()
+        raise
+    _fsync_dir(final.parent)
+
+
+def _write_array(group: h5py.Group, name: str, data: Any) -> None:
+    arr = np.asarray(data)
+    if arr.size > _COMPRESS_ABOVE:
+        group.create_dataset(name, data=arr, compression="gzip",
+                             compression_opts=_GZIP_LEVEL)
+    else:
+        group.create_dataset(name, data=arr)
+
+
+def _read_arrays(group: h5py.Group) -> dict[str, np.ndarray]:
+    return {name: np.asarray(ds[()]) for name, ds in group.items()
+            if isinstance(ds, h5py.Dataset)}
+
+
+def _attr_str(attrs: h5py.AttributeManager, name: str, default: str = "") -> str:
+    value = attrs.get(name, default)
+    if isinstance(value, bytes):
+        return value.decode("utf-8")
+    return str(value)
+
+
+def _safe_name(text: str) -> str:
+    return re.sub(r"[^A-Za-z0-9_.-]", "_", text)
+
+
+# --------------------------------------------------------------------------- #
+# data model
+# --------------------------------------------------------------------------- #
+
+
+@dataclass(eq=False)
+class Series:
+    """A time series: ``values[i]`` is sampled at ``time[i]`` seconds.
+
+    ``values`` is (n,) for one quantity or (n, k) for k quantities sharing a
+    time base (e.g. pressure at k sensors); ``columns`` labels them and
+    defaults to ``[name]`` for 1-D values and ``name[0] ... name[k-1]``
+    otherwise.  Both arrays are stored as float64.
+    """
+
+    name: str
+    time: np.ndarray
+    values: np.ndarray
+    columns: list[str] | None = None
+    unit: str = ""
+    description: str = ""
+
+    def __post_init__(self) -> None:
+        where = f"Series {self.name!r}"
+        try:
+            self.time = np.asarray(self.time, dtype=np.float64)
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"{where}: field 'time' is not numeric: {exc}") from None
+        try:
+            self.values = np.asarray(self.values, dtype=np.float64)
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"{where}: field 'values' is not numeric: {exc}") from None
+        if self.time.ndim != 1:
+            raise ValueError(f"{where}: field 'time' must be 1-D, got shape {self.time.shape}")
+        if self.values.ndim not in (1, 2):
+            raise ValueError(f"{where}: field 'values' must be (n,) or (n, k), "
+                             f"got shape {self.values.shape}")
+        if self.values.shape[0] != self.time.shape[0]:
+            raise ValueError(f"{where}: field 'values' has {self.values.shape[0]} rows "
+                             f"but 'time' has {self.time.shape[0]} samples")
+        k = 1 if self.values.ndim == 1 else self.values.shape[1]
+        if self.columns is None:
+            self.columns = [self.name] if self.values.ndim == 1 else \
+                [f"{self.name}[{i}]" for i in range(k)]
+        else:
+            self.columns = [str(c) for c in self.columns]
+        if len(self.columns) != k:
+            raise ValueError(f"{where}: field 'columns' has {len(self.columns)} labels "
+                             f"but 'values' has {k} column(s)")
+
+    def column(self, label: str) -> np.ndarray:
+        """The samples of one column, as a 1-D array."""
+        i = self.columns.index(label)
+        return self.values if self.values.ndim == 1 else self.values[:, i]
+
+    def as_2d(self) -> np.ndarray:
+        """``values`` as (n, k), whatever its stored shape."""
+        return self.values.reshape(self.time.shape[0], -1)
+
+
+@dataclass(eq=False)
+class Snapshot:
+    """The particle fields (x, y, u, v, rho, p, ...) at one instant."""
+
+    time: float
+    arrays: dict[str, np.ndarray] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        self.time = float(self.time)
+        self.arrays = {str(k): np.asarray(v) for k, v in self.arrays.items()}
+
+
+@dataclass(eq=False)
+class RunResult:
+    """Everything one run produced; build it incrementally, then ``write`` it."""
+
+    case: str
+    parameters: dict = field(default_factory=dict)
+    scene: dict = field(default_factory=dict)
+    solver: dict = field(default_factory=dict)
+    version: str = field(default_factory=_default_version)
+    created: str = field(default_factory=_now_iso)
+    wall_time_s: float = 0.0
+    setup_time_s: float = 0.0
+    loop_time_s: float = 0.0
+    particles: int = 0
+    ghosts_mean: float = 0.0
+    steps: int = 0
+    rhs_evaluations: int = 0
+    t_reached: float = 0.0
+    stable: bool = True
+    diagnosis: dict | None = None
+    probes: dict[str, Series] = field(default_factory=dict)
+    diagnostics: dict[str, Series] = field(default_factory=dict)
+    snapshots: list[Snapshot] = field(default_factory=list)
+    final_state: dict[str, np.ndarray] = field(default_factory=dict)
+    metrics: list[dict] = field(default_factory=list)
+    machine: dict = field(default_factory=dict)
+
+    # ------------------------------------------------------------------ write
+
+    def write(self, path: str | os.PathLike) -> Path:
+        """Write the result to ``path`` atomically; returns the path.
+
+        Everything goes to a temporary file in the same directory which is
+        fsynced and then renamed onto ``path``; if anything fails, the
+        temporary file is removed and a previous file at ``path`` is untouched.
+        """
+        path = Path(path)
+        for kind, table in (("probe", self.probes), ("diagnostic", self.diagnostics)):
+            for key in table:
+                _check_key(kind, key)
+        for key in self.final_state:
+            _check_key("final_state", key)
+        for snap in self.snapshots:
+            for key in snap.arrays:
+                _check_key("snapshot array", key)
+        # serialise JSON first: a bad parameter fails before any file exists
+        json_attrs = {name: _dumps(getattr(self, name)) for name in _JSON_ATTRS}
+
+        with _atomic_target(path) as tmp:
+            with h5py.File(tmp, "w", libver=_LIBVER, track_order=True) as f:
+                self._write_root(f, json_attrs)
+                self._write_series_group(f.create_group("probes", track_order=True),
+                                         self.probes)
+                self._write_series_group(f.create_group("diagnostics", track_order=True),
+                                         self.diagnostics)
+                self._write_snapshots(f.create_group("snapshots"))
+                final = f.create_group("final_state", track_order=True)
+                for name, arr in self.final_state.items():
+                    _write_array(final, name, arr)
+        return path
+
+    def _write_root(self, f: h5py.File, json_attrs: dict[str, str]) -> None:
+        a = f.attrs
+        a["format"] = FORMAT
+        a["format_version"] = FORMAT_VERSION
+        a["case"] = str(self.case)
+        a["version"] = str(self.version)
+        a["created"] = str(self.created)
+        for name in ("wall_time_s", "setup_time_s", "loop_time_s",
+                     "ghosts_mean", "t_reached"):
+            a[name] = float(getattr(self, name))
+        for name in ("particles", "steps", "rhs_evaluations"):
+            a[name] = int(getattr(self, name))
+        a["stable"] = bool(self.stable)
+        for name, text in json_attrs.items():
+            a[name] = text
+
+    @staticmethod
+    def _write_series_group(group: h5py.Group, table: dict[str, Series]) -> None:
+        for key, series in table.items():
+            g = group.create_group(key)
+            _write_array(g, "time", series.time)
+            _write_array(g, "values", series.values)
+            g.attrs["name"] = series.name
+            g.attrs["columns"] = _dumps(list(series.columns))
+            g.attrs["unit"] = series.unit
+            g.attrs["description"] = series.description
+
+    def _write_snapshots(self, group: h5py.Group) -> None:
+        for i, snap in enumerate(self.snapshots):
+            g = group.create_group(f"{i:06d}", track_order=True)
+            g.attrs["time"] = float(snap.time)
+            for name, arr in snap.arrays.items():
+                _write_array(g, name, arr)
+
+    @classmethod
+    def write_metrics(cls, path: str | os.PathLike, metrics: list[dict]) -> None:
+        """Replace the metrics of an existing result file, atomically.
+
+        The file is checked (``ResultFileError`` as for :meth:`read`), copied
+        next to itself, modified, and renamed back over the original.
+        """
+        path = Path(path)
+        text = _dumps(list(metrics))
+        with cls._open(path):
+            pass  # validates existence, HDF5-ness, format and version
+        with _atomic_target(path) as tmp:
+            shutil.copyfile(path, tmp)
+            with contextlib.suppress(OSError):
+                shutil.copymode(path, tmp)
+            with h5py.File(tmp, "r+") as f:
+                f.attrs["metrics"] = text
+
+    # ------------------------------------------------------------------- read
+
+    @staticmethod
+    @contextlib.contextmanager
+    def _open(path: Path) -> Iterator[h5py.File]:
+        """Open a result file read-only, or raise ResultFileError."""
+        if not path.exists():
+            raise ResultFileError(f"{path}: no such file")
+        if not path.is_file():
+            raise ResultFileError(f"{path}: not a file")
+        try:
+            is_hdf5 = h5py.is_hdf5(path)
+        except OSError as exc:
+            raise ResultFileError(f"{path}: cannot read ({exc})") from None
+        if not is_hdf5:
+            raise ResultFileError(f"{path}: not an HDF5 file")
+        try:
+            f = h5py.File(path, "r")
+        except OSError as exc:
+            msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+            raise ResultFileError(f"{path}: cannot open HDF5 file ({msg})") from None
+        with f:
+            fmt = f.attrs.get("format")
+            if isinstance(fmt, bytes):
+                fmt = fmt.decode("utf-8", "replace")
+            if fmt != FORMAT:
+                raise ResultFileError(f"{path}: HDF5 file but not a sphbench result "
+                                      f"(format attribute {'missing' if fmt is None else repr(fmt)})")
+            try:
+                fv = int(f.attrs.get("format_version"))
+            except (TypeError, ValueError):
+                raise ResultFileError(f"{path}: sphbench result without a valid "
+                                      "format_version") from None
+            if fv > FORMAT_VERSION:
+                raise ResultFileError(f"{path}: format_version {fv} is newer than this "
+                                      f"sphbench supports ({FORMAT_VERSION}); upgrade sphbench")
+            yield f
+
+    @classmethod
+    def read(cls, path: str | os.PathLike) -> "RunResult":
+        """Load a result file; raises ResultFileError if it is not one."""
+        path = Path(path)
+        with cls._open(path) as f:
+            try:
+                return cls._from_h5(f)
+            except ResultFileError:
+                raise
+            except (KeyError, ValueError, TypeError, OSError) as exc:
+                msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+                raise ResultFileError(f"{path}: malformed sphbench result ({msg})") from None
+
+    @classmethod
+    def _from_h5(cls, f: h5py.File) -> "RunResult":
+        a = f.attrs
+
+        def js(name: str, default: Any) -> Any:
+            return json.loads(_attr_str(a, name)) if name in a else default
+
+        def series_table(name: str) -> dict[str, Series]:
+            table: dict[str, Series] = {}
+            for key, g in f.get(name, {}).items():
+                table[key] = Series(
+                    name=_attr_str(g.attrs, "name", key),
+                    time=g["time"][()],
+                    values=g["values"][()],
+                    columns=json.loads(_attr_str(g.attrs, "columns", "null")),
+                    unit=_attr_str(g.attrs, "unit"),
+                    description=_attr_str(g.attrs, "description"),
+                )
+            return table
+
+        snapshots = []
+        if "snapshots" in f:
+            for key in sorted(f["snapshots"], key=int):
+                g = f["snapshots"][key]
+                snapshots.append(Snapshot(time=float(g.attrs["time"]),
+                                          arrays=_read_arrays(g)))
+
+        return cls(
+            case=_attr_str(a, "case"),
+            parameters=js("parameters", {}),
+            scene=js("scene", {}),
+            solver=js("solver", {}),
+            version=_attr_str(a, "version"),
+            created=_attr_str(a, "created"),
+            wall_time_s=float(a.get("wall_time_s", 0.0)),
+            setup_time_s=float(a.get("setup_time_s", 0.0)),
+            loop_time_s=float(a.get("loop_time_s", 0.0)),
+            particles=int(a.get("particles", 0)),
+            ghosts_mean=float(a.get("ghosts_mean", 0.0)),
+            steps=int(a.get("steps", 0)),
+            rhs_evaluations=int(a.get("rhs_evaluations", 0)),
+            t_reached=float(a.get("t_reached", 0.0)),
+            stable=bool(a.get("stable", True)),
+            diagnosis=js("diagnosis", None),
+            probes=series_table("probes"),
+            diagnostics=series_table("diagnostics"),
+            snapshots=snapshots,
+            final_state=_read_arrays(f["final_state"]) if "final_state" in f else {},
+            metrics=js("metrics", []),
+            machine=js("machine", {}),
+        )
+
+    # ----------------------------------------------------------------- export
+
+    def to_csv(self, directory: str | os.PathLike) -> list[Path]:
+        """Export the time series as CSV files into ``directory``.
+
+        One file ``<case>_<probe key>.csv`` per probe series and one
+        ``<case>_diagnostics.csv`` holding all diagnostics (on the union of
+        their sample times; NaN where a series has no sample).  Each file starts
+        with ``#`` comment lines (case, version, created, description), then a
+        header ``time_s,<label> [<unit>],...`` and comma-separated rows.  Names
+        have characters outside ``[A-Za-z0-9_.-]`` replaced by ``_``.  Each file
+        is written atomically.  Returns the paths written.
+        """
+        directory = Path(directory)
+        jobs: list[tuple[Path, list[str], list[str], np.ndarray, np.ndarray]] = []
+        for key, s in self.probes.items():
+            comments = [f"series: {s.name}", f"unit: {s.unit}"]
+            comments += [f"description: {line}" for line in s.description.splitlines()]
+            labels = [_label(c, s.unit) for c in s.columns]
+            jobs.append((directory / _safe_name(f"{self.case}_{key}.csv"),
+                         comments, labels, s.time, s.as_2d()))
+        if self.diagnostics:
+            jobs.append((directory / _safe_name(f"{self.case}_diagnostics.csv"),
+                         *self._diagnostics_table()))
+
+        names = [p.name for p, *_ in jobs]
+        clashes = sorted({n for n in names if names.count(n) > 1})
+        if clashes:
+            raise ValueError(f"CSV export: several series map to {', '.join(clashes)}; "
+                             "rename the probes")
+
+        written = []
+        for path, comments, labels, time, table in jobs:
+            head = ["sphbench result export",
+                    f"case: {self.case}",
+                    f"version: {self.version}",
+                    f"created: {self.created}"] + comments
+            _write_csv(path, head, ["time_s"] + labels, time, table)
+            written.append(path)
+        return written
+
+    def _diagnostics_table(self) -> tuple[list[str], list[str], np.ndarray, np.ndarray]:
+        series = list(self.diagnostics.values())
+        same = all(s.time.shape == series[0].time.shape
+                   and np.array_equal(s.time, series[0].time) for s in series)
+        time = series[0].time if same else np.unique(np.concatenate([s.time for s in series]))
+        blocks, labels, comments = [], [], []
+        all_cols = [c for s in series for c in s.columns]
+        for s in series:
+            block = s.as_2d()
+            if not same:
+                full = np.full((time.shape[0], block.shape[1]), np.nan)
+                full[np.searchsorted(time, s.time)] = block
+                block = full
+            blocks.append(block)
+            for c in s.columns:
+                label = c if all_cols.count(c) == 1 else f"{s.name}.{c}"
+                labels.append(_label(label, s.unit))
+            text = " ".join(s.description.splitlines())
+            comments.append(f"{s.name}: {text}" if text else f"{s.name}")
+        table = np.hstack(blocks) if blocks else np.empty((time.shape[0], 0))
+        return ["series: diagnostics"] + [f"description: {c}" for c in comments], \
+            labels, time, table
+
+    # ---------------------------------------------------------------- summary
+
+    def summary(self) -> dict:
+        """A plain-JSON digest of the run (feeds ``sphbench ... --json``)."""
+        digest = {
+            "case": self.case,
+            "parameters": self.parameters,
+            "particles": self.particles,
+            "ghosts_mean": self.ghosts_mean,
+            "steps": self.steps,
+            "rhs_evaluations": self.rhs_evaluations,
+            "setup_time_s": self.setup_time_s,
+            "loop_time_s": self.loop_time_s,
+            "stable": self.stable,
+            "diagnosis": self.diagnosis,
+            "metrics": self.metrics,
+        }
+        return json.loads(_dumps(digest))
+
+
+def _label(column: str, unit: str) -> str:
+    return f"{column} [{unit}]" if unit else column
+
+
+def _fmt(x: float) -> str:
+    return repr(float(x))  # shortest round-trip text; nan, inf, -inf as such
+
+
+def _write_csv(path: Path, comments: list[str], header: list[str],
+               time: np.ndarray, table: np.ndarray) -> None:
+    buf = io.StringIO()
+    for line in comments:
+        buf.write(f"# {line}\n")
+    csv.writer(buf, lineterminator="\n").writerow(header)
+    for t, row in zip(time.tolist(), table.tolist()):
+        buf.write(",".join([_fmt(t)] + [_fmt(v) for v in row]))
+        buf.write("\n")
+    with _atomic_target(path) as tmp:
+        with open(tmp, "w", encoding="utf-8", newline="") as fh:
+            fh.write(buf.getvalue())
