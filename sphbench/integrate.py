@@ -1,0 +1,95 @@
+"""Classical fourth-order Runge-Kutta and the stability monitor.
+
+The monitor runs after every step on the new state; when it finds trouble it raises ``InstabilityError``
+saying what blew up, where (particle and position) and when (step and time). The caller keeps the state
+from before the failed step as the last good one.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+
+from .walls import first_wall_crossing
+
+
+def rk4_step(derivatives, t, state, dt):
+    """One classical RK4 step; ``derivatives(t, state)`` returns (d state/dt, anything)."""
+    k1, _ = derivatives(t, state)
+    k2, _ = derivatives(t + 0.5 * dt, state + 0.5 * dt * k1)
+    k3, _ = derivatives(t + 0.5 * dt, state + 0.5 * dt * k2)
+    k4, _ = derivatives(t + dt, state + dt * k3)
+    return state + (dt / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+
+
+class InstabilityError(RuntimeError):
+    """A run left the range where its results mean anything."""
+
+    def __init__(self, what, particle, position, step, time, value=None, limit=None):
+        self.what = what
+        self.particle = int(particle)
+        self.position = (float(position[0]), float(position[1]))
+        self.step = int(step)
+        self.time = float(time)
+        self.value = None if value is None else float(value)
+        self.limit = limit
+        detail = f" ({value:.6g}, allowed {limit})" if value is not None and limit is not None else ""
+        super().__init__(
+            f"unstable at step {self.step}, t = {self.time:.6g} s: {what}{detail} at particle {self.particle}, "
+            f"position ({self.position[0]:.6g}, {self.position[1]:.6g}) m")
+
+    def to_dict(self) -> dict:
+        return {"what": self.what, "particle": self.particle, "position": list(self.position), "step": self.step,
+                "time": self.time, "value": self.value, "limit": self.limit, "message": str(self)}
+
+
+NAN, DENSITY, SPEED, ESCAPED = 1, 2, 3, 4
+_WHAT = {NAN: "non-finite value", DENSITY: "density outside the allowed band rho/rho0",
+         SPEED: "particle speed above the allowed Mach number |u|/c0", ESCAPED: "particle left the domain"}
+
+
+@nb.njit(cache=True)
+def _scan(x, y, u, v, rho, rho0, band_lo, band_hi, c0, max_mach, xmin, xmax, ymin, ymax):
+    """First problem found: (code, particle, offending value), or (0, -1, 0)."""
+    vmax2 = (max_mach * c0) ** 2
+    for k in range(x.size):
+        if not (math.isfinite(x[k]) and math.isfinite(y[k]) and math.isfinite(u[k]) and math.isfinite(v[k])
+                and math.isfinite(rho[k])):
+            return NAN, k, math.nan
+    for k in range(x.size):
+        ratio = rho[k] / rho0
+        if ratio < band_lo or ratio > band_hi:
+            return DENSITY, k, ratio
+        s2 = u[k] * u[k] + v[k] * v[k]
+        if s2 > vmax2:
+            return SPEED, k, math.sqrt(s2) / c0
+        if x[k] < xmin or x[k] > xmax or y[k] < ymin or y[k] > ymax:
+            return ESCAPED, k, 0.0
+    return 0, -1, 0.0
+
+
+class StabilityMonitor:
+    """Checks a state against the scene's limits: finite values, density band, Mach number, domain, walls."""
+
+    def __init__(self, scene, walls):
+        self.scene = scene
+        self.walls = walls
+
+    def check(self, state, step, t):
+        x, y, u, v, rho = state
+        sc = self.scene.scheme
+        eos = self.scene.eos
+        code, k, value = _scan(x, y, u, v, rho, eos.rho0, sc.density_band[0], sc.density_band[1], eos.c0,
+                               sc.max_mach, *self.scene.domain)
+        if code:
+            limit = {DENSITY: list(sc.density_band), SPEED: sc.max_mach}.get(code)
+            shown = value if code in (DENSITY, SPEED) else None
+            raise InstabilityError(_WHAT[code], k, (x[k], y[k]), step, t, shown, limit)
+        if self.walls.walls:
+            origin, _, _ = self.walls.state(t)
+            i, w = first_wall_crossing(x, y, origin, self.walls.tangent, self.walls.normal, self.walls.length)
+            if i >= 0:
+                raise InstabilityError(f"particle crossed wall {self.walls.walls[w].name or w!r}", i,
+                                       (x[i], y[i]), step, t)

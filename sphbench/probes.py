@@ -1,0 +1,262 @@
+"""Probes: what a run records, evaluated only at output times and only when a scene asks for them.
+
+Each probe reads the ``Neighbourhood`` the right-hand side builds (fluid particles plus ghosts), so a wall
+sensor sees the ghosts' pressure exactly as the fluid does. Field values at a point are Shepard-normalised
+SPH interpolations, f(x) = sum_j f_j W V_j / sum_j W V_j; the un-normalised sum sum_j W V_j (the "colour",
+about 1 inside the fluid and 1/2 on its free surface) locates free surfaces.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numba as nb
+import numpy as np
+
+from .eos import internal_energy
+from .kernels import kernel_w
+from .neighbours import cell_coords
+
+
+@nb.njit(cache=True, parallel=True)
+def interpolate(px, py, xs, ys, vols, field, start, xmin, ymin, size, ncx, ncy, eps, kind, radius):
+    """Shepard-interpolated ``field`` and colour sum at the points (px, py)."""
+    value = np.zeros(px.size)
+    colour = np.zeros(px.size)
+    r2max = radius * radius
+    for k in nb.prange(px.size):
+        cx, cy = cell_coords(px[k], py[k], xmin, ymin, size, ncx, ncy)
+        num = 0.0
+        den = 0.0
+        for oy in range(max(cy - 1, 0), min(cy + 2, ncy)):
+            for ox in range(max(cx - 1, 0), min(cx + 2, ncx)):
+                c = oy * ncx + ox
+                for s in range(start[c], start[c + 1]):
+                    dx = px[k] - xs[s]
+                    dy = py[k] - ys[s]
+                    r2 = dx * dx + dy * dy
+                    if r2 >= r2max:
+                        continue
+                    wv = kernel_w(math.sqrt(r2), eps, kind) * vols[s]
+                    num += field[s] * wv
+                    den += wv
+        colour[k] = den
+        value[k] = num / den if den > 0.0 else 0.0
+    return value, colour
+
+
+class Probe:
+    """Base class: ``evaluate`` returns one row of values (``columns`` of them) at an output time."""
+
+    name: str
+    unit: str = ""
+    description: str = ""
+
+    @property
+    def columns(self) -> list[str]:
+        return [self.name]
+
+    def evaluate(self, ctx: "ProbeContext") -> np.ndarray:
+        raise NotImplementedError
+
+    def describe(self) -> dict:
+        return {"kind": type(self).__name__, "name": self.name, "unit": self.unit}
+
+
+@dataclass
+class ProbeContext:
+    """What a probe may read at one output time."""
+
+    t: float
+    state: np.ndarray
+    neighbourhood: object
+    solver: object
+
+    def sample(self, px, py, field="p"):
+        nbh = self.neighbourhood
+        s = self.solver
+        return interpolate(np.asarray(px, float), np.asarray(py, float), nbh.x, nbh.y, nbh.vol,
+                           getattr(nbh, field), nbh.start, *nbh.grid, s.eps, s.kind, s.radius)
+
+    def pressure(self, px, py):
+        """Pressure at points; zero (atmospheric) where the colour says the point is outside the fluid."""
+        value, colour = self.sample(px, py)
+        return np.where(colour >= 0.5, value, 0.0)
+
+    def wall(self, name):
+        """(origin, tangent, normal, length) of the named wall at this time."""
+        walls = self.solver.walls
+        for k, w in enumerate(walls.walls):
+            if w.name == name:
+                origin, _, _ = walls.state(self.t)
+                return origin[k], walls.tangent[k], walls.normal[k], walls.length[k]
+        raise KeyError(f"no wall named {name!r}")
+
+
+def _wet_extent(colour, s, threshold=0.5):
+    """Largest abscissa s where the colour is still >= threshold (linear interpolation), s[0] if none."""
+    wet = colour >= threshold
+    if not wet.any():
+        return float(s[0])
+    last = int(np.nonzero(wet)[0][-1])
+    if last == colour.size - 1:
+        return float(s[-1])
+    c0, c1 = colour[last], colour[last + 1]
+    return float(s[last] + (c0 - threshold) / (c0 - c1) * (s[last + 1] - s[last]))
+
+
+@dataclass
+class PointPressure(Probe):
+    """Pressure at fixed points (Pa)."""
+
+    name: str
+    points: list
+    unit: str = "Pa"
+
+    @property
+    def columns(self):
+        return [f"{self.name}[{k}]" for k in range(len(self.points))] if len(self.points) > 1 else [self.name]
+
+    def evaluate(self, ctx):
+        pts = np.asarray(self.points, float).reshape(-1, 2)
+        return ctx.pressure(pts[:, 0], pts[:, 1])
+
+    def describe(self):
+        return {**super().describe(), "points": [list(map(float, p)) for p in self.points]}
+
+
+@dataclass
+class WallSensor(Probe):
+    """Mean pressure over a sensor of finite size on a wall (Pa): a segment of the wall, sampled uniformly.
+
+    A 2D model of a circular transducer: its diameter along the wall, centred at ``centre`` (a distance
+    along the wall from its start).
+    """
+
+    name: str
+    wall: str
+    centre: float
+    diameter: float
+    samples: int = 9
+    unit: str = "Pa"
+
+    def evaluate(self, ctx):
+        origin, tangent, _, _ = ctx.wall(self.wall)
+        s = self.centre + self.diameter * (np.linspace(-0.5, 0.5, self.samples) if self.samples > 1 else np.zeros(1))
+        pts = origin[None, :] + s[:, None] * tangent[None, :]
+        return np.array([ctx.pressure(pts[:, 0], pts[:, 1]).mean()])
+
+    def describe(self):
+        return {**super().describe(), "wall": self.wall, "centre": self.centre, "diameter": self.diameter}
+
+
+@dataclass
+class WaveGauge(Probe):
+    """Free-surface elevation (y, m) at abscissa x: top of the wet part of a vertical line (colour = 1/2)."""
+
+    name: str
+    x: float
+    y_bottom: float
+    y_top: float
+    resolution: float
+    unit: str = "m"
+
+    def evaluate(self, ctx):
+        s = np.arange(self.y_bottom, self.y_top + 0.5 * self.resolution, self.resolution)
+        _, colour = ctx.sample(np.full(s.size, self.x), s)
+        return np.array([_wet_extent(colour, s) if colour[0] >= 0.5 else math.nan])
+
+    def describe(self):
+        return {**super().describe(), "x": self.x, "y_bottom": self.y_bottom, "y_top": self.y_top}
+
+
+@dataclass
+class RunUp(Probe):
+    """Highest wetted point on a wall (its y coordinate, m), from the colour along the wall itself."""
+
+    name: str
+    wall: str
+    resolution: float
+    unit: str = "m"
+
+    def evaluate(self, ctx):
+        origin, tangent, _, length = ctx.wall(self.wall)
+        s = np.arange(0.0, length + 0.5 * self.resolution, self.resolution)
+        pts = origin[None, :] + s[:, None] * tangent[None, :]
+        _, colour = ctx.sample(pts[:, 0], pts[:, 1])
+        top = origin + _wet_extent(colour, s) * tangent
+        return np.array([top[1]])
+
+
+@dataclass
+class WallForce(Probe):
+    """Force per unit width that the fluid exerts on a wall (N/m), as the integral of the wall pressure.
+
+    Columns: the normal component (pushing into the wall, positive) and the x and y components.
+    """
+
+    name: str
+    wall: str
+    resolution: float
+    unit: str = "N/m"
+
+    @property
+    def columns(self):
+        return [f"{self.name}_normal", f"{self.name}_x", f"{self.name}_y"]
+
+    def evaluate(self, ctx):
+        origin, tangent, normal, length = ctx.wall(self.wall)
+        s = np.linspace(0.0, length, max(int(math.ceil(length / self.resolution)) + 1, 2))
+        pts = origin[None, :] + s[:, None] * tangent[None, :]
+        value = ctx.pressure(pts[:, 0], pts[:, 1])
+        fn = float(np.trapezoid(value, s)) if hasattr(np, "trapezoid") else float(np.trapz(value, s))
+        return np.array([fn, -fn * normal[0], -fn * normal[1]])
+
+
+@dataclass
+class FrontPosition(Probe):
+    """Largest x reached by the fluid (m): the surge front of a dam break, plus half a particle spacing."""
+
+    name: str
+    dx: float
+    unit: str = "m"
+
+    def evaluate(self, ctx):
+        return np.array([float(ctx.state[0].max()) + 0.5 * self.dx])
+
+
+# --------------------------------------------------------------------------------------- diagnostics
+@nb.njit(cache=True)
+def energy_terms(x, y, u, v, rho, mass, gx, gy, rho0, c0, gamma, linear):
+    """Kinetic, potential (-m g . x) and internal (m e(rho)) energy of the fluid (J per unit width)."""
+    kin = 0.0
+    pot = 0.0
+    internal = 0.0
+    for k in range(x.size):
+        kin += 0.5 * mass[k] * (u[k] * u[k] + v[k] * v[k])
+        pot -= mass[k] * (gx * x[k] + gy * y[k])
+        internal += mass[k] * internal_energy(rho[k], rho0, c0, gamma, linear)
+    return kin, pot, internal
+
+
+DIAGNOSTIC_COLUMNS = {
+    "energy": (["kinetic", "potential", "internal", "total"], "J/m"),
+    "max_speed": (["max_speed"], "m/s"),
+    "density_range": (["rho_min", "rho_max"], "kg/m^3"),
+    "ghosts": (["ghosts"], ""),
+}
+
+
+def diagnostics(ctx: ProbeContext) -> dict:
+    """The diagnostics every run records: energy budget, max speed, density range, ghost count."""
+    x, y, u, v, rho = ctx.state
+    s = ctx.solver
+    g = s.scene.gravity
+    kin, pot, internal = energy_terms(x, y, u, v, rho, s.mass, g[0], g[1], *s.eos_args)
+    return {
+        "energy": np.array([kin, pot, internal, kin + pot + internal]),
+        "max_speed": np.array([float(np.sqrt(u * u + v * v).max())]),
+        "density_range": np.array([float(rho.min()), float(rho.max())]),
+        "ghosts": np.array([float(ctx.neighbourhood.n_ghosts)]),
+    }

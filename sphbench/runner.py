@@ -1,0 +1,170 @@
+"""Runs a scene from t = 0 to t_end: RK4 steps, stability monitor, probes, progress bar, timing.
+
+``simulate`` always returns a ``RunResult``; when the run goes unstable the result holds the last good state,
+``stable = False`` and the diagnosis, and every probe sample taken before the failure.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+
+import numpy as np
+
+from .integrate import InstabilityError, StabilityMonitor, rk4_step
+from .neighbours import spatial_order
+from .probes import DIAGNOSTIC_COLUMNS, ProbeContext, diagnostics
+from .result import RunResult, Series, Snapshot, machine_info
+from .solver import Solver
+
+
+class _Recorder:
+    """Accumulates probe and diagnostic rows at output times."""
+
+    def __init__(self, probes):
+        self.probes = probes
+        self.times = []
+        self.rows = {p.name: [] for p in probes}
+        self.diag = {k: [] for k in DIAGNOSTIC_COLUMNS}
+
+    def record(self, ctx):
+        self.times.append(ctx.t)
+        for p in self.probes:
+            self.rows[p.name].append(np.asarray(p.evaluate(ctx), float))
+        for key, row in diagnostics(ctx).items():
+            self.diag[key].append(row)
+
+    def series(self):
+        t = np.asarray(self.times)
+        probes = {p.name: Series(p.name, t, np.vstack(self.rows[p.name]), p.columns, p.unit, p.description)
+                  for p in self.probes}
+        diags = {k: Series(k, t, np.vstack(rows), DIAGNOSTIC_COLUMNS[k][0], DIAGNOSTIC_COLUMNS[k][1])
+                 for k, rows in self.diag.items()}
+        return probes, diags
+
+
+class _Progress:
+    """A tqdm bar over simulated time with steps/s, shown only on a terminal (or when forced)."""
+
+    def __init__(self, t_end, enabled):
+        self.bar = None
+        if enabled is None:
+            enabled = sys.stderr.isatty()
+        if enabled:
+            from tqdm import tqdm
+            self.bar = tqdm(total=t_end, unit="s(sim)", unit_scale=False, dynamic_ncols=True, leave=True,
+                            bar_format="{l_bar}{bar}| t={n:.4g}/{total:.4g} s [{elapsed}<{remaining}{postfix}]")
+        self.t0 = time.perf_counter()
+        self.last = 0.0
+
+    def update(self, t, step):
+        if self.bar is None:
+            return
+        now = time.perf_counter()
+        if now - self.last < 0.2:
+            return
+        self.last = now
+        self.bar.n = t
+        self.bar.set_postfix_str(f"{step / max(now - self.t0, 1e-9):.1f} steps/s", refresh=True)
+
+    def close(self, t):
+        if self.bar is not None:
+            self.bar.n = t
+            self.bar.refresh()
+            self.bar.close()
+
+
+def _state_arrays(state, ids):
+    x, y, u, v, rho = state
+    return {"x": x.copy(), "y": y.copy(), "u": u.copy(), "v": v.copy(), "rho": rho.copy(), "id": ids.copy()}
+
+
+def simulate(scene, *, case="", parameters=None, progress=None) -> RunResult:
+    """Run ``scene`` to its t_end and return the result (not yet written to disk)."""
+    wall0 = time.perf_counter()
+    solver = Solver(scene)
+    monitor = StabilityMonitor(scene, solver.walls)
+    p = scene.particles
+    state = np.stack((p.x, p.y, p.u, p.v, p.rho)).astype(np.float64)
+    ids = np.arange(p.count)
+    dt = scene.time_step()
+    recorder = _Recorder(scene.probes)
+    snapshots = []
+    pending_snaps = sorted(scene.snapshot_times)
+    ghosts_total = 0.0
+    outputs = 0
+
+    def output(t):
+        nonlocal ghosts_total, outputs
+        nbh = solver.neighbourhood(t, state)
+        recorder.record(ProbeContext(t, state, nbh, solver))
+        ghosts_total += nbh.n_ghosts
+        outputs += 1
+
+    # the first evaluation, output and check compile (or load from numba's cache) every kernel: set-up time
+    solver.derivatives(0.0, state)
+    solver.rhs_evaluations = 0
+    monitor.check(state, 0, 0.0)
+    t = 0.0
+    step = 0
+    output(t)
+    setup_time = time.perf_counter() - wall0
+    next_output = scene.output_interval
+    while pending_snaps and pending_snaps[0] <= 0.0:
+        snapshots.append(Snapshot(0.0, _state_arrays(state, ids)))
+        pending_snaps.pop(0)
+    diagnosis = None
+    bar = _Progress(scene.t_end, progress)
+    loop0 = time.perf_counter()
+    tiny = 1e-9 * dt
+    try:
+        while t < scene.t_end - tiny:
+            if step % scene.scheme.reorder_every == 0:
+                perm = spatial_order(state[0], state[1], scene.support)
+                state = state[:, perm]
+                ids = ids[perm]
+                solver.mass = solver.mass[perm]
+            h = min(dt, scene.t_end - t)
+            new_state = rk4_step(solver.derivatives, t, state, h)
+            monitor.check(new_state, step + 1, t + h)
+            state = new_state
+            t += h
+            step += 1
+            if t >= next_output - tiny:
+                output(t)
+                next_output += scene.output_interval
+            while pending_snaps and pending_snaps[0] <= t + tiny:
+                snapshots.append(Snapshot(t, _state_arrays(state, ids)))
+                pending_snaps.pop(0)
+            bar.update(t, step)
+    except InstabilityError as err:
+        diagnosis = err.to_dict()
+    finally:
+        bar.close(t)
+    loop_time = time.perf_counter() - loop0
+
+    probes, diags = recorder.series()
+    final = _state_arrays(state, ids)
+    final["mass"] = solver.mass.copy()
+    return RunResult(
+        case=case or scene.name,
+        parameters=dict(parameters or {}),
+        scene=scene.describe(),
+        solver={**scene.scheme.describe(), "dt": dt, "cfl_effective": dt * scene.eos.c0 / scene.eps,
+                "features": solver.features.as_dict()},
+        wall_time_s=time.perf_counter() - wall0,
+        setup_time_s=setup_time,
+        loop_time_s=loop_time,
+        particles=p.count,
+        ghosts_mean=ghosts_total / max(outputs, 1),
+        steps=step,
+        rhs_evaluations=solver.rhs_evaluations,
+        t_reached=t,
+        stable=diagnosis is None,
+        diagnosis=diagnosis,
+        probes=probes,
+        diagnostics=diags,
+        snapshots=snapshots,
+        final_state=final,
+        machine=machine_info(),
+    )
