@@ -1,0 +1,17 @@
+"""The benchmark cases, by name."""
+
+from .base import Case, CaseError
+from .dambreak import DAMBREAK
+from .hydrostatic import HYDROSTATIC
+
+CASES = {case.name: case for case in (DAMBREAK, HYDROSTATIC)}
+
+
+def get_case(name: str) -> Case:
+    try:
+        return CASES[name]
+    except KeyError:
+        raise CaseError(f"unknown case {name!r}; known cases: {', '.join(sorted(CASES))}") from None
+
+
+__all__ = ["CASES", "Case", "CaseError", "get_case"]

@@ -1,0 +1,169 @@
+"""What every benchmark case declares: parameters (with units and ranges), ladders, metrics, and how to
+build a scene, name its reference and score a result."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from ..eos import EquationOfState
+from ..kernels import KERNELS
+from ..scene import DIFFUSIONS, Scheme
+
+
+class CaseError(ValueError):
+    """Bad case name, parameter name or value: the message names the parameter and what is allowed."""
+
+
+@dataclass(frozen=True)
+class Parameter:
+    name: str
+    default: object
+    unit: str
+    doc: str
+    low: float | None = None        # exclusive unless low_inclusive
+    high: float | None = None       # inclusive
+    choices: tuple | None = None
+    low_inclusive: bool = False
+
+    @property
+    def kind(self):
+        return type(self.default)
+
+    def allowed(self) -> str:
+        if self.choices:
+            return "one of " + ", ".join(map(str, self.choices))
+        parts = []
+        if self.low is not None:
+            parts.append(f"{'>=' if self.low_inclusive else '>'} {self.low:g}")
+        if self.high is not None:
+            parts.append(f"<= {self.high:g}")
+        return ("a finite number " + " and ".join(parts)).strip() if self.kind is float else \
+            ("an integer " + " and ".join(parts)).strip() if self.kind is int else f"a {self.kind.__name__}"
+
+    def parse(self, text: str):
+        """Value from command-line text."""
+        try:
+            if self.kind is bool:
+                low = text.strip().lower()
+                if low not in ("1", "0", "true", "false", "yes", "no", "on", "off"):
+                    raise ValueError
+                value = low in ("1", "true", "yes", "on")
+            elif self.kind is int:
+                value = int(text)
+            elif self.kind is float:
+                value = float(text)
+            else:
+                value = str(text)
+        except ValueError:
+            raise CaseError(f"parameter {self.name!r}: cannot parse {text!r}; expected {self.allowed()}") from None
+        return self.check(value)
+
+    def check(self, value):
+        """The value, validated against the range; CaseError otherwise."""
+        if self.kind is float and isinstance(value, int) and not isinstance(value, bool):
+            value = float(value)
+        if self.kind is float:
+            ok = isinstance(value, float) and math.isfinite(value)
+            if ok and self.low is not None:
+                ok = value >= self.low if self.low_inclusive else value > self.low
+            if ok and self.high is not None:
+                ok = value <= self.high
+        elif self.kind is int:
+            ok = isinstance(value, int) and not isinstance(value, bool)
+            ok = ok and (self.low is None or value >= self.low) and (self.high is None or value <= self.high)
+        else:
+            ok = isinstance(value, self.kind)
+        if ok and self.choices is not None:
+            ok = value in self.choices
+        if not ok:
+            unit = f" ({self.unit})" if self.unit else ""
+            raise CaseError(f"parameter {self.name!r} must be {self.allowed()}{unit}, got {value!r}")
+        return value
+
+    def describe(self) -> dict:
+        return {"name": self.name, "default": self.default, "unit": self.unit, "doc": self.doc,
+                "allowed": self.allowed()}
+
+
+def scheme_parameters(dx: float, cfl: float, t_end: float, diffusion="rusanov", viscosity=0.0):
+    """Parameters every case shares: resolution, time step, duration and scheme."""
+    return (
+        Parameter("dx", dx, "m", "initial particle spacing", low=0.0),
+        Parameter("cfl", cfl, "", "CFL number dt c0 / eps (thesis eq. 3.1)", low=0.0, high=2.0),
+        Parameter("t_end", t_end, "s", "simulated duration", low=0.0),
+        Parameter("kernel", "gaussian", "", "smoothing kernel", choices=tuple(KERNELS)),
+        Parameter("kappa", 1.33, "", "eps / dx", low=0.5, high=3.0, low_inclusive=True),
+        Parameter("diffusion", diffusion, "", "density diffusion", choices=DIFFUSIONS),
+        Parameter("delta", 0.1, "", "delta-SPH coefficient", low=0.0, high=1.0, low_inclusive=True),
+        Parameter("viscosity", viscosity, "", "artificial viscosity alpha (0 = off)", low=0.0, high=10.0,
+                  low_inclusive=True),
+        Parameter("sound_speed_factor", 10.0, "", "c0 / (the case's velocity scale)", low=1.0, high=1000.0,
+                  low_inclusive=True),
+        Parameter("linear_eos", False, "", "linearised Tait EOS (the delta-SPH variant's choice)"),
+    )
+
+
+def scheme_from(params) -> Scheme:
+    return Scheme(kernel=params["kernel"], kappa=params["kappa"], diffusion=params["diffusion"],
+                  delta=params["delta"], viscosity=params["viscosity"], cfl=params["cfl"])
+
+
+def water(c0: float, params) -> EquationOfState:
+    return EquationOfState(rho0=1000.0, c0=c0, gamma=7.0, linear=params["linear_eos"])
+
+
+@dataclass(frozen=True)
+class MetricSpec:
+    name: str
+    unit: str
+    doc: str
+    expected_order: float | None = None   # convergence order in dx the ladder should show
+
+
+@dataclass
+class Case:
+    """Base class of the benchmark cases."""
+
+    name: str = ""
+    summary: str = ""
+    reference: str = ""
+    parameters: tuple = ()
+    ladders: dict = field(default_factory=dict)   # name -> list of parameter overrides, coarse to fine
+    metrics: tuple = ()
+
+    def parameter(self, name) -> Parameter:
+        for p in self.parameters:
+            if p.name == name:
+                return p
+        raise CaseError(f"case {self.name!r} has no parameter {name!r}; known: "
+                        + ", ".join(p.name for p in self.parameters))
+
+    def resolve(self, overrides=None) -> dict:
+        """All parameters, defaults replaced by the validated overrides (values or command-line strings)."""
+        params = {p.name: p.default for p in self.parameters}
+        for key, value in (overrides or {}).items():
+            p = self.parameter(key)
+            params[key] = p.parse(value) if isinstance(value, str) and p.kind is not str else p.check(value)
+        self.check(params)
+        return params
+
+    def ladder(self, name) -> list[dict]:
+        if name not in self.ladders:
+            raise CaseError(f"case {self.name!r} has no ladder {name!r}; known: {', '.join(self.ladders)}")
+        return [dict(rung) for rung in self.ladders[name]]
+
+    def check(self, params):
+        """Cross-parameter checks (override in a case)."""
+
+    def build(self, params):
+        raise NotImplementedError
+
+    def score(self, result) -> list:
+        raise NotImplementedError
+
+    def describe(self) -> dict:
+        return {"name": self.name, "summary": self.summary, "reference": self.reference,
+                "parameters": [p.describe() for p in self.parameters], "ladders": self.ladders,
+                "metrics": [{"name": m.name, "unit": m.unit, "doc": m.doc, "expected_order": m.expected_order}
+                            for m in self.metrics]}
