@@ -59,6 +59,21 @@ def hydrostatic_density(rho, dphi, rho0, c0, gamma, linear):
 
 
 @nb.njit(cache=True, inline="always")
+def hydrostatic_jump(rho, dphi, c2, gamma, linear):
+    """hydrostatic_density(rho, dphi) - rho for a pair of neighbours, with c2 = c(rho)^2 given.
+
+    Between neighbours x = dphi / c^2 is of order 1e-3 (c0 is ten times the flow speed), so the third-order
+    series of the exact integral has a relative error of about 10 x^3 (1e-8 at x = 1e-3) and avoids two
+    powers per pair.
+    """
+    x = dphi / c2
+    if linear:
+        return rho * x * (1.0 + x * (0.5 + x / 6.0))
+    a = 2.0 - gamma  # (1 + (gamma-1) x)^(1/(gamma-1)) - 1 = x + (2-gamma) x^2/2 + (2-gamma)(3-2gamma) x^3/6
+    return rho * x * (1.0 + x * (0.5 * a + x * a * (3.0 - 2.0 * gamma) / 6.0))
+
+
+@nb.njit(cache=True, inline="always")
 def internal_energy(rho, rho0, c0, gamma, linear):
     """Specific internal energy e(rho) = int_rho0^rho P(s)/s^2 ds (J/kg), zero at rho0."""
     if linear:

@@ -22,7 +22,7 @@ import math
 import numba as nb
 import numpy as np
 
-from .eos import hydrostatic_density
+from .eos import hydrostatic_jump
 from .kernels import kernel_f
 from .neighbours import cell_coords
 
@@ -53,6 +53,9 @@ def pair_rhs(n_fluid, rank, xs, ys, us, vs, rhos, ps, vols, start, xmin, ymin, s
         vi = vs[si]
         rhoi = rhos[si]
         pi = ps[si]
+        ci2 = 0.0
+        if rusanov is not None:
+            ci2 = rusanov[si] * rusanov[si]
         cont = 0.0
         diff = 0.0
         ax = 0.0
@@ -95,7 +98,7 @@ def pair_rhs(n_fluid, rank, xs, ys, us, vs, rhos, ps, vols, start, xmin, ymin, s
                         jump = rhos[s] - rhoi
                         if gravity is not None:
                             dphi = gravity[0] * (xs[s] - xi) + gravity[1] * (ys[s] - yi)
-                            jump -= hydrostatic_density(rhoi, dphi, rho0, c0, gamma, linear) - rhoi
+                            jump -= hydrostatic_jump(rhoi, dphi, ci2, gamma, linear)
                         diff -= cij * jump * r * f * vj
                     if delta is not None:
                         gsum = ((delta[1][si] + delta[1][s]) * dx + (delta[2][si] + delta[2][s]) * dy) / r

@@ -150,6 +150,7 @@ class Scene:
         require(not outside.any(), f"{int(outside.sum())} particles start outside the domain {self.domain}")
         for t in self.snapshot_times:
             require(0 <= t <= self.t_end, f"snapshot time {t} must lie in [0, t_end={self.t_end}]")
+        require(len(self.walls) <= 64, f"a scene may have at most 64 walls, got {len(self.walls)}")
         names = [pr.name for pr in self.probes]
         require(len(names) == len(set(names)), f"probe names must be unique, got {names}")
 

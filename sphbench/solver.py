@@ -23,14 +23,6 @@ X, Y, U, V, RHO = range(5)
 
 
 @nb.njit(cache=True)
-def _pressures(rho, rho0, c0, gamma, linear):
-    out = np.empty_like(rho)
-    for k in range(rho.size):
-        out[k] = pressure(rho[k], rho0, c0, gamma, linear)
-    return out
-
-
-@nb.njit(cache=True)
 def _sound_speeds(rho, rho0, c0, gamma, linear):
     out = np.empty_like(rho)
     for k in range(rho.size):
@@ -51,6 +43,47 @@ def _map_ghost_gradients(gx, gy, src, gmap):
     return out_x, out_y
 
 
+@nb.njit(cache=True)
+def _assemble(x, y, u, v, rho, vol, gx, gy, gu, gv, grho, gvol, radius, rho0, c0, gamma, linear):
+    """Fluid then ghosts, sorted by cell: cell list, order, rank and the sorted fields with pressure."""
+    n = x.size
+    m = n + gx.size
+    cx = np.empty(m)
+    cy = np.empty(m)
+    cx[:n] = x
+    cx[n:] = gx
+    cy[:n] = y
+    cy[n:] = gy
+    xmin, ymin, size, ncx, ncy = grid_bounds(cx, cy, radius)
+    start, order = build_cell_list(cx, cy, xmin, ymin, size, ncx, ncy)
+    rank = np.empty(n, np.int64)
+    xs = np.empty(m)
+    ys = np.empty(m)
+    us = np.empty(m)
+    vs = np.empty(m)
+    rhos = np.empty(m)
+    ps = np.empty(m)
+    vols = np.empty(m)
+    for s in range(m):
+        k = order[s]
+        xs[s] = cx[k]
+        ys[s] = cy[k]
+        if k < n:
+            rank[k] = s
+            us[s] = u[k]
+            vs[s] = v[k]
+            rhos[s] = rho[k]
+            vols[s] = vol[k]
+        else:
+            g = k - n
+            us[s] = gu[g]
+            vs[s] = gv[g]
+            rhos[s] = grho[g]
+            vols[s] = gvol[g]
+        ps[s] = pressure(rhos[s], rho0, c0, gamma, linear)
+    return start, (xmin, ymin, size, ncx, ncy), order, rank, xs, ys, us, vs, rhos, ps, vols
+
+
 @dataclass
 class Neighbourhood:
     """Fluid particles and their ghosts at one instant, sorted by cell, with the cell list."""
@@ -66,7 +99,6 @@ class Neighbourhood:
     rho: np.ndarray
     p: np.ndarray
     vol: np.ndarray
-    is_ghost: np.ndarray
     start: np.ndarray
     grid: tuple             # (xmin, ymin, size, ncx, ncy)
     fluid_tags: np.ndarray | None
@@ -110,24 +142,16 @@ class Solver:
             f.concave_corners, f.diffusion == "delta")
         n = x.size
         ng = gxs.size
-        cx = np.concatenate((x, gxs))
-        cy = np.concatenate((y, gys))
-        xmin, ymin, size, ncx, ncy = grid_bounds(cx, cy, self.radius)
-        start, order = build_cell_list(cx, cy, xmin, ymin, size, ncx, ncy)
-        rank_all = np.empty(order.size, np.int64)
-        rank_all[order] = np.arange(order.size)
-        crho = np.concatenate((rho, grho))[order]
+        start, grid, order, rank, xs, ys, us, vs, rhos, ps, vols = _assemble(
+            x, y, u, v, rho, vol, gxs, gys, gus, gvs, grho, gvol, self.radius, *self.eos_args)
         tags = fluid_tags = None
         if f.convex_corners:
             fluid_tags = convex_zone_tags(x, y, origin, self.walls.tangent, self.walls.length,
                                           self.walls.cc_point, self.walls.cc_walls, self.radius)
             tags = np.concatenate((np.full(n, -1, np.int64), gtag))[order]
         return Neighbourhood(
-            n_fluid=n, n_ghosts=ng, order=order, rank=rank_all[:n], x=cx[order], y=cy[order],
-            u=np.concatenate((u, gus))[order], v=np.concatenate((v, gvs))[order], rho=crho,
-            p=_pressures(crho, *self.eos_args), vol=np.concatenate((vol, gvol))[order],
-            is_ghost=order >= n, start=start, grid=(xmin, ymin, size, ncx, ncy), fluid_tags=fluid_tags,
-            tags=tags, ghost_source=gsrc, ghost_map=gmap)
+            n_fluid=n, n_ghosts=ng, order=order, rank=rank, x=xs, y=ys, u=us, v=vs, rho=rhos, p=ps, vol=vols,
+            start=start, grid=grid, fluid_tags=fluid_tags, tags=tags, ghost_source=gsrc, ghost_map=gmap)
 
     def derivatives(self, t, state) -> tuple[np.ndarray, Neighbourhood]:
         """d(state)/dt for state rows (x, y, u, v, rho), and the neighbourhood it was computed on."""

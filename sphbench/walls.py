@@ -246,13 +246,13 @@ def _emit(i, fill, out_at, x, y, u, v, rho, vol, origin, tang, nrm, length, wvel
     count = 0
     xi = x[i]
     yi = y[i]
-    mirrored = np.empty(nw, np.bool_)
+    mirrored = 0  # bit w set: particle i mirrors in wall w (scenes have at most 64 walls)
     for w in range(nw):
         d = (xi - origin[w, 0]) * nrm[w, 0] + (yi - origin[w, 1]) * nrm[w, 1]
-        mirrored[w] = 0.0 <= d < radius and _on_segment(xi, yi, origin[w, 0], origin[w, 1], tang[w, 0],
-                                                         tang[w, 1], length[w])
-        if not mirrored[w]:
+        if not (0.0 <= d < radius and _on_segment(xi, yi, origin[w, 0], origin[w, 1], tang[w, 0], tang[w, 1],
+                                                  length[w])):
             continue
+        mirrored |= 1 << w
         if fill:
             k = out_at + count
             nx = nrm[w, 0]
@@ -280,10 +280,10 @@ def _emit(i, fill, out_at, x, y, u, v, rho, vol, origin, tang, nrm, length, wvel
         count += 1
     # concave corners: mirror of the mirror, kept where it lies behind both walls
     for a in range(nw if concave else 0):
-        if not mirrored[a]:
+        if not (mirrored >> a) & 1:
             continue
         for b in range(a + 1, nw):
-            if not mirrored[b]:
+            if not (mirrored >> b) & 1:
                 continue
             da = (xi - origin[a, 0]) * nrm[a, 0] + (yi - origin[a, 1]) * nrm[a, 1]
             xa = xi - 2.0 * da * nrm[a, 0]
