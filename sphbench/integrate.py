@@ -12,7 +12,7 @@ import math
 import numba as nb
 import numpy as np
 
-from .walls import first_wall_crossing
+from .walls import first_wall_crossing, reflect_shallow_crossings
 
 
 def rk4_step(derivatives, t, state, dt):
@@ -76,6 +76,16 @@ class StabilityMonitor:
     def __init__(self, scene, walls):
         self.scene = scene
         self.walls = walls
+        self.reflections = 0
+
+    def reflect(self, state, t):
+        """Send particles that grazed less than the wall tolerance behind a wall back (see walls.py)."""
+        if self.walls.walls:
+            origin, wvel, _ = self.walls.state(t)
+            x, y, u, v, _ = state
+            self.reflections += reflect_shallow_crossings(x, y, u, v, origin, self.walls.tangent, self.walls.normal,
+                                                          self.walls.length, wvel,
+                                                          self.scene.scheme.wall_tolerance * self.scene.dx)
 
     def check(self, state, step, t):
         x, y, u, v, rho = state
@@ -89,7 +99,8 @@ class StabilityMonitor:
             raise InstabilityError(_WHAT[code], k, (x[k], y[k]), step, t, shown, limit)
         if self.walls.walls:
             origin, _, _ = self.walls.state(t)
-            i, w = first_wall_crossing(x, y, origin, self.walls.tangent, self.walls.normal, self.walls.length)
+            i, w = first_wall_crossing(x, y, origin, self.walls.tangent, self.walls.normal, self.walls.length,
+                                       self.scene.scheme.wall_tolerance * self.scene.dx)
             if i >= 0:
                 raise InstabilityError(f"particle crossed wall {self.walls.walls[w].name or w!r}", i,
                                        (x[i], y[i]), step, t)

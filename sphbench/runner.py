@@ -126,6 +126,8 @@ def simulate(scene, *, case="", parameters=None, progress=None) -> RunResult:
                 solver.mass = solver.mass[perm]
             h = min(dt, scene.t_end - t)
             new_state = rk4_step(solver.derivatives, t, state, h)
+            if np.isfinite(new_state).all():
+                monitor.reflect(new_state, t + h)
             monitor.check(new_state, step + 1, t + h)
             state = new_state
             t += h
@@ -151,7 +153,7 @@ def simulate(scene, *, case="", parameters=None, progress=None) -> RunResult:
         parameters=dict(parameters or {}),
         scene=scene.describe(),
         solver={**scene.scheme.describe(), "dt": dt, "cfl_effective": dt * scene.eos.c0 / scene.eps,
-                "features": solver.features.as_dict()},
+                "features": solver.features.as_dict(), "wall_reflections": monitor.reflections},
         wall_time_s=time.perf_counter() - wall0,
         setup_time_s=setup_time,
         loop_time_s=loop_time,

@@ -47,6 +47,7 @@ class Scheme:
     density_band: tuple[float, float] = (0.7, 1.3)   # allowed rho/rho0 before a run is declared unstable
     max_mach: float = 0.5         # allowed |u| / c0
     reorder_every: int = 10       # steps between re-sorting the particles by cell
+    wall_tolerance: float = 0.5   # depth behind a wall (in dx) up to which a particle is reflected, not fatal
 
     def __post_init__(self):
         require(self.kernel in KERNELS, f"kernel must be one of {sorted(KERNELS)}, got {self.kernel!r}")
@@ -62,6 +63,8 @@ class Scheme:
         lo, hi = self.density_band
         require(0.0 < lo < 1.0 < hi, f"density_band must satisfy 0 < low < 1 < high, got {self.density_band!r}")
         require(0.0 < self.max_mach <= 1.0, f"max_mach must be in (0, 1], got {self.max_mach!r}")
+        require(math.isfinite(self.wall_tolerance) and 0.0 <= self.wall_tolerance <= 1.0,
+                f"wall_tolerance must be in [0, 1] (units of dx), got {self.wall_tolerance!r}")
         require(isinstance(self.reorder_every, int) and self.reorder_every >= 1,
                 f"reorder_every must be an integer >= 1, got {self.reorder_every!r}")
 
@@ -74,6 +77,7 @@ class Scheme:
             "kernel": self.kernel, "kappa": self.kappa, "diffusion": self.diffusion, "delta": self.delta,
             "viscosity": self.viscosity, "cfl": self.cfl, "dt": self.dt, "density_band": list(self.density_band),
             "max_mach": self.max_mach, "reorder_every": self.reorder_every,
+            "wall_tolerance": self.wall_tolerance,
         }
 
 

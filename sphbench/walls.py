@@ -435,12 +435,36 @@ def convex_zone_tags(x, y, origin, tang, length, cc_point, cc_walls, radius):
 
 
 @nb.njit(cache=True)
-def first_wall_crossing(x, y, origin, tang, nrm, length):
-    """(particle, wall) of the first particle behind a wall whose projection falls on it, or (-1, -1)."""
+def first_wall_crossing(x, y, origin, tang, nrm, length, tolerance):
+    """(particle, wall) of the first particle more than ``tolerance`` behind a wall it projects on, or (-1, -1)."""
     for i in range(x.size):
         for w in range(origin.shape[0]):
             d = (x[i] - origin[w, 0]) * nrm[w, 0] + (y[i] - origin[w, 1]) * nrm[w, 1]
-            if d < 0.0 and d > -length[w] and _on_segment(x[i], y[i], origin[w, 0], origin[w, 1], tang[w, 0],
+            if d < -tolerance and d > -length[w] and _on_segment(x[i], y[i], origin[w, 0], origin[w, 1], tang[w, 0],
                                                           tang[w, 1], length[w]):
                 return i, w
     return -1, -1
+
+
+@nb.njit(cache=True)
+def reflect_shallow_crossings(x, y, u, v, origin, tang, nrm, length, wvel, depth):
+    """Mirror back into the fluid any particle less than ``depth`` behind a wall; returns how many.
+
+    Mirror ghosts exert no normal force on a particle that reaches the wall itself (the pair gradient
+    vanishes with the distance), so a lone particle (a dam-break toe) can graze through. Reflecting it,
+    position and normal velocity relative to the wall, is elastic; a deeper crossing is left to the monitor.
+    """
+    count = 0
+    for i in range(x.size):
+        for w in range(origin.shape[0]):
+            d = (x[i] - origin[w, 0]) * nrm[w, 0] + (y[i] - origin[w, 1]) * nrm[w, 1]
+            if -depth < d < 0.0 and _on_segment(x[i], y[i], origin[w, 0], origin[w, 1], tang[w, 0], tang[w, 1],
+                                                 length[w]):
+                x[i] -= 2.0 * d * nrm[w, 0]
+                y[i] -= 2.0 * d * nrm[w, 1]
+                un = (u[i] - wvel[w, 0]) * nrm[w, 0] + (v[i] - wvel[w, 1]) * nrm[w, 1]
+                if un < 0.0:
+                    u[i] -= 2.0 * un * nrm[w, 0]
+                    v[i] -= 2.0 * un * nrm[w, 1]
+                count += 1
+    return count

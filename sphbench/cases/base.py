@@ -162,6 +162,10 @@ class Case:
     def score(self, result) -> list:
         raise NotImplementedError
 
+    def reference_curves(self, result) -> dict:
+        """Reference curves to draw beside probe series: {probe: [(t, values, label), ...]}."""
+        return {}
+
     def describe(self) -> dict:
         return {"name": self.name, "summary": self.summary, "reference": self.reference,
                 "parameters": [p.describe() for p in self.parameters], "ladders": self.ladders,

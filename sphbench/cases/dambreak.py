@@ -38,7 +38,9 @@ def _dambreak_case():
     params = (
         Parameter("column_height", 0.6, "m", "initial water column height H", low=0.0, high=TANK_HEIGHT),
         Parameter("column_width", 1.2, "m", "initial water column width L", low=0.0, high=TANK_LENGTH),
-        *scheme_parameters(dx=0.03, cfl=1.0, t_end=2.0),
+        # Rusanov with artificial viscosity, the scheme the thesis keeps (chapter 3): without viscosity the
+        # wall pressure of a coarse run is dominated by acoustic noise
+        *scheme_parameters(dx=0.03, cfl=1.0, t_end=2.0, viscosity=0.02),
     )
     return DamBreakCase(
         name="dambreak",
@@ -111,25 +113,58 @@ class DamBreakCase(Case):
                                   description="RMS front position error / H against Martin & Moyce (1952)"))
         return metrics
 
+    def reference_curves(self, result):
+        """Zhou's series on the simulation's clock (shifted as the scores shift them) for the plots."""
+        from references.data import load_zhou_dambreak, martin_moyce_front_dimensional
+        params = result.parameters
+        H = params["column_height"]
+        zhou = load_zhou_dambreak()
+        curves = {}
+        for name, series, scale, level in (("H1", zhou.h1, H, 0.05 * H), ("H2", zhou.h2, H, 0.05 * H),
+                                           ("P2", zhou.p2, 1000.0 * G * H, 0.2 * 1000.0 * G * H)):
+            t = result.probes[name].time
+            sim = np.nan_to_num(result.probes[name].values[:, 0], nan=0.0)
+            shift = _best_shift(t, sim, series.t, series.values, scale, level)
+            if math.isfinite(shift):
+                curves[name] = [(series.t - shift, series.values, "Zhou et al. (1999), aligned")]
+        t_mm, x_mm = martin_moyce_front_dimensional(H, params["column_width"])
+        curves["front"] = [(t_mm, x_mm, "Martin & Moyce (1952), width scaling")]
+        return curves
 
-# Tolerances at ci resolution, in units of H (heights, front) and rho g H (pressure). The digitised
-# experiment itself differs from a published VoF simulation (Abdolmaleki et al. 2004) by about 0.05 H in the
-# heights and 0.1 rho g H in the wall pressure after the same alignment, and the sensor's 90 mm disc
-# averages a pressure peak that is shorter than the recorded sample spacing: twice those figures is the
-# bar for a coarse SPH run.
-TOLERANCES = {"H1": 0.1, "H2": 0.1, "P2": 0.2, "front": 0.25}
+
+# Yardstick: the published VoF simulation of this experiment (Abdolmaleki et al. 2004, digitised beside
+# Zhou's data), scored exactly as an SPH run is (same alignment, window and norm). Its errors, recomputed from
+# the data by tests/test_dambreak.py, are H1 0.125 H, H2 0.053 H and P2 0.262 rho g H. A ci-resolution SPH
+# run passes when it is no more than 1.5 times as far from the experiment as that VoF run. The front's
+# reference is Martin & Moyce's square-column series scaled by the column width, only indicative for
+# H/W = 1/2 (references.data.load_martin_moyce_front): its bar, 0.3 H, is that scaling's own spread.
+VOF_ERRORS = {"H1": 0.125, "H2": 0.053, "P2": 0.262}
+TOLERANCES = {**{k: round(1.5 * v, 3) for k, v in VOF_ERRORS.items()}, "front": 0.3}
 
 
-def _aligned_metric(name, t, sim, t_ref, ref, scale, level, tolerance):
-    """RMS error after aligning the reference clock on the arrival of the water, then by least squares."""
+def _alignment(t, sim, t_ref, ref, scale, level):
+    """Clock shift (t_sim + shift = t_ref) and errors: a first guess from the arrival of the water, then
+    least squares within +-SEARCH over a window after arrival. None when the water never arrives."""
     arrival_sim = align_by_threshold(t, sim, level)
     arrival_ref = align_by_threshold(t_ref, ref, level)
     if not (math.isfinite(arrival_sim) and math.isfinite(arrival_ref)):
-        return Metric(f"{name}_error", math.nan, None, math.nan, tolerance,
-                      description=f"{name}: the water never reached the probe (or the reference)")
+        return None
     guess = arrival_ref - arrival_sim
     window = (arrival_ref - 0.1, min(arrival_ref + WINDOW, t[-1] + guess - SEARCH))
-    best = align_time(t, sim, t_ref, ref, (guess - SEARCH, guess + SEARCH), window=window, scale=scale)
+    return align_time(t, sim, t_ref, ref, (guess - SEARCH, guess + SEARCH), window=window, scale=scale)
+
+
+def _best_shift(t, sim, t_ref, ref, scale, level):
+    best = _alignment(t, sim, t_ref, ref, scale, level)
+    return math.nan if best is None else best.shift
+
+
+def _aligned_metric(name, t, sim, t_ref, ref, scale, level, tolerance):
+    """RMS error / scale after aligning the reference clock (see ``_alignment``)."""
+    best = _alignment(t, sim, t_ref, ref, scale, level)
+    if best is None:
+        return Metric(f"{name}_error", math.nan, None, math.nan, tolerance,
+                      description=f"{name}: the water never reached the probe (or the reference)")
     return Metric(f"{name}_error", best.errors.l2, 0.0, best.errors.l2, tolerance,
                   description=f"RMS error / scale at {name} after a clock shift of {best.shift:.3f} s")
 

@@ -1,0 +1,79 @@
+"""PNG plots of a result: every probe series (with the case's reference where it has one), the energy
+budget, and the final particles coloured by pressure."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from .eos import EquationOfState  # noqa: E402
+
+
+def _save(fig, path: Path) -> Path:
+    """Write atomically: a reader never sees half a PNG."""
+    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
+    fig.savefig(tmp, dpi=120, format="png")
+    plt.close(fig)
+    os.replace(tmp, path)
+    return path
+
+
+def plot_result(result, outdir) -> list[Path]:
+    from .cases import get_case
+
+    outdir = Path(outdir)
+    outdir.mkdir(parents=True, exist_ok=True)
+    case = get_case(result.case)
+    references = {}
+    try:
+        references = case.reference_curves(result)
+    except Exception as err:  # data unavailable: plot the run alone, say why
+        print(f"sphbench: reference curves unavailable: {err}")
+    paths = []
+    for name, series in result.probes.items():
+        fig, ax = plt.subplots(figsize=(7, 4))
+        for k, label in enumerate(series.columns):
+            ax.plot(series.time, series.as_2d()[:, k], label=f"SPH {label}")
+        for t_ref, v_ref, label in references.get(name, []):
+            ax.plot(t_ref, v_ref, "k.", ms=3, label=label)
+        ax.set_xlabel("t (s)")
+        ax.set_ylabel(f"{name} ({series.unit})" if series.unit else name)
+        ax.set_title(f"{result.case}: {name}")
+        ax.legend(fontsize=8)
+        ax.grid(alpha=0.3)
+        paths.append(_save(fig, outdir / f"{result.case}_{name}.png"))
+    energy = result.diagnostics.get("energy")
+    if energy is not None:
+        fig, ax = plt.subplots(figsize=(7, 4))
+        values = energy.as_2d()
+        for k, label in enumerate(energy.columns):
+            ax.plot(energy.time, values[:, k] - values[0, k], label=label)
+        ax.set_xlabel("t (s)")
+        ax.set_ylabel("E(t) - E(0) (J/m)")
+        ax.set_title(f"{result.case}: energy budget")
+        ax.legend(fontsize=8)
+        ax.grid(alpha=0.3)
+        paths.append(_save(fig, outdir / f"{result.case}_energy.png"))
+    fin = result.final_state
+    if fin:
+        eos_info = result.scene.get("eos", {})
+        eos = EquationOfState(eos_info.get("rho0", 1000.0), eos_info.get("c0", 30.0), eos_info.get("gamma", 7.0),
+                              eos_info.get("linear", False))
+        pressure = eos.pressure(fin["rho"])
+        fig, ax = plt.subplots(figsize=(8, 5))
+        dx = result.scene.get("dx", 0.01)
+        sc = ax.scatter(fin["x"], fin["y"], c=pressure, s=max(2.0, 4000 * dx), cmap="viridis", linewidths=0)
+        for wall in result.scene.get("walls", []):
+            (x0, y0), (x1, y1) = wall["start"], wall["end"]
+            ax.plot([x0, x1], [y0, y1], "k-", lw=1.5)
+        fig.colorbar(sc, ax=ax, label="P (Pa)")
+        ax.set_aspect("equal")
+        ax.set_title(f"{result.case}: particles at t = {result.t_reached:.3f} s")
+        paths.append(_save(fig, outdir / f"{result.case}_snapshot.png"))
+    return paths
