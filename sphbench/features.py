@@ -60,7 +60,8 @@ def _has_concave_corner(wallset: WallSet, support: float) -> bool:
         for b in range(a + 1, len(walls)):
             if (a, b) in convex:
                 continue
-            if abs(np.cross(walls[a].normal, walls[b].normal)) < 1e-9:
+            na, nb = walls[a].normal, walls[b].normal
+            if abs(na[0] * nb[1] - na[1] * nb[0]) < 1e-9:  # parallel walls never make a corner
                 continue
             a0, a1 = np.asarray(walls[a].start, float), np.asarray(walls[a].end, float)
             b0, b1 = np.asarray(walls[b].start, float), np.asarray(walls[b].end, float)

@@ -1,0 +1,81 @@
+"""The command line: listing, describing, running with --json, scoring, plotting, and one-line errors."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from sphbench.cli import EXIT_BAD_INPUT, EXIT_UNSTABLE, main
+
+
+def run_cli(*args):
+    proc = subprocess.run([sys.executable, "-m", "sphbench.cli", *args], capture_output=True, text=True, timeout=600)
+    return proc.returncode, proc.stdout, proc.stderr
+
+
+def test_list_and_describe(capsys):
+    assert main(["list"]) == 0
+    out = capsys.readouterr().out
+    assert "hydrostatic" in out and "dambreak" in out
+    assert main(["describe", "dambreak", "--json"]) == 0
+    info = json.loads(capsys.readouterr().out)
+    assert {p["name"] for p in info["parameters"]} >= {"dx", "cfl", "t_end", "viscosity"}
+    assert set(info["ladders"]) == {"ci", "default", "paper"}
+
+
+@pytest.mark.parametrize("args,needle", [
+    (["run", "nope"], "unknown case 'nope'"),
+    (["run", "hydrostatic", "--dx", "-1"], "--dx must be finite and > 0"),
+    (["run", "hydrostatic", "--dx", "inf"], "--dx must be finite and > 0"),
+    (["run", "hydrostatic", "--cfl", "3"], "--cfl must be in (0, 2]"),
+    (["run", "hydrostatic", "--t-end", "0"], "--t-end must be finite and > 0"),
+    (["run", "hydrostatic", "--set", "kappa=x"], "'kappa': cannot parse 'x'"),
+    (["run", "hydrostatic", "--set", "bogus=1"], "has no parameter 'bogus'"),
+    (["run", "hydrostatic", "--set", "novalue"], "--set expects KEY=VALUE"),
+    (["run", "hydrostatic", "--out", "/dev/null/x.h5"], "--out: cannot write"),
+    (["score", "/nonexistent/file.h5"], "/nonexistent/file.h5"),
+])
+def test_bad_input_is_one_line_without_traceback(args, needle):
+    code, out, err = run_cli(*args)
+    assert code == EXIT_BAD_INPUT
+    assert needle in err
+    assert "Traceback" not in err and len(err.strip().splitlines()) == 1
+
+
+def test_unreadable_file_is_a_clear_error(tmp_path):
+    bogus = tmp_path / "bogus.h5"
+    bogus.write_text("not hdf5")
+    code, _, err = run_cli("score", str(bogus))
+    assert code == EXIT_BAD_INPUT and "bogus.h5" in err and "Traceback" not in err
+
+
+def test_run_json_score_plot(tmp_path):
+    out = tmp_path / "h.h5"
+    code, stdout, _ = run_cli("run", "hydrostatic", "--dx", "0.1", "--t-end", "0.2", "--out", str(out), "--json")
+    assert code == 0
+    summary = json.loads(stdout.strip().splitlines()[-1])
+    assert set(summary) == {"case", "parameters", "particles", "ghosts", "steps", "rhs_evaluations", "setup_time_s",
+                            "loop_time_s", "stable", "diagnosis", "metrics", "output"}
+    assert summary["stable"] and summary["diagnosis"] is None
+    assert summary["particles"] == 100 and summary["rhs_evaluations"] == 4 * summary["steps"]
+    assert summary["parameters"]["dx"] == 0.1 and summary["output"] == str(out)
+    assert {m["name"] for m in summary["metrics"]} >= {"pressure_error", "spurious_speed"}
+    assert all({"name", "value", "reference", "error", "tolerance", "passed"} <= set(m) for m in summary["metrics"])
+    code, stdout, _ = run_cli("score", str(out), "--json")
+    assert code == 0 and json.loads(stdout)["metrics"]
+    code, stdout, _ = run_cli("plot", str(out), "--out", str(tmp_path / "plots"))
+    assert code == 0
+    pngs = list((tmp_path / "plots").glob("*.png"))
+    assert len(pngs) >= 3 and all(p.read_bytes()[:4] == b"\x89PNG" for p in pngs)
+
+
+def test_unstable_run_exits_nonzero_after_writing(tmp_path):
+    out = tmp_path / "unstable.h5"
+    code, stdout, _ = run_cli("run", "hydrostatic", "--dx", "0.1", "--cfl", "2", "--t-end", "2", "--out", str(out),
+                              "--json")
+    assert code == EXIT_UNSTABLE
+    summary = json.loads(stdout.strip().splitlines()[-1])
+    assert summary["stable"] is False
+    assert summary["diagnosis"]["step"] > 0 and "unstable at step" in summary["diagnosis"]["message"]
+    assert out.exists()
