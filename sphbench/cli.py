@@ -66,6 +66,9 @@ def build_parser():
     s = sub.add_parser("score", help="score a result file against its reference")
     s.add_argument("file")
     s.add_argument("--json", action="store_true")
+    e = sub.add_parser("export", help="CSV files of a result's probes and diagnostics")
+    e.add_argument("file")
+    e.add_argument("--out", help="output directory (default: beside the file)")
     p = sub.add_parser("plot", help="PNG plots of a result file")
     p.add_argument("file")
     p.add_argument("--out", help="output directory (default: beside the file)")
@@ -226,6 +229,14 @@ def cmd_plot(args):
     return 0
 
 
+def cmd_export(args):
+    result = _read(args.file)
+    outdir = Path(args.out) if args.out else Path(args.file).with_suffix("")
+    for path in result.to_csv(outdir):
+        print(path)
+    return 0
+
+
 def cmd_list(args):
     from .cases import CASES
     for name, case in sorted(CASES.items()):
@@ -253,7 +264,8 @@ def cmd_describe(args):
     return 0
 
 
-COMMANDS = {"list": cmd_list, "describe": cmd_describe, "run": cmd_run, "score": cmd_score, "plot": cmd_plot}
+COMMANDS = {"list": cmd_list, "describe": cmd_describe, "run": cmd_run, "score": cmd_score, "plot": cmd_plot,
+            "export": cmd_export}
 
 
 def main(argv=None):

@@ -68,7 +68,10 @@ def plot_result(result, outdir) -> list[Path]:
         pressure = eos.pressure(fin["rho"])
         fig, ax = plt.subplots(figsize=(8, 5))
         dx = result.scene.get("dx", 0.01)
-        sc = ax.scatter(fin["x"], fin["y"], c=pressure, s=max(2.0, 4000 * dx), cmap="viridis", linewidths=0)
+        xmin, xmax, ymin, ymax = result.scene.get("domain", (0.0, 1.0, 0.0, 1.0))
+        # marker diameter about one particle spacing at this figure's scale (points^2)
+        size = (0.8 * 6.0 * 72.0 * dx / max(xmax - xmin, ymax - ymin)) ** 2
+        sc = ax.scatter(fin["x"], fin["y"], c=pressure, s=max(size, 0.5), cmap="viridis", linewidths=0)
         for wall in result.scene.get("walls", []):
             (x0, y0), (x1, y1) = wall["start"], wall["end"]
             ax.plot([x0, x1], [y0, y1], "k-", lw=1.5)

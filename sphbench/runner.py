@@ -125,6 +125,8 @@ def simulate(scene, *, case="", parameters=None, progress=None) -> RunResult:
                 ids = ids[perm]
                 solver.mass = solver.mass[perm]
             h = min(dt, scene.t_end - t)
+            if pending_snaps and pending_snaps[0] - t > tiny:
+                h = min(h, pending_snaps[0] - t)  # land exactly on a requested snapshot time
             new_state = rk4_step(solver.derivatives, t, state, h)
             if np.isfinite(new_state).all():
                 monitor.reflect(new_state, t + h)

@@ -52,7 +52,8 @@ def test_unreadable_file_is_a_clear_error(tmp_path):
 
 def test_run_json_score_plot(tmp_path):
     out = tmp_path / "h.h5"
-    code, stdout, _ = run_cli("run", "hydrostatic", "--dx", "0.1", "--t-end", "0.2", "--out", str(out), "--json")
+    code, stdout, _ = run_cli("run", "hydrostatic", "--dx", "0.1", "--t-end", "0.2", "--set", "snapshots=2",
+                              "--out", str(out), "--json")
     assert code == 0
     summary = json.loads(stdout.strip().splitlines()[-1])
     assert set(summary) == {"case", "parameters", "particles", "ghosts", "steps", "rhs_evaluations", "setup_time_s",
@@ -62,12 +63,19 @@ def test_run_json_score_plot(tmp_path):
     assert summary["parameters"]["dx"] == 0.1 and summary["output"] == str(out)
     assert {m["name"] for m in summary["metrics"]} >= {"pressure_error", "spurious_speed"}
     assert all({"name", "value", "reference", "error", "tolerance", "passed"} <= set(m) for m in summary["metrics"])
+    from sphbench.result import RunResult
+    stored = RunResult.read(out)
+    assert [s.time for s in stored.snapshots] == pytest.approx([0.1, 0.2])
     code, stdout, _ = run_cli("score", str(out), "--json")
     assert code == 0 and json.loads(stdout)["metrics"]
     code, stdout, _ = run_cli("plot", str(out), "--out", str(tmp_path / "plots"))
     assert code == 0
     pngs = list((tmp_path / "plots").glob("*.png"))
     assert len(pngs) >= 3 and all(p.read_bytes()[:4] == b"\x89PNG" for p in pngs)
+    code, stdout, _ = run_cli("export", str(out), "--out", str(tmp_path / "csv"))
+    assert code == 0
+    csvs = sorted((tmp_path / "csv").glob("*.csv"))
+    assert any("left_wall_force" in p.name for p in csvs) and any("diagnostics" in p.name for p in csvs)
 
 
 def test_unstable_run_exits_nonzero_after_writing(tmp_path):

@@ -101,7 +101,14 @@ def scheme_parameters(dx: float, cfl: float, t_end: float, diffusion="rusanov", 
         Parameter("sound_speed_factor", 10.0, "", "c0 / (the case's velocity scale)", low=1.0, high=1000.0,
                   low_inclusive=True),
         Parameter("linear_eos", False, "", "linearised Tait EOS (the delta-SPH variant's choice)"),
+        Parameter("snapshots", 0, "", "number of particle snapshots stored, evenly spaced in (0, t_end]",
+                  low=0, high=10000),
     )
+
+
+def snapshot_times(params) -> tuple:
+    n = params["snapshots"]
+    return tuple(params["t_end"] * (k + 1) / n for k in range(n))
 
 
 def scheme_from(params) -> Scheme:

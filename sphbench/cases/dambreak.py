@@ -22,7 +22,7 @@ from ..probes import FrontPosition, WallSensor, WaveGauge
 from ..scene import Particles, Scene
 from ..scoring import Metric, align_by_threshold, align_time, series_errors
 from ..walls import box_walls
-from .base import Case, CaseError, MetricSpec, Parameter, scheme_from, scheme_parameters, water
+from .base import Case, snapshot_times, CaseError, MetricSpec, Parameter, scheme_from, scheme_parameters, water
 
 G = 9.81
 TANK_LENGTH = 3.22
@@ -87,7 +87,7 @@ class DamBreakCase(Case):
         probes += [WallSensor("P2", "right", SENSOR_CENTRE, SENSOR_DIAMETER), FrontPosition("front", dx)]
         return Scene(name=self.name, particles=particles, eos=eos, dx=dx, t_end=params["t_end"],
                      domain=(-0.2, TANK_LENGTH + 0.2, -0.2, 3.0 * TANK_HEIGHT), walls=walls, gravity=(0.0, -G),
-                     scheme=scheme_from(params), probes=probes, output_interval=0.005,
+                     scheme=scheme_from(params), probes=probes, snapshot_times=snapshot_times(params), output_interval=0.005,
                      metadata={"tank": [TANK_LENGTH, TANK_HEIGHT], "gauges": GAUGES,
                                "sensor": {"wall": "right", "centre": SENSOR_CENTRE, "diameter": SENSOR_DIAMETER}})
 

@@ -19,7 +19,7 @@ from ..probes import WallForce, WaveGauge
 from ..scene import Particles, Scene
 from ..scoring import Metric
 from ..walls import box_walls
-from .base import Case, MetricSpec, Parameter, scheme_from, scheme_parameters, water
+from .base import Case, snapshot_times, MetricSpec, Parameter, scheme_from, scheme_parameters, water
 
 G = 9.81
 
@@ -75,7 +75,7 @@ class HydrostaticCase(Case):
         probes = [WallForce("left_wall_force", "left", 0.25 * dx), WaveGauge("surface", 0.5 * W, 0.0, 2.0 * H, 0.1 * dx)]
         return Scene(name=self.name, particles=particles, eos=water(self.sound_speed(params), params), dx=dx,
                      t_end=params["t_end"], domain=(-0.5 * W, 1.5 * W, -0.5 * H, 3.0 * H), walls=walls,
-                     gravity=(0.0, -G), scheme=scheme_from(params), probes=probes,
+                     gravity=(0.0, -G), scheme=scheme_from(params), probes=probes, snapshot_times=snapshot_times(params),
                      output_interval=params["t_end"] / 100.0, metadata={"case": self.name})
 
     def score(self, result):
