@@ -63,8 +63,8 @@ def hydrostatic_jump(rho, dphi, c2, gamma, linear):
     """hydrostatic_density(rho, dphi) - rho for a pair of neighbours, with c2 = c(rho)^2 given.
 
     Between neighbours x = dphi / c^2 is of order 1e-3 (c0 is ten times the flow speed), so the third-order
-    series of the exact integral has a relative error of about 10 x^3 (1e-8 at x = 1e-3) and avoids two
-    powers per pair.
+    series of the exact integral has a relative error of about 39 x^3 for gamma = 7 (4e-8 at x = 1e-3)
+    and avoids two powers per pair.
     """
     x = dphi / c2
     if linear:
@@ -101,8 +101,8 @@ class EquationOfState:
 
     @property
     def args(self):
-        """The scalars the numba helpers take, in order."""
-        return float(self.rho0), float(self.c0), float(self.gamma), bool(self.linear)
+        """The scalars the numba helpers take, in order. Tait with gamma = 1 is the linear law."""
+        return float(self.rho0), float(self.c0), float(self.gamma), bool(self.linear or self.gamma == 1.0)
 
     def pressure(self, rho):
         return _vectorised(pressure, rho, self.args)

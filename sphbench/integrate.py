@@ -35,10 +35,18 @@ class InstabilityError(RuntimeError):
         self.time = float(time)
         self.value = None if value is None else float(value)
         self.limit = limit
-        detail = f" ({value:.6g}, allowed {limit})" if value is not None and limit is not None else ""
-        super().__init__(
-            f"unstable at step {self.step}, t = {self.time:.6g} s: {what}{detail} at particle {self.particle}, "
-            f"position ({self.position[0]:.6g}, {self.position[1]:.6g}) m")
+        super().__init__(self._message())
+
+    def _message(self):
+        shown = self.value is not None and self.limit is not None
+        detail = f" ({self.value:.6g}, allowed {self.limit})" if shown else ""
+        return (f"unstable at step {self.step}, t = {self.time:.6g} s: {self.what}{detail} at particle "
+                f"{self.particle}, position ({self.position[0]:.6g}, {self.position[1]:.6g}) m")
+
+    def renumbered(self, ids):
+        """The same report with the particle named by its scene index (the solver re-sorts particles)."""
+        return InstabilityError(self.what, ids[self.particle], self.position, self.step, self.time, self.value,
+                                self.limit)
 
     def to_dict(self) -> dict:
         return {"what": self.what, "particle": self.particle, "position": list(self.position), "step": self.step,
@@ -78,16 +86,18 @@ class StabilityMonitor:
         self.walls = walls
         self.reflections = 0
 
-    def reflect(self, state, t):
-        """Send particles that grazed less than the wall tolerance behind a wall back (see walls.py)."""
+    def reflect(self, state, t, previous, t_previous):
+        """Send particles that grazed less than the wall tolerance behind a wall since ``previous`` back."""
         if self.walls.walls:
+            origin0, _, _ = self.walls.state(t_previous)
             origin, wvel, _ = self.walls.state(t)
             x, y, u, v, _ = state
-            self.reflections += reflect_shallow_crossings(x, y, u, v, origin, self.walls.tangent, self.walls.normal,
-                                                          self.walls.length, wvel,
-                                                          self.scene.scheme.wall_tolerance * self.scene.dx)
+            self.reflections += reflect_shallow_crossings(
+                previous[0], previous[1], origin0, x, y, u, v, origin, self.walls.tangent, self.walls.normal,
+                self.walls.length, wvel, self.scene.scheme.wall_tolerance * self.scene.dx)
 
-    def check(self, state, step, t):
+    def check(self, state, step, t, previous=None, t_previous=None):
+        """Raise InstabilityError if ``state`` is out of bounds, or crossed a wall since ``previous``."""
         x, y, u, v, rho = state
         sc = self.scene.scheme
         eos = self.scene.eos
@@ -97,9 +107,11 @@ class StabilityMonitor:
             limit = {DENSITY: list(sc.density_band), SPEED: sc.max_mach}.get(code)
             shown = value if code in (DENSITY, SPEED) else None
             raise InstabilityError(_WHAT[code], k, (x[k], y[k]), step, t, shown, limit)
-        if self.walls.walls:
+        if self.walls.walls and previous is not None:
+            origin0, _, _ = self.walls.state(t_previous)
             origin, _, _ = self.walls.state(t)
-            i, w = first_wall_crossing(x, y, origin, self.walls.tangent, self.walls.normal, self.walls.length,
+            i, w = first_wall_crossing(previous[0], previous[1], origin0, x, y, origin, self.walls.tangent,
+                                       self.walls.normal, self.walls.length,
                                        self.scene.scheme.wall_tolerance * self.scene.dx)
             if i >= 0:
                 raise InstabilityError(f"particle crossed wall {self.walls.walls[w].name or w!r}", i,

@@ -107,7 +107,7 @@ class Kernel:
         """grad W at the offset (dx, dy) = x_i - x_j, returned as (gx, gy)."""
         dx = np.asarray(dx, dtype=np.float64)
         dy = np.asarray(dy, dtype=np.float64)
-        f = _f_array(np.hypot(dx, dy), float(eps), self.kind)
+        f = _f_array(np.atleast_1d(np.hypot(dx, dy)), float(eps), self.kind).reshape(np.shape(dx))
         return f * dx, f * dy
 
 

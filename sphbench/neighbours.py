@@ -33,7 +33,8 @@ def grid_bounds(x, y, cell_size):
             ymax = max(ymax, y[k])
     if xmin > xmax:  # no finite position at all
         return 0.0, 0.0, cell_size, 1, 1
-    size = cell_size
+    # a hair wider than asked, so that a pair closer than cell_size by round-off never sits two cells apart
+    size = cell_size * (1.0 + 1e-12)
     ncx = int((xmax - xmin) / size) + 1
     ncy = int((ymax - ymin) / size) + 1
     limit = _MAX_CELLS_PER_PARTICLE * x.size + 1024

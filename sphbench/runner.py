@@ -104,7 +104,6 @@ def simulate(scene, *, case="", parameters=None, progress=None) -> RunResult:
     # the first evaluation, output and check compile (or load from numba's cache) every kernel: set-up time
     solver.derivatives(0.0, state)
     solver.rhs_evaluations = 0
-    monitor.check(state, 0, 0.0)
     t = 0.0
     step = 0
     output(t)
@@ -118,6 +117,7 @@ def simulate(scene, *, case="", parameters=None, progress=None) -> RunResult:
     loop0 = time.perf_counter()
     tiny = 1e-9 * dt
     try:
+        monitor.check(state, 0, 0.0)  # a bad initial state is reported like any other instability
         while t < scene.t_end - tiny:
             if step % scene.scheme.reorder_every == 0:
                 perm = spatial_order(state[0], state[1], scene.support)
@@ -129,8 +129,8 @@ def simulate(scene, *, case="", parameters=None, progress=None) -> RunResult:
                 h = min(h, pending_snaps[0] - t)  # land exactly on a requested snapshot time
             new_state = rk4_step(solver.derivatives, t, state, h)
             if np.isfinite(new_state).all():
-                monitor.reflect(new_state, t + h)
-            monitor.check(new_state, step + 1, t + h)
+                monitor.reflect(new_state, t + h, state, t)
+            monitor.check(new_state, step + 1, t + h, state, t)
             state = new_state
             t += h
             step += 1
@@ -142,7 +142,7 @@ def simulate(scene, *, case="", parameters=None, progress=None) -> RunResult:
                 pending_snaps.pop(0)
             bar.update(t, step)
     except InstabilityError as err:
-        diagnosis = err.to_dict()
+        diagnosis = err.renumbered(ids).to_dict()
     finally:
         bar.close(t)
     loop_time = time.perf_counter() - loop0

@@ -434,21 +434,36 @@ def convex_zone_tags(x, y, origin, tang, length, cc_point, cc_walls, radius):
     return tags
 
 
+@nb.njit(cache=True, inline="always")
+def _crossed(i, w, x0, y0, origin0, x1, y1, origin1, tang, nrm, length):
+    """Signed distance now if particle i went from in front of wall w to behind it, else +inf."""
+    d0 = (x0[i] - origin0[w, 0]) * nrm[w, 0] + (y0[i] - origin0[w, 1]) * nrm[w, 1]
+    d1 = (x1[i] - origin1[w, 0]) * nrm[w, 0] + (y1[i] - origin1[w, 1]) * nrm[w, 1]
+    if d0 >= 0.0 and d1 < 0.0 and _on_segment(x1[i], y1[i], origin1[w, 0], origin1[w, 1], tang[w, 0], tang[w, 1],
+                                               length[w]):
+        return d1
+    return math.inf
+
+
 @nb.njit(cache=True)
-def first_wall_crossing(x, y, origin, tang, nrm, length, tolerance):
-    """(particle, wall) of the first particle more than ``tolerance`` behind a wall it projects on, or (-1, -1)."""
-    for i in range(x.size):
-        for w in range(origin.shape[0]):
-            d = (x[i] - origin[w, 0]) * nrm[w, 0] + (y[i] - origin[w, 1]) * nrm[w, 1]
-            if d < -tolerance and d > -length[w] and _on_segment(x[i], y[i], origin[w, 0], origin[w, 1], tang[w, 0],
-                                                          tang[w, 1], length[w]):
+def first_wall_crossing(x0, y0, origin0, x1, y1, origin1, tang, nrm, length, tolerance):
+    """(particle, wall) of the first particle that went from in front of a wall (state 0) to more than
+    ``tolerance`` behind it (state 1), projecting on the segment; (-1, -1) if none.
+
+    Comparing the two states, not the new one alone, keeps fluid that merely lies beyond a wall's line
+    (above a submerged plate, on the far side of a baffle) from counting as a crossing.
+    """
+    for i in range(x1.size):
+        for w in range(origin1.shape[0]):
+            if _crossed(i, w, x0, y0, origin0, x1, y1, origin1, tang, nrm, length) < -tolerance:
                 return i, w
     return -1, -1
 
 
 @nb.njit(cache=True)
-def reflect_shallow_crossings(x, y, u, v, origin, tang, nrm, length, wvel, depth):
-    """Mirror back into the fluid any particle less than ``depth`` behind a wall; returns how many.
+def reflect_shallow_crossings(x0, y0, origin0, x, y, u, v, origin, tang, nrm, length, wvel, depth):
+    """Mirror back into the fluid any particle that crossed a wall since state 0 (positions x0, y0, walls at
+    origin0) and is less than ``depth`` behind it; returns how many.
 
     Mirror ghosts exert no normal force on a particle that reaches the wall itself (the pair gradient
     vanishes with the distance), so a lone particle (a dam-break toe) can graze through. Reflecting it,
@@ -457,9 +472,8 @@ def reflect_shallow_crossings(x, y, u, v, origin, tang, nrm, length, wvel, depth
     count = 0
     for i in range(x.size):
         for w in range(origin.shape[0]):
-            d = (x[i] - origin[w, 0]) * nrm[w, 0] + (y[i] - origin[w, 1]) * nrm[w, 1]
-            if -depth < d < 0.0 and _on_segment(x[i], y[i], origin[w, 0], origin[w, 1], tang[w, 0], tang[w, 1],
-                                                 length[w]):
+            d = _crossed(i, w, x0, y0, origin0, x, y, origin, tang, nrm, length)
+            if -depth < d < 0.0:  # d is +inf unless the particle crossed
                 x[i] -= 2.0 * d * nrm[w, 0]
                 y[i] -= 2.0 * d * nrm[w, 1]
                 un = (u[i] - wvel[w, 0]) * nrm[w, 0] + (v[i] - wvel[w, 1]) * nrm[w, 1]

@@ -91,6 +91,7 @@ def scheme_parameters(dx: float, cfl: float, t_end: float, diffusion="rusanov", 
     return (
         Parameter("dx", dx, "m", "initial particle spacing", low=0.0),
         Parameter("cfl", cfl, "", "CFL number dt c0 / eps (thesis eq. 3.1)", low=0.0, high=2.0),
+        Parameter("dt", 0.0, "s", "given time step; 0 = from the CFL number", low=0.0, low_inclusive=True),
         Parameter("t_end", t_end, "s", "simulated duration", low=0.0),
         Parameter("kernel", "gaussian", "", "smoothing kernel", choices=tuple(KERNELS)),
         Parameter("kappa", 1.33, "", "eps / dx", low=0.5, high=3.0, low_inclusive=True),
@@ -113,7 +114,8 @@ def snapshot_times(params) -> tuple:
 
 def scheme_from(params) -> Scheme:
     return Scheme(kernel=params["kernel"], kappa=params["kappa"], diffusion=params["diffusion"],
-                  delta=params["delta"], viscosity=params["viscosity"], cfl=params["cfl"])
+                  delta=params["delta"], viscosity=params["viscosity"], cfl=params["cfl"],
+                  dt=params["dt"] or None)
 
 
 def water(c0: float, params) -> EquationOfState:
