@@ -33,9 +33,11 @@ def main(dx=0.0125):
         "rusanov + viscosity": {"viscosity": 0.05},
         "delta-SPH": {"diffusion": "delta"},
         "delta-SPH + viscosity": {"diffusion": "delta", "viscosity": 0.05},
+        "rusanov, no gravity": {"_gravity": False},
         "no gravity, no diffusion": {"diffusion": "none", "_gravity": False},
     }
     times = {}
+    memory = {}
     for label, over in variants.items():
         over = dict(over)
         gravity = over.pop("_gravity", True)
@@ -47,18 +49,22 @@ def main(dx=0.0125):
         state = np.stack((p.x, p.y, p.u, p.v, p.rho))
         solver.derivatives(0.0, state)
         times[label] = best_time(lambda: solver.derivatives(0.0, state))
+        memory[label] = solver.workspace_bytes / p.count
         if label == "rusanov":
             nbh = solver.neighbourhood(0.0, state)
             args = (nbh.n_fluid, nbh.rank, nbh.x, nbh.y, nbh.vol, nbh.start, *nbh.grid, solver.eps, solver.kind,
                     solver.radius)
             kernel_gradient_sum(*args)
             times["bare pair loop"] = best_time(lambda: kernel_gradient_sum(*args))
+            memory["bare pair loop"] = nbh.nbytes() / p.count
     n = p.count
     base = times["no diffusion"]
     print(f"{n} fluid particles, dx = {dx}")
-    print(f"{'variant':<26}{'ms/RHS':>9}{'Mparticle/s':>13}{'vs no diffusion':>17}{'bare/this':>11}")
+    print(f"{'variant':<26}{'ms/RHS':>9}{'Mparticle/s':>13}{'vs no diffusion':>17}{'this/bare rate':>16}"
+          f"{'bytes/particle':>16}")
     for label, t in times.items():
-        print(f"{label:<26}{t * 1e3:9.2f}{n / t / 1e6:13.3f}{t / base:17.2f}{times['bare pair loop'] / t:11.2f}")
+        print(f"{label:<26}{t * 1e3:9.2f}{n / t / 1e6:13.3f}{t / base:17.2f}{times['bare pair loop'] / t:16.2f}"
+              f"{memory[label]:16.0f}")
 
 
 if __name__ == "__main__":

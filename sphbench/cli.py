@@ -117,6 +117,9 @@ def _print_metrics(metrics, stream=sys.stdout):
         ref = "" if m.get("reference") is None else f" (reference {m['reference']:.6g})"
         val = "nan" if m.get("value") is None else f"{m['value']:.6g}"
         err = "nan" if m.get("error") is None else f"{m['error']:.4g}"
+        if m.get("tolerance") is None:  # a value reported without a pass/fail bar
+            print(f"  ----  {m['name']:<20} value {val}{ref}  (reported)", file=stream)
+            continue
         mark = "PASS" if m.get("passed") else "FAIL"
         print(f"  {mark}  {m['name']:<20} value {val}{ref}  error {err} <= {m['tolerance']:.4g}?", file=stream)
 

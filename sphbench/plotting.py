@@ -40,8 +40,8 @@ def plot_result(result, outdir) -> list[Path]:
         fig, ax = plt.subplots(figsize=(7, 4))
         for k, label in enumerate(series.columns):
             ax.plot(series.time, series.as_2d()[:, k], label=f"SPH {label}")
-        for t_ref, v_ref, label in references.get(name, []):
-            ax.plot(t_ref, v_ref, "k.", ms=3, label=label)
+        for (t_ref, v_ref, label), style in zip(references.get(name, []), ("k.", "r--", "g:", "m-.")):
+            ax.plot(t_ref, v_ref, style, ms=3, label=label)
         ax.set_xlabel("t (s)")
         ax.set_ylabel(f"{name} ({series.unit})" if series.unit else name)
         ax.set_title(f"{result.case}: {name}")

@@ -106,6 +106,10 @@ class Neighbourhood:
     ghost_source: np.ndarray
     ghost_map: np.ndarray
 
+    def nbytes(self) -> int:
+        """Memory held by this neighbourhood's arrays."""
+        return sum(v.nbytes for v in vars(self).values() if isinstance(v, np.ndarray))
+
     @property
     def visibility(self):
         return None if self.tags is None else (self.fluid_tags, self.tags)
@@ -129,6 +133,7 @@ class Solver:
         self.delta_coef = scene.scheme.delta * c0 * self.eps if f.diffusion == "delta" else None
         self.mass = scene.particles.mass.copy()
         self.rhs_evaluations = 0
+        self.workspace_bytes = 0  # arrays allocated by the last evaluation (what a feature costs in memory)
 
     def neighbourhood(self, t, state) -> Neighbourhood:
         x, y, u, v, rho = state
@@ -169,4 +174,7 @@ class Solver:
                                 self.eps, self.kind, self.radius, self.gravity, rusanov, delta, self.viscosity,
                                 nb_.visibility, *self.eos_args)
         self.rhs_evaluations += 1
+        self.workspace_bytes = nb_.nbytes() + sum(a.nbytes for a in (rusanov, drho, du, dv) if a is not None)
+        if delta is not None:
+            self.workspace_bytes += delta[1].nbytes + delta[2].nbytes + gx.nbytes + gy.nbytes
         return np.stack((state[U], state[V], du, dv, drho)), nb_
