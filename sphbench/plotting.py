@@ -79,4 +79,5 @@ def plot_result(result, outdir) -> list[Path]:
         ax.set_aspect("equal")
         ax.set_title(f"{result.case}: particles at t = {result.t_reached:.3f} s")
         paths.append(_save(fig, outdir / f"{result.case}_snapshot.png"))
+    paths += case.extra_plots(result, outdir, _save)
     return paths

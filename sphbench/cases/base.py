@@ -175,6 +175,10 @@ class Case:
         """Reference curves to draw beside probe series: {probe: [(t, values, label), ...]}."""
         return {}
 
+    def extra_plots(self, result, outdir, save) -> list:
+        """Case-specific figures (``save(fig, path)`` writes one); the paths written."""
+        return []
+
     def describe(self) -> dict:
         return {"name": self.name, "summary": self.summary, "reference": self.reference,
                 "parameters": [p.describe() for p in self.parameters], "ladders": self.ladders,

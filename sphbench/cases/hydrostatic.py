@@ -78,6 +78,33 @@ class HydrostaticCase(Case):
                      gravity=(0.0, -G), scheme=scheme_from(params), probes=probes, snapshot_times=snapshot_times(params),
                      output_interval=params["t_end"] / 100.0, metadata={"case": self.name})
 
+    def exact_wall_force(self, params):
+        """Integral of the exact pressure over the depth (N/m)."""
+        ref = self.reference_for(params)
+        y = np.linspace(0.0, params["depth"], 2001)
+        return float(np.trapezoid(ref.pressure(y), y))
+
+    def reference_curves(self, result):
+        params = result.parameters
+        t = result.probes["surface"].time
+        return {"left_wall_force": [(t, np.full(t.size, self.exact_wall_force(params)), "exact hydrostatic force")],
+                "surface": [(t, np.full(t.size, params["depth"]), "still-water depth H")]}
+
+    def extra_plots(self, result, outdir, save):
+        import matplotlib.pyplot as plt
+        params = result.parameters
+        fin = result.final_state
+        eos = water(self.sound_speed(params), params)
+        y = np.linspace(0.0, params["depth"], 200)
+        fig, ax = plt.subplots(figsize=(5, 6))
+        ax.plot(eos.pressure(fin["rho"]), fin["y"], ".", ms=3, label=f"SPH particles, t = {result.t_reached:.3g} s")
+        ax.plot(self.reference_for(params).pressure(y), y, "k-", label="exact (Tait)")
+        ax.set_xlabel("P (Pa)")
+        ax.set_ylabel("y (m)")
+        ax.legend(fontsize=8)
+        ax.grid(alpha=0.3)
+        return [save(fig, outdir / f"{self.name}_pressure_profile.png")]
+
     def score(self, result):
         params = result.parameters
         H, dx = params["depth"], params["dx"]
@@ -91,8 +118,7 @@ class HydrostaticCase(Case):
         scale = 1000.0 * G * H
         p_err = float(np.sqrt(np.mean((p_sph - p_exact) ** 2)) / scale)
         speed = float(np.hypot(fin["u"], fin["v"]).max() / math.sqrt(G * H))
-        y = np.linspace(0.0, H, 2001)
-        f_exact = float(np.trapezoid(ref.pressure(y), y))
+        f_exact = self.exact_wall_force(params)
         force = result.probes["left_wall_force"].values[-1, 0]
         surface = result.probes["surface"].values[-1, 0]
         return [
