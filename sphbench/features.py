@@ -22,6 +22,7 @@ class Features:
     moving_walls: bool
     concave_corners: bool
     convex_corners: bool
+    energy_budget: bool = False   # the pair loop also returns the power of walls, viscosity and diffusion
 
     @classmethod
     def from_scene(cls, scene) -> "Features":
@@ -36,6 +37,7 @@ class Features:
             moving_walls=wallset.moving,
             concave_corners=_has_concave_corner(wallset, scene.support),
             convex_corners=bool(wallset.convex),
+            energy_budget=scene.energy_budget,
         )
 
     def as_dict(self) -> dict:

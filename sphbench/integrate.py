@@ -85,16 +85,20 @@ class StabilityMonitor:
         self.scene = scene
         self.walls = walls
         self.reflections = 0
+        self.reflection_energy = 0.0  # J/m given to the fluid by reflections (the energy budget's share)
 
-    def reflect(self, state, t, previous, t_previous):
+    def reflect(self, state, t, previous, t_previous, mass):
         """Send particles that grazed less than the wall tolerance behind a wall since ``previous`` back."""
         if self.walls.walls:
             origin0, _, _ = self.walls.state(t_previous)
             origin, wvel, _ = self.walls.state(t)
             x, y, u, v, _ = state
-            self.reflections += reflect_shallow_crossings(
+            g = self.scene.gravity
+            count, energy = reflect_shallow_crossings(
                 previous[0], previous[1], origin0, x, y, u, v, origin, self.walls.tangent, self.walls.normal,
-                self.walls.length, wvel, self.scene.scheme.wall_tolerance * self.scene.dx)
+                self.walls.length, wvel, self.scene.scheme.wall_tolerance * self.scene.dx, mass, g[0], g[1])
+            self.reflections += count
+            self.reflection_energy += energy
 
     def check(self, state, step, t, previous=None, t_previous=None):
         """Raise InstabilityError if ``state`` is out of bounds, or crossed a wall since ``previous``."""

@@ -29,8 +29,8 @@ from .neighbours import cell_coords
 
 @nb.njit(cache=True, parallel=True)
 def pair_rhs(n_fluid, rank, xs, ys, us, vs, rhos, ps, vols, start, xmin, ymin, size, ncx, ncy, eps, kind,
-             radius, gravity, rusanov, delta, viscosity, visibility, rho0, c0, gamma, linear):
-    """Time derivatives (drho, du, dv) of the fluid particles.
+             radius, gravity, rusanov, delta, viscosity, visibility, budget, rho0, c0, gamma, linear):
+    """Time derivatives (drho, du, dv) of the fluid particles, and their energy budget when asked.
 
     The particle arrays (``xs`` ...) hold fluid particles and ghosts sorted by cell; fluid particle i sits at
     ``rank[i]``. Optional arguments (None when unused):
@@ -39,10 +39,19 @@ def pair_rhs(n_fluid, rank, xs, ys, us, vs, rhos, ps, vols, start, xmin, ymin, s
       delta      (delta * c0 * eps, grad_x, grad_y): renormalised density gradients of all sorted particles
       viscosity  alpha * eps * c0 * rho0
       visibility (fluid zone tags, tags of the sorted particles): the convex-corner visibility rule
+      budget     ``order`` (sorted index -> combined index, ghosts >= n_fluid): also return, per fluid
+                 particle, the power its pairs put into the fluid's energy E = kinetic + potential + internal:
+                 through ghosts (the walls' work), through fluid-fluid viscosity, and through the density
+                 diffusion (m P / rho^2 D). Fluid-fluid pressure pairs cancel exactly in E (sigma = 1 form),
+                 so dE/dt is the sum of these three.
     """
     drho = np.empty(n_fluid)
     du = np.empty(n_fluid)
     dv = np.empty(n_fluid)
+    nb_budget = n_fluid if budget is not None else 0
+    p_wall = np.zeros(nb_budget)
+    p_visc = np.zeros(nb_budget)
+    p_diff = np.zeros(nb_budget)
     r2max = radius * radius
     reg = 0.01 * eps * eps
     for i in nb.prange(n_fluid):
@@ -89,10 +98,19 @@ def pair_rhs(n_fluid, rank, xs, ys, us, vs, rhos, ps, vols, start, xmin, ymin, s
                     pp = (pi + ps[s]) * vj
                     ax -= pp * gwx
                     ay -= pp * gwy
+                    pij = 0.0
                     if viscosity is not None:
                         pij = (dux * dx + duy * dy) / (r2 + reg) * vj
                         vx += pij * gwx
                         vy += pij * gwy
+                    if budget is not None:
+                        voli = vols[si]
+                        u_dot_gw = ui * gwx + vi * gwy
+                        visc_power = voli * viscosity * pij * u_dot_gw if viscosity is not None else 0.0
+                        if budget[s] >= n_fluid:  # a ghost: the wall acts on the fluid
+                            p_wall[i] += visc_power - voli * vj * (ps[s] * u_dot_gw + pi * (us[s] * gwx + vs[s] * gwy))
+                        else:
+                            p_visc[i] += visc_power
                     if rusanov is not None:
                         cij = max(rusanov[si], rusanov[s])
                         jump = rhos[s] - rhoi
@@ -105,6 +123,8 @@ def pair_rhs(n_fluid, rank, xs, ys, us, vs, rhos, ps, vols, start, xmin, ymin, s
                         psi = delta[0] * (2.0 * (rhos[s] - rhoi) / r + gsum)
                         diff -= psi * r * f * vj
         drho[i] = rhoi * cont + diff
+        if budget is not None:
+            p_diff[i] = vols[si] * pi / rhoi * diff
         ax /= rhoi
         ay /= rhoi
         if viscosity is not None:
@@ -115,7 +135,7 @@ def pair_rhs(n_fluid, rank, xs, ys, us, vs, rhos, ps, vols, start, xmin, ymin, s
             ay += gravity[1]
         du[i] = ax
         dv[i] = ay
-    return drho, du, dv
+    return drho, du, dv, p_wall, p_visc, p_diff
 
 
 @nb.njit(cache=True, parallel=True)

@@ -246,6 +246,7 @@ DIAGNOSTIC_COLUMNS = {
     "density_range": (["rho_min", "rho_max"], "kg/m^3"),
     "ghosts": (["ghosts"], ""),
 }
+BUDGET_COLUMNS = (["wall_work", "viscous_work", "diffusion_work", "reflection_work"], "J/m")
 
 
 def diagnostics(ctx: ProbeContext) -> dict:

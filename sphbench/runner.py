@@ -13,7 +13,7 @@ import numpy as np
 
 from .integrate import InstabilityError, StabilityMonitor, rk4_step
 from .neighbours import spatial_order
-from .probes import DIAGNOSTIC_COLUMNS, ProbeContext, diagnostics
+from .probes import BUDGET_COLUMNS, DIAGNOSTIC_COLUMNS, ProbeContext, diagnostics
 from .result import RunResult, Series, Snapshot, machine_info
 from .solver import Solver
 
@@ -21,26 +21,55 @@ from .solver import Solver
 class _Recorder:
     """Accumulates probe and diagnostic rows at output times."""
 
-    def __init__(self, probes):
+    def __init__(self, probes, budget):
         self.probes = probes
         self.times = []
         self.rows = {p.name: [] for p in probes}
-        self.diag = {k: [] for k in DIAGNOSTIC_COLUMNS}
+        self.columns = dict(DIAGNOSTIC_COLUMNS)
+        if budget:
+            self.columns["energy_budget"] = BUDGET_COLUMNS
+        self.diag = {k: [] for k in self.columns}
 
-    def record(self, ctx):
+    def record(self, ctx, work=None):
         self.times.append(ctx.t)
         for p in self.probes:
             self.rows[p.name].append(np.asarray(p.evaluate(ctx), float))
         for key, row in diagnostics(ctx).items():
             self.diag[key].append(row)
+        if work is not None:
+            self.diag["energy_budget"].append(work.copy())
 
     def series(self):
         t = np.asarray(self.times)
         probes = {p.name: Series(p.name, t, np.vstack(self.rows[p.name]), p.columns, p.unit, p.description)
                   for p in self.probes}
-        diags = {k: Series(k, t, np.vstack(rows), DIAGNOSTIC_COLUMNS[k][0], DIAGNOSTIC_COLUMNS[k][1])
+        diags = {k: Series(k, t, np.vstack(rows), self.columns[k][0], self.columns[k][1])
                  for k, rows in self.diag.items()}
         return probes, diags
+
+
+class _BudgetedStep:
+    """RK4 step that also integrates the energy budget's powers with the same weights (fourth order)."""
+
+    def __init__(self, solver):
+        self.solver = solver
+        self.work = np.zeros(3)
+        self._stages = []
+
+    def derivatives(self, t, state):
+        out = self.solver.derivatives(t, state)
+        self._stages.append(self.solver.power)
+        return out
+
+    def step(self, t, state, dt):
+        self._stages = []
+        new = rk4_step(self.derivatives, t, state, dt)
+        p1, p2, p3, p4 = self._stages
+        self._pending = dt / 6.0 * (p1 + 2.0 * p2 + 2.0 * p3 + p4)
+        return new
+
+    def accept(self):
+        self.work += self._pending
 
 
 class _Progress:
@@ -88,7 +117,8 @@ def simulate(scene, *, case="", parameters=None, progress=None) -> RunResult:
     state = np.stack((p.x, p.y, p.u, p.v, p.rho)).astype(np.float64)
     ids = np.arange(p.count)
     dt = scene.time_step()
-    recorder = _Recorder(scene.probes)
+    budget = _BudgetedStep(solver) if solver.features.energy_budget else None
+    recorder = _Recorder(scene.probes, budget is not None)
     snapshots = []
     pending_snaps = sorted(scene.snapshot_times)
     ghosts_total = 0.0
@@ -97,7 +127,8 @@ def simulate(scene, *, case="", parameters=None, progress=None) -> RunResult:
     def output(t):
         nonlocal ghosts_total, outputs
         nbh = solver.neighbourhood(t, state)
-        recorder.record(ProbeContext(t, state, nbh, solver))
+        work = None if budget is None else np.append(budget.work, monitor.reflection_energy)
+        recorder.record(ProbeContext(t, state, nbh, solver), work)
         ghosts_total += nbh.n_ghosts
         outputs += 1
 
@@ -127,11 +158,16 @@ def simulate(scene, *, case="", parameters=None, progress=None) -> RunResult:
             h = min(dt, scene.t_end - t)
             if pending_snaps and pending_snaps[0] - t > tiny:
                 h = min(h, pending_snaps[0] - t)  # land exactly on a requested snapshot time
-            new_state = rk4_step(solver.derivatives, t, state, h)
+            if budget is None:
+                new_state = rk4_step(solver.derivatives, t, state, h)
+            else:
+                new_state = budget.step(t, state, h)
             if np.isfinite(new_state).all():
-                monitor.reflect(new_state, t + h, state, t)
+                monitor.reflect(new_state, t + h, state, t, solver.mass)
             monitor.check(new_state, step + 1, t + h, state, t)
             state = new_state
+            if budget is not None:
+                budget.accept()
             t += h
             step += 1
             if t >= next_output - tiny:

@@ -139,6 +139,7 @@ class Scene:
     output_interval: float | None = None               # probe sampling period (s); default t_end / 200
     snapshot_times: tuple[float, ...] = ()
     metadata: dict = field(default_factory=dict)       # case-specific description for the result file
+    energy_budget: bool = False                        # record the work of walls, viscosity and diffusion
 
     def __post_init__(self):
         _finite_positive("dx", self.dx)

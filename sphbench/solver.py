@@ -134,6 +134,7 @@ class Solver:
         self.mass = scene.particles.mass.copy()
         self.rhs_evaluations = 0
         self.workspace_bytes = 0  # arrays allocated by the last evaluation (what a feature costs in memory)
+        self.power = None         # (walls, viscosity, diffusion) power into the fluid's energy, when budgeted
 
     def neighbourhood(self, t, state) -> Neighbourhood:
         x, y, u, v, rho = state
@@ -170,9 +171,12 @@ class Solver:
                                                    self.eps, self.kind, self.radius, nb_.visibility)
             ggx, ggy = _map_ghost_gradients(gx, gy, nb_.ghost_source, nb_.ghost_map)
             delta = (self.delta_coef, np.concatenate((gx, ggx))[nb_.order], np.concatenate((gy, ggy))[nb_.order])
-        drho, du, dv = pair_rhs(nb_.n_fluid, nb_.rank, nb_.x, nb_.y, nb_.u, nb_.v, nb_.rho, nb_.p, nb_.vol, *cells,
-                                self.eps, self.kind, self.radius, self.gravity, rusanov, delta, self.viscosity,
-                                nb_.visibility, *self.eos_args)
+        budget = nb_.order if f.energy_budget else None
+        drho, du, dv, p_wall, p_visc, p_diff = pair_rhs(
+            nb_.n_fluid, nb_.rank, nb_.x, nb_.y, nb_.u, nb_.v, nb_.rho, nb_.p, nb_.vol, *cells, self.eps, self.kind,
+            self.radius, self.gravity, rusanov, delta, self.viscosity, nb_.visibility, budget, *self.eos_args)
+        if budget is not None:
+            self.power = np.array([p_wall.sum(), p_visc.sum(), p_diff.sum()])
         self.rhs_evaluations += 1
         self.workspace_bytes = nb_.nbytes() + sum(a.nbytes for a in (rusanov, drho, du, dv) if a is not None)
         if delta is not None:

@@ -461,24 +461,28 @@ def first_wall_crossing(x0, y0, origin0, x1, y1, origin1, tang, nrm, length, tol
 
 
 @nb.njit(cache=True)
-def reflect_shallow_crossings(x0, y0, origin0, x, y, u, v, origin, tang, nrm, length, wvel, depth):
+def reflect_shallow_crossings(x0, y0, origin0, x, y, u, v, origin, tang, nrm, length, wvel, depth, mass, gx, gy):
     """Mirror back into the fluid any particle that crossed a wall since state 0 (positions x0, y0, walls at
-    origin0) and is less than ``depth`` behind it; returns how many.
+    origin0) and is less than ``depth`` behind it; returns how many, and the kinetic plus potential energy
+    (J/m) the reflections gave the fluid (nonzero at a moving wall) for the energy budget.
 
     Mirror ghosts exert no normal force on a particle that reaches the wall itself (the pair gradient
     vanishes with the distance), so a lone particle (a dam-break toe) can graze through. Reflecting it,
     position and normal velocity relative to the wall, is elastic; a deeper crossing is left to the monitor.
     """
     count = 0
+    energy = 0.0
     for i in range(x.size):
         for w in range(origin.shape[0]):
             d = _crossed(i, w, x0, y0, origin0, x, y, origin, tang, nrm, length)
             if -depth < d < 0.0:  # d is +inf unless the particle crossed
+                before = 0.5 * (u[i] * u[i] + v[i] * v[i]) - (gx * x[i] + gy * y[i])
                 x[i] -= 2.0 * d * nrm[w, 0]
                 y[i] -= 2.0 * d * nrm[w, 1]
                 un = (u[i] - wvel[w, 0]) * nrm[w, 0] + (v[i] - wvel[w, 1]) * nrm[w, 1]
                 if un < 0.0:
                     u[i] -= 2.0 * un * nrm[w, 0]
                     v[i] -= 2.0 * un * nrm[w, 1]
+                energy += mass[i] * (0.5 * (u[i] * u[i] + v[i] * v[i]) - (gx * x[i] + gy * y[i]) - before)
                 count += 1
-    return count
+    return count, energy

@@ -202,7 +202,7 @@ def test_monitor_tolerates_and_reflects_a_graze():
     state[1, 0] = -depth
     state[3, 0] = -0.3
     monitor.check(state, 1, 0.01, previous, 0.0)  # within the tolerance: no error
-    monitor.reflect(state, 0.01, previous, 0.0)
+    monitor.reflect(state, 0.01, previous, 0.0, scene.particles.mass)
     assert state[1, 0] == pytest.approx(depth)
     assert state[3, 0] == pytest.approx(0.3)
     assert monitor.reflections == 1

@@ -415,3 +415,38 @@ def test_viscosity_dissipates_energy():
     kin0 = result.diagnostics["energy"].values[0, 0]
     assert np.all(np.diff(total) < 1e-6 * kin0)  # never gains energy
     assert total[-1] < total[0] - 0.02 * kin0
+
+
+def _budget_run(diffusion, viscosity, motion=None, t_end=0.3):
+    """Water at rest in a box with a wall pushed inwards: the energy budget must close."""
+    from sphbench.runner import simulate
+    from sphbench.walls import ConstantVelocity, Wall
+    dx = 0.05
+    xs = np.arange(0.5 * dx, 1.0, dx)
+    ys = np.arange(0.5 * dx, 0.5, dx)
+    p = Particles.lattice(xs, ys, dx, 1000.0)
+    walls = [Wall((0.0, 0.0), (1.0, 0.0), name="bottom"), Wall((1.0, 0.0), (1.0, 2.0), name="right"),
+             Wall((0.0, 2.0), (0.0, 0.0), motion=motion or ConstantVelocity((0.3, 0.0)), name="pusher")]
+    scene = Scene(name="budget", particles=p, eos=EquationOfState(1000.0, 20.0, 7.0), dx=dx, t_end=t_end,
+                  domain=(-0.5, 1.5, -0.5, 2.5), walls=walls, gravity=(0.0, -9.81),
+                  scheme=Scheme(diffusion=diffusion, viscosity=viscosity, cfl=0.5), energy_budget=True)
+    r = simulate(scene, progress=False)
+    assert r.stable, r.diagnosis
+    energy = r.diagnostics["energy"].values[:, 3]
+    work = r.diagnostics["energy_budget"].values
+    return energy, work
+
+
+@pytest.mark.parametrize("diffusion,viscosity", [("none", 0.0), ("rusanov", 0.0), ("delta", 0.05)])
+def test_energy_budget_closes(diffusion, viscosity):
+    """dE/dt = walls' power + viscous power + diffusion power exactly (the fluid-fluid pressure pairs cancel
+    in the sigma = 1 form); integrated with RK4's weights the residual is time-integration error only."""
+    energy, work = _budget_run(diffusion, viscosity)
+    pushed = work[-1, 0]
+    assert pushed > 0  # the pusher does work on the water
+    residual = np.abs(energy - energy[0] - work.sum(axis=1)).max()
+    assert residual < 1e-3 * abs(pushed)
+    if viscosity:
+        assert work[-1, 1] < 0  # viscosity only dissipates
+    if diffusion == "none":
+        assert work[-1, 2] == 0.0

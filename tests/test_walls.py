@@ -423,9 +423,13 @@ def test_reflect_shallow_crossings():
     v = np.array([-1.0, -1.0, -1.0, 0.9])  # particle 3 already moves away from the wall faster than it
     before_origin, _, _ = ws.state(t - 0.01)
     x0, y0 = x.copy(), np.full(4, 0.3)  # all in front of the wall before the step
-    count = reflect_shallow_crossings(x0, y0, before_origin, x, y, u, v, origin, ws.tangent, ws.normal, ws.length,
-                                      wvel, 0.02)
+    mass = np.array([2.0, 1.0, 1.0, 3.0])
+    count, energy = reflect_shallow_crossings(x0, y0, before_origin, x, y, u, v, origin, ws.tangent, ws.normal,
+                                              ws.length, wvel, 0.02, mass, 0.0, -9.81)
     assert count == 2
+    # particle 0: v -1 -> 2 and y 0.09 -> 0.11; particle 3: y 0.098 -> 0.102 at its own speed
+    gained = 2.0 * (0.5 * (2.0**2 - 1.0**2) + 9.81 * 0.02) + 3.0 * 9.81 * 0.004
+    assert energy == pytest.approx(gained)
     np.testing.assert_allclose(y, [0.11, 0.2, 0.05, 0.102])
     np.testing.assert_allclose(u, [0.3, 0.0, 0.0, 0.1])
     # (v - 0.5) reversed: -1.5 -> +1.5 so v = 2.0; particle 3 (v - 0.5 = 0.4 > 0) keeps its velocity
