@@ -3,8 +3,9 @@
 from .base import Case, CaseError
 from .dambreak import DAMBREAK
 from .hydrostatic import HYDROSTATIC
+from .soliton import SOLITON
 
-CASES = {case.name: case for case in (DAMBREAK, HYDROSTATIC)}
+CASES = {case.name: case for case in (DAMBREAK, HYDROSTATIC, SOLITON)}
 
 
 def get_case(name: str) -> Case:
