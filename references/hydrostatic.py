@@ -60,6 +60,8 @@ from typing import ClassVar, Sequence
 
 import numpy as np
 
+from ._validate import real as _real
+
 __all__ = [
     "Layer",
     "HydrostaticStack",
@@ -69,23 +71,6 @@ __all__ = [
 ]
 
 EOS_CHOICES = ("tait", "linear")
-
-
-def _real(name: str, value, unit: str, *, gt: float | None = None, ge: float | None = None) -> float:
-    """Return ``value`` as a float, or raise ValueError naming ``name``, its unit and range."""
-    if isinstance(value, bool):
-        raise ValueError(f"{name} must be a real number ({unit}), got {value}")
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a real number ({unit}), got {value!r}") from None
-    if not math.isfinite(v):
-        raise ValueError(f"{name} must be finite ({unit}), got {value}")
-    if gt is not None and not v > gt:
-        raise ValueError(f"{name} must be > {gt:g} ({unit}), got {value}")
-    if ge is not None and not v >= ge:
-        raise ValueError(f"{name} must be >= {ge:g} ({unit}), got {value}")
-    return v
 
 
 @dataclass(frozen=True)

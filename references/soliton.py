@@ -118,8 +118,12 @@ from functools import lru_cache
 from typing import ClassVar, NamedTuple
 
 import numpy as np
+
 from scipy.interpolate import make_interp_spline
 from scipy.optimize import brentq
+
+from ._validate import choice as _choice
+from ._validate import real as _real
 
 from references import soliton_exact as _exact
 
@@ -172,34 +176,6 @@ AMPLITUDE_LIMITS = {
     "grimshaw": HIGHEST_WAVE_AMPLITUDE,
     "exact": _exact.EXACT_MAX_AMPLITUDE,
 }
-
-
-def _real(name: str, value, unit: str, *, gt: float | None = None, ge: float | None = None,
-          le: float | None = None, lt: float | None = None) -> float:
-    """Return ``value`` as a finite float, or raise ValueError naming ``name`` and the range."""
-    if isinstance(value, bool):
-        raise ValueError(f"{name} must be a real number ({unit}), got {value}")
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a real number ({unit}), got {value!r}") from None
-    if not math.isfinite(v):
-        raise ValueError(f"{name} must be finite ({unit}), got {value}")
-    if gt is not None and not v > gt:
-        raise ValueError(f"{name} must be > {gt:g} ({unit}), got {value}")
-    if ge is not None and not v >= ge:
-        raise ValueError(f"{name} must be >= {ge:g} ({unit}), got {value}")
-    if lt is not None and not v < lt:
-        raise ValueError(f"{name} must be < {lt:g} ({unit}), got {value}")
-    if le is not None and not v <= le:
-        raise ValueError(f"{name} must be <= {le:g} ({unit}), got {value}")
-    return v
-
-
-def _choice(name: str, value, choices) -> str:
-    if not isinstance(value, str) or value.lower() not in choices:
-        raise ValueError(f"{name} must be one of {choices}, got {value!r}")
-    return value.lower()
 
 
 class Velocity(NamedTuple):
