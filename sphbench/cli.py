@@ -176,16 +176,32 @@ def cmd_run(args):
 
 
 def _ladder_orders(case, summaries):
-    from .scoring import observed_order
+    """Observed order of each metric that declares one: a log-log fit of its error against dx where the
+    metric has a reference, else the three-grid (Richardson) order of its values, with the extrapolated
+    value and Roache's GCI."""
+    from .scoring import grid_convergence_index, observed_order, richardson
     out = []
     for spec in case.metrics:
         if spec.expected_order is None:
             continue
-        pts = [(s["parameters"]["dx"], m["error"]) for s in summaries for m in s["metrics"]
-               if m["name"] == spec.name and m["error"] not in (None, 0)]
-        if len(pts) >= 2:
-            fit = observed_order([p[0] for p in pts], [p[1] for p in pts])
-            out.append({"metric": spec.name, "observed_order": fit.order, "expected_order": spec.expected_order})
+        rows = [(s["parameters"]["dx"], m) for s in summaries for m in s["metrics"] if m["name"] == spec.name]
+        entry = {"metric": spec.name, "expected_order": spec.expected_order}
+        try:
+            if rows and rows[0][1].get("reference") is not None:
+                pts = [(dx, m["error"]) for dx, m in rows if m["error"] not in (None, 0)]
+                if len(pts) < 2:
+                    continue
+                entry["observed_order"] = observed_order(*zip(*pts)).order
+            else:
+                pts = [(dx, m["value"]) for dx, m in rows if m["value"] is not None]
+                if len(pts) < 3:
+                    continue
+                est = richardson(*zip(*pts))
+                entry.update(observed_order=est.order, extrapolated=est.value,
+                             gci=grid_convergence_index(*zip(*pts)).fine)
+        except ValueError as err:  # e.g. oscillatory convergence: say so instead of an order
+            entry.update(observed_order=float("nan"), note=str(err))
+        out.append(entry)
     return out
 
 

@@ -87,3 +87,18 @@ def test_unstable_run_exits_nonzero_after_writing(tmp_path):
     assert summary["stable"] is False
     assert summary["diagnosis"]["step"] > 0 and "unstable at step" in summary["diagnosis"]["message"]
     assert out.exists()
+
+
+def test_ladder_orders_fit_errors_or_richardson_on_values():
+    from sphbench.cases import get_case
+    from sphbench.cli import _ladder_orders
+    case = get_case("soliton")
+    runs = []
+    for dx in (0.04, 0.02, 0.01):
+        runs.append({"parameters": {"dx": dx}, "metrics": [
+            {"name": "amplitude_error", "value": 1.0, "reference": 1.0, "error": 3.0 * dx ** 2},
+            {"name": "wall_pressure_max", "value": 1000.0 + 50.0 * dx, "reference": None, "error": 0.0}]})
+    orders = {c["metric"]: c for c in _ladder_orders(case, runs)}
+    assert orders["amplitude_error"]["observed_order"] == pytest.approx(2.0)
+    assert orders["wall_pressure_max"]["observed_order"] == pytest.approx(1.0)
+    assert orders["wall_pressure_max"]["extrapolated"] == pytest.approx(1000.0)

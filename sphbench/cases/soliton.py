@@ -57,7 +57,7 @@ def _soliton_case():
             MetricSpec("amplitude_loss", "", "crest loss between the first and last gauge, / a"),
             MetricSpec("runup", "m", "maximum run-up on the wall above still water vs Su & Mirie", 1.0),
             MetricSpec("reflection_loss", "", "reflected crest / incident crest - 1 at the last gauge"),
-            MetricSpec("wall_pressure_max", "Pa", "maximum pressure at the wall's foot"),
+            MetricSpec("wall_pressure_max", "Pa", "maximum pressure at the wall's foot", 1.0),
             MetricSpec("broke", "", "1 if a crest particle outran the wave (overturning) before the wall"),
         ),
     )
