@@ -8,6 +8,7 @@ delta-SPH gradient pass, switched on run slower than with them off.
 """
 
 import dataclasses
+import time
 
 import numpy as np
 import pytest
@@ -42,13 +43,11 @@ def bare_rate():
     cells = (nbh.start, *nbh.grid)
     args = (nbh.n_fluid, nbh.rank, nbh.x, nbh.y, nbh.vol, *cells, solver.eps, solver.kind, solver.radius)
     kernel_gradient_sum(*args)
-    import time
     best = min(_timed(lambda: kernel_gradient_sum(*args)) for _ in range(20))
     return state.shape[1] / best
 
 
 def _timed(fn):
-    import time
     t0 = time.perf_counter()
     fn()
     return time.perf_counter() - t0

@@ -125,7 +125,6 @@ def _print_metrics(metrics, stream=sys.stdout):
 
 
 def _run_one(case, overrides, out, args):
-    from .result import RunResult
     from .runner import simulate
     params = case.resolve(overrides)
     path = Path(out) if out else _default_out(case.name, params)

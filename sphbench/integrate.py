@@ -10,7 +10,6 @@ from __future__ import annotations
 import math
 
 import numba as nb
-import numpy as np
 
 from .walls import first_wall_crossing, reflect_shallow_crossings
 

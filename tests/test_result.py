@@ -2,20 +2,13 @@
 
 import json
 import os
-import sys
-from pathlib import Path
 
 import h5py
 import numpy as np
 import pytest
 
-try:
-    import sphbench  # noqa: F401
-except ImportError:  # source tree not installed: make the package importable
-    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-
-from sphbench import result as result_mod  # noqa: E402
-from sphbench.result import (  # noqa: E402
+from sphbench import result as result_mod
+from sphbench.result import (
     FORMAT_VERSION,
     ResultFileError,
     RunResult,

@@ -2,16 +2,11 @@
 
 import json
 import math
-import os
-import sys
 
 import numpy as np
 import pytest
 
-# The package is not necessarily installed; make the source tree importable.
-sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-
-from sphbench.scoring import (  # noqa: E402
+from sphbench.scoring import (
     GCI,
     ConvergenceStudy,
     Metric,

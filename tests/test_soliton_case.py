@@ -1,12 +1,10 @@
 """The soliton flume at ci resolution: crest, arrival, shape and run-up against theory, and their order."""
 
-import numpy as np
 import pytest
 
 from sphbench.cases import get_case
 from sphbench.features import Features
 from sphbench.runner import simulate
-from sphbench.scoring import observed_order
 
 
 def test_soliton_scene_uses_a_moving_wall_and_no_viscosity():

@@ -11,6 +11,9 @@ from ..kernels import KERNELS
 from ..scene import DIFFUSIONS, Scheme
 
 
+REPORTED = math.inf   # the tolerance of a value reported without a pass/fail bar (no independent reference)
+
+
 class CaseError(ValueError):
     """Bad case name, parameter name or value: the message names the parameter and what is allowed."""
 

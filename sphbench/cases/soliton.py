@@ -22,10 +22,10 @@ from ..probes import PointPressure, RunUp, WallForce, WaveGauge
 from ..scene import Particles, Scene
 from ..scoring import Metric
 from ..walls import PrescribedMotion, Wall
-from .base import Case, CaseError, MetricSpec, Parameter, scheme_from, scheme_parameters, snapshot_times, water
+from .base import (REPORTED, Case, CaseError, MetricSpec, Parameter, scheme_from, scheme_parameters,
+                   snapshot_times, water)
 
 G = 9.81
-REPORTED = math.inf   # tolerance of a value that is reported, not scored (no independent reference)
 
 
 def _soliton_case():
