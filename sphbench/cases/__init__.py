@@ -3,9 +3,10 @@
 from .base import Case, CaseError
 from .dambreak import DAMBREAK
 from .hydrostatic import HYDROSTATIC
+from .jet import JET
 from .soliton import SOLITON
 
-CASES = {case.name: case for case in (DAMBREAK, HYDROSTATIC, SOLITON)}
+CASES = {case.name: case for case in (DAMBREAK, HYDROSTATIC, JET, SOLITON)}
 
 
 def get_case(name: str) -> Case:
