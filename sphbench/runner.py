@@ -6,6 +6,7 @@
 
 from __future__ import annotations
 
+import math
 import sys
 import time
 
@@ -172,7 +173,8 @@ def simulate(scene, *, case="", parameters=None, progress=None) -> RunResult:
             step += 1
             if t >= next_output - tiny:
                 output(t)
-                next_output += scene.output_interval
+                # the next multiple of the interval (a step longer than the interval skips the ones inside it)
+                next_output = (math.floor(t / scene.output_interval + 1e-9) + 1) * scene.output_interval
             while pending_snaps and pending_snaps[0] <= t + tiny:
                 snapshots.append(Snapshot(t, _state_arrays(state, ids)))
                 pending_snaps.pop(0)
