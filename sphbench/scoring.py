@@ -194,6 +194,18 @@ def _compare(name, x, values, x_ref, ref, lo, hi, scale):
     )
 
 
+def _checked_samples(x_name, x, values, ref_name, x_ref, ref):
+    """Validated (x, values, x_ref, ref) arrays: equal lengths, at least two reference points, x_ref increasing."""
+    x = _array(x_name, x)
+    values = _array("values", values)
+    _same_length("values", values, x_name, x)
+    x_ref = _array(ref_name, x_ref, min_len=2)
+    ref = _array("ref", ref)
+    _same_length("ref", ref, ref_name, x_ref)
+    _increasing(ref_name, x_ref)
+    return x, values, x_ref, ref
+
+
 def profile_errors(x, values, x_ref, ref, scale=1.0) -> Errors:
     """Errors of a sampled profile against a reference profile.
 
@@ -202,13 +214,7 @@ def profile_errors(x, values, x_ref, ref, scale=1.0) -> Errors:
     ``x`` may be in any order; ``x_ref`` must be strictly increasing.
     Dividing by ``scale`` makes the norms dimensionless.
     """
-    x = _array("x", x)
-    values = _array("values", values)
-    _same_length("values", values, "x", x)
-    x_ref = _array("x_ref", x_ref, min_len=2)
-    ref = _array("ref", ref)
-    _same_length("ref", ref, "x_ref", x_ref)
-    _increasing("x_ref", x_ref)
+    x, values, x_ref, ref = _checked_samples("x", x, values, "x_ref", x_ref, ref)
     scale = _positive_scalar("scale", scale)
     return _compare("x", x, values, x_ref, ref, x_ref[0], x_ref[-1], scale)
 
@@ -226,13 +232,7 @@ def _window(window):
 
 
 def _series_inputs(t, values, t_ref, ref, window, scale):
-    t = _array("t", t)
-    values = _array("values", values)
-    _same_length("values", values, "t", t)
-    t_ref = _array("t_ref", t_ref, min_len=2)
-    ref = _array("ref", ref)
-    _same_length("ref", ref, "t_ref", t_ref)
-    _increasing("t_ref", t_ref)
+    t, values, t_ref, ref = _checked_samples("t", t, values, "t_ref", t_ref, ref)
     t0, t1 = _window(window)
     lo, hi = max(t_ref[0], t0), min(t_ref[-1], t1)
     if not lo < hi:
