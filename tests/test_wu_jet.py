@@ -8,7 +8,6 @@ to 4) take several minutes; they run only with ``SPHBENCH_RUN_SLOW=1``.
 import json
 import math
 import os
-import time
 
 import numpy as np
 import pytest
@@ -368,16 +367,20 @@ def test_solution_api():
     assert abs(u[3] + u_m) < 1e-12 and abs(v[3] - v_m) < 1e-12 and abs(cp[3] - cp_m) < 1e-12
 
 
-def test_disk_cache_roundtrip_is_exact_and_atomic():
+def test_disk_cache_roundtrip_is_exact_and_atomic(monkeypatch):
     job = WuJet(50, 0.5, estimate_error=False)
     first = job.solve()
     path = job.cache_path
     assert path.is_file() and path.parent == cache_dir()
     assert not list(path.parent.glob("*.tmp"))
-    clear_cache()  # memory only: the next solve must come from the file
-    t0 = time.perf_counter()
+    clear_cache()  # memory only: the next solve must come from the file, never from the solver
+    from references import wu_solver
+
+    def no_solve(*args, **kwargs):
+        raise AssertionError("the solver ran although the solution was cached on disk")
+
+    monkeypatch.setattr(wu_solver, "run", no_solve)
     again = WuJet(50, 0.5, estimate_error=False).solve()
-    assert time.perf_counter() - t0 < 2.0
     assert again is not first
     for name in ("wall_y", "wall_cp", "boundary_x", "boundary_phi", "boundary_flux"):
         assert np.array_equal(getattr(again, name), getattr(first, name))
