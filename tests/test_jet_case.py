@@ -1,8 +1,10 @@
-"""The jet case's geometry and energy bookkeeping (the comparison with Wu needs references.wu_jet)."""
+"""The jet case: geometry, energy bookkeeping and the ci validation against Wu's self-similar solution."""
 
+import numpy as np
 import pytest
 
 from sphbench.cases import get_case
+from sphbench.cli import _ladder_orders
 from sphbench.features import Features
 from sphbench.runner import simulate
 
@@ -22,14 +24,78 @@ def test_jet_scene_features():
     assert not f.hydrostatic_correction and not f.viscosity
 
 
+def test_paper_ladder_carries_the_thesis_table():
+    """Table 3.1's three convergence series with their time steps, Fig. 3.7's four variants, Fig. 3.11's CFLs."""
+    case = get_case("jet")
+    rungs = case.ladder("paper")
+    for rung in rungs:
+        case.resolve(rung)
+    at80 = [r for r in rungs if r["alpha"] == 80.0]
+    assert [r["dt"] for r in at80] == [8e-5, 5e-5, 4e-5] and {r["c0"] for r in at80} == {800.0}
+    variants = {(r["diffusion"], r["viscosity"]) for r in rungs if "diffusion" in r}
+    assert variants == {("rusanov", 0.0), ("rusanov", 0.02), ("delta", 0.0), ("delta", 0.02)}
+    assert sorted(r["cfl"] for r in rungs if "cfl" in r and "diffusion" not in r)[-1] > 1.5
+
+
+@pytest.fixture(scope="module")
+def ci_ladder():
+    """The ci ladder at 45 degrees (6 m wedge, dx = 0.1, 0.075, 0.05 m): about 35 s on two cores."""
+    case = get_case("jet")
+    runs = []
+    for rung in case.ladder("ci"):
+        params = case.resolve(rung)
+        result = simulate(case.build(params), case=case.name, parameters=params, progress=False)
+        assert result.stable, result.diagnosis
+        runs.append((params, result, {m.name: m for m in case.score(result)}))
+    return runs
+
+
 @pytest.mark.validation
-def test_jet_energy_budget_closes_without_viscosity():
+def test_jet_ci_wall_pressure_and_free_surface_against_wu(ci_ladder):
+    """At dx = 0.05 m (10 to 20 particles per S over the scored window) the mean wall pressure is within
+    15 % of Wu's peak (RMS; measured 8 %), the peak within 15 % (13 %), the free surface within 0.1 S."""
+    params, result, metrics = ci_ladder[-1]
+    for name in ("wall_pressure_l2", "wall_pressure_max", "peak_pressure", "peak_position",
+                 "free_surface_distance"):
+        assert metrics[name].passed, metrics[name]
+    # Wu's reference values are the ones the case scores against
+    assert metrics["peak_pressure"].reference == pytest.approx(1.95716, rel=1e-4)
+
+
+@pytest.mark.validation
+def test_jet_wall_pressure_converges_to_wu(ci_ladder):
+    """SPH's wall pressure is first order in dx (kernel truncation at the wall); measured 1.0 on the ci
+    ladder. The bar is half that: three coarse rungs fit an order to about +-0.3."""
+    summaries = [{"parameters": params, "metrics": [m.to_dict() for m in metrics.values()]}
+                 for params, _, metrics in ci_ladder]
+    orders = {c["metric"]: c for c in _ladder_orders(get_case("jet"), summaries)}
+    assert orders["wall_pressure_l2"]["observed_order"] > 0.5, orders["wall_pressure_l2"]
+    errors = [metrics["wall_pressure_l2"].error for _, _, metrics in ci_ladder]
+    assert errors[0] > errors[1] > errors[2]
+
+
+@pytest.mark.validation
+def test_jet_energy_budget_closes_without_viscosity(ci_ladder):
     """E(t) - E(0) equals the work of the walls (the piston pushes), the diffusion and the reflections to
     the integration error: the scheme creates no energy of its own."""
+    for _, _, metrics in ci_ladder:
+        assert metrics["energy_budget_residual"].passed, metrics["energy_budget_residual"]
+        assert metrics["energy_dissipation"].value > 0  # Rusanov's flux only ever dissipates
+
+
+def test_mean_wall_profile_averages_over_the_window_in_similarity_variables():
+    """A wall profile that is exactly self-similar, plus an oscillation in time, averages back to itself."""
+    from types import SimpleNamespace
+
+    from sphbench.result import Series
     case = get_case("jet")
-    params = case.resolve({"dx": 0.1})
-    result = simulate(case.build(params), case=case.name, parameters=params, progress=False)
-    assert result.stable, result.diagnosis
-    metrics = {m.name: m for m in case.score(result)}
-    assert metrics["energy_budget_residual"].passed, metrics["energy_budget_residual"]
-    assert metrics["energy_dissipation"].value > 0  # Rusanov's flux only ever dissipates
+    params = case.resolve({})
+    y = np.linspace(0.0, 3.0, 301)
+    times = np.linspace(0.0, params["t_end"], 201)[1:]
+    shape = lambda eta: np.exp(-eta ** 2)  # noqa: E731
+    values = np.array([1000.0 * 25.0 * (shape(y / (5.0 * t)) + 0.3 * np.sin(2 * np.pi * t / 0.005))
+                       for t in times])
+    result = SimpleNamespace(parameters=params, scene={"probes": [{"points": [[0.0, v] for v in y]}]},
+                             probes={"wall_pressure": Series("wall_pressure", times, values)})
+    eta = np.linspace(0.0, 2.0, 21)
+    assert case.mean_wall_profile(result, eta) == pytest.approx(shape(eta), abs=0.02)
