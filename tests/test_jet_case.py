@@ -99,3 +99,17 @@ def test_mean_wall_profile_averages_over_the_window_in_similarity_variables():
                              probes={"wall_pressure": Series("wall_pressure", times, values)})
     eta = np.linspace(0.0, 2.0, 21)
     assert case.mean_wall_profile(result, eta) == pytest.approx(shape(eta), abs=0.02)
+
+
+@pytest.mark.validation
+def test_jet_at_80_degrees_stays_stable_and_places_its_peak():
+    """The stiffest jet (c0 = 800 m/s, the wall pressure forty times rho u0^2) at 10 particles per S: far too
+    coarse for the peak's value (the jet is 0.04 S thick), but the run must stay stable and put the peak at
+    Wu's height y/S = 8.94 within 20 % (measured 9 %)."""
+    case = get_case("jet")
+    params = case.resolve({"alpha": 80.0, "c0": 800.0, "dx": 0.1})
+    result = simulate(case.build(params), case=case.name, parameters=params, progress=False)
+    assert result.stable, result.diagnosis
+    metrics = {m.name: m for m in case.score(result)}
+    assert metrics["peak_position"].passed, metrics["peak_position"]
+    assert metrics["energy_budget_residual"].passed, metrics["energy_budget_residual"]

@@ -35,7 +35,7 @@ THESIS = {
 VARIANT_VISCOSITY = 0.02   # the thesis does not print its alpha for the jet; the dam break's value
 PROFILE_TIMES = (0.5, 0.75, 1.0)   # x t_end: the self-similarity check compares the wall profiles then
 MEAN_WINDOW = 0.5      # the profile scored against Wu is the mean over t in [MEAN_WINDOW t_end, t_end]
-SURFACE_RADIUS = 2.5   # free surface scored within |r| <= SURFACE_RADIUS S of the impact point
+SURFACE_RADIUS = 2.0   # free surface scored within |r| <= SURFACE_RADIUS x (Wu's peak height) of the impact
 
 
 def _jet_case():
@@ -106,8 +106,10 @@ class JetCase(Case):
             Wall((-1.0, 0.0), (Lx + 1.0, 0.0), name="symmetry"),
             Wall((Lx, 0.0), (Lx, top), motion=ConstantVelocity((-u0, 0.0)), name="piston"),
         ]
-        # the wall pressure profile, sampled on the wall every half spacing
-        n_points = int(min(top, 12.0 * u0 * params["t_end"]) / (0.5 * dx)) + 1
+        # the wall pressure profile, sampled on the wall every half spacing up to past the jet's root (Wagner:
+        # the peak at (pi/2) tan(alpha) S, the jet's tip at twice that)
+        reach = (4.0 + 2.5 * math.tan(alpha)) * u0 * params["t_end"]
+        n_points = int(min(top, reach) / (0.5 * dx)) + 1
         points = [(0.0, k * 0.5 * dx) for k in range(n_points)]
         probes = [PointPressure("wall_pressure", points), WallForce("wall_force", "wall", 0.5 * dx)]
         eos = water(params["c0"], params)
@@ -190,13 +192,14 @@ class JetCase(Case):
         return fin["x"] / S, fin["y"] / S, surface
 
     def free_surface_distance(self, result, wu):
-        """Mean distance (in S) of the free-surface particles within |r| <= SURFACE_RADIUS to Wu's surface.
+        """Mean distance (in S) of the free-surface particles to Wu's surface, within twice the peak's height
+        of the impact point (2.6 S at 45 degrees, 18 S at 80).
 
         SPH surface particles sit about dx/2 inside the surface they represent, so the distance cannot fall
         below about dx / (2 S); it converges with dx like the surface itself."""
         from ..surface import distance_to_polyline
         xs, ys, surface = self.similarity_particles(result)
-        near = surface & (np.hypot(xs, ys) <= SURFACE_RADIUS)
+        near = surface & (np.hypot(xs, ys) <= SURFACE_RADIUS * wu.peak.y_over_S)
         wx, wy = wu.free_surface()
         if not near.any():
             return math.nan
@@ -227,7 +230,7 @@ class JetCase(Case):
         ax.plot(xs, ys, ".", ms=1, color="0.7", label="SPH particles")
         ax.plot(xs[surface], ys[surface], ".", ms=3, color="C0", label="SPH free-surface particles")
         ax.plot(-wx, wy, "k-", lw=1.2, label="Wu")
-        lim = 1.2 * SURFACE_RADIUS
+        lim = 1.2 * SURFACE_RADIUS * wu.peak.y_over_S
         ax.set_xlim(0.0, lim)
         ax.set_ylim(0.0, lim)
         ax.set_aspect("equal")
@@ -268,7 +271,7 @@ class JetCase(Case):
         # the wall is two particles thick
         metrics.append(Metric("free_surface_distance", distance, 0.0, distance, 0.1,
                               description=f"mean distance of free-surface particles within |r| <= "
-                                          f"{SURFACE_RADIUS:g} S to Wu's surface at t_end, / S"))
+                                          f"{SURFACE_RADIUS * wu.peak.y_over_S:.3g} S to Wu's surface at t_end, / S"))
         profiles = self.wall_profiles(result, [f * params["t_end"] for f in PROFILE_TIMES])
         grid = np.linspace(0.0, eta[-1], 61)
         curves = np.array([np.interp(grid, e, cp) for _, e, cp in profiles])
