@@ -1,6 +1,10 @@
 """Maximum run-up of a solitary wave on a vertical wall against a/h: SPH beside the theories (thesis Fig. 4.x).
 
-    python benchmarks/soliton_runup_sweep.py [--dx DX] [--ratios 0.1,0.2,...] [--out DIR]
+    python benchmarks/soliton_runup_sweep.py [--dx DX] [--flume-length L] [--theory first|grimshaw|exact]
+                                             [--ratios 0.1,0.2,...] [--out DIR]
+
+The thesis's sweep (Table 4.1: dx = 0.0025 m on the 5 m flume, 80 000 particles, a/h = 0.3 to 0.75) takes
+hours per amplitude on two cores; the default (the ci flume, dx = 0.0125 m) takes about a minute each.
 
 Each run is the ``soliton`` case at the given resolution; every finished run is written to its own result file
 (atomically), and a run already on disk is read back instead of recomputed, so an interrupted sweep resumes.
@@ -19,23 +23,14 @@ import numpy as np
 from references.soliton import runup
 from sphbench.cases import get_case
 from sphbench.plotting import _save
-from sphbench.result import RunResult
-from sphbench.runner import simulate
-
-
-def run_or_load(case, params, path: Path) -> RunResult:
-    if path.exists():
-        return RunResult.read(path)
-    result = simulate(case.build(params), case=case.name, parameters=params, progress=None)
-    if result.stable:
-        result.metrics = [m.to_dict() for m in case.score(result)]
-    result.write(path)
-    return result
+from _store import run_or_load
 
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--dx", type=float, default=0.0125)
+    parser.add_argument("--flume-length", type=float, default=2.5)
+    parser.add_argument("--theory", default="first", help="the wave the piston generates")
     parser.add_argument("--ratios", default="0.1,0.2,0.3,0.4,0.5,0.6,0.7,0.75")
     parser.add_argument("--out", default="results/soliton_runup_sweep")
     args = parser.parse_args(argv)
@@ -44,8 +39,10 @@ def main(argv=None):
     out.mkdir(parents=True, exist_ok=True)
     rows = []
     for ratio in (float(r) for r in args.ratios.split(",")):
-        params = case.resolve({"dx": args.dx, "amplitude_ratio": ratio})
-        result = run_or_load(case, params, out / f"soliton_a{ratio:g}_dx{args.dx:g}.h5")
+        params = case.resolve({"dx": args.dx, "amplitude_ratio": ratio, "flume_length": args.flume_length,
+                               "wave_theory": args.theory})
+        name = f"soliton_a{ratio:g}_dx{args.dx:g}_L{args.flume_length:g}_{args.theory}.h5"
+        result = run_or_load(case, params, out / name)
         metrics = {m["name"]: m for m in result.metrics}
         rise = metrics.get("runup", {}).get("value", float("nan"))
         broke = metrics.get("broke", {}).get("value", float("nan"))

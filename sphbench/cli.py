@@ -72,6 +72,33 @@ def build_parser():
     p = sub.add_parser("plot", help="PNG plots of a result file")
     p.add_argument("file")
     p.add_argument("--out", help="output directory (default: beside the file)")
+    w = sub.add_parser("sweep", help="runs of ladder x scheme variants x parameters into a results store")
+    w.add_argument("case")
+    w.add_argument("--ladder", default="ci", help="ci, default or paper (default: ci)")
+    w.add_argument("--schemes", nargs="+", default=[], metavar="VARIANT",
+                   help="scheme variants, e.g. rusanov delta+visc wendland+rusanov (see sphbench.sweep)")
+    w.add_argument("--param", dest="params", action="append", default=[], metavar="KEY=V1,V2",
+                   help="a case parameter's values (repeatable; the cross product is run)")
+    w.add_argument("--jobs", type=int, default=1, help="local worker processes (default 1)")
+    w.add_argument("--scheduler", help="address of a Dask distributed scheduler (tcp://host:8786)")
+    w.add_argument("--results", default="results/store", help="results store (default results/store)")
+    w.add_argument("--dry-run", action="store_true", help="list the runs and which are done, run nothing")
+    t = sub.add_parser("stability", help="largest stable CFL of a case and scheme, by bisection")
+    t.add_argument("case")
+    t.add_argument("--dx", type=_positive_float("--dx"))
+    t.add_argument("--t-end", dest="t_end", type=_positive_float("--t-end"),
+                   help="a short run suffices: a too-large time step blows up within tens of steps")
+    t.add_argument("--set", dest="sets", action="append", default=[], metavar="KEY=VALUE")
+    t.set_defaults(cfl=None)
+    t.add_argument("--schemes", nargs="+", default=[""], metavar="VARIANT")
+    t.add_argument("--low", type=_positive_float("--low"), default=0.25)
+    t.add_argument("--high", type=_cfl, default=2.0)
+    t.add_argument("--tolerance", type=_positive_float("--tolerance"), default=0.05)
+    t.add_argument("--results", default="results/store")
+    o = sub.add_parser("report", help="tables, convergence and work-precision plots of a results store")
+    o.add_argument("--results", default="results/store")
+    o.add_argument("--out", default="docs/results")
+    o.add_argument("--cases", nargs="+", help="only these cases")
     return parser
 
 
@@ -149,6 +176,7 @@ def _run_one(case, overrides, out, args):
 
 def cmd_run(args):
     from .cases import get_case
+    from .ladder import ladder_orders, rung_tag
     case = get_case(args.case)
     overrides = _overrides(args)
     if not args.ladder:
@@ -162,9 +190,9 @@ def cmd_run(args):
     for rung in rungs:
         merged = {**overrides, **rung}
         params = case.resolve(merged)
-        _, result, path = _run_one(case, merged, outdir / f"{case.name}_{_rung_tag(rung)}.h5", args)
+        _, result, path = _run_one(case, merged, outdir / f"{case.name}_{rung_tag(rung)}.h5", args)
         summaries.append(_summary(case.name, params, result, path))
-    convergence = _ladder_orders(case, summaries)
+    convergence = ladder_orders(case, summaries)
     if args.json:
         print(json.dumps({"case": case.name, "ladder": args.ladder, "runs": summaries, "convergence": convergence},
                          default=_json_default))
@@ -174,56 +202,6 @@ def cmd_run(args):
             print(f"  order of {c['metric']}{' [' + series + ']' if series else ''}: {c['observed_order']:.2f} "
                   f"(expected {c['expected_order']})")
     return 0 if all(s["stable"] for s in summaries) else EXIT_UNSTABLE
-
-
-def _rung_tag(rung: dict) -> str:
-    """File-name tag of a ladder rung from its overrides, e.g. ``alpha45_dx0.05``."""
-    parts = [f"{k}{v:g}" if isinstance(v, float) else f"{k}{v}" for k, v in sorted(rung.items())]
-    return "_".join(parts).replace("/", "-") or "defaults"
-
-
-def _ladder_series(summaries):
-    """The runs grouped into convergence series: same parameters but for dx and dt (a ladder may hold several
-    angles, scheme variants or a CFL sweep). Returns [(what distinguishes the series, its runs), ...]."""
-    def key(s):
-        return tuple(sorted((k, repr(v)) for k, v in s["parameters"].items() if k not in ("dx", "dt")))
-    groups = {}
-    for s in summaries:
-        groups.setdefault(key(s), []).append(s)
-    varying = {k for s in summaries for k, v in s["parameters"].items()
-               if k not in ("dx", "dt") and v != summaries[0]["parameters"].get(k)}
-    return [({k: runs[0]["parameters"][k] for k in sorted(varying)}, runs) for runs in groups.values()]
-
-
-def _ladder_orders(case, summaries):
-    """Observed order of each metric that declares one, per convergence series: a log-log fit of its error
-    against dx where the metric has a reference, else the three-grid (Richardson) order of its values, with
-    the extrapolated value and Roache's GCI."""
-    from .scoring import grid_convergence_index, observed_order, richardson
-    out = []
-    for series, runs in _ladder_series(summaries):
-        for spec in case.metrics:
-            if spec.expected_order is None:
-                continue
-            rows = [(s["parameters"]["dx"], m) for s in runs for m in s["metrics"] if m["name"] == spec.name]
-            entry = {"metric": spec.name, "expected_order": spec.expected_order, "series": series}
-            try:
-                if rows and rows[0][1].get("reference") is not None:
-                    pts = [(dx, m["error"]) for dx, m in rows if m["error"] not in (None, 0)]
-                    if len(pts) < 2:
-                        continue
-                    entry["observed_order"] = observed_order(*zip(*pts)).order
-                else:
-                    pts = [(dx, m["value"]) for dx, m in rows if m["value"] is not None]
-                    if len(pts) < 3:
-                        continue
-                    est = richardson(*zip(*pts))
-                    entry.update(observed_order=est.order, extrapolated=est.value,
-                                 gci=grid_convergence_index(*zip(*pts)).fine)
-            except ValueError as err:  # e.g. oscillatory convergence: say so instead of an order
-                entry.update(observed_order=float("nan"), note=str(err))
-            out.append(entry)
-    return out
 
 
 def _json_default(obj):
@@ -304,8 +282,53 @@ def cmd_describe(args):
     return 0
 
 
+def cmd_sweep(args):
+    from .cases import get_case
+    from .store import ResultStore
+    from .sweep import plan, run_sweep
+    if args.jobs < 1:
+        raise UsageError(f"--jobs must be an integer >= 1, got {args.jobs}")
+    case = get_case(args.case)
+    jobs = plan(case, ResultStore(args.results), ladder=args.ladder, schemes=args.schemes, params=args.params)
+    if args.dry_run:
+        for job in jobs:
+            print(f"{'done' if job.path.is_file() else 'todo'}  {job.path}  {job.overrides}")
+        return 0
+    summary = run_sweep(jobs, workers=args.jobs, scheduler=args.scheduler)
+    print(f"{summary['ran']} runs in {summary['wall_time_s'] / 60:.1f} min; store: {args.results}")
+    return 0
+
+
+def cmd_stability(args):
+    from .cases import get_case
+    from .stability import largest_stable_cfl, save_limit
+    from .sweep import parse_scheme
+    case = get_case(args.case)
+    base = _overrides(args)
+    if not args.low < args.high:
+        raise UsageError(f"--low must be below --high, got {args.low:g} >= {args.high:g}")
+    for variant in args.schemes:
+        overrides = {**base, **(parse_scheme(variant) if variant else {})}
+        case.resolve(overrides)   # bad input fails before the first run
+        print(f"{case.name} {overrides}:")
+        limit = largest_stable_cfl(case, overrides, low=args.low, high=args.high, tolerance=args.tolerance,
+                                   log=print)
+        path = save_limit(args.results, limit)
+        print(f"  largest stable CFL {limit.low:.4g}, first unstable {limit.high:.4g}  ({path})")
+    return 0
+
+
+def cmd_report(args):
+    from .report import build_report
+    from .store import ResultStore
+    if not ResultStore(args.results).cases():
+        raise UsageError(f"--results: no runs in {args.results}")
+    print(build_report(args.results, args.out, cases=args.cases))
+    return 0
+
+
 COMMANDS = {"list": cmd_list, "describe": cmd_describe, "run": cmd_run, "score": cmd_score, "plot": cmd_plot,
-            "export": cmd_export}
+            "export": cmd_export, "sweep": cmd_sweep, "stability": cmd_stability, "report": cmd_report}
 
 
 def main(argv=None):

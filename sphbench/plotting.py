@@ -16,6 +16,8 @@ from .eos import EquationOfState  # noqa: E402
 
 def _save(fig, path: Path) -> Path:
     """Write atomically: a reader never sees half a PNG."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
     fig.savefig(tmp, dpi=120, format="png")
     plt.close(fig)

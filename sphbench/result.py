@@ -435,6 +435,22 @@ class RunResult:
                 raise ResultFileError(f"{path}: malformed sphbench result ({msg})") from None
 
     @classmethod
+    def read_summary(cls, path: str | os.PathLike) -> dict:
+        """The run's scalars and JSON attributes only (no arrays): what tables and indexes need, fast."""
+        path = Path(path)
+        with cls._open(path) as f:
+            a = f.attrs
+            out = {"case": _attr_str(a, "case"), "version": _attr_str(a, "version"),
+                   "created": _attr_str(a, "created"), "stable": bool(a.get("stable", True)), "path": str(path)}
+            for name in ("wall_time_s", "setup_time_s", "loop_time_s", "ghosts_mean", "t_reached"):
+                out[name] = float(a.get(name, 0.0))
+            for name in ("particles", "steps", "rhs_evaluations"):
+                out[name] = int(a.get(name, 0))
+            for name, default in (("parameters", {}), ("diagnosis", None), ("metrics", []), ("machine", {})):
+                out[name] = json.loads(_attr_str(a, name)) if name in a else default
+            return out
+
+    @classmethod
     def _from_h5(cls, f: h5py.File) -> "RunResult":
         a = f.attrs
 

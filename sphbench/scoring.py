@@ -45,6 +45,7 @@ __all__ = [
     "series_errors",
     "align_time",
     "align_by_threshold",
+    "refined_peak",
     "observed_order",
     "richardson",
     "grid_convergence_index",
@@ -317,6 +318,28 @@ def align_time(
     )
     best = float(res.x) if res.fun <= costs[k] else float(grid[k])
     return Alignment(best, series_errors(t, values, t_ref, ref, window, best, scale))
+
+
+def refined_peak(t, values, index):
+    """Time and value of a sampled maximum at ``index``, refined by the parabola through it and its two
+    neighbours (sampling a crest every dt misses its top by up to (dt/2)^2 |f''|/2; the parabola leaves an
+    error of third order in dt). At either end of the series the sample itself is returned."""
+    t, values = _array("t", t, min_len=1), _array("values", values, min_len=1)
+    _same_length("values", values, "t", t)
+    k = int(index)
+    if not 0 <= k < t.size:
+        raise ValueError(f"index: must be in [0, {t.size - 1}], got {index!r}")
+    if k == 0 or k == t.size - 1:
+        return float(t[k]), float(values[k])
+    (t0, t1, t2), (f0, f1, f2) = t[k - 1:k + 2], values[k - 1:k + 2]
+    # Newton form of the parabola: f1 + d1 (t - t1) + c (t - t1)(t - t0)
+    d1 = (f1 - f0) / (t1 - t0)
+    c = ((f2 - f1) / (t2 - t1) - d1) / (t2 - t0)
+    if not c < 0.0:   # not a strict local maximum of the samples: nothing to refine
+        return float(t1), float(f1)
+    tv = 0.5 * (t0 + t1) - d1 / (2.0 * c)
+    tv = min(max(tv, t0), t2)
+    return float(tv), float(f1 + d1 * (tv - t1) + c * (tv - t1) * (tv - t0))
 
 
 def align_by_threshold(t, values, level) -> float:

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from sphbench.cases import get_case
-from sphbench.cli import _ladder_orders
+from sphbench.ladder import ladder_orders
 from sphbench.features import Features
 from sphbench.runner import simulate
 
@@ -68,7 +68,7 @@ def test_jet_wall_pressure_converges_to_wu(ci_ladder):
     ladder. The bar is half that: three coarse rungs fit an order to about +-0.3."""
     summaries = [{"parameters": params, "metrics": [m.to_dict() for m in metrics.values()]}
                  for params, _, metrics in ci_ladder]
-    orders = {c["metric"]: c for c in _ladder_orders(get_case("jet"), summaries)}
+    orders = {c["metric"]: c for c in ladder_orders(get_case("jet"), summaries)}
     assert orders["wall_pressure_l2"]["observed_order"] > 0.5, orders["wall_pressure_l2"]
     errors = [metrics["wall_pressure_l2"].error for _, _, metrics in ci_ladder]
     assert errors[0] > errors[1] > errors[2]

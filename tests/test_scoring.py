@@ -365,3 +365,19 @@ def test_work_precision_pareto():
         WorkPrecision("x", [1.0, 2.0, 3.0], [0.1, 0.2])
     with pytest.raises(ValueError, match="^cost_s: must be non-negative"):
         WorkPrecision("x", [-1.0, 2.0], [0.1, 0.2])
+
+
+def test_refined_peak_recovers_a_crest_between_samples():
+    """A sech^2 crest sampled every 0.1 of its width: the raw maximum misses the top by 0.19 %, the parabola
+    through the three top samples by less than 1e-4."""
+    from sphbench.scoring import refined_peak
+    t = np.arange(0.0, 4.0, 0.1)
+    f = 1.0 / np.cosh(t - 2.0437) ** 2
+    k = int(np.argmax(f))
+    assert 1.0 - f[k] > 1.5e-3
+    tp, fp = refined_peak(t, f, k)
+    assert fp == pytest.approx(1.0, abs=1e-4) and tp == pytest.approx(2.0437, abs=2e-3)
+    # a maximum at the end of the series is left as sampled; a bad index is named
+    assert refined_peak(t, t, t.size - 1) == (t[-1], t[-1])
+    with pytest.raises(ValueError, match="index"):
+        refined_peak(t, f, 99)

@@ -10,8 +10,11 @@ Theory for the scores: the target wave's crest is at x = c (t - t0) - lambda (Go
 theory's own profile and celerity (first order: a sech^2(k (x - x_crest)), c = sqrt(g (h + a))); the maximum
 run-up from the fully nonlinear head-on collision of two exact waves (a/h <= 0.4) or Su & Mirie's third-order
 result beyond.
-The ``ci`` ladder shortens the flume to 2.5 m and resolves h with 8 to 12 particles (the thesis: 40 on a 5 m
-flume); coarse particles lose amplitude to numerical diffusion, which the scores show.
+The ``ci`` ladder shortens the flume to 2.5 m and resolves h with 6, 8 and 12 particles (the thesis: 40 on a
+5 m flume). Measured there (a/h = 0.25): the crest at 2 m is 4.1, 2.2 and 1.7 % above a (the excess converges
+towards about 1.4 %, with the exact-wave paddle too: a generation error of the SPH piston, not of Goring's
+law), the maximum run-up 0.0512, 0.0536 and 0.0547 m against the fully nonlinear 0.0540 m, the wall pressure
+1323, 1332 and 1343 Pa: each converges monotonically.
 """
 
 from __future__ import annotations
@@ -22,7 +25,7 @@ import numpy as np
 
 from ..probes import PointPressure, RunUp, WallForce, WaveGauge
 from ..scene import Particles, Scene
-from ..scoring import Metric
+from ..scoring import Metric, refined_peak
 from ..walls import PrescribedMotion, Wall
 from .base import (REPORTED, Case, CaseError, MetricSpec, Parameter, scheme_from, scheme_parameters,
                    snapshot_times, water)
@@ -50,11 +53,16 @@ def _soliton_case():
                   "run-up (references.soliton)",
         parameters=params,
         ladders={
-            "ci": [{"dx": 0.0125}, {"dx": 0.01}, {"dx": 0.008333}],
+            # 6, 8 and 12 particles per depth: a factor 2 in dx, about five minutes on two cores
+            "ci": [{"dx": 0.1 / 6}, {"dx": 0.0125}, {"dx": 0.1 / 12}],
             "default": [{"dx": 0.005, "flume_length": 5.0, "t_end": 7.0},
                         {"dx": 0.0033333, "flume_length": 5.0, "t_end": 7.0},
                         {"dx": 0.0025, "flume_length": 5.0, "t_end": 7.0}],
-            "paper": [{"dx": dx, "flume_length": 5.0, "t_end": 7.0} for dx in (0.0025, 0.002, 0.0015, 0.001)],
+            # Table 4.1: the dx ladder at a/h = 0.25 with its time steps, then the amplitudes at dx = 0.0025 m
+            "paper": [{"dx": dx, "dt": dt, "flume_length": 5.0, "t_end": 7.0}
+                      for dx, dt in zip((0.0025, 0.002, 0.0015, 0.001), (1.5e-4, 1.2e-4, 1e-4, 6e-5))]
+            + [{"dx": 0.0025, "dt": 1.5e-4, "flume_length": 5.0, "t_end": 7.0, "amplitude_ratio": ratio}
+               for ratio in (0.3, 0.35, 0.4, 0.5, 0.6, 0.7, 0.75)],
         },
         metrics=(
             MetricSpec("amplitude_error", "", "|crest - a| / a at the gauge nearest 2 m (first pass)", 1.0),
@@ -170,7 +178,7 @@ class SolitonCase(Case):
             eta = np.nan_to_num(series.values[:, 0], nan=h) - h
             incident = series.time < 0.5 * (self.crest_time(params, x) + t_wall) + 0.5 / (k * c)
             j = int(np.argmax(np.where(incident, eta, -np.inf)))
-            first[x] = (series.time, eta, series.time[j], eta[j])
+            first[x] = (series.time, eta, *refined_peak(series.time, eta, j))
         x_ref = min(gauges, key=lambda x: abs(x - 2.0))
         t, eta, t_peak, peak = first[x_ref]
         t_theory = self.crest_time(params, x_ref)
@@ -191,7 +199,8 @@ class SolitonCase(Case):
                    description=f"crest at x = {gauges[0]:g} m minus crest at x = {gauges[-1]:g} m, / a"),
         ]
         run = result.probes["runup"]
-        rise = float(np.nanmax(run.values[:, 0]) - h)
+        top = np.nan_to_num(run.values[:, 0], nan=-np.inf)
+        rise = refined_peak(run.time, top, int(np.argmax(top)))[1] - h
         theory, source = self.runup_reference(a, h)
         # 10 %: the reference is exact to 1e-8 h (fully nonlinear, a/h <= 0.4) or to O(eps^4) (Su & Mirie);
         # the thesis's SPH run-up lies within a few per cent of the theories at its resolution

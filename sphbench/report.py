@@ -1,0 +1,242 @@
+"""The published report of a results store: accuracy tables, work-precision and convergence plots, the cases'
+own plots, stability limits, and an index page.
+
+``build_report(store_root, out)`` writes ``out/index.md`` (machine, versions, date, the sweeps' log), one
+``out/<case>.md`` per case with a table per metric (resolution, particles, steps, wall time, error, observed
+order beside the expected one, Richardson extrapolation, grid convergence index), and the figures under
+``out/<case>/``. Runs are grouped into convergence series (same parameters but dx and dt,
+:func:`sphbench.ladder.ladder_series`); each series is one line in the plots, labelled by what tells it apart.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import platform
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from .cases import get_case
+from .ladder import ladder_series
+from .scoring import OscillatoryConvergenceError, grid_convergence_index, observed_order, richardson
+from .stability import load_limits
+from .store import ResultStore
+
+
+def _write_text(path: Path, text: str) -> Path:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
+    with os.fdopen(fd, "w") as fh:
+        fh.write(text)
+    os.replace(tmp, path)
+    return path
+
+
+def _fmt(x, digits=4) -> str:
+    if x is None or (isinstance(x, float) and not math.isfinite(x)):
+        return "-"
+    if isinstance(x, (int, np.integer)):
+        return str(int(x))
+    return f"{x:.{digits}g}"
+
+
+def _label(series: dict) -> str:
+    return ", ".join(f"{k}={_fmt(v) if isinstance(v, float) else v}" for k, v in series.items()) or "all runs"
+
+
+def series_statistics(runs: list[dict], metric: str) -> dict:
+    """Observed order (log-log fit of the error against dx, where the metric has a reference), Richardson
+    extrapolation and GCI of the values (three finest runs), for one metric of one series."""
+    rows = sorted(((r["parameters"]["dx"], m) for r in runs for m in r["metrics"] if m["name"] == metric),
+                  key=lambda row: -row[0])
+    out = {"observed_order": None, "extrapolated": None, "gci": None, "note": ""}
+    errors = [(dx, m["error"]) for dx, m in rows if m.get("reference") is not None and m.get("error")]
+    try:
+        if len(errors) >= 2:
+            out["observed_order"] = observed_order(*zip(*errors)).order
+        values = [(dx, m["value"]) for dx, m in rows if m.get("value") is not None]
+        if len(values) >= 3:
+            est = richardson(*zip(*values[-3:]))
+            out["extrapolated"] = est.value
+            if out["observed_order"] is None:
+                out["observed_order"] = est.order
+            out["gci"] = grid_convergence_index(*zip(*values[-3:])).fine
+    except OscillatoryConvergenceError as err:
+        out["note"] = f"oscillatory ({err})"
+    except ValueError as err:
+        out["note"] = str(err)
+    return out
+
+
+def _metric_table(case, name, groups) -> list[str]:
+    spec = next((m for m in case.metrics if m.name == name), None)
+    expected = spec.expected_order if spec else None
+    lines = [f"### `{name}`" + (f" ({spec.doc})" if spec else ""), "",
+             "| series | dx | particles | steps | loop time (s) | value | reference | error | tolerance | "
+             "pass |", "|---|---|---|---|---|---|---|---|---|---|"]
+    footer = ["", "| series | observed order | expected | Richardson extrapolation | GCI (fine) | note |",
+              "|---|---|---|---|---|---|"]
+    for label, runs in groups:
+        for r in sorted(runs, key=lambda r: -r["parameters"]["dx"]):
+            m = next((m for m in r["metrics"] if m["name"] == name), None)
+            if m is None:
+                continue
+            passed = "" if m.get("passed") is None else ("yes" if m["passed"] else "**no**")
+            lines.append(f"| {label} | {_fmt(r['parameters']['dx'])} | {r['particles']} | {r['steps']} | "
+                         f"{r['loop_time_s']:.1f} | {_fmt(m.get('value'), 6)} | {_fmt(m.get('reference'), 6)} | "
+                         f"{_fmt(m.get('error'))} | {_fmt(m.get('tolerance'))} | {passed} |")
+        stats = series_statistics(runs, name)
+        footer.append(f"| {label} | {_fmt(stats['observed_order'], 3)} | {_fmt(expected)} | "
+                      f"{_fmt(stats['extrapolated'], 6)} | {_fmt(stats['gci'], 3)} | {stats['note']} |")
+    return lines + footer + [""]
+
+
+def _plot_lines(groups, name, x_of, path: Path, xlabel: str, title: str, fit=False):
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(5.5, 4))
+    drawn = 0
+    for label, runs in groups:
+        pts = sorted((x_of(r), m["error"]) for r in runs for m in r["metrics"]
+                     if m["name"] == name and m.get("error") and math.isfinite(m["error"]) and m["error"] > 0)
+        if not pts:
+            continue
+        x, e = map(np.array, zip(*pts))
+        legend = label
+        if fit and len(pts) >= 2:
+            order = observed_order(x, e).order
+            legend += f" (slope {order:.2f})"
+        ax.loglog(x, e, "o-", label=legend)
+        drawn += 1
+    if not drawn:
+        plt.close(fig)
+        return None
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(f"error of {name}")
+    ax.set_title(title, fontsize=9)
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=7)
+    from .plotting import _save
+    return _save(fig, path)
+
+
+def _case_page(case, store: ResultStore, out: Path) -> tuple[str, dict]:
+    summaries = [s for s in store.summaries(case.name)]
+    stable = [s for s in summaries if s["stable"]]
+    groups = [(_label(series), runs) for series, runs in ladder_series(stable)] if stable else []
+    figures = out / case.name
+    lines = [f"# {case.name}: {case.summary}", "", f"Reference: {case.reference}.", "",
+             f"{len(summaries)} runs in the store ({len(summaries) - len(stable)} unstable), "
+             f"{sum(s['wall_time_s'] for s in summaries) / 60:.1f} min of wall time in all.", ""]
+    unstable = [s for s in summaries if not s["stable"]]
+    if unstable:
+        lines += ["Unstable runs:", ""]
+        lines += [f"- dx = {_fmt(s['parameters']['dx'])}, {_label({k: s['parameters'][k] for k in ('cfl', 'dt')})}:"
+                  f" {s['diagnosis']['message'] if s.get('diagnosis') else ''}" for s in unstable]
+        lines.append("")
+    names = [m.name for m in case.metrics]
+    plots = []
+    for name in names:
+        if not any(m["name"] == name for s in stable for m in s["metrics"]):
+            continue
+        lines += _metric_table(case, name, groups)
+        # the time loop only: set-up includes numba's first compilation, which says nothing about the scheme
+        wp = _plot_lines(groups, name, lambda r: max(r["loop_time_s"], 1e-3), figures / f"work_precision_{name}.png",
+                         "run time of the time loop (s)", f"{case.name}: {name} against run time")
+        conv = _plot_lines(groups, name, lambda r: r["parameters"]["dx"], figures / f"convergence_{name}.png",
+                           "dx (m)", f"{case.name}: {name} against dx", fit=True)
+        for fig, what in ((conv, "convergence"), (wp, "error against run time")):
+            if fig is not None:
+                lines += [f"![{name}: {what}]({case.name}/{fig.name})", ""]
+                plots.append(fig)
+    lines += _case_plots(case, groups, figures)
+    return "\n".join(lines) + "\n", {"runs": len(summaries), "unstable": len(unstable), "plots": len(plots)}
+
+
+def _case_plots(case, groups, figures: Path) -> list[str]:
+    """The case's own plots (probes against the reference, extra figures) for the finest run of each series,
+    and for the hydrostatic tanks the spurious speed against time."""
+    from .plotting import plot_result
+    from .result import RunResult
+    lines = ["## Case plots (finest run of each series)", ""]
+    speed_curves = []
+    for k, (label, runs) in enumerate(groups):
+        finest = min(runs, key=lambda r: r["parameters"]["dx"])
+        result = RunResult.read(finest["path"])
+        folder = figures / f"series{k}"
+        lines.append(f"**{label}**, dx = {_fmt(finest['parameters']['dx'])}:")
+        lines.append("")
+        for path in plot_result(result, folder):
+            lines.append(f"![{path.stem}]({case.name}/{folder.name}/{path.name})")
+        lines.append("")
+        if "max_speed" in result.diagnostics:
+            speed_curves.append((label, result.diagnostics["max_speed"]))
+    if case.name.startswith("hydrostatic") and speed_curves:
+        import matplotlib.pyplot as plt
+        from .plotting import _save
+        fig, ax = plt.subplots(figsize=(5.5, 4))
+        for label, series in speed_curves:
+            ax.semilogy(series.time, np.maximum(series.values[:, 0], 1e-12), label=label)
+        ax.set_xlabel("t (s)")
+        ax.set_ylabel("max |u| (m/s)")
+        ax.set_title("long-time stability: spurious speed of the tank at rest", fontsize=9)
+        ax.grid(alpha=0.3, which="both")
+        ax.legend(fontsize=7)
+        path = _save(fig, figures / "spurious_speed.png")
+        lines += [f"![spurious speed]({case.name}/{path.name})", ""]
+    return lines
+
+
+def _stability_section(limits) -> list[str]:
+    if not limits:
+        return []
+    lines = ["## Stability map", "", "Largest stable CFL (dt c0 / eps) found by bisection with the solver's "
+             "instability detection.", "", "| case | configuration | largest stable CFL | first unstable CFL | "
+             "runs | first failure |", "|---|---|---|---|---|---|"]
+    for lim in limits:
+        unstable = sorted((p for p in lim["probes"] if not p["stable"]), key=lambda p: p["cfl"])
+        failure = unstable[0]["message"] if unstable else ""   # at the smallest unstable CFL
+        lines.append(f"| {lim['case']} | {_label(lim['overrides'])} | {_fmt(lim['low'], 3)} | "
+                     f"{_fmt(lim['high'], 3)} | {len(lim['probes'])} | {failure} |")
+    return lines + [""]
+
+
+def _versions() -> dict:
+    import numba
+    import scipy
+    from . import __version__
+    return {"sphbench": __version__, "python": platform.python_version(), "numpy": np.__version__,
+            "numba": numba.__version__, "scipy": scipy.__version__}
+
+
+def build_report(store_root, out, cases=None) -> Path:
+    store = ResultStore(store_root)
+    out = Path(out)
+    names = cases or store.cases()
+    from .result import machine_info
+    lines = ["# sphbench results", "", f"Generated {time.strftime('%Y-%m-%d %H:%M')} from `{store_root}`.", "",
+             "Versions: " + ", ".join(f"{k} {v}" for k, v in _versions().items()) + ".", "",
+             "Machine: " + ", ".join(f"{k} {machine_info()[k]}" for k in ("hostname", "platform", "cpu_count"))
+             + ".", ""]
+    log = store.root / "sweeps.jsonl"
+    if log.is_file():
+        lines += ["## Sweeps", "", "| case | started | runs | ran | skipped | wall time (min) | workers | machine |",
+                  "|---|---|---|---|---|---|---|---|"]
+        for row in map(json.loads, filter(None, log.read_text().splitlines())):
+            machine = row.get("machine", {})
+            where = f"{machine.get('hostname', '')} ({machine.get('cpu_count', '?')} cores)"
+            lines.append(f"| {row['case']} | {row['started']} | {row['runs']} | {row['ran']} | {row['skipped']} | "
+                         f"{row['wall_time_s'] / 60:.1f} | {row.get('scheduler') or row.get('workers')} | {where} |")
+        lines.append("")
+    lines += ["## Cases", ""]
+    for name in names:
+        case = get_case(name)
+        page, info = _case_page(case, store, out)
+        _write_text(out / f"{name}.md", page)
+        lines.append(f"- [{name}]({name}.md): {case.summary}; {info['runs']} runs, {info['unstable']} unstable")
+    lines.append("")
+    lines += _stability_section(load_limits(store.root))
+    return _write_text(out / "index.md", "\n".join(lines) + "\n")

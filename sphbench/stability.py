@@ -1,0 +1,100 @@
+"""The largest stable CFL number of a case and scheme, by bisection on the solver's own instability detection.
+
+A run is stable when it reaches ``t_end`` without the stability monitor stopping it (NaN, density out of its
+band, Mach number above 0.5, a particle through a wall). The bracket [low, high] is first checked at both
+ends; each bisection halves it, so ``ceil(log2((high - low) / tolerance))`` more runs find the limit. A short
+``t_end`` keeps the probes cheap: instabilities of a too-large time step grow within tens of steps.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+from .store import config_key
+
+
+@dataclass
+class StabilityProbe:
+    cfl: float
+    stable: bool
+    steps: int
+    message: str = ""
+
+
+@dataclass
+class StabilityLimit:
+    case: str
+    overrides: dict
+    low: float            # largest CFL found stable (NaN if even the bracket's low end is unstable)
+    high: float           # smallest CFL found unstable (NaN if the bracket's high end is stable)
+    probes: list = field(default_factory=list)
+
+    @property
+    def limit(self) -> float:
+        """The estimate: the largest CFL seen stable."""
+        return self.low
+
+    def to_dict(self) -> dict:
+        return {"case": self.case, "overrides": self.overrides, "low": self.low, "high": self.high,
+                "probes": [asdict(p) for p in self.probes]}
+
+
+def _run(case, overrides, cfl):
+    from .runner import simulate
+    params = case.resolve({**overrides, "cfl": cfl, "dt": 0.0})
+    result = simulate(case.build(params), case=case.name, parameters=params, progress=False)
+    return StabilityProbe(cfl, bool(result.stable), int(result.steps),
+                          "" if result.stable else result.diagnosis["message"])
+
+
+def largest_stable_cfl(case, overrides=None, *, low=0.25, high=2.0, tolerance=0.05, log=None) -> StabilityLimit:
+    if not 0.0 < low < high:
+        raise ValueError(f"low, high: must satisfy 0 < low < high, got {low!r}, {high!r}")
+    if not tolerance > 0.0:
+        raise ValueError(f"tolerance: must be positive, got {tolerance!r}")
+    overrides = dict(overrides or {})
+    out = StabilityLimit(case.name, overrides, math.nan, math.nan)
+
+    def probe(cfl):
+        p = _run(case, overrides, cfl)
+        out.probes.append(p)
+        if log:
+            log(f"  CFL {cfl:.4g}: {'stable' if p.stable else 'unstable (' + p.message + ')'}, {p.steps} steps")
+        return p.stable
+
+    if not probe(low):
+        out.high = low
+        return out
+    if probe(high):
+        out.low = high
+        return out
+    while high - low > tolerance:
+        mid = 0.5 * (low + high)
+        low, high = (mid, high) if probe(mid) else (low, mid)
+    out.low, out.high = low, high
+    return out
+
+
+def stability_path(root, case_name: str, overrides: dict) -> Path:
+    """Where a stability limit lives in a results store: ``<root>/stability/<case>_<key>.json``."""
+    return Path(root) / "stability" / f"{case_name}_{config_key(case_name, overrides)}.json"
+
+
+def save_limit(root, limit: StabilityLimit) -> Path:
+    import os
+    import tempfile
+    path = stability_path(root, limit.case, limit.overrides)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
+    with os.fdopen(fd, "w") as fh:   # atomic: write aside, then rename
+        json.dump(limit.to_dict(), fh, indent=1)
+    os.replace(tmp, path)
+    return path
+
+
+def load_limits(root) -> list[dict]:
+    folder = Path(root) / "stability"
+    return [json.loads(p.read_text()) for p in sorted(folder.glob("*.json"))] if folder.is_dir() else []

@@ -1,0 +1,64 @@
+"""A results store: one HDF5 file per run, named by a hash of the run's full configuration.
+
+``<root>/<case>/<key>.h5`` where ``key`` is the first 16 hex digits of the SHA-256 of the canonical JSON of
+``{"case": ..., "parameters": <every resolved parameter>}``. The same configuration always lands in the same
+file, so a sweep that is interrupted or extended finds what is done and runs only the rest; files are written
+atomically (``RunResult.write``), so a killed run leaves no half file behind. The code version is not part of
+the key (a report shows each run's version); delete a case's folder to recompute it with new code.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+from pathlib import Path
+
+from .result import ResultFileError, RunResult
+
+
+def _canonical(value):
+    if isinstance(value, float):
+        if not math.isfinite(value):
+            raise ValueError(f"parameters: non-finite value {value!r} cannot be hashed")
+        return float(repr(value))
+    if isinstance(value, dict):
+        return {str(k): _canonical(v) for k, v in sorted(value.items())}
+    if isinstance(value, (list, tuple)):
+        return [_canonical(v) for v in value]
+    return value
+
+
+def config_key(case: str, parameters: dict) -> str:
+    """16 hex digits naming the configuration (case and every resolved parameter)."""
+    text = json.dumps({"case": case, "parameters": _canonical(parameters)}, sort_keys=True)
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+class ResultStore:
+    def __init__(self, root):
+        self.root = Path(root)
+        self.skipped: list[str] = []   # files found by the last ``summaries`` that are not results
+
+    def path(self, case: str, parameters: dict) -> Path:
+        return self.root / case / f"{config_key(case, parameters)}.h5"
+
+    def has(self, case: str, parameters: dict) -> bool:
+        return self.path(case, parameters).is_file()
+
+    def cases(self) -> list[str]:
+        if not self.root.is_dir():
+            return []
+        return sorted(p.name for p in self.root.iterdir() if p.is_dir() and any(p.glob("*.h5")))
+
+    def summaries(self, case: str) -> list[dict]:
+        """Every readable run of a case (``RunResult.read_summary`` dicts), in file-name order; a file that is
+        not a result is skipped with a note in ``skipped``."""
+        out = []
+        self.skipped.clear()
+        for path in sorted((self.root / case).glob("*.h5")):
+            try:
+                out.append(RunResult.read_summary(path))
+            except ResultFileError as err:
+                self.skipped.append(str(err))
+        return out

@@ -1,0 +1,173 @@
+"""Sweeps: the cross product of a ladder's resolutions, scheme variants and case parameters, run into a store.
+
+Every run is a job ``(case name, overrides)``; its result file's name is the hash of its resolved parameters
+(:mod:`sphbench.store`), so a job already in the store is skipped and an interrupted sweep resumes. Jobs go
+through the ``concurrent.futures`` interface: inline for one job at a time, a local process pool for
+``jobs > 1``, or a Dask distributed cluster's executor when a scheduler address is given.
+
+Scheme variants are written as ``+``-joined tokens: a diffusion (``none``, ``rusanov``, ``delta``), a kernel
+(``gaussian``, ``wendland``), ``visc`` (artificial viscosity 0.02) or ``visc=ALPHA``, ``linear`` (linear EOS);
+e.g. ``rusanov``, ``delta+visc``, ``wendland+rusanov+visc=0.05``. What a variant does not name keeps the
+case's default.
+"""
+
+from __future__ import annotations
+
+import itertools
+import json
+import time
+from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
+from dataclasses import dataclass
+from pathlib import Path
+
+from .cases.base import CaseError
+from .kernels import KERNELS
+from .scene import DIFFUSIONS
+from .store import ResultStore
+
+DEFAULT_VISCOSITY = 0.02
+
+
+def parse_scheme(text: str) -> dict:
+    """Overrides of one scheme variant (module docstring); CaseError naming the bad token."""
+    overrides = {}
+    for token in filter(None, (t.strip() for t in text.split("+"))):
+        if token in DIFFUSIONS:
+            overrides["diffusion"] = token
+        elif token in KERNELS:
+            overrides["kernel"] = token
+        elif token == "visc":
+            overrides["viscosity"] = DEFAULT_VISCOSITY
+        elif token.startswith("visc="):
+            try:
+                overrides["viscosity"] = float(token[5:])
+            except ValueError:
+                raise CaseError(f"scheme {text!r}: cannot read the viscosity in {token!r}") from None
+        elif token == "linear":
+            overrides["linear_eos"] = True
+        else:
+            raise CaseError(f"scheme {text!r}: unknown token {token!r}; allowed: {', '.join(DIFFUSIONS)}, "
+                            f"{', '.join(KERNELS)}, visc, visc=ALPHA, linear")
+    if not overrides:
+        raise CaseError(f"scheme {text!r}: names no variant")
+    return overrides
+
+
+def parse_param(text: str) -> tuple[str, list[str]]:
+    """``key=v1,v2,...`` -> (key, [values as text])."""
+    key, sep, values = text.partition("=")
+    if not sep or not key.strip() or not values.strip():
+        raise CaseError(f"--param {text!r}: expected KEY=V1,V2,...")
+    return key.strip(), [v.strip() for v in values.split(",") if v.strip()]
+
+
+def scheme_label(params: dict) -> str:
+    """A run's scheme variant in the sweep's notation (for tables and plot legends)."""
+    parts = [params.get("kernel", "gaussian"), params.get("diffusion", "rusanov")]
+    if params.get("viscosity"):
+        parts.append(f"visc={params['viscosity']:g}")
+    if params.get("linear_eos"):
+        parts.append("linear")
+    return "+".join(parts)
+
+
+@dataclass(frozen=True)
+class Job:
+    case: str
+    overrides: dict
+    parameters: dict   # resolved
+    path: Path
+
+
+def plan(case, store: ResultStore, ladder="ci", schemes=(), params=()) -> list[Job]:
+    """Every job of the sweep (validated before anything runs), rungs x schemes x parameter values."""
+    rungs = case.ladder(ladder)
+    variants = [parse_scheme(s) for s in schemes] or [{}]
+    axes = [parse_param(p) for p in params]
+    for key, _ in axes:
+        case.parameter(key)
+    jobs, seen = [], set()
+    for rung, variant, *values in itertools.product(rungs, variants, *[v for _, v in axes]):
+        overrides = {**variant, **{k: v for (k, _), v in zip(axes, values)}, **rung}
+        resolved = case.resolve(overrides)
+        path = store.path(case.name, resolved)
+        if path not in seen:   # a parameter the rung also sets gives the same job twice
+            seen.add(path)
+            jobs.append(Job(case.name, overrides, resolved, path))
+    return jobs
+
+
+def run_job(case_name: str, overrides: dict, path: str) -> dict:
+    """Run, score and write one job (a top-level function: it travels to worker processes and Dask)."""
+    from .cases import get_case
+    from .runner import simulate
+    case = get_case(case_name)
+    params = case.resolve(overrides)
+    result = simulate(case.build(params), case=case.name, parameters=params, progress=False)
+    if result.stable:
+        try:
+            result.metrics = [m.to_dict() for m in case.score(result)]
+        except Exception as err:   # e.g. missing data: keep the run, say why it is unscored
+            result.metrics = []
+            result.diagnosis = {"message": f"scoring skipped: {err}"}
+    result.write(path)
+    return {"path": str(path), "stable": result.stable, "wall_time_s": result.wall_time_s,
+            "particles": result.particles, "steps": result.steps,
+            "failed": [m["name"] for m in result.metrics if m.get("passed") is False]}
+
+
+def _executor(jobs: int, scheduler: str | None) -> tuple[Executor | None, object]:
+    if scheduler:
+        try:
+            from dask.distributed import Client
+        except ImportError:
+            raise CaseError("--scheduler needs dask.distributed: pip install 'sphbench[cluster]'") from None
+        client = Client(scheduler)
+        return client.get_executor(), client
+    if jobs > 1:
+        import multiprocessing
+        return ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("spawn")), None
+    return None, None
+
+
+def run_sweep(jobs: list[Job], *, workers: int = 1, scheduler: str | None = None, executor: Executor | None = None,
+              log=print) -> dict:
+    """Run the jobs not yet in the store; returns counts and timing, and appends them to the store's log."""
+    todo = [j for j in jobs if not j.path.is_file()]
+    start = time.time()
+    log(f"{len(jobs)} runs, {len(jobs) - len(todo)} already in the store, {len(todo)} to run")
+    owned, client = (None, None) if executor is not None else _executor(workers, scheduler)
+    pool = executor or owned
+    done = 0
+    try:
+        if pool is None:
+            outcomes = ((job, run_job(job.case, job.overrides, str(job.path))) for job in todo)
+        else:
+            futures = {pool.submit(run_job, job.case, job.overrides, str(job.path)): job for job in todo}
+            outcomes = ((futures[f], f.result()) for f in as_completed(futures))
+        for job, outcome in outcomes:
+            done += 1
+            status = "stable" if outcome["stable"] else "UNSTABLE"
+            failed = f", failed: {', '.join(outcome['failed'])}" if outcome["failed"] else ""
+            log(f"[{done}/{len(todo)}] {job.case} {_describe(job.overrides)}: {outcome['particles']} particles, "
+                f"{outcome['steps']} steps, {outcome['wall_time_s']:.1f} s, {status}{failed}")
+    finally:
+        if isinstance(owned, ProcessPoolExecutor):   # an interrupted sweep drops the runs not yet started
+            owned.shutdown(wait=True, cancel_futures=True)
+        elif owned is not None:
+            owned.shutdown(wait=True)
+        if client is not None:
+            client.close()
+    summary = {"case": jobs[0].case if jobs else None, "runs": len(jobs), "ran": done,
+               "skipped": len(jobs) - len(todo), "started": time.strftime("%Y-%m-%dT%H:%M:%S", time.localtime(start)),
+               "wall_time_s": time.time() - start, "workers": workers, "scheduler": scheduler}
+    if jobs:
+        from .result import machine_info
+        log_path = jobs[0].path.parent.parent / "sweeps.jsonl"
+        with open(log_path, "a") as fh:   # one line per sweep: appending cannot corrupt earlier lines
+            fh.write(json.dumps({**summary, "machine": machine_info()}) + "\n")
+    return summary
+
+
+def _describe(overrides: dict) -> str:
+    return " ".join(f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}" for k, v in sorted(overrides.items()))

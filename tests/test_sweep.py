@@ -1,0 +1,127 @@
+"""Sweeps into a results store: planning, resuming after an interruption, process pools and Dask, the report,
+and the stability bisection."""
+
+import json
+
+import pytest
+
+from sphbench.cases import get_case
+from sphbench.cases.base import CaseError
+from sphbench.report import build_report
+from sphbench.stability import largest_stable_cfl, load_limits, save_limit
+from sphbench.store import ResultStore, config_key
+from sphbench import sweep
+from sphbench.sweep import parse_param, parse_scheme, plan, run_sweep
+
+QUICK = ["t_end=0.05"]   # hydrostatic runs of a few dozen steps
+
+
+def test_scheme_variants_parse_to_overrides():
+    assert parse_scheme("delta+visc") == {"diffusion": "delta", "viscosity": 0.02}
+    assert parse_scheme("wendland+rusanov+visc=0.05+linear") == {
+        "kernel": "wendland", "diffusion": "rusanov", "viscosity": 0.05, "linear_eos": True}
+    with pytest.raises(CaseError, match="unknown token 'xsph'"):
+        parse_scheme("rusanov+xsph")
+    assert parse_param("t_end=0.1, 0.2") == ("t_end", ["0.1", "0.2"])
+    with pytest.raises(CaseError, match="KEY=V1,V2"):
+        parse_param("t_end")
+
+
+def test_config_key_names_the_full_configuration():
+    case = get_case("hydrostatic")
+    a, b = case.resolve({}), case.resolve({"dx": 0.1})
+    assert config_key("hydrostatic", a) == config_key("hydrostatic", dict(reversed(list(a.items()))))
+    assert config_key("hydrostatic", a) != config_key("hydrostatic", b)
+    assert config_key("hydrostatic", a) != config_key("dambreak", a)
+
+
+def test_plan_is_the_cross_product_and_validates_first(tmp_path):
+    case = get_case("hydrostatic")
+    store = ResultStore(tmp_path)
+    jobs = plan(case, store, "ci", schemes=["rusanov", "delta"], params=["viscosity=0,0.02"])
+    assert len(jobs) == 3 * 2 * 2 and len({j.path for j in jobs}) == 12
+    with pytest.raises(CaseError, match="viscosity"):
+        plan(case, store, "ci", params=["viscosity=-1"])
+    with pytest.raises(CaseError, match="no parameter 'nope'"):
+        plan(case, store, "ci", params=["nope=1"])
+
+
+def test_an_interrupted_sweep_resumes_with_only_the_missing_runs(tmp_path, monkeypatch):
+    case = get_case("hydrostatic")
+    store = ResultStore(tmp_path)
+    jobs = plan(case, store, "ci", params=QUICK)
+    real, calls = sweep.run_job, []
+
+    def killed_after_one(*args):
+        if calls:
+            raise KeyboardInterrupt   # the sweep is killed while the second run is under way
+        calls.append(args)
+        return real(*args)
+
+    monkeypatch.setattr(sweep, "run_job", killed_after_one)
+    with pytest.raises(KeyboardInterrupt):
+        run_sweep(jobs, log=lambda *_: None)
+    assert [j.path.is_file() for j in jobs] == [True, False, False]
+    assert not list(tmp_path.rglob(".*tmp*"))   # no half-written file left behind
+    ran = []
+    monkeypatch.setattr(sweep, "run_job", lambda *args: ran.append(args[2]) or real(*args))
+    summary = run_sweep(jobs, log=lambda *_: None)
+    assert summary["ran"] == 2 and summary["skipped"] == 1 and ran == [str(j.path) for j in jobs[1:]]
+    assert all(j.path.is_file() for j in jobs)
+    assert run_sweep(jobs, log=lambda *_: None)["ran"] == 0
+    log = [json.loads(line) for line in (tmp_path / "sweeps.jsonl").read_text().splitlines()]
+    assert [row["ran"] for row in log] == [2, 0] and log[0]["machine"]["cpu_count"] >= 1
+
+
+def test_local_process_pool_runs_the_jobs(tmp_path):
+    case = get_case("hydrostatic")
+    jobs = plan(case, ResultStore(tmp_path), "ci", params=QUICK)[:2]
+    assert run_sweep(jobs, workers=2, log=lambda *_: None)["ran"] == 2
+    assert all(j.path.is_file() for j in jobs)
+
+
+def test_dask_local_cluster_runs_the_jobs(tmp_path):
+    distributed = pytest.importorskip("distributed")
+    case = get_case("hydrostatic")
+    jobs = plan(case, ResultStore(tmp_path), "ci", params=QUICK)[:2]
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False,
+                                  dashboard_address=None) as cluster:
+        summary = run_sweep(jobs, scheduler=cluster.scheduler_address, log=lambda *_: None)
+        assert summary["ran"] == 2 and summary["scheduler"] == cluster.scheduler_address
+    stored = ResultStore(tmp_path).summaries("hydrostatic")
+    assert sorted(s["parameters"]["dx"] for s in stored) == [0.05, 0.1]
+
+
+def test_stability_bisection_brackets_the_limit_of_a_case_pushed_unstable():
+    """The tank at rest blows up above CFL ~1.5 (the thesis's jets: above about 1.5): the bisection must end
+    with a stable low end, an unstable high end, at most tolerance apart, every probe consistent with it."""
+    case = get_case("hydrostatic")
+    limit = largest_stable_cfl(case, {"dx": 0.1, "t_end": 0.3}, low=0.5, high=2.0, tolerance=0.2)
+    assert 1.0 < limit.low < limit.high <= limit.low + 0.2 < 2.0
+    for p in limit.probes:
+        assert p.stable == (p.cfl <= limit.low), p
+        assert p.stable or "unstable at step" in p.message
+    # a bracket that starts unstable says so instead of inventing a limit
+    hopeless = largest_stable_cfl(case, {"dx": 0.1, "t_end": 0.3}, low=1.9, high=2.0, tolerance=0.05)
+    assert hopeless.high == 1.9 and hopeless.low != hopeless.low   # NaN: nothing stable found
+
+
+def test_report_of_a_tiny_store(tmp_path):
+    case = get_case("hydrostatic")
+    store = ResultStore(tmp_path / "store")
+    run_sweep(plan(case, store, "ci", schemes=["rusanov", "delta"], params=QUICK), log=lambda *_: None)
+    limit = largest_stable_cfl(case, {"dx": 0.1, "t_end": 0.2}, low=1.0, high=2.0, tolerance=0.5)
+    save_limit(store.root, limit)
+    assert load_limits(store.root)[0]["case"] == "hydrostatic"
+    index = build_report(store.root, tmp_path / "report")
+    text = index.read_text()
+    assert "[hydrostatic](hydrostatic.md)" in text and "Stability map" in text and "Versions:" in text
+    page = (tmp_path / "report" / "hydrostatic.md").read_text()
+    # one table row per run and metric, an order per series, the plots linked and written
+    assert page.count("| diffusion=rusanov | 0.05 |") == len(case.metrics)
+    assert "| diffusion=delta | 1." in page or "| diffusion=delta | 0." in page
+    figures = tmp_path / "report" / "hydrostatic"
+    assert (figures / "convergence_pressure_error.png").is_file()
+    assert (figures / "work_precision_pressure_error.png").is_file()
+    assert (figures / "spurious_speed.png").is_file()
+    assert "](hydrostatic/convergence_pressure_error.png)" in page
