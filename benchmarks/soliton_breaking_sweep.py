@@ -21,8 +21,10 @@ from _store import run_or_load
 
 
 def breaks(case, ratio, args, out: Path):
-    params = case.resolve({"dx": args.dx, "amplitude_ratio": ratio, "flume_length": args.flume_length,
-                           "wave_theory": args.theory})
+    trial = {"dx": args.dx, "amplitude_ratio": ratio, "flume_length": args.flume_length, "wave_theory": args.theory}
+    # long enough for the crest to reach the wall (the breaking test looks before that): 0.5 s after it
+    t_wall = case.crest_time(case.resolve(trial), args.flume_length)
+    params = case.resolve({**trial, "t_end": round(t_wall + 0.5, 2)})
     name = f"soliton_a{ratio:.4f}_dx{args.dx:g}_L{args.flume_length:g}_{args.theory}.h5"
     result = run_or_load(case, params, out / name)
     if not result.stable:

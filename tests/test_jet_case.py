@@ -113,3 +113,32 @@ def test_jet_at_80_degrees_stays_stable_and_places_its_peak():
     metrics = {m.name: m for m in case.score(result)}
     assert metrics["peak_position"].passed, metrics["peak_position"]
     assert metrics["energy_budget_residual"].passed, metrics["energy_budget_residual"]
+
+
+def test_double_symmetric_layout_fills_the_45_degree_square_exactly():
+    """Fig. 3.4: two squares of side n dx meet at their tips, no wall at all, velocities +-u0."""
+    case = get_case("jet")
+    params = case.resolve({"layout": "double_symmetric", "Lx": 40 * np.sqrt(2) * 0.1, "dx": 0.1})
+    scene = case.build(params)
+    p = scene.particles
+    assert p.count == 2 * 40 * 40 and scene.walls == []
+    assert case.volume_error(params, p.count) == pytest.approx(0.0, abs=1e-12)
+    assert np.array_equal(np.sign(p.u), -np.sign(p.x)) and np.all(np.abs(p.u) == params["u0"])
+    other = case.resolve({"layout": "double_symmetric", "alpha": 60.0, "Lx": 4.0, "dx": 0.05})
+    assert abs(case.volume_error(other, case.build(other).particles.count)) < 0.01
+
+
+@pytest.mark.validation
+def test_double_symmetric_jets_stay_mirror_symmetric():
+    """Without walls the symmetry plane x = 0 is kept by the scheme alone: the two jets must stay mirror
+    images of each other (to round-off growth) through the impact."""
+    from scipy.spatial import cKDTree
+    case = get_case("jet")
+    params = case.resolve({"layout": "double_symmetric", "Lx": 20 * np.sqrt(2) * 0.2, "dx": 0.2, "t_end": 0.2})
+    result = simulate(case.build(params), case=case.name, parameters=params, progress=False)
+    assert result.stable, result.diagnosis
+    fin = result.final_state
+    pts = np.column_stack((fin["x"], fin["y"]))
+    dist, _ = cKDTree(pts).query(np.column_stack((-fin["x"], fin["y"])))   # each particle's mirror image
+    assert dist.max() < 1e-6 * params["dx"], dist.max()
+    assert np.abs(fin["x"]).min() > 0.0   # no particle crossed the plane of symmetry

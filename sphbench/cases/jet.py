@@ -10,6 +10,11 @@ and 10 to 20 particles per S: at dx = 0.05 m the wall pressure is within 8 % (RM
 3 m wedge costs a quarter of the particles but puts the piston 2 S from the impact by the end, which raises
 the whole wall profile: 12 % RMS, 20 % on the peak (measured at dx = 0.05 m). The ``paper`` ladder uses the
 thesis's domains, time steps, scheme variants and CFL sweep (Table 3.1, Figs. 3.7 and 3.11).
+
+``layout = double_symmetric`` is Fig. 3.4: no walls; the jet meets its mirror image on x = 0 and is whole
+about y = 0 (four times the particles). At 45 degrees with Lx = n sqrt(2) dx the particles fill the jet
+exactly. Measured at dx = 0.1 m (Lx = 8.5 m): wall-pressure error 24 % RMS against 17 % for Fig. 3.5 at the
+same dx, and seven times the diffusive dissipation; the mirror symmetry holds to round-off.
 """
 
 from __future__ import annotations
@@ -45,6 +50,8 @@ def _jet_case():
         Parameter("Lx", 6.0, "m", "wedge length (piston position at t = 0)", low=0.0, high=200.0),
         Parameter("Ly", 6.0, "m", "cap of the wedge's height", low=0.0, high=200.0),
         Parameter("c0", 200.0, "m/s", "numerical sound speed", low=0.0, high=1e4),
+        Parameter("layout", "wall", "", "Fig. 3.5 (fixed wall, symmetry plane, piston) or Fig. 3.4 (no walls: "
+                  "the jet meets its mirror image, two rhombi of diagonal Lx)", choices=("wall", "double_symmetric")),
         *[p for p in scheme_parameters(dx=0.05, cfl=1.0, t_end=0.2, viscosity=0.0)
           if p.name not in ("sound_speed_factor",)],
     )
@@ -91,6 +98,8 @@ class JetCase(Case):
                             f"{params['t_end'] * params['u0']:g} m for Lx = {params['Lx']:g} m")
 
     def build(self, params):
+        if params["layout"] == "double_symmetric":
+            return self._build_double_symmetric(params)
         alpha = math.radians(params["alpha"])
         dx, Lx, Ly, u0 = params["dx"], params["Lx"], params["Ly"], params["u0"]
         xs = np.arange(0.5 * dx, Lx, dx)
@@ -119,11 +128,51 @@ class JetCase(Case):
                      snapshot_times=tuple(sorted(set(snapshot_times(params)) | {params["t_end"]})),
                      metadata={"volume_error": self.volume_error(params, particles.count)}, energy_budget=True)
 
+    def _build_double_symmetric(self, params):
+        """Fig. 3.4: the jet (x > 0, moving at -u0) meets its mirror image (x < 0, at +u0) on x = 0, and it is
+        whole about y = 0: no wall, no ghost, no corner. Each jet is the rhombus |y| < tan(alpha) min(x, Lx - x)
+        (capped at |y| < Ly); at 45 degrees it is a square that a lattice aligned with its sides fills exactly."""
+        alpha = math.radians(params["alpha"])
+        dx, Lx, Ly, u0 = params["dx"], params["Lx"], params["Ly"], params["u0"]
+        if params["alpha"] == 45.0:
+            n = int(math.floor(Lx / (math.sqrt(2.0) * dx) + 1e-9))
+            p, q = np.meshgrid((np.arange(n) + 0.5) * dx, (np.arange(n) + 0.5) * dx, indexing="xy")
+            x, y = ((p + q) / math.sqrt(2.0)).ravel(), ((p - q) / math.sqrt(2.0)).ravel()
+            keep = np.abs(y) < Ly
+        else:
+            xs = np.arange(0.5 * dx, Lx, dx)
+            ys = np.arange(-Ly + 0.5 * dx, Ly, dx)
+            gx, gy = np.meshgrid(xs, ys, indexing="xy")
+            x, y = gx.ravel(), gy.ravel()
+            keep = np.abs(y) < math.tan(alpha) * np.minimum(x, Lx - x)
+        x, y = x[keep], y[keep]
+        x, y = np.concatenate((x, -x)), np.concatenate((y, y))
+        ones = np.ones(x.size)
+        u = np.where(x > 0, -u0, u0)
+        particles = Particles(x, y, u, 0.0 * ones, 1000.0 * ones, 1000.0 * dx * dx * ones)
+        reach = (4.0 + 2.5 * math.tan(alpha)) * u0 * params["t_end"]
+        n_points = int(reach / (0.5 * dx)) + 1
+        probes = [PointPressure("wall_pressure", [(0.0, k * 0.5 * dx) for k in range(n_points)])]
+        height = min(Ly, 0.5 * Lx * math.tan(alpha)) + 10.0 * u0 * params["t_end"] + 1.0
+        return Scene(name=self.name, particles=particles, eos=water(params["c0"], params), dx=dx,
+                     t_end=params["t_end"], domain=(-Lx - 1.0, Lx + 1.0, -height, height), walls=[],
+                     gravity=(0.0, 0.0), scheme=scheme_from(params), probes=probes,
+                     output_interval=params["t_end"] / 200.0,
+                     snapshot_times=tuple(sorted(set(snapshot_times(params)) | {params["t_end"]})),
+                     metadata={"volume_error": self.volume_error(params, particles.count)}, energy_budget=True)
+
     @staticmethod
     def volume_error(params, n_particles):
-        """Particle volume against the wedge's area (the thesis quotes 0.2 % for its layout)."""
+        """Particle volume against the jet's area (the thesis quotes -0.2 % for the Fig. 3.5 layout, and an
+        exact fill for Fig. 3.4 at 45 degrees)."""
         alpha = math.radians(params["alpha"])
         Lx, Ly = params["Lx"], params["Ly"]
+        if params["layout"] == "double_symmetric":
+            # two rhombi of diagonals Lx and Lx tan(alpha), each capped at |y| < Ly
+            H = 0.5 * Lx * math.tan(alpha)
+            cap = min(Ly, H)
+            half = Lx * cap - cap * cap / math.tan(alpha)   # the area of 0 < y < cap
+            return n_particles * params["dx"] ** 2 / (4.0 * half) - 1.0
         x_cap = min(Lx, Ly / math.tan(alpha))
         area = 0.5 * x_cap * x_cap * math.tan(alpha) + (Lx - x_cap) * Ly
         return n_particles * params["dx"] ** 2 / area - 1.0
@@ -185,6 +234,10 @@ class JetCase(Case):
         params = result.parameters
         fin = result.final_state
         S = params["u0"] * result.t_reached
+        if params["layout"] == "double_symmetric":   # the whole cloud is there: keep the x, y > 0 quadrant
+            surface = surface_particles(fin["x"], fin["y"], params["dx"])
+            quadrant = (fin["x"] >= 0.0) & (fin["y"] >= 0.0)
+            return fin["x"][quadrant] / S, fin["y"][quadrant] / S, surface[quadrant]
         # the wall, the symmetry plane and the piston are not free surfaces: mirror the cloud across them
         piston = params["Lx"] - params["u0"] * result.t_reached
         surface = surface_particles(fin["x"], fin["y"], params["dx"],
