@@ -199,8 +199,15 @@ def _stability_section(limits) -> list[str]:
     for lim in limits:
         unstable = sorted((p for p in lim["probes"] if not p["stable"]), key=lambda p: p["cfl"])
         failure = unstable[0]["message"] if unstable else ""   # at the smallest unstable CFL
-        lines.append(f"| {lim['case']} | {_label(lim['overrides'])} | {_fmt(lim['low'], 3)} | "
-                     f"{_fmt(lim['high'], 3)} | {len(lim['probes'])} | {failure} |")
+        low, high = lim["low"], lim["high"]
+        if isinstance(high, float) and math.isnan(high):       # the whole bracket was stable
+            stable, unstable_at = f">= {_fmt(low, 3)}", "none in the bracket"
+        elif isinstance(low, float) and math.isnan(low):       # even its low end blew up
+            stable, unstable_at = f"< {_fmt(high, 3)}", _fmt(high, 3)
+        else:
+            stable, unstable_at = _fmt(low, 3), _fmt(high, 3)
+        lines.append(f"| {lim['case']} | {_label(lim['overrides'])} | {stable} | {unstable_at} | "
+                     f"{len(lim['probes'])} | {failure} |")
     return lines + [""]
 
 

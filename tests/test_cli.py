@@ -35,6 +35,12 @@ def test_list_and_describe(capsys):
     (["run", "hydrostatic", "--set", "novalue"], "--set expects KEY=VALUE"),
     (["run", "hydrostatic", "--out", "/dev/null/x.h5"], "--out: cannot write"),
     (["score", "/nonexistent/file.h5"], "/nonexistent/file.h5"),
+    (["sweep", "hydrostatic", "--schemes", "rusanov+xsph", "--dry-run"], "unknown token 'xsph'"),
+    (["sweep", "hydrostatic", "--param", "viscosity=-1", "--dry-run"], "'viscosity' must be"),
+    (["sweep", "hydrostatic", "--jobs", "0"], "--jobs must be an integer >= 1"),
+    (["sweep", "hydrostatic", "--ladder", "huge", "--dry-run"], "no ladder 'huge'"),
+    (["stability", "hydrostatic", "--low", "1.5", "--high", "1.0"], "--low must be below --high"),
+    (["report", "--results", "/nonexistent/store"], "no runs in /nonexistent/store"),
 ])
 def test_bad_input_is_one_line_without_traceback(args, needle):
     code, out, err = run_cli(*args)
@@ -120,3 +126,10 @@ def test_ladder_orders_are_computed_per_series():
     by_series = {(c["series"]["amplitude_ratio"], c["series"]["cfl"]): c["observed_order"] for c in orders}
     assert by_series == {(0.2, 0.5): pytest.approx(1.2), (0.4, 0.5): pytest.approx(1.4)}
     assert rung_tag({"dx": 0.05, "alpha": 45.0}) == "alpha45_dx0.05"
+
+
+def test_sweep_dry_run_lists_the_runs_and_what_is_done(tmp_path, capsys):
+    store = tmp_path / "store"
+    assert main(["sweep", "hydrostatic", "--schemes", "rusanov", "delta", "--results", str(store), "--dry-run"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert len(lines) == 6 and all(line.startswith("todo") for line in lines)
