@@ -1,0 +1,69 @@
+"""The impact clock and windowed scores on synthetic pressure signals, and the Kimmoun reference records."""
+
+import numpy as np
+import pytest
+
+from references import kimmoun
+from sphbench.impact import impact_onset, spurious_peaks, window_statistic
+
+
+def _impact(t, onset, peak=175.0, plateau=85.0, noise=0.0, seed=0):
+    """A quiet approach, a 1 ms triangular peak from ``onset``, then a plateau; mbar."""
+    rise = np.clip((t - onset) / 0.0005, 0.0, None)
+    spike = np.where(rise <= 1.0, rise, np.clip(2.0 - rise, 0.0, None)) * peak
+    level = np.where(t > onset + 0.001, plateau, 0.0)
+    quiet = np.random.default_rng(seed).normal(0.0, noise, t.size)
+    return np.maximum(spike, level) + quiet
+
+
+def test_onset_is_the_foot_of_the_rise_and_independent_of_the_threshold():
+    t = np.arange(-0.05, 0.05, 1e-5)
+    p = _impact(t, onset=0.0123, noise=2.0)
+    onsets = [impact_onset(t, p, threshold) for threshold in (30.0, 60.0, 120.0)]
+    # the 10 % level of a 0.5 ms linear rise is reached 0.05 ms after the foot
+    assert onsets == pytest.approx([0.0123 + 5e-5] * 3, abs=2e-5)
+    # the clock moves with the signal
+    assert impact_onset(t + 1.0, p, 60.0) == pytest.approx(onsets[1] + 1.0, abs=1e-9)
+
+
+def test_onset_refuses_a_signal_without_impact():
+    t = np.linspace(0.0, 1.0, 101)
+    with pytest.raises(ValueError, match="threshold"):
+        impact_onset(t, np.zeros_like(t), 10.0)
+    with pytest.raises(ValueError, match="fraction"):
+        impact_onset(t, t, 0.5, fraction=1.5)
+    with pytest.raises(ValueError, match="t: must be strictly increasing"):
+        impact_onset(t[::-1], t, 0.5)
+
+
+def test_window_statistics_and_spurious_peaks():
+    t = np.arange(0.0, 0.05, 1e-5)
+    p = _impact(t, onset=0.0)
+    assert window_statistic(t, p, (0.0, 0.0025)) == pytest.approx(175.0, rel=1e-3)
+    assert window_statistic(t, p, (0.01, 0.025), "mean") == pytest.approx(85.0)
+    with pytest.raises(ValueError, match="window"):
+        window_statistic(t, p, (1.0, 2.0))
+    assert spurious_peaks(t, p, kimmoun.SPURIOUS_PEAK_TIMES, (0.01, 0.025)) == []
+    # the single-phase signature: two peaks of twice the plateau at 0.025 and 0.035 s
+    bumps = p + 170.0 * (np.exp(-((t - 0.0252) / 4e-4) ** 2) + np.exp(-((t - 0.0348) / 4e-4) ** 2))
+    found = spurious_peaks(t, bumps, kimmoun.SPURIOUS_PEAK_TIMES, (0.01, 0.02))
+    assert [round(tf, 4) for tf, _ in found] == [0.0252, 0.0348]
+
+
+def test_kimmoun_records_are_consistent_with_what_the_thesis_writes():
+    first = kimmoun.reported("first_peak_P10")
+    assert first.value == 175.0 and first.contains(175.0) and not first.contains(250.0)
+    assert first.window == (0.0, 0.0025) and first.sensor == "P10"
+    for record in kimmoun.EXPERIMENT + kimmoun.THESIS_SINGLE_PHASE_SPH:
+        assert record.source.startswith("thesis")
+        if record.value is not None and record.low is not None:
+            assert record.contains(record.value), record
+        if record.sensor:
+            assert record.sensor in kimmoun.SENSORS
+    # the single-phase SPH misses the P9 plateau by a factor four, as the thesis says
+    p9 = kimmoun.reported("plateau_P9")
+    assert not p9.contains(kimmoun.reported("plateau_P9", kimmoun.THESIS_SINGLE_PHASE_SPH).value)
+    assert kimmoun.reported("runup_over_a").value == 4.38
+    assert kimmoun.relative_time(8.88) == 0.0 and kimmoun.relative_time(8.953, two_phase=True) == 0.0
+    with pytest.raises(ValueError, match="no reported value 'P12'"):
+        kimmoun.reported("P12")
