@@ -78,3 +78,78 @@ def spurious_peaks(t, p, times, plateau_window, *, half_width=0.005, factor=1.5)
         if p[k] > factor * max(plateau, 0.0) and p[k] > 0.0:
             found.append((float(t[k]), float(p[k])))
     return found
+
+
+# ---------------------------------------------------------------------------------------------------------
+# Impact type from the wave's shape (thesis 1.3.1, Fig. 4.13; after Hattori et al. 1994 and Kimmoun et al.)
+
+IMPACT_TYPES = ("slosh", "flip-through", "air pocket", "aerated")
+
+
+def _segments_cross(p1, p2, q1, q2) -> bool:
+    def orient(a, b, c):
+        return (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+    d1, d2 = orient(q1, q2, p1), orient(q1, q2, p2)
+    d3, d4 = orient(p1, p2, q1), orient(p1, p2, q2)
+    return d1 * d2 < 0 and d3 * d4 < 0
+
+
+def classify_impact(x, y, x_wall, *, tolerance, pocket_fraction=0.05, steep_degrees=60.0):
+    """The impact type of a free surface at the instant its crest reaches the wall.
+
+    ``x, y``: the free surface as a polyline from offshore to the wall (it may overturn: x need not grow);
+    ``x_wall``: the wall's abscissa (the water is on the side x < x_wall); ``tolerance``: the distance that
+    counts as contact (a particle spacing). The rule, in order:
+
+    * the surface is single-valued (x never decreases): the wave meets the wall without overturning. If its
+      front within 2 ``tolerance`` of the wall rises steeper than ``steep_degrees``, trough and crest meet at
+      the wall: **flip-through**; otherwise the run-up leads the crest up the wall: **slosh**;
+    * it overturns and the lip has fallen on the surface before the wall (the polyline crosses itself, or
+      the tip, short of the wall, lies within ``tolerance`` of a part of the surface more than
+      3 ``tolerance`` away along it): broken before the wall, **aerated**;
+    * it overturns onto the wall: the air under the lip, closed by the wall from the water at the wall (the
+      polyline's last point) up to the tip, is the pocket; **air pocket** if its area exceeds
+      ``pocket_fraction`` x (crest height above the water at the wall)^2, else **flip-through** (the air
+      was expelled).
+
+    Returns (type, details) with the pocket area (m^2), whether it overturned, and the tip (x, y).
+    """
+    x = np.asarray(x, dtype=float)
+    y = np.asarray(y, dtype=float)
+    if x.ndim != 1 or x.shape != y.shape or x.size < 3:
+        raise ValueError(f"x, y: the surface needs >= 3 points as two 1-D arrays, got {x.shape}, {y.shape}")
+    if not tolerance > 0:
+        raise ValueError(f"tolerance: must be positive, got {tolerance!r}")
+    if np.any(x > x_wall + tolerance):
+        raise ValueError(f"x: the surface must stay on the water side x <= x_wall = {x_wall:g}")
+    details = {"pocket_area": 0.0, "overturned": False, "tip": (float(x[-1]), float(y[-1]))}
+    backwards = np.nonzero(np.diff(x) < -1e-12)[0]
+    if backwards.size == 0:
+        near = x >= x_wall - 2.0 * tolerance
+        dxs, dys = np.diff(x[near]), np.diff(y[near])
+        angle = np.degrees(np.arctan2(np.abs(dys), np.maximum(dxs, 1e-300))).max() if dxs.size else 0.0
+        details["front_angle_deg"] = float(angle)
+        return ("flip-through" if angle > steep_degrees else "slosh"), details
+    details["overturned"] = True
+    # along the surface from offshore: the back of the wave, the crest, the lip's tip (where x first turns
+    # back), the lip's underside, the front face and the trough down to the water at the wall
+    tip = int(backwards[0])
+    details["tip"] = (float(x[tip]), float(y[tip]))
+    pts = np.column_stack((x, y))
+    for i in range(x.size - 1):          # a lip that has touched down makes the surface cross itself
+        for j in range(i + 2, x.size - 1):
+            if _segments_cross(pts[i], pts[i + 1], pts[j], pts[j + 1]):
+                return "aerated", details
+    arc = np.concatenate(([0.0], np.cumsum(np.hypot(np.diff(x), np.diff(y)))))
+    far_on_arc = np.abs(arc - arc[tip]) > 3.0 * tolerance
+    touch = np.hypot(x - x[tip], y - y[tip])[far_on_arc].min() < tolerance
+    if x[tip] < x_wall - tolerance:
+        if touch:                        # the lip fell on the face before the wall: broken, aerated
+            return "aerated", details
+        raise ValueError("x: the overturning lip has not reached the wall; classify at the impact instant")
+    # the pocket: the air under the lip, closed by the wall from the water at the wall up to the tip
+    ring = np.vstack((pts[tip:], [[x_wall, y[-1]], [x_wall, y[tip]]]))
+    area = 0.5 * abs(np.dot(ring[:, 0], np.roll(ring[:, 1], -1)) - np.dot(ring[:, 1], np.roll(ring[:, 0], -1)))
+    details["pocket_area"] = float(area)
+    height = float(y.max() - y[-1])
+    return ("air pocket" if area > pocket_fraction * height ** 2 else "flip-through"), details

@@ -67,3 +67,35 @@ def test_kimmoun_records_are_consistent_with_what_the_thesis_writes():
     assert kimmoun.relative_time(8.88) == 0.0 and kimmoun.relative_time(8.953, two_phase=True) == 0.0
     with pytest.raises(ValueError, match="no reported value 'P12'"):
         kimmoun.reported("P12")
+
+
+def _classify(points, **kw):
+    from sphbench.impact import classify_impact
+    x, y = np.array(points, float).T
+    return classify_impact(x, y, 1.0, tolerance=kw.pop("tolerance", 0.02), **kw)
+
+
+def test_classifier_on_constructed_shapes():
+    # single-valued surfaces: the run-up leads a gentle crest (slosh) or a vertical front meets the wall
+    xs = np.linspace(0.0, 1.0, 101)
+    assert _classify(np.column_stack((xs, 0.1 + 0.05 * np.exp(-((xs - 1.0) / 0.3) ** 2))))[0] == "slosh"
+    kind, info = _classify([(0.0, 0.1), (0.9, 0.1), (0.98, 0.1), (0.995, 0.2), (1.0, 0.3)])
+    assert kind == "flip-through" and info["front_angle_deg"] > 60.0 and not info["overturned"]
+    # an overturning lip on the wall over a large pocket, and over a sliver of air
+    pocket = [(0.0, 0.1), (0.5, 0.12), (0.8, 0.25), (0.9, 0.3), (1.0, 0.28), (0.95, 0.25), (0.9, 0.2),
+              (0.92, 0.15), (1.0, 0.12)]
+    kind, info = _classify(pocket)
+    assert kind == "air pocket" and info["tip"] == (1.0, 0.28) and info["pocket_area"] > 0.005
+    sliver = [(0.0, 0.1), (0.5, 0.12), (0.8, 0.25), (0.9, 0.3), (1.0, 0.28), (0.997, 0.25), (0.995, 0.2),
+              (0.997, 0.15), (1.0, 0.13)]
+    kind, info = _classify(sliver)
+    assert kind == "flip-through" and info["overturned"] and info["pocket_area"] < 1e-3
+    # a lip fallen on the face short of the wall: broken before it
+    aerated = [(0.0, 0.1), (0.5, 0.2), (0.6, 0.3), (0.7, 0.25), (0.75, 0.15), (0.65, 0.2), (0.62, 0.12),
+               (0.75, 0.115), (1.0, 0.1)]
+    assert _classify(aerated, tolerance=0.05)[0] == "aerated"
+    # a lip in the air, short of the wall: not the impact instant yet
+    with pytest.raises(ValueError, match="has not reached the wall"):
+        _classify([(0.0, 0.1), (0.6, 0.3), (0.8, 0.28), (0.7, 0.2), (1.0, 0.1)])
+    with pytest.raises(ValueError, match="water side"):
+        _classify([(0.0, 0.1), (1.5, 0.1), (1.0, 0.1)])
