@@ -8,7 +8,8 @@ through the ``concurrent.futures`` interface: inline for one job at a time, a lo
 Scheme variants are written as ``+``-joined tokens: a diffusion (``none``, ``rusanov``, ``delta``), a kernel
 (``gaussian``, ``wendland``), ``visc`` (artificial viscosity 0.02) or ``visc=ALPHA``, ``linear`` (linear EOS);
 e.g. ``rusanov``, ``delta+visc``, ``wendland+rusanov+visc=0.05``. What a variant does not name keeps the
-case's default.
+case's default; what a ladder rung sets itself (the jet's paper ladder carries its own variants) wins over
+both a variant and ``--param``.
 """
 
 from __future__ import annotations
@@ -104,15 +105,15 @@ def run_job(case_name: str, overrides: dict, path: str) -> dict:
     case = get_case(case_name)
     params = case.resolve(overrides)
     result = simulate(case.build(params), case=case.name, parameters=params, progress=False)
+    scoring_error = ""
     if result.stable:
         try:
             result.metrics = [m.to_dict() for m in case.score(result)]
-        except Exception as err:   # e.g. missing data: keep the run, say why it is unscored
-            result.metrics = []
-            result.diagnosis = {"message": f"scoring skipped: {err}"}
+        except Exception as err:   # e.g. missing data: keep the run (``sphbench score`` can score it later)
+            scoring_error = str(err)
     result.write(path)
     return {"path": str(path), "stable": result.stable, "wall_time_s": result.wall_time_s,
-            "particles": result.particles, "steps": result.steps,
+            "particles": result.particles, "steps": result.steps, "scoring_error": scoring_error,
             "failed": [m["name"] for m in result.metrics if m.get("passed") is False]}
 
 
@@ -149,6 +150,8 @@ def run_sweep(jobs: list[Job], *, workers: int = 1, scheduler: str | None = None
             done += 1
             status = "stable" if outcome["stable"] else "UNSTABLE"
             failed = f", failed: {', '.join(outcome['failed'])}" if outcome["failed"] else ""
+            if outcome["scoring_error"]:
+                failed += f", not scored: {outcome['scoring_error']}"
             log(f"[{done}/{len(todo)}] {job.case} {_describe(job.overrides)}: {outcome['particles']} particles, "
                 f"{outcome['steps']} steps, {outcome['wall_time_s']:.1f} s, {status}{failed}")
     finally:
