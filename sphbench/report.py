@@ -124,7 +124,7 @@ def _plot_lines(groups, name, x_of, path: Path, xlabel: str, title: str, fit=Fal
 
 
 def _case_page(case, store: ResultStore, out: Path) -> tuple[str, dict]:
-    summaries = [s for s in store.summaries(case.name)]
+    summaries = store.summaries(case.name)
     stable = [s for s in summaries if s["stable"]]
     groups = [(_label(series), runs) for series, runs in ladder_series(stable)] if stable else []
     figures = out / case.name
