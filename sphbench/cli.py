@@ -99,6 +99,7 @@ def build_parser():
     o.add_argument("--results", default="results/store")
     o.add_argument("--out", default="docs/results")
     o.add_argument("--cases", nargs="+", help="only these cases")
+    o.add_argument("--note", default="", help="a paragraph for the index (e.g. how the sweeps were run)")
     return parser
 
 
@@ -323,7 +324,7 @@ def cmd_report(args):
     from .store import ResultStore
     if not ResultStore(args.results).cases():
         raise UsageError(f"--results: no runs in {args.results}")
-    print(build_report(args.results, args.out, cases=args.cases))
+    print(build_report(args.results, args.out, cases=args.cases, note=args.note))
     return 0
 
 

@@ -194,7 +194,8 @@ def _stability_section(limits) -> list[str]:
     if not limits:
         return []
     lines = ["## Stability map", "", "Largest stable CFL (dt c0 / eps) found by bisection with the solver's "
-             "instability detection.", "", "| case | configuration | largest stable CFL | first unstable CFL | "
+             "instability detection, within the bracket [0.25, 2] (2 is the largest CFL the cases accept).", "",
+             "| case | configuration | largest stable CFL | first unstable CFL | "
              "runs | first failure |", "|---|---|---|---|---|---|"]
     for lim in limits:
         unstable = sorted((p for p in lim["probes"] if not p["stable"]), key=lambda p: p["cfl"])
@@ -219,7 +220,7 @@ def _versions() -> dict:
             "numba": numba.__version__, "scipy": scipy.__version__}
 
 
-def build_report(store_root, out, cases=None) -> Path:
+def build_report(store_root, out, cases=None, note: str = "") -> Path:
     store = ResultStore(store_root)
     out = Path(out)
     names = cases or store.cases()
@@ -228,6 +229,8 @@ def build_report(store_root, out, cases=None) -> Path:
              "Versions: " + ", ".join(f"{k} {v}" for k, v in _versions().items()) + ".", "",
              "Machine: " + ", ".join(f"{k} {machine_info()[k]}" for k in ("hostname", "platform", "cpu_count"))
              + ".", ""]
+    if note:
+        lines += [note, ""]
     log = store.root / "sweeps.jsonl"
     if log.is_file():
         lines += ["## Sweeps", "", "| case | started | runs | ran | skipped | wall time (min) | workers | machine |",
