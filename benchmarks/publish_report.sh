@@ -3,6 +3,7 @@
 # a workstation runs in an hour, the stability map of the stiff cases, then the report. Runs already in the
 # store are skipped, so this script resumes where it was stopped.
 #   benchmarks/publish_report.sh [STORE]        (default results/store)
+# SPHBENCH_JOBS: worker processes per sweep (default 1); SPHBENCH_REPORT_NOTE: a paragraph for the index.
 set -euo pipefail
 store="${1:-results/store}"
 jobs="${SPHBENCH_JOBS:-1}"
@@ -20,4 +21,4 @@ sphbench sweep dambreak --ladder default --jobs "$jobs" --results "$store"
 sphbench sweep soliton --ladder ci --jobs "$jobs" --results "$store"
 sphbench sweep jet --ladder default --jobs "$jobs" --results "$store"
 
-sphbench report --results "$store" --out docs/results
+sphbench report --results "$store" --out docs/results ${SPHBENCH_REPORT_NOTE:+--note "$SPHBENCH_REPORT_NOTE"}
