@@ -6,14 +6,13 @@ from __future__ import annotations
 from pathlib import Path
 
 from sphbench.result import RunResult
-from sphbench.runner import simulate
+from sphbench.runner import run_scored
 
 
 def run_or_load(case, params, path: Path, progress=None) -> RunResult:
     if path.exists():
         return RunResult.read(path)
-    result = simulate(case.build(params), case=case.name, parameters=params, progress=progress)
-    if result.stable:
-        result.metrics = [m.to_dict() for m in case.score(result)]
-    result.write(path)
+    result, scoring_error = run_scored(case, params, path, progress=progress)
+    if scoring_error:   # the run is on disk; the sweeps need its scores
+        raise RuntimeError(f"{path}: written but not scored: {scoring_error}")
     return result

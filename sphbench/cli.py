@@ -153,19 +153,14 @@ def _print_metrics(metrics, stream=sys.stdout):
 
 
 def _run_one(case, overrides, out, args):
-    from .runner import simulate
+    from .runner import run_scored
     params = case.resolve(overrides)
     path = Path(out) if out else _default_out(case.name, params)
     _check_writable(path)
-    scene = case.build(params)
-    result = simulate(scene, case=case.name, parameters=params,
-                      progress=False if (args.no_progress or args.json) else None)
-    if result.stable:
-        try:
-            result.metrics = [m.to_dict() for m in case.score(result)]
-        except Exception as err:  # a missing data set must not lose the run
-            print(f"sphbench: scoring skipped: {err}", file=sys.stderr)
-    result.write(path)
+    result, scoring_error = run_scored(case, params, path,
+                                       progress=False if (args.no_progress or args.json) else None)
+    if scoring_error:
+        print(f"sphbench: scoring skipped: {scoring_error}", file=sys.stderr)
     status = "stable" if result.stable else f"UNSTABLE: {result.diagnosis['message']}"
     print(f"{case.name}: {result.particles} particles, {result.steps} steps, setup {result.setup_time_s:.1f} s, "
           f"loop {result.loop_time_s:.1f} s, {status}", file=sys.stderr if args.json else sys.stdout)

@@ -210,3 +210,20 @@ def simulate(scene, *, case="", parameters=None, progress=None) -> RunResult:
         final_state=final,
         machine=machine_info(),
     )
+
+
+def run_scored(case, params, path, progress=None) -> tuple[RunResult, str]:
+    """Build the case's scene, simulate it, score a stable run and write the result file (atomically).
+
+    Returns the result and why it could not be scored ("" when scored, or unstable): a run whose scoring
+    fails (e.g. its data set is missing) is still written, to be scored later with ``sphbench score``.
+    """
+    result = simulate(case.build(params), case=case.name, parameters=params, progress=progress)
+    scoring_error = ""
+    if result.stable:
+        try:
+            result.metrics = [m.to_dict() for m in case.score(result)]
+        except Exception as err:   # a missing data set must not lose the run
+            scoring_error = str(err)
+    result.write(path)
+    return result, scoring_error

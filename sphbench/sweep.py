@@ -101,17 +101,9 @@ def plan(case, store: ResultStore, ladder="ci", schemes=(), params=()) -> list[J
 def run_job(case_name: str, overrides: dict, path: str) -> dict:
     """Run, score and write one job (a top-level function: it travels to worker processes and Dask)."""
     from .cases import get_case
-    from .runner import simulate
+    from .runner import run_scored
     case = get_case(case_name)
-    params = case.resolve(overrides)
-    result = simulate(case.build(params), case=case.name, parameters=params, progress=False)
-    scoring_error = ""
-    if result.stable:
-        try:
-            result.metrics = [m.to_dict() for m in case.score(result)]
-        except Exception as err:   # e.g. missing data: keep the run (``sphbench score`` can score it later)
-            scoring_error = str(err)
-    result.write(path)
+    result, scoring_error = run_scored(case, case.resolve(overrides), path, progress=False)
     return {"path": str(path), "stable": result.stable, "wall_time_s": result.wall_time_s,
             "particles": result.particles, "steps": result.steps, "scoring_error": scoring_error,
             "failed": [m["name"] for m in result.metrics if m.get("passed") is False]}
