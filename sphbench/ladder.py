@@ -28,31 +28,47 @@ def ladder_series(summaries):
     return [({k: runs[0]["parameters"][k] for k in sorted(varying)}, runs) for runs in groups.values()]
 
 
+def metric_statistics(runs: list[dict], metric: str) -> dict:
+    """Convergence of one metric over one series: ``observed_order`` (the log-log fit of the error against dx
+    where the metric has a reference and at least two non-zero errors; otherwise the three-grid order of its
+    values), the Richardson ``extrapolated`` value and Roache's ``gci`` of the values on the three finest
+    runs, and a ``note`` when convergence is not monotone (the order is then NaN). None where there are too
+    few runs."""
+    rows = sorted(((r["parameters"]["dx"], m) for r in runs for m in r["metrics"] if m["name"] == metric),
+                  key=lambda row: -row[0])
+    out = {"observed_order": None, "extrapolated": None, "gci": None, "note": ""}
+    has_reference = bool(rows) and rows[0][1].get("reference") is not None
+    errors = [(dx, m["error"]) for dx, m in rows if m.get("error") not in (None, 0)]
+    values = [(dx, m["value"]) for dx, m in rows if m.get("value") is not None][-3:]
+    if has_reference and len(errors) >= 2:
+        try:
+            out["observed_order"] = observed_order(*zip(*errors)).order
+        except ValueError as err:
+            out.update(observed_order=float("nan"), note=str(err))
+    if len(values) >= 3:
+        try:
+            est = richardson(*zip(*values))
+            out.update(extrapolated=est.value, gci=grid_convergence_index(*zip(*values)).fine)
+            if not has_reference:
+                out["observed_order"] = est.order
+        except ValueError as err:   # e.g. oscillatory convergence: say so instead of an order
+            out["note"] = str(err)
+            if not has_reference:
+                out["observed_order"] = float("nan")
+    return out
+
+
 def ladder_orders(case, summaries):
-    """Observed order of each metric that declares one, per convergence series: a log-log fit of its error
-    against dx where the metric has a reference, else the three-grid (Richardson) order of its values, with
-    the extrapolated value and Roache's GCI."""
+    """Observed order of each metric that declares one, per convergence series (``metric_statistics``)."""
     out = []
     for series, runs in ladder_series(summaries):
         for spec in case.metrics:
             if spec.expected_order is None:
                 continue
-            rows = [(s["parameters"]["dx"], m) for s in runs for m in s["metrics"] if m["name"] == spec.name]
+            stats = metric_statistics(runs, spec.name)
+            if stats["observed_order"] is None:
+                continue
             entry = {"metric": spec.name, "expected_order": spec.expected_order, "series": series}
-            try:
-                if rows and rows[0][1].get("reference") is not None:
-                    pts = [(dx, m["error"]) for dx, m in rows if m["error"] not in (None, 0)]
-                    if len(pts) < 2:
-                        continue
-                    entry["observed_order"] = observed_order(*zip(*pts)).order
-                else:
-                    pts = [(dx, m["value"]) for dx, m in rows if m["value"] is not None]
-                    if len(pts) < 3:
-                        continue
-                    est = richardson(*zip(*pts))
-                    entry.update(observed_order=est.order, extrapolated=est.value,
-                                 gci=grid_convergence_index(*zip(*pts)).fine)
-            except ValueError as err:  # e.g. oscillatory convergence: say so instead of an order
-                entry.update(observed_order=float("nan"), note=str(err))
+            entry.update({k: v for k, v in stats.items() if v not in (None, "")})
             out.append(entry)
     return out

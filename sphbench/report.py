@@ -21,8 +21,8 @@ from pathlib import Path
 import numpy as np
 
 from .cases import get_case
-from .ladder import ladder_series
-from .scoring import OscillatoryConvergenceError, grid_convergence_index, observed_order, richardson
+from .ladder import ladder_series, metric_statistics
+from .scoring import observed_order
 from .stability import load_limits
 from .store import ResultStore
 
@@ -48,30 +48,6 @@ def _label(series: dict) -> str:
     return ", ".join(f"{k}={_fmt(v) if isinstance(v, float) else v}" for k, v in series.items()) or "all runs"
 
 
-def series_statistics(runs: list[dict], metric: str) -> dict:
-    """Observed order (log-log fit of the error against dx, where the metric has a reference), Richardson
-    extrapolation and GCI of the values (three finest runs), for one metric of one series."""
-    rows = sorted(((r["parameters"]["dx"], m) for r in runs for m in r["metrics"] if m["name"] == metric),
-                  key=lambda row: -row[0])
-    out = {"observed_order": None, "extrapolated": None, "gci": None, "note": ""}
-    errors = [(dx, m["error"]) for dx, m in rows if m.get("reference") is not None and m.get("error")]
-    try:
-        if len(errors) >= 2:
-            out["observed_order"] = observed_order(*zip(*errors)).order
-        values = [(dx, m["value"]) for dx, m in rows if m.get("value") is not None]
-        if len(values) >= 3:
-            est = richardson(*zip(*values[-3:]))
-            out["extrapolated"] = est.value
-            if out["observed_order"] is None:
-                out["observed_order"] = est.order
-            out["gci"] = grid_convergence_index(*zip(*values[-3:])).fine
-    except OscillatoryConvergenceError as err:
-        out["note"] = f"oscillatory ({err})"
-    except ValueError as err:
-        out["note"] = str(err)
-    return out
-
-
 def _metric_table(case, name, groups) -> list[str]:
     spec = next((m for m in case.metrics if m.name == name), None)
     expected = spec.expected_order if spec else None
@@ -89,7 +65,7 @@ def _metric_table(case, name, groups) -> list[str]:
             lines.append(f"| {label} | {_fmt(r['parameters']['dx'])} | {r['particles']} | {r['steps']} | "
                          f"{r['loop_time_s']:.1f} | {_fmt(m.get('value'), 6)} | {_fmt(m.get('reference'), 6)} | "
                          f"{_fmt(m.get('error'))} | {_fmt(m.get('tolerance'))} | {passed} |")
-        stats = series_statistics(runs, name)
+        stats = metric_statistics(runs, name)
         footer.append(f"| {label} | {_fmt(stats['observed_order'], 3)} | {_fmt(expected)} | "
                       f"{_fmt(stats['extrapolated'], 6)} | {_fmt(stats['gci'], 3)} | {stats['note']} |")
     return lines + footer + [""]
