@@ -69,6 +69,24 @@ def _image(x: float, y: float, k: int):
     return -x, -y
 
 
+@nb.njit(cache=True, inline="always")
+def _panel_integrals(px, py, x1, y1, tx, ty, lj):
+    """Exact integrals over one straight panel (start (x1, y1), unit tangent (tx, ty), length lj) seen from
+    (px, py), in the panel's frame: the point's abscissas xa, xb of the panel's ends and its offset y, the
+    log distances la, lb to them, the subtended angle d0, the single layer s and the linear double layer d1."""
+    dx = x1 - px
+    dy = y1 - py
+    xa = dx * tx + dy * ty
+    y = dy * tx - dx * ty
+    xb = xa + lj
+    la = 0.5 * math.log(xa * xa + y * y)
+    lb = 0.5 * math.log(xb * xb + y * y)
+    d0 = math.atan2(-y * lj, xa * xb + y * y)
+    s = xb * lb - xa * la - y * d0 - lj
+    d1 = -(xa * d0 + y * (lb - la)) / lj
+    return xa, y, xb, la, lb, d0, s, d1
+
+
 @nb.njit(cache=True)
 def _influence_kernel(zx, zy, p1x, p1y, tx, ty, length, self_panel, S, D0, D1):
     m = zx.size
@@ -83,17 +101,10 @@ def _influence_kernel(zx, zy, p1x, p1y, tx, ty, length, self_panel, S, D0, D1):
                     D0[i, j] += math.pi
                     D1[i, j] += 0.5 * math.pi
                     continue
-                dx = p1x[j] - px
-                dy = p1y[j] - py
-                xa = dx * tx[j] + dy * ty[j]
-                y = dy * tx[j] - dx * ty[j]
-                xb = xa + lj
-                la = 0.5 * math.log(xa * xa + y * y)
-                lb = 0.5 * math.log(xb * xb + y * y)
-                d0 = math.atan2(-y * lj, xa * xb + y * y)
-                S[i, j] += xb * lb - xa * la - y * d0 - lj
+                _, _, _, _, _, d0, s, d1 = _panel_integrals(px, py, p1x[j], p1y[j], tx[j], ty[j], lj)
+                S[i, j] += s
                 D0[i, j] += d0
-                D1[i, j] += -(xa * d0 + y * (lb - la)) / lj
+                D1[i, j] += d1
 
 
 @nb.njit(cache=True)
@@ -108,16 +119,7 @@ def _evaluate_kernel(zx, zy, p1x, p1y, tx, ty, length, phi1, phi2, sigma, want_g
             fp = 0.0 + 0.0j
             for j in range(n):
                 lj = length[j]
-                dx = p1x[j] - px
-                dy = p1y[j] - py
-                xa = dx * tx[j] + dy * ty[j]
-                y = dy * tx[j] - dx * ty[j]
-                xb = xa + lj
-                la = 0.5 * math.log(xa * xa + y * y)
-                lb = 0.5 * math.log(xb * xb + y * y)
-                d0 = math.atan2(-y * lj, xa * xb + y * y)
-                s = xb * lb - xa * la - y * d0 - lj
-                d1 = -(xa * d0 + y * (lb - la)) / lj
+                xa, y, xb, la, lb, d0, s, d1 = _panel_integrals(px, py, p1x[j], p1y[j], tx[j], ty[j], lj)
                 acc += (d0 - d1) * phi1[j] + d1 * phi2[j] - s * sigma[j]
                 if want_grad:
                     a = complex(xa, y)
