@@ -1,7 +1,8 @@
 """Command line: ``sphbench list | describe | run | score | plot``.
 
 Bad input exits with status 2 and one line naming the parameter and what is allowed; an unstable run exits
-with status 3 after writing its result and printing its summary.
+with status 3 after writing its result and printing its summary. With ``--strict``, a stable run whose barred
+metrics (or judged convergence orders) failed exits with status 4; reported metrics never count.
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ from pathlib import Path
 
 EXIT_BAD_INPUT = 2
 EXIT_UNSTABLE = 3
+EXIT_FAILED = 4
 
 
 class UsageError(Exception):
@@ -63,9 +65,17 @@ def build_parser():
     r.add_argument("--out", help="result file (.h5); with --ladder, a directory")
     r.add_argument("--json", action="store_true", help="print one JSON summary object as the last line")
     r.add_argument("--no-progress", action="store_true")
+    r.add_argument("--strict", action="store_true",
+                   help="exit with status 4 when a barred metric or a judged convergence order fails")
     s = sub.add_parser("score", help="score a result file against its reference")
     s.add_argument("file")
     s.add_argument("--json", action="store_true")
+    s.add_argument("--strict", action="store_true", help="exit with status 4 when a barred metric fails")
+    f = sub.add_parser("falsify", help="score null predictions (zero, flat, delayed, scaled) to show that "
+                                       "the case's bars discriminate")
+    f.add_argument("case")
+    f.add_argument("--set", dest="sets", action="append", default=[], metavar="KEY=VALUE")
+    f.add_argument("--json", action="store_true")
     e = sub.add_parser("export", help="CSV files of a result's probes and diagnostics")
     e.add_argument("file")
     e.add_argument("--out", help="output directory (default: beside the file)")
@@ -111,7 +121,7 @@ def _overrides(args):
         key, value = item.split("=", 1)
         overrides[key.strip()] = value.strip()
     for key in ("dx", "cfl", "t_end"):
-        if getattr(args, key) is not None:
+        if getattr(args, key, None) is not None:
             overrides[key] = getattr(args, key)
     return overrides
 
@@ -141,15 +151,43 @@ def _summary(case, params, result, path):
 
 
 def _print_metrics(metrics, stream=sys.stdout):
+    from .scoring import metric_verdict
     for m in metrics:
         ref = "" if m.get("reference") is None else f" (reference {m['reference']:.6g})"
         val = "nan" if m.get("value") is None else f"{m['value']:.6g}"
         err = "nan" if m.get("error") is None else f"{m['error']:.4g}"
-        if m.get("tolerance") is None:  # a value reported without a pass/fail bar
-            print(f"  ----  {m['name']:<20} value {val}{ref}  (reported)", file=stream)
+        verdict = metric_verdict(m)
+        if verdict == "reported":   # a value without a pass/fail bar: its source says why
+            why = m.get("description", "") if m.get("description", "").startswith("not scored") else ""
+            print(f"  reported  {m['name']:<22} value {val}{ref}{'  ' + why if why else ''}", file=stream)
             continue
-        mark = "PASS" if m.get("passed") else "FAIL"
-        print(f"  {mark}  {m['name']:<20} value {val}{ref}  error {err} <= {m['tolerance']:.4g}?", file=stream)
+        print(f"  {verdict.upper():<8}  {m['name']:<22} value {val}{ref}  error {err} <= {m['tolerance']:.4g}?",
+              file=stream)
+
+
+def _verdict_counts(metrics) -> str:
+    from .scoring import metric_verdict
+    verdicts = [metric_verdict(m) for m in metrics]
+    return (f"{verdicts.count('pass')} passed, {verdicts.count('fail')} failed, "
+            f"{verdicts.count('reported')} reported")
+
+
+def _any_failed(metrics) -> bool:
+    from .scoring import metric_verdict
+    return any(metric_verdict(m) == "fail" for m in metrics)
+
+
+def _print_orders(convergence, stream=sys.stdout):
+    for c in convergence:
+        series = ", ".join(f"{k}={v}" for k, v in c["series"].items())
+        order = c.get("observed_order")
+        shown = "n/a" if order is None or order != order else f"{order:.2f}"
+        if c["expected_order"] is None:
+            judged = f"reported ({c.get('order_source', 'no order expected')})"
+        else:
+            judged = (f"{'PASS' if c['passed'] else 'FAIL'} (expected {c['expected_order']:g}, "
+                      f"band -{c['band']:g})")
+        print(f"  order of {c['metric']}{' [' + series + ']' if series else ''}: {shown}  {judged}", file=stream)
 
 
 def _run_one(case, overrides, out, args):
@@ -166,6 +204,8 @@ def _run_one(case, overrides, out, args):
           f"loop {result.loop_time_s:.1f} s, {status}", file=sys.stderr if args.json else sys.stdout)
     if not args.json:
         _print_metrics(result.metrics)
+        if result.metrics:
+            print(f"  verdicts: {_verdict_counts(result.metrics)}")
         print(f"  result: {path}")
     return params, result, path
 
@@ -179,7 +219,9 @@ def cmd_run(args):
         params, result, path = _run_one(case, overrides, args.out, args)
         if args.json:
             print(json.dumps(_summary(case.name, params, result, path), default=_json_default))
-        return 0 if result.stable else EXIT_UNSTABLE
+        if not result.stable:
+            return EXIT_UNSTABLE
+        return EXIT_FAILED if args.strict and _any_failed(result.metrics) else 0
     rungs = case.ladder(args.ladder)
     outdir = Path(args.out) if args.out else Path("results") / f"{case.name}_{args.ladder}"
     summaries = []
@@ -193,11 +235,11 @@ def cmd_run(args):
         print(json.dumps({"case": case.name, "ladder": args.ladder, "runs": summaries, "convergence": convergence},
                          default=_json_default))
     else:
-        for c in convergence:
-            series = ", ".join(f"{k}={v}" for k, v in c["series"].items())
-            print(f"  order of {c['metric']}{' [' + series + ']' if series else ''}: {c['observed_order']:.2f} "
-                  f"(expected {c['expected_order']})")
-    return 0 if all(s["stable"] for s in summaries) else EXIT_UNSTABLE
+        _print_orders(convergence)
+    if not all(s["stable"] for s in summaries):
+        return EXIT_UNSTABLE
+    failed = any(_any_failed(s["metrics"]) for s in summaries) or any(c["passed"] is False for c in convergence)
+    return EXIT_FAILED if args.strict and failed else 0
 
 
 def _json_default(obj):
@@ -224,14 +266,44 @@ def cmd_score(args):
     from .cases import get_case
     from .result import RunResult
     result = _read(args.file)
-    metrics = [m.to_dict() for m in get_case(result.case).score(result)]
+    metrics = [m.to_dict() for m in get_case(result.case).evaluate(result)]
     RunResult.write_metrics(args.file, metrics)
     if args.json:
         print(json.dumps({"case": result.case, "metrics": metrics, "output": args.file}, default=_json_default))
     else:
         print(f"{result.case}: {args.file}")
         _print_metrics(metrics)
-    return 0
+        print(f"  verdicts: {_verdict_counts(metrics)}")
+    return EXIT_FAILED if args.strict and _any_failed(metrics) else 0
+
+
+def cmd_falsify(args):
+    from .cases import get_case
+    from .falsify import MIN_NULLS, coverage, falsify
+    case = get_case(args.case)
+    overrides = _overrides(args)
+    runs = [overrides] if overrides else case.falsification_parameters()
+    out = []
+    for rung in runs:
+        params = case.resolve(rung)
+        rows = falsify(case, rung)
+        counts = coverage(case, rows, params)
+        out.append({"parameters": rung, "rows": rows, "coverage": counts})
+        if not args.json:
+            print(f"{case.name} {json.dumps(rung)}:")
+            for r in rows:
+                mark = "ok " if r["ok"] else "BAD"
+                err = "nan" if r["error"] != r["error"] else f"{r['error']:.4g}"
+                print(f"  {mark} {r['prediction']:<28} {r['metric']:<24} {r['verdict']:<8} (expected "
+                      f"{r['expect']}) error {err} bar {r['tolerance']}")
+            for name, n in counts.items():
+                if n < MIN_NULLS:
+                    print(f"  BAD {name}: failed by {n} null predictions, fewer than {MIN_NULLS}")
+    if args.json:
+        print(json.dumps({"case": case.name, "runs": out}, default=_json_default))
+    bad = any(not r["ok"] for run in out for r in run["rows"]) or \
+        any(n < MIN_NULLS for run in out for n in run["coverage"].values())
+    return EXIT_FAILED if bad else 0
 
 
 def cmd_plot(args):
@@ -273,8 +345,15 @@ def cmd_describe(args):
         print(f"  {name:<8} " + ", ".join(json.dumps(r) for r in rungs))
     print("metrics:")
     for m in info["metrics"]:
-        order = f" (expected order {m['expected_order']})" if m["expected_order"] else ""
-        print(f"  {m['name']:<20} {m['doc']}{order}")
+        tol = m["tolerance"]
+        bar = "reported" if tol is None else (f"bar {tol:g}" if isinstance(tol, float) else f"bar {tol}")
+        print(f"  {m['name']:<24} {m['doc']}")
+        print(f"  {'':<24} {bar}: {m['source']}")
+        if m["expected_order"] is not None:
+            print(f"  {'':<24} expected order {m['expected_order']:g} (band -{m['order_band']:g}): "
+                  f"{m['order_source']}")
+        elif m["order_source"]:
+            print(f"  {'':<24} order: {m['order_source']}")
     return 0
 
 
@@ -323,7 +402,8 @@ def cmd_report(args):
     return 0
 
 
-COMMANDS = {"list": cmd_list, "describe": cmd_describe, "run": cmd_run, "score": cmd_score, "plot": cmd_plot,
+COMMANDS = {"list": cmd_list, "describe": cmd_describe, "run": cmd_run, "score": cmd_score,
+            "falsify": cmd_falsify, "plot": cmd_plot,
             "export": cmd_export, "sweep": cmd_sweep, "stability": cmd_stability, "report": cmd_report}
 
 

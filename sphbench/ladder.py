@@ -58,17 +58,31 @@ def metric_statistics(runs: list[dict], metric: str) -> dict:
     return out
 
 
+def judge_order(observed, expected, band) -> bool | None:
+    """Whether an observed order reaches its expected one within the one-sided band (None: nothing to judge,
+    i.e. no order is expected or none could be observed)."""
+    if expected is None or observed is None or observed != observed:   # NaN: non-monotone, not observed
+        return None if expected is None else False
+    return bool(observed >= expected - band - 1e-9)
+
+
 def ladder_orders(case, summaries):
-    """Observed order of each metric that declares one, per convergence series (``metric_statistics``)."""
+    """Observed order of each metric that declares an expected order (or says why none is expected), per
+    convergence series (``metric_statistics``), judged against the expected order within its band:
+    ``passed`` is True or False, or None where no order is expected."""
     out = []
     for series, runs in ladder_series(summaries):
+        if len(runs) < 2:
+            continue
         for spec in case.metrics:
-            if spec.expected_order is None:
+            if spec.expected_order is None and not spec.order_source:
                 continue
             stats = metric_statistics(runs, spec.name)
-            if stats["observed_order"] is None:
-                continue
-            entry = {"metric": spec.name, "expected_order": spec.expected_order, "series": series}
+            entry = {"metric": spec.name, "expected_order": spec.expected_order, "series": series,
+                     "band": spec.order_band if spec.expected_order is not None else None,
+                     "order_source": spec.order_source}
             entry.update({k: v for k, v in stats.items() if v not in (None, "")})
+            entry["observed_order"] = stats["observed_order"]
+            entry["passed"] = judge_order(stats["observed_order"], spec.expected_order, spec.order_band)
             out.append(entry)
     return out

@@ -21,8 +21,8 @@ from pathlib import Path
 import numpy as np
 
 from .cases import get_case
-from .ladder import ladder_series, metric_statistics
-from .scoring import observed_order
+from .ladder import judge_order, ladder_series, metric_statistics
+from .scoring import metric_verdict, observed_order
 from .stability import load_limits
 from .store import ResultStore
 
@@ -51,22 +51,34 @@ def _label(series: dict) -> str:
 def _metric_table(case, name, groups) -> list[str]:
     spec = next((m for m in case.metrics if m.name == name), None)
     expected = spec.expected_order if spec else None
-    lines = [f"### `{name}`" + (f" ({spec.doc})" if spec else ""), "",
-             "| series | dx | particles | steps | loop time (s) | value | reference | error | tolerance | "
-             "pass |", "|---|---|---|---|---|---|---|---|---|---|"]
-    footer = ["", "| series | observed order | expected | Richardson extrapolation | GCI (fine) | note |",
-              "|---|---|---|---|---|---|"]
+    lines = [f"### `{name}`" + (f" ({spec.doc})" if spec else ""), ""]
+    if spec:
+        bar = "reported, no bar" if spec.tolerance is None else (
+            "bar depends on the variant" if callable(spec.tolerance) else f"bar {spec.tolerance:g}")
+        lines += [f"{bar.capitalize()}: {spec.source}.", ""]
+        if spec.expected_order is not None:
+            lines += [f"Expected order {spec.expected_order:g}, judged with a {spec.order_source}.", ""]
+        elif spec.order_source:
+            lines += [f"Order: {spec.order_source}.", ""]
+    lines += ["| series | dx | particles | steps | loop time (s) | value | reference | error | tolerance | "
+              "verdict |", "|---|---|---|---|---|---|---|---|---|---|"]
+    footer = ["", "| series | observed order | expected | verdict | Richardson extrapolation | GCI (fine) | note |",
+              "|---|---|---|---|---|---|---|"]
     for label, runs in groups:
         for r in sorted(runs, key=lambda r: -r["parameters"]["dx"]):
             m = next((m for m in r["metrics"] if m["name"] == name), None)
             if m is None:
                 continue
-            passed = "" if m.get("passed") is None else ("yes" if m["passed"] else "**no**")
+            verdict = metric_verdict(m)
+            shown = "**fail**" if verdict == "fail" else verdict
             lines.append(f"| {label} | {_fmt(r['parameters']['dx'])} | {r['particles']} | {r['steps']} | "
                          f"{r['loop_time_s']:.1f} | {_fmt(m.get('value'), 6)} | {_fmt(m.get('reference'), 6)} | "
-                         f"{_fmt(m.get('error'))} | {_fmt(m.get('tolerance'))} | {passed} |")
+                         f"{_fmt(m.get('error'))} | {_fmt(m.get('tolerance'))} | {shown} |")
         stats = metric_statistics(runs, name)
-        footer.append(f"| {label} | {_fmt(stats['observed_order'], 3)} | {_fmt(expected)} | "
+        judged = judge_order(stats["observed_order"], expected, spec.order_band if spec else 0.0) \
+            if len(runs) >= 2 else None
+        order_verdict = "reported" if judged is None else ("pass" if judged else "**fail**")
+        footer.append(f"| {label} | {_fmt(stats['observed_order'], 3)} | {_fmt(expected)} | {order_verdict} | "
                       f"{_fmt(stats['extrapolated'], 6)} | {_fmt(stats['gci'], 3)} | {stats['note']} |")
     return lines + footer + [""]
 
@@ -129,7 +141,10 @@ def _case_page(case, store: ResultStore, out: Path) -> tuple[str, dict]:
                 lines += [f"![{name}: {what}]({case.name}/{fig.name})", ""]
                 plots.append(fig)
     lines += _case_plots(case, groups, figures)
-    return "\n".join(lines) + "\n", {"runs": len(summaries), "unstable": len(unstable), "plots": len(plots)}
+    verdicts = [metric_verdict(m) for s in stable for m in s["metrics"]]
+    counts = {v: verdicts.count(v) for v in ("pass", "fail", "reported")}
+    return "\n".join(lines) + "\n", {"runs": len(summaries), "unstable": len(unstable), "plots": len(plots),
+                                     "verdicts": counts}
 
 
 def _case_plots(case, groups, figures: Path) -> list[str]:
@@ -222,7 +237,9 @@ def build_report(store_root, out, cases=None, note: str = "") -> Path:
         case = get_case(name)
         page, info = _case_page(case, store, out)
         _write_text(out / f"{name}.md", page)
-        lines.append(f"- [{name}]({name}.md): {case.summary}; {info['runs']} runs, {info['unstable']} unstable")
+        v = info["verdicts"]
+        lines.append(f"- [{name}]({name}.md): {case.summary}; {info['runs']} runs, {info['unstable']} unstable; "
+                     f"barred metrics {v['pass']} passed, {v['fail']} failed; {v['reported']} reported")
     lines.append("")
     lines += _stability_section(load_limits(store.root))
     return _write_text(out / "index.md", "\n".join(lines) + "\n")

@@ -272,7 +272,7 @@ def run_scored(case, params, path, progress=None) -> tuple[RunResult, str]:
     scoring_error = ""
     if result.stable:
         try:
-            result.metrics = [m.to_dict() for m in case.score(result)]
+            result.metrics = [m.to_dict() for m in case.evaluate(result)]
         except Exception as err:   # a missing data set must not lose the run
             scoring_error = str(err)
     result.write(path)

@@ -34,6 +34,8 @@ from scipy.optimize import brentq, minimize_scalar
 
 __all__ = [
     "Metric",
+    "verdict_of",
+    "metric_verdict",
     "Errors",
     "Alignment",
     "OrderFit",
@@ -108,36 +110,57 @@ def _json_float(x):
 # scored quantity
 
 
+PASS, FAIL, REPORTED_VERDICT = "pass", "fail", "reported"
+
+
 @dataclass(frozen=True)
 class Metric:
-    """One scored quantity of a benchmark case.
+    """One scored quantity of a benchmark case, with a three-valued verdict.
 
     ``error`` is a non-negative magnitude (or NaN when it could not be
-    computed, e.g. the run blew up) compared against ``tolerance``.
-    ``lower_is_better`` only tells reports how to rank ``value``.
+    computed, e.g. the run blew up or the water never arrived) compared
+    against ``tolerance``.  A metric with ``tolerance=None`` has no bar that
+    can be defended: it is *reported* (``passed`` is None), never passed.
+    ``source`` names where the bar comes from (a reference's accuracy, an
+    experiment's repeatability, a derivation), or, for a reported metric,
+    why it has none.
     """
 
     name: str
     value: float
     reference: float | None
     error: float
-    tolerance: float
+    tolerance: float | None
     unit: str = ""
     description: str = ""
     lower_is_better: bool = True
+    source: str = ""
 
     def __post_init__(self):
         err = float(self.error)
         if err < 0:  # NaN compares False and is allowed
             raise ValueError(f"error: must be non-negative or NaN, got {err}")
-        tol = float(self.tolerance)
-        if not tol >= 0:
-            raise ValueError(f"tolerance: must be non-negative, got {tol}")
+        if self.tolerance is not None:
+            tol = float(self.tolerance)
+            if not (math.isfinite(tol) and tol >= 0):
+                raise ValueError(f"tolerance: must be finite and non-negative, or None for a reported "
+                                 f"metric, got {tol}")
 
     @property
-    def passed(self) -> bool:
-        """``error <= tolerance``; a NaN error never passes."""
+    def barred(self) -> bool:
+        return self.tolerance is not None
+
+    @property
+    def passed(self) -> bool | None:
+        """``error <= tolerance``; a NaN error never passes; None for a reported metric."""
+        if self.tolerance is None:
+            return None
         return bool(float(self.error) <= float(self.tolerance))
+
+    @property
+    def verdict(self) -> str:
+        """``"pass"``, ``"fail"`` or ``"reported"``."""
+        return verdict_of(self.passed)
 
     def to_dict(self) -> dict:
         """JSON-serialisable dict; non-finite numbers become ``None``."""
@@ -148,9 +171,24 @@ class Metric:
             "error": _json_float(self.error),
             "tolerance": _json_float(self.tolerance),
             "passed": self.passed,
+            "verdict": self.verdict,
             "unit": str(self.unit),
             "description": str(self.description),
+            "source": str(self.source),
         }
+
+
+def verdict_of(passed) -> str:
+    """The verdict word of a ``passed`` value (True, False or None)."""
+    return REPORTED_VERDICT if passed is None else (PASS if passed else FAIL)
+
+
+def metric_verdict(row: dict) -> str:
+    """Verdict of a metric row (``Metric.to_dict()``, possibly read from an older file, where a metric
+    without a bar was written with an infinite (JSON null) tolerance and ``passed: true``)."""
+    if row.get("tolerance") is None:
+        return REPORTED_VERDICT
+    return verdict_of(row.get("passed"))
 
 
 # --------------------------------------------------------------------------

@@ -24,6 +24,7 @@ from pathlib import Path
 from .cases.base import CaseError
 from .cases.twophase import INTERFACES
 from .kernels import KERNELS
+from .scoring import metric_verdict
 from .scene import DIFFUSIONS
 from .store import ResultStore
 
@@ -104,6 +105,9 @@ def plan(case, store: ResultStore, ladder="ci", schemes=(), params=()) -> list[J
     return jobs
 
 
+from .scoring import metric_verdict
+
+
 def run_job(case_name: str, overrides: dict, path: str) -> dict:
     """Run, score and write one job (a top-level function: it travels to worker processes and Dask)."""
     from .cases import get_case
@@ -112,7 +116,8 @@ def run_job(case_name: str, overrides: dict, path: str) -> dict:
     result, scoring_error = run_scored(case, case.resolve(overrides), path, progress=False)
     return {"path": str(path), "stable": result.stable, "wall_time_s": result.wall_time_s,
             "particles": result.particles, "steps": result.steps, "scoring_error": scoring_error,
-            "failed": [m["name"] for m in result.metrics if m.get("passed") is False]}
+            "failed": [m["name"] for m in result.metrics if metric_verdict(m) == "fail"],
+            "reported": [m["name"] for m in result.metrics if metric_verdict(m) == "reported"]}
 
 
 def _executor(jobs: int, scheduler: str | None) -> tuple[Executor | None, object]:

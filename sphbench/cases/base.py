@@ -9,9 +9,19 @@ from dataclasses import dataclass, field
 from ..eos import EquationOfState
 from ..kernels import KERNELS
 from ..scene import DIFFUSIONS, Scheme
+from ..scoring import Metric
 
 
-REPORTED = math.inf   # the tolerance of a value reported without a pass/fail bar (no independent reference)
+REPORTED = None   # the tolerance of a value reported without a pass/fail bar (its spec says why)
+
+# How far below its expected order a ladder's observed order may fall and still pass. The ladders have three
+# rungs at refinement ratios r of 1.33 to 2, and a rung's error carries a scatter s of 15-20 % that is not
+# discretisation (particle disorder, the alignment of a measured clock, the sampling of peaks): the fitted
+# slope is then uncertain by about s / ln r, 0.2 to 0.7. The band is one-sided: converging faster than the
+# scheme's order is noted, not failed.
+ORDER_BAND = 0.5
+ORDER_BAND_SOURCE = ("one-sided band 0.5: the slope uncertainty s / ln r of three rungs at ratio r = 1.33-2 "
+                     "whose errors scatter by s = 15-20 %")
 
 
 class CaseError(ValueError):
@@ -125,12 +135,51 @@ def water(c0: float, params) -> EquationOfState:
     return EquationOfState(rho0=1000.0, c0=c0, gamma=7.0, linear=params["linear_eos"])
 
 
+class MetricDeclarationError(RuntimeError):
+    """A case's ``score()`` returned metrics other than those it declares (a bug in the case)."""
+
+
 @dataclass(frozen=True)
 class MetricSpec:
+    """One metric of a case, declared once: what it measures, its bar and where the bar comes from.
+
+    ``tolerance`` is the bar on the metric's error: a number, ``None`` (reported, no bar), or a function of
+    the resolved parameters returning either (a bar that holds for some variants only). ``source`` names the
+    bar's origin (a reference's own accuracy, an experiment's repeatability, an independent simulation
+    scored the same way, a derivation) or, for a reported metric, why no bar can be defended.
+    ``expected_order`` is the convergence order in dx a ladder should show, judged within ``order_band``;
+    ``order_source`` says why that order is expected, or (with no expected order) why none is.
+    """
+
     name: str
     unit: str
     doc: str
-    expected_order: float | None = None   # convergence order in dx the ladder should show
+    tolerance: object = None
+    source: str = ""
+    expected_order: float | None = None
+    order_source: str = ""
+    order_band: float = ORDER_BAND
+
+    def __post_init__(self):
+        pass  # HARDEN-AT-END
+
+    def bar(self, params) -> float | None:
+        """The tolerance for a run with these resolved parameters (None: reported)."""
+        tol = self.tolerance(params) if callable(self.tolerance) else self.tolerance
+        return None if tol is None else float(tol)
+
+    def describe(self, params=None) -> dict:
+        if callable(self.tolerance):
+            tol = self.bar(params) if params is not None else "depends on the parameters"
+        else:
+            tol = self.tolerance
+        return {"name": self.name, "unit": self.unit, "doc": self.doc, "tolerance": tol,
+                "verdict": "reported" if tol is None else "barred", "source": self.source,
+                "expected_order": self.expected_order, "order_band": self.order_band,
+                "order_source": self.order_source}
+
+
+NOT_SCORED = "not scored: "   # description prefix of a declared metric that a run's parameters leave out
 
 
 @dataclass
@@ -172,7 +221,61 @@ class Case:
         raise NotImplementedError
 
     def score(self, result) -> list:
+        """The declared metrics of a result, each built with :meth:`metric` (override in a case)."""
         raise NotImplementedError
+
+    def spec(self, name) -> MetricSpec:
+        for m in self.metrics:
+            if m.name == name:
+                return m
+        raise MetricDeclarationError(f"case {self.name!r} declares no metric {name!r}; declared: "
+                                     + ", ".join(m.name for m in self.metrics))
+
+    def metric(self, name, params, value, reference, error, description="", unit=None) -> Metric:
+        """A declared metric's score, with the bar and source of its declaration."""
+        spec = self.spec(name)
+        return Metric(name, value, reference, error, spec.bar(params), unit=spec.unit if unit is None else unit,
+                      description=description or spec.doc, source=spec.source)
+
+    def not_scored(self, name, why) -> Metric:
+        """A declared metric that this run's parameters leave out (e.g. it ends before the metric's window):
+        reported, never passed. A prediction that merely fails to produce the quantity (the water never
+        arrives) is scored with a NaN error instead, which fails a bar."""
+        spec = self.spec(name)
+        return Metric(name, math.nan, None, math.nan, None, unit=spec.unit, description=NOT_SCORED + why,
+                      source=spec.source)
+
+    def evaluate(self, result) -> list[Metric]:
+        """Score a result and check that exactly the declared metrics came back, each with its declared bar."""
+        metrics = list(self.score(result))
+        names = [m.name for m in metrics]
+        declared = [m.name for m in self.metrics]
+        if sorted(names) != sorted(declared):
+            raise MetricDeclarationError(
+                f"case {self.name!r}: score() returned {sorted(names)}, declared {sorted(declared)}")
+        for m in metrics:
+            spec = self.spec(m.name)
+            if m.description.startswith(NOT_SCORED):
+                continue
+            if m.tolerance != spec.bar(result.parameters) or m.source != spec.source:
+                raise MetricDeclarationError(f"case {self.name!r}: metric {m.name!r} was not built from its "
+                                             "declaration (use Case.metric)")
+        return metrics
+
+    def falsification_parameters(self) -> list[dict]:
+        """Parameter overrides at which the bars are proved to discriminate (``sphbench.falsify``): the ci
+        ladder's coarsest rung by default; a case adds the variants whose bars differ."""
+        return [self.ladder("ci")[0]] if "ci" in self.ladders else [{}]
+
+    def null_predictions(self, params) -> list:
+        """Synthetic results that know nothing of the physics (``sphbench.falsify.NullPrediction``), each
+        naming the barred metrics it must fail."""
+        raise NotImplementedError(f"case {self.name!r} has no null predictions")
+
+    def reference_prediction(self, params):
+        """The reference written as a run (a ``NullPrediction`` expected to pass its targets), or None where
+        the reference cannot be written as one."""
+        return None
 
     def reference_curves(self, result) -> dict:
         """Reference curves to draw beside probe series: {probe: [(t, values, label), ...]}."""
@@ -185,5 +288,4 @@ class Case:
     def describe(self) -> dict:
         return {"name": self.name, "summary": self.summary, "reference": self.reference,
                 "parameters": [p.describe() for p in self.parameters], "ladders": self.ladders,
-                "metrics": [{"name": m.name, "unit": m.unit, "doc": m.doc, "expected_order": m.expected_order}
-                            for m in self.metrics]}
+                "metrics": [m.describe() for m in self.metrics]}
