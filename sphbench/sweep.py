@@ -153,6 +153,8 @@ def run_sweep(jobs: list[Job], *, workers: int = 1, scheduler: str | None = None
             done += 1
             status = "stable" if outcome["stable"] else "UNSTABLE"
             failed = f", failed: {', '.join(outcome['failed'])}" if outcome["failed"] else ""
+            if outcome.get("reported"):
+                failed += f", reported (no bar): {len(outcome['reported'])}"
             if outcome["scoring_error"]:
                 failed += f", not scored: {outcome['scoring_error']}"
             log(f"[{done}/{len(todo)}] {job.case} {_describe(job.overrides)}: {outcome['particles']} particles, "

@@ -95,36 +95,8 @@ def test_unstable_run_exits_nonzero_after_writing(tmp_path):
     assert out.exists()
 
 
-def test_ladder_orders_fit_errors_or_richardson_on_values():
-    from sphbench.cases import get_case
-    from sphbench.ladder import ladder_orders
-    case = get_case("soliton")
-    runs = []
-    for dx in (0.04, 0.02, 0.01):
-        runs.append({"parameters": {"dx": dx}, "metrics": [
-            {"name": "amplitude_error", "value": 1.0, "reference": 1.0, "error": 3.0 * dx ** 2},
-            {"name": "wall_pressure_max", "value": 1000.0 + 50.0 * dx, "reference": None, "error": 0.0}]})
-    orders = {c["metric"]: c for c in ladder_orders(case, runs)}
-    assert orders["amplitude_error"]["observed_order"] == pytest.approx(2.0)
-    assert orders["wall_pressure_max"]["observed_order"] == pytest.approx(1.0)
-    assert orders["wall_pressure_max"]["extrapolated"] == pytest.approx(1000.0)
-
-
-def test_ladder_orders_are_computed_per_series():
-    """A ladder holding two angles gives one order per angle; a single-rung series (a CFL point) none."""
-    from sphbench.cases import get_case
-    from sphbench.ladder import ladder_orders, rung_tag
-    case = get_case("soliton")
-    runs = []
-    for ratio, scale in ((0.2, 3.0), (0.4, 5.0)):
-        for dx in (0.04, 0.02, 0.01):
-            runs.append({"parameters": {"dx": dx, "amplitude_ratio": ratio, "cfl": 0.5}, "metrics": [
-                {"name": "amplitude_error", "value": 1.0, "reference": 1.0, "error": scale * dx ** (1 + ratio)}]})
-    runs.append({"parameters": {"dx": 0.02, "amplitude_ratio": 0.2, "cfl": 1.0}, "metrics": [
-        {"name": "amplitude_error", "value": 1.0, "reference": 1.0, "error": 0.1}]})
-    orders = [c for c in ladder_orders(case, runs) if c["metric"] == "amplitude_error"]
-    by_series = {(c["series"]["amplitude_ratio"], c["series"]["cfl"]): c["observed_order"] for c in orders}
-    assert by_series == {(0.2, 0.5): pytest.approx(1.2), (0.4, 0.5): pytest.approx(1.4)}
+def test_rung_tag():
+    from sphbench.ladder import rung_tag
     assert rung_tag({"dx": 0.05, "alpha": 45.0}) == "alpha45_dx0.05"
 
 

@@ -10,6 +10,7 @@ from sphbench.scoring import (
     GCI,
     ConvergenceStudy,
     Metric,
+    metric_verdict,
     OscillatoryConvergenceError,
     WorkPrecision,
     align_by_threshold,
@@ -28,20 +29,39 @@ from sphbench.scoring import (
 
 
 def test_metric_passed_and_to_dict():
-    m = Metric("peak pressure", np.float64(1.1), 1.0, np.float64(0.1), 0.15, unit="Pa")
-    assert m.passed
+    m = Metric("peak pressure", np.float64(1.1), 1.0, np.float64(0.1), 0.15, unit="Pa", source="Wu's BEM")
+    assert m.passed and m.verdict == "pass"
     assert not Metric("p", 1.3, 1.0, 0.3, 0.15).passed
+    assert Metric("p", 1.3, 1.0, 0.3, 0.15).verdict == "fail"
     assert Metric("p", 1.0, 1.0, 0.15, 0.15).passed  # boundary is inclusive
     d = m.to_dict()
     assert list(d) == [
-        "name", "value", "reference", "error", "tolerance", "passed", "unit", "description",
+        "name", "value", "reference", "error", "tolerance", "passed", "verdict", "unit", "description", "source",
     ]
     assert type(d["value"]) is float and type(d["error"]) is float
     assert d == {
         "name": "peak pressure", "value": 1.1, "reference": 1.0, "error": 0.1,
-        "tolerance": 0.15, "passed": True, "unit": "Pa", "description": "",
+        "tolerance": 0.15, "passed": True, "verdict": "pass", "unit": "Pa", "description": "",
+        "source": "Wu's BEM",
     }
     json.dumps(d, allow_nan=False)
+
+
+def test_metric_without_a_bar_is_reported_never_passed():
+    for error in (0.0, 5.0, math.inf, math.nan):
+        m = Metric("rise", 1.0, None, error, None)
+        assert m.passed is None and m.verdict == "reported" and not m.barred
+        assert m.to_dict()["passed"] is None and m.to_dict()["verdict"] == "reported"
+    with pytest.raises(ValueError, match="^tolerance: must be finite"):
+        Metric("rise", 1.0, None, 0.0, math.inf)   # an infinite bar passes everything: say "reported"
+
+
+def test_metric_verdict_of_rows_old_and_new():
+    assert metric_verdict({"tolerance": 0.1, "passed": True}) == "pass"
+    assert metric_verdict({"tolerance": 0.1, "passed": False}) == "fail"
+    assert metric_verdict({"tolerance": None, "passed": None}) == "reported"
+    # files written before verdicts had three values: an infinite tolerance (JSON null) with passed true
+    assert metric_verdict({"tolerance": None, "passed": True}) == "reported"
 
 
 def test_metric_nan_fails_and_serialises_as_none():
@@ -57,7 +77,7 @@ def test_metric_nan_fails_and_serialises_as_none():
 def test_metric_rejects_negative_error_and_tolerance():
     with pytest.raises(ValueError, match="^error: must be non-negative"):
         Metric("p", 1.0, 1.0, -0.1, 0.1)
-    with pytest.raises(ValueError, match="^tolerance: must be non-negative"):
+    with pytest.raises(ValueError, match="^tolerance: must be finite and non-negative"):
         Metric("p", 1.0, 1.0, 0.1, -1.0)
     with pytest.raises(ValueError, match="^tolerance"):
         Metric("p", 1.0, 1.0, 0.1, float("nan"))
