@@ -62,7 +62,9 @@ def build_parser():
     r.add_argument("--t-end", dest="t_end", type=_positive_float("--t-end"))
     r.add_argument("--set", dest="sets", action="append", default=[], metavar="KEY=VALUE")
     r.add_argument("--ladder", help="run every rung of this ladder (ci, default, paper)")
-    r.add_argument("--out", help="result file (.h5); with --ladder, a directory")
+    r.add_argument("--out", help="result file (.h5); with --ladder, a directory (default: results/, each file "
+                                 "named by the run's non-default parameters, numbered if the name exists)")
+    r.add_argument("--overwrite", action="store_true", help="replace an existing --out file")
     r.add_argument("--json", action="store_true", help="print one JSON summary object as the last line")
     r.add_argument("--no-progress", action="store_true")
     r.add_argument("--strict", action="store_true",
@@ -137,8 +139,24 @@ def _check_writable(path: Path):
         raise UsageError(f"--out: {path} is a directory, expected a .h5 file path")
 
 
-def _default_out(case, params):
-    return Path("results") / f"{case}_dx{params['dx']:g}.h5"
+def _run_name(case, params) -> str:
+    """A run's file stem from every parameter that differs from the case's default (``jet_alpha70_dx0.05``),
+    so runs of other parameters never share a name."""
+    from .ladder import rung_tag
+    changed = {p.name: params[p.name] for p in case.parameters if params[p.name] != p.default}
+    return f"{case.name}_{rung_tag(changed)}"
+
+
+def _unused(path: Path) -> Path:
+    """``path``, or the first of ``stem-2.h5``, ``stem-3.h5``, ... that does not exist. (An interrupted run
+    left no result file, only its checkpoint, so the same command comes back to the same name and resumes.)"""
+    candidate, k = path, 1
+    while candidate.exists():
+        k += 1
+        candidate = path.with_name(f"{path.stem}-{k}{path.suffix}")
+    if candidate != path:
+        print(f"sphbench: {path} exists; writing {candidate}", file=sys.stderr)
+    return candidate
 
 
 def _summary(case, params, result, path):
@@ -193,7 +211,12 @@ def _print_orders(convergence, stream=sys.stdout):
 def _run_one(case, overrides, out, args):
     from .runner import run_scored
     params = case.resolve(overrides)
-    path = Path(out) if out else _default_out(case.name, params)
+    if out is None:
+        path = _unused(Path("results") / f"{_run_name(case, params)}.h5")
+    else:
+        path = Path(out)
+        if path.exists() and not args.overwrite:
+            raise UsageError(f"--out: {path} exists; choose another path or pass --overwrite to replace it")
     _check_writable(path)
     result, scoring_error = run_scored(case, params, path,
                                        progress=False if (args.no_progress or args.json) else None)
@@ -210,9 +233,20 @@ def _run_one(case, overrides, out, args):
     return params, result, path
 
 
+class _Overwrite:
+    """``args`` with ``overwrite`` set: a ladder's rung path has already been made unique."""
+
+    def __init__(self, args):
+        self._args = args
+        self.overwrite = True
+
+    def __getattr__(self, name):
+        return getattr(self._args, name)
+
+
 def cmd_run(args):
     from .cases import get_case
-    from .ladder import ladder_orders, rung_tag
+    from .ladder import ladder_orders
     case = get_case(args.case)
     overrides = _overrides(args)
     if not args.ladder:
@@ -228,7 +262,9 @@ def cmd_run(args):
     for rung in rungs:
         merged = {**overrides, **rung}
         params = case.resolve(merged)
-        _, result, path = _run_one(case, merged, outdir / f"{case.name}_{rung_tag(rung)}.h5", args)
+        # named by every non-default parameter (the user's --set as well as the rung's), never overwritten
+        target = _unused(outdir / f"{_run_name(case, params)}.h5")
+        _, result, path = _run_one(case, merged, target, _Overwrite(args))
         summaries.append(_summary(case.name, params, result, path))
     convergence = ladder_orders(case, summaries)
     if args.json:
@@ -410,10 +446,11 @@ COMMANDS = {"list": cmd_list, "describe": cmd_describe, "run": cmd_run, "score":
 def main(argv=None):
     args = build_parser().parse_args(argv)
     from .cases.base import CaseError
+    from .checkpoint import CheckpointError
     from .scene import SceneError
     try:
         return COMMANDS[args.command](args)
-    except (UsageError, CaseError, SceneError) as err:
+    except (UsageError, CaseError, SceneError, CheckpointError) as err:
         print(f"sphbench: error: {err}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:

@@ -105,3 +105,32 @@ def test_sweep_dry_run_lists_the_runs_and_what_is_done(tmp_path, capsys):
     assert main(["sweep", "hydrostatic", "--schemes", "rusanov", "delta", "--results", str(store), "--dry-run"]) == 0
     lines = capsys.readouterr().out.splitlines()
     assert len(lines) == 6 and all(line.startswith("todo") for line in lines)
+
+
+def test_runs_of_other_parameters_never_overwrite_each_other(tmp_path, monkeypatch):
+    """A file is named by every non-default parameter, the user's --set included; a name that exists is
+    numbered, and an existing --out is refused unless --overwrite."""
+    monkeypatch.chdir(tmp_path)
+    base = ["run", "hydrostatic", "--dx", "0.1", "--t-end", "0.05", "--no-progress"]
+    assert main(base) == 0
+    assert main(base + ["--set", "viscosity=0.02"]) == 0
+    assert main(base) == 0
+    names = sorted(p.name for p in (tmp_path / "results").glob("*.h5"))
+    assert names == ["hydrostatic_dx0.1_t_end0.05-2.h5", "hydrostatic_dx0.1_t_end0.05.h5",
+                     "hydrostatic_dx0.1_t_end0.05_viscosity0.02.h5"]
+    out = tmp_path / "results" / names[1]
+    code, _, err = run_cli(*base, "--out", str(out))
+    assert code == EXIT_BAD_INPUT and "exists" in err and "--overwrite" in err and "Traceback" not in err
+    assert main(base + ["--out", str(out), "--overwrite"]) == 0
+
+
+def test_a_foreign_checkpoint_is_one_line_not_a_traceback(tmp_path):
+    out = tmp_path / "h.h5"
+    from sphbench import checkpoint
+    from sphbench.cases import get_case
+    case = get_case("hydrostatic")
+    other = case.build(case.resolve({"dx": 0.1, "viscosity": 0.05}))
+    checkpoint.save(str(out) + ".checkpoint", other, {"t": 0.0})   # an interrupted run of other parameters
+    code, _, err = run_cli("run", "hydrostatic", "--dx", "0.1", "--t-end", "0.05", "--out", str(out))
+    assert code == EXIT_BAD_INPUT and "belongs to another scene" in err and "Traceback" not in err
+    assert len(err.strip().splitlines()) == 1
