@@ -1,18 +1,18 @@
 """Loaders for digitised experimental data used as validation references.
 
-The project does not ship the data files. They are found, in this order:
+The data files ship with the package, in ``references/data/``: each is a CSV that starts with a
+``#`` header written for this project (columns and units, the publication, where the numbers
+were read from and by whom, the source file and any conversion), then a row of column names
+(``t_s,h_m``, ``t_s,p_Pa``, ``time_nd,x_over_W``, ...), then the values, character for
+character as in the public files they were taken from. ``references/data/MANIFEST.sha256``
+(``sha256sum`` format) lists the SHA-256 of every file; a packaged file is checked against it
+each time it is read, and a mismatch raises :class:`DataChecksumError` naming the file.
 
-1. ``SPHBENCH_DATA_DIR`` -- a directory holding the *headed* CSV copies: each starts with a
-   ``#`` provenance block, then a row of renamed columns (``t_s,h_m``, ``t_s,p_Pa``,
-   ``time_nd,x_over_W``), then the values, unchanged from the originals.
-2. Otherwise the *original* files are fetched from their public source
-   (``https://raw.githubusercontent.com/<repository>/<commit>/<path>``) with :mod:`pooch`,
-   verified against their SHA-256 and kept in a user cache: ``SPHBENCH_CACHE_DIR`` if set,
-   else ``pooch.os_cache("sphbench")``. Their own formats are parsed (``t, h`` / ``t, p``,
-   CRLF line ends, for OpenMPS; ``time,surge_front`` for TrixiParticles.jl).
+``SPHBENCH_DATA_DIR``, if set, overrides the packaged copy: a file of the same name found there
+is read instead (and checked against that directory's own ``MANIFEST.sha256`` if it has one);
+a file it lacks is read from the packaged copy. :func:`data_source` says where each data set
+came from. No network is used.
 
-If neither works, :class:`DataUnavailable` says what was tried and how to fix it. A file that
-fails its checksum and cannot be replaced raises :class:`DataChecksumError` (a subclass).
 Parsed data are cached in memory (``functools.lru_cache``); :func:`clear_cache` empties it.
 No value is altered by these loaders: digitising noise (e.g. the early spikes in the P2
 pressure) and arbitrary time origins are kept and flagged, never "fixed".
@@ -21,6 +21,7 @@ pressure) and arbitrary time origins are kept and flagged, never "fixed".
 from __future__ import annotations
 
 import functools
+import hashlib
 import math
 import os
 from dataclasses import dataclass
@@ -35,31 +36,39 @@ __all__ = [
     "DataFormatError",
     "Series",
     "ZhouDamBreak",
+    "ZhouVoF",
+    "BuchnerPressure",
     "OriginalFile",
     "ORIGINALS",
+    "PACKAGED_DATA_DIR",
+    "MANIFEST_NAME",
     "MARTIN_MOYCE_COLUMN_WIDTH",
     "load_zhou_dambreak",
+    "load_zhou_vof",
+    "load_buchner_pressure",
     "load_martin_moyce_front",
     "martin_moyce_front_dimensional",
     "data_source",
-    "cache_dir",
+    "verify_manifest",
     "clear_cache",
 ]
 
 DATA_DIR_ENV = "SPHBENCH_DATA_DIR"
-CACHE_DIR_ENV = "SPHBENCH_CACHE_DIR"
-DOWNLOAD_TIMEOUT_S = 30
+#: the copy of the data files installed with the package
+PACKAGED_DATA_DIR = Path(__file__).resolve().parent / "data"
+#: SHA-256 list of the data files, ``sha256sum`` format, in the data directory
+MANIFEST_NAME = "MANIFEST.sha256"
 
 #: initial width (and height) a of the Martin & Moyce square column of this data set: 2.25 in
 MARTIN_MOYCE_COLUMN_WIDTH = 0.05715
 
 
 class DataUnavailable(RuntimeError):
-    """The data could be found neither in ``SPHBENCH_DATA_DIR`` nor in / through the cache."""
+    """A data set cannot be read (missing file or directory, bad checksum, bad format)."""
 
 
 class DataChecksumError(DataUnavailable):
-    """A cached or downloaded original does not have the SHA-256 it must have."""
+    """A data file does not have the SHA-256 its manifest lists (or is not listed)."""
 
 
 class DataFormatError(DataUnavailable):
@@ -68,18 +77,19 @@ class DataFormatError(DataUnavailable):
 
 @dataclass(frozen=True)
 class OriginalFile:
-    """Where one data set lives: its headed copy and its original public file."""
+    """One data set: its packaged file and the public file its numbers were taken from."""
 
     key: str
-    headed: str  #: file name of the headed copy in SPHBENCH_DATA_DIR
+    headed: str  #: file name in references/data/ (and in SPHBENCH_DATA_DIR)
     headed_columns: tuple[str, str]
-    filename: str  #: file name of the original in the pooch cache
-    original_columns: tuple[str, str]
+    units: tuple[str, str]  #: units of the two columns, as the file's ``# columns:`` line gives them
+    original_columns: tuple[str, str]  #: column names in the public source file
     repository: str
     commit: str
     path: str
-    sha256: str
+    sha256: str | None  #: SHA-256 of the public source file (None: not recorded)
     citation: str  #: publication and digitisation, one paragraph
+    experimental: bool = True  #: False for a published simulation
 
     @property
     def url(self) -> str:
@@ -95,30 +105,65 @@ _ZHOU = (
     "OpenMPS developers (method not stated). Time is as stored, with an arbitrary origin "
     "(~3.3 s at the first sample), not referenced to the gate opening."
 )
+_VOF = (
+    "Simulation (not the experiment): Fluent VoF result of K. Abdolmaleki, K.P. Thiagarajan, "
+    "M.T. Morris-Thomas (2004), 'Simulation of the dam break problem and impact flows using a "
+    "Navier-Stokes solver', 15th Australasian Fluid Mechanics Conf., Sydney, for the MARIN dam "
+    "break of Zhou et al. (1999). Digitised by the OpenMPS developers (method not stated). "
+    "Dimensionless: t sqrt(g/H) and h/H or p/(rho g H), H = 0.6 m."
+)
+_BUCHNER = (
+    "Experiment: B. Buchner (2002), 'Green Water on Ship-type Offshore Structures', PhD thesis, "
+    "Delft University of Technology (the MARIN dam break of Zhou et al. 1999). Manually "
+    "extracted by the TrixiParticles.jl developers. Dimensionless: t sqrt(g/H) and "
+    "p/(rho g H), H = 0.6 m (file deleted from that repository in the commit after 9c25aa60)."
+)
+
+
+def _openmps(key, headed, columns, units, original_columns, name, sha, citation, experimental=True):
+    return OriginalFile(key, headed, columns, units, original_columns, *_OPENMPS,
+                        f"Benchmark/DamBreak/zhouetal1999/{name}", sha, citation, experimental)
+
 
 ORIGINALS: MappingProxyType[str, OriginalFile] = MappingProxyType(
     {
-        "zhou_h1": OriginalFile(
-            "zhou_h1", "zhou1999_H1_x2725_water_height.csv", ("t_s", "h_m"),
-            "openmps_zhouetal1999_h1.csv", ("t", "h"), *_OPENMPS,
-            "Benchmark/DamBreak/zhouetal1999/h1.csv",
-            "056a33c9fa6f930972ae527d2f8a1440412847075a45d1b4316b2763adb525a3", _ZHOU,
+        "zhou_h1": _openmps(
+            "zhou_h1", "zhou1999_H1_x2725_water_height.csv", ("t_s", "h_m"), ("s", "m"), ("t", "h"),
+            "h1.csv", "056a33c9fa6f930972ae527d2f8a1440412847075a45d1b4316b2763adb525a3", _ZHOU,
         ),
-        "zhou_h2": OriginalFile(
-            "zhou_h2", "zhou1999_H2_x2228_water_height.csv", ("t_s", "h_m"),
-            "openmps_zhouetal1999_h2.csv", ("t", "h"), *_OPENMPS,
-            "Benchmark/DamBreak/zhouetal1999/h2.csv",
-            "8fb5d4c89b958c6bebd6b63359bf5e74850b66aa612e238af665fb9c88edaf67", _ZHOU,
+        "zhou_h2": _openmps(
+            "zhou_h2", "zhou1999_H2_x2228_water_height.csv", ("t_s", "h_m"), ("s", "m"), ("t", "h"),
+            "h2.csv", "8fb5d4c89b958c6bebd6b63359bf5e74850b66aa612e238af665fb9c88edaf67", _ZHOU,
         ),
-        "zhou_p2": OriginalFile(
-            "zhou_p2", "zhou1999_P2_wall_pressure.csv", ("t_s", "p_Pa"),
-            "openmps_zhouetal1999_p2.csv", ("t", "p"), *_OPENMPS,
-            "Benchmark/DamBreak/zhouetal1999/p2.csv",
-            "926f5113a2b68b5077acea91323af10fb5063bc16af2167b6a55558a4f4dd9e3", _ZHOU,
+        "zhou_p2": _openmps(
+            "zhou_p2", "zhou1999_P2_wall_pressure.csv", ("t_s", "p_Pa"), ("s", "Pa"), ("t", "p"),
+            "p2.csv", "926f5113a2b68b5077acea91323af10fb5063bc16af2167b6a55558a4f4dd9e3", _ZHOU,
+        ),
+        "vof_h1": _openmps(
+            "vof_h1", "zhou1999_numerical_fluent_abdolmaleki2004_h1.csv", ("t_nd", "h_over_H"),
+            ("-", "-"), ("t", "h"), "abdolmalekietal2004_h1.csv", None, _VOF, experimental=False,
+        ),
+        "vof_h2": _openmps(
+            "vof_h2", "zhou1999_numerical_fluent_abdolmaleki2004_h2.csv", ("t_nd", "h_over_H"),
+            ("-", "-"), ("t", "h"), "abdolmalekietal2004_h2.csv", None, _VOF, experimental=False,
+        ),
+        "vof_p2": _openmps(
+            "vof_p2", "zhou1999_numerical_fluent_abdolmaleki2004_p2.csv", ("t_nd", "p_over_rhogH"),
+            ("-", "-"), ("t", "p"), "abdolmalekietal2004_p2.csv", None, _VOF, experimental=False,
+        ),
+        "buchner_p1": OriginalFile(
+            "buchner_p1", "buchner2002_marin_dambreak_P1.csv", ("t_nd", "p_over_rhogH"), ("-", "-"),
+            ("time", "P1"), *_TRIXI, "validation/dam_break_2d/exp_pressure_sensor_P1.csv",
+            "da90774923a02f22921e766acbb1d88674386f7611fc1d05ddbde7d4bd1a8962", _BUCHNER,
+        ),
+        "buchner_p2": OriginalFile(
+            "buchner_p2", "buchner2002_marin_dambreak_P2.csv", ("t_nd", "p_over_rhogH"), ("-", "-"),
+            ("time", "P2"), *_TRIXI, "validation/dam_break_2d/exp_pressure_sensor_P2.csv",
+            "9b17a6402d0b4ea258883bccb3c1242f197671eddbaa5f8e7581006c3852120c", _BUCHNER,
         ),
         "martin_moyce_front": OriginalFile(
             "martin_moyce_front", "martin_moyce1952_surge_front_trixi.csv",
-            ("time_nd", "x_over_W"), "trixi_exp_surge_front.csv", ("time", "surge_front"),
+            ("time_nd", "x_over_W"), ("-", "-"), ("time", "surge_front"),
             *_TRIXI, "validation/dam_break_2d/exp_surge_front.csv",
             "e1f9858a2f79d64fd5471206633b63a2b0d2d96aaa6422fa1285314fcd47886a",
             "Experiment: J.C. Martin, W.J. Moyce (1952), 'Part IV. An experimental study of the "
@@ -172,31 +217,90 @@ class ZhouDamBreak:
         return (self.p2_y - self.p2_diameter / 2, self.p2_y + self.p2_diameter / 2)
 
 
-# --- locating, fetching, parsing ---------------------------------------------------------------
+@dataclass(frozen=True, eq=False)
+class ZhouVoF:
+    """Published VoF simulation of the MARIN dam break (Abdolmaleki et al. 2004): NOT the experiment.
+
+    All dimensionless (``t_unit = unit = '-'``): ``t sqrt(g/H)`` from the release, ``h/H`` and
+    ``p/(rho g H)`` with ``H = column_height``; probes as in :class:`ZhouDamBreak`.
+    """
+
+    h1: Series
+    h2: Series
+    p2: Series
+    column_height: float = 0.6  #: m, the H of the scaling
+
+
+@dataclass(frozen=True, eq=False)
+class BuchnerPressure:
+    """Impact-wall pressures of the MARIN dam break from Buchner (2002): experiment, dimensionless.
+
+    ``t sqrt(g/H)`` (release origin as digitised) and ``p/(rho g H)``, ``H = column_height``.
+    """
+
+    p1: Series  #: sensor centred p1_y above the floor
+    p2: Series  #: sensor centred p2_y above the floor (not Zhou's P2, which is at 0.160 m)
+    p1_y: float = 0.160  #: m
+    p2_y: float = 0.584  #: m
+    column_height: float = 0.6  #: m
+
+
+# --- locating, checking, parsing ----------------------------------------------------------------
 _sources: dict[str, str] = {}
 
 
-def cache_dir() -> Path:
-    """Cache for downloaded originals: ``$SPHBENCH_CACHE_DIR`` or ``pooch.os_cache('sphbench')``."""
-    env = os.environ.get(CACHE_DIR_ENV)
-    if env:
-        return Path(env).expanduser()
-    import pooch
-
-    return Path(pooch.os_cache("sphbench"))
-
-
-def _download(url: str, output_file, pooch_obj) -> None:
-    """Fetch ``url`` into ``output_file`` (the pooch downloader; tests replace this function)."""
-    import pooch
-
-    pooch.HTTPDownloader(progressbar=False, timeout=DOWNLOAD_TIMEOUT_S)(url, output_file, pooch_obj)
-
-
 def _sha256(path: Path) -> str:
-    import pooch
+    return hashlib.sha256(path.read_bytes()).hexdigest()
 
-    return pooch.file_hash(str(path), alg="sha256")
+
+def _read_manifest(folder: Path) -> dict[str, str] | None:
+    """``{file name: SHA-256}`` from ``folder/MANIFEST.sha256``; None if the folder has none."""
+    manifest = folder / MANIFEST_NAME
+    if not manifest.is_file():
+        return None
+    entries: dict[str, str] = {}
+    for lineno, raw in enumerate(manifest.read_text(encoding="utf-8").splitlines(), start=1):
+        line = raw.strip()
+        if not line or line.startswith("#"):
+            continue
+        digest, _, name = line.partition(" ")
+        name = name.strip().lstrip("*")  # sha256sum's binary-mode marker
+        digest = digest.lower()
+        if len(digest) != 64 or not name or any(c not in "0123456789abcdef" for c in digest):
+            raise DataChecksumError(f"{manifest}, line {lineno}: expected '<sha256>  <file name>', got {raw!r}")
+        entries[name] = digest
+    return entries
+
+
+def _check_sha256(path: Path, manifest: dict[str, str], manifest_path: Path) -> None:
+    """Raise :class:`DataChecksumError` (one line, naming the file) unless ``path`` matches its entry."""
+    expected = manifest.get(path.name)
+    if expected is None:
+        raise DataChecksumError(f"{path}: not listed in {manifest_path}, so its SHA-256 cannot be checked")
+    got = _sha256(path)
+    if got != expected:
+        raise DataChecksumError(
+            f"{path}: SHA-256 {got} does not match {expected} listed in {manifest_path}; the file "
+            "was changed (restore it or reinstall sphbench)"
+        )
+
+
+def verify_manifest(folder: str | os.PathLike | None = None) -> list[str]:
+    """Check every file listed in ``folder``'s manifest (default: the packaged copy).
+
+    Returns the names checked; raises :class:`DataChecksumError` at the first missing or
+    altered file, and :class:`DataUnavailable` if the folder has no manifest.
+    """
+    where = PACKAGED_DATA_DIR if folder is None else Path(folder).expanduser()
+    manifest = _read_manifest(where)
+    if manifest is None:
+        raise DataUnavailable(f"{where / MANIFEST_NAME}: no such manifest")
+    for name in manifest:
+        path = where / name
+        if not path.is_file():
+            raise DataChecksumError(f"{path}: listed in {where / MANIFEST_NAME} but missing")
+        _check_sha256(path, manifest, where / MANIFEST_NAME)
+    return sorted(manifest)
 
 
 def _parse(text: str, columns: tuple[str, str], where: str) -> tuple[list[str], np.ndarray]:
@@ -232,86 +336,60 @@ def _parse(text: str, columns: tuple[str, str], where: str) -> tuple[list[str], 
     return header, arr
 
 
-def _fetch_original(info: OriginalFile) -> Path:
-    """Return the verified original in the cache, downloading it if needed (pooch)."""
-    import pooch
-
-    folder = cache_dir()
-    target = folder / info.filename
-    corrupted = None
-    if target.is_file():
-        got = _sha256(target)
-        if got != info.sha256:
-            corrupted = got
-    try:
-        fname = pooch.retrieve(
-            info.url,
-            known_hash=f"sha256:{info.sha256}",
-            fname=info.filename,
-            path=folder,
-            downloader=_download,
-            progressbar=False,
+def _locate(info: OriginalFile) -> tuple[Path, str, bool]:
+    """(path, source description, packaged?) of data set ``info``: the override first."""
+    env = os.environ.get(DATA_DIR_ENV)
+    note = ""
+    if env:
+        folder = Path(env).expanduser()
+        if not folder.is_dir():
+            raise DataUnavailable(
+                f"{DATA_DIR_ENV}={env} is not a directory; unset it to use the data installed with "
+                f"sphbench ({PACKAGED_DATA_DIR})"
+            )
+        path = folder / info.headed
+        if path.is_file():
+            return path, f"{DATA_DIR_ENV}={env}", False
+        note = f" ({DATA_DIR_ENV}={env} holds no {info.headed})"
+    path = PACKAGED_DATA_DIR / info.headed
+    if not path.is_file():
+        raise DataUnavailable(
+            f"{path}: the packaged data file is missing (an incomplete installation: reinstall "
+            f"sphbench, or set {DATA_DIR_ENV} to a directory holding {info.headed})"
         )
-    except ValueError as exc:
-        if "hash" not in str(exc).lower():
-            raise
-        raise DataChecksumError(
-            f"the file downloaded from {info.url} does not have the expected SHA-256 "
-            f"{info.sha256} ({exc}); the source may have changed. Set {DATA_DIR_ENV} to a "
-            "directory holding the headed copies instead."
-        ) from exc
-    except Exception as exc:
-        if corrupted is not None:
-            raise DataChecksumError(
-                f"the cached file {target} is corrupted: its SHA-256 is {corrupted}, expected "
-                f"{info.sha256}; re-downloading it from {info.url} failed "
-                f"({type(exc).__name__}: {exc}). Delete the file and allow network access, or set "
-                f"{DATA_DIR_ENV} to a directory holding the headed copies."
-            ) from exc
-        raise
-    return Path(fname)
+    return path, f"packaged copy {PACKAGED_DATA_DIR}{note}", True
+
+
+def _check_units(header: list[str], info: OriginalFile, where: Path, required: bool) -> None:
+    """The header's ``columns: NAME [UNIT], NAME [UNIT]`` line must match the registry."""
+    expected = ", ".join(f"{c} [{u}]" for c, u in zip(info.headed_columns, info.units))
+    lines = [h for h in header if h.startswith("columns:")]
+    if not lines:
+        if required:
+            raise DataFormatError(f"{where}: no '# columns: {expected}' header line")
+        return
+    found = lines[0].removeprefix("columns:").strip()
+    if found != expected:
+        raise DataFormatError(f"{where}: header says columns {found}; expected {expected}")
 
 
 def _read(key: str) -> tuple[np.ndarray, str]:
-    """(n, 2) array and provenance text of data set ``key``, from the first source that works."""
+    """(n, 2) array and provenance text of data set ``key`` (override directory, else packaged)."""
     info = ORIGINALS[key]
-    tried: list[str] = []
-    env = os.environ.get(DATA_DIR_ENV)
-    if env:
-        path = Path(env).expanduser() / info.headed
-        if path.is_file():
-            header, arr = _parse(path.read_text(encoding="utf-8"), info.headed_columns, str(path))
-            _sources[key] = f"{DATA_DIR_ENV}={env}"
-            provenance = "\n".join(header) + f"\nLoaded from {path} ({DATA_DIR_ENV})."
-            return arr, provenance
-        tried.append(f"{DATA_DIR_ENV}={env} holds no file {info.headed}")
+    path, source, packaged = _locate(info)
+    manifest_path = path.parent / MANIFEST_NAME
+    manifest = _read_manifest(path.parent)
+    if manifest is None and packaged:
+        raise DataChecksumError(f"{manifest_path}: the packaged manifest is missing (reinstall sphbench)")
+    if manifest is not None:
+        _check_sha256(path, manifest, manifest_path)
+        checked = f"SHA-256 checked against {manifest_path}"
     else:
-        tried.append(f"{DATA_DIR_ENV} is not set")
-    folder = cache_dir()
-    try:
-        path = _fetch_original(info)
-    except DataChecksumError:
-        raise
-    except Exception as exc:
-        tried.append(
-            f"fetching the original {info.url} into the cache {folder / info.filename} failed "
-            f"({type(exc).__name__}: {exc})"
-        )
-        raise DataUnavailable(
-            f"cannot load the data set '{key}'. Tried: "
-            + "; then ".join(tried)
-            + f". To fix: set {DATA_DIR_ENV} to a directory holding the headed CSV copies "
-            f"(file {info.headed}), or allow network access to raw.githubusercontent.com so the "
-            f"original can be downloaded and checked by SHA-256 (cache: {CACHE_DIR_ENV} or "
-            "pooch.os_cache('sphbench'))."
-        ) from exc
-    _, arr = _parse(path.read_text(encoding="utf-8"), info.original_columns, str(path))
-    _sources[key] = f"pooch cache {folder} (originals from GitHub, SHA-256 verified)"
-    provenance = (
-        f"{info.citation}\nOriginal file: {info.url} (repository {info.repository}, commit "
-        f"{info.commit}, path {info.path}), SHA-256 {info.sha256} verified; cached as {path}. "
-        f"Columns '{', '.join(info.original_columns)}' read verbatim."
-    )
+        checked = f"SHA-256 not checked: {path.parent} has no {MANIFEST_NAME}"
+    header, arr = _parse(path.read_text(encoding="utf-8"), info.headed_columns, str(path))
+    _check_units(header, info, path, required=packaged)
+    _sources[key] = source
+    provenance = "\n".join(header) + f"\nLoaded from {path} ({source}); {checked}."
     return arr, provenance
 
 
@@ -336,6 +414,46 @@ def load_zhou_dambreak() -> ZhouDamBreak:
         p2=Series("P2", p2[:, 0], p2[:, 1], "Pa",
                   "pressure on the impact wall, 90 mm sensor disc centred 0.160 m above the floor",
                   prov3, True),
+    )
+
+
+@functools.lru_cache(maxsize=None)
+def load_zhou_vof() -> ZhouVoF:
+    """The published Fluent VoF simulation of the MARIN dam break (Abdolmaleki et al. 2004).
+
+    NUMERICAL, not experimental: the yardstick the dam-break tolerances are built on. Dimensionless
+    and as stored: ``t`` is ``t sqrt(g/H)``, values ``h/H`` (H1, H2) and ``p/(rho g H)`` (P2), with
+    ``H = 0.6 m``. The digitised time is not strictly increasing everywhere (H2 has two rows at
+    the same time); sort and de-duplicate before interpolating.
+    """
+    series = []
+    for key, name, unit_desc, where in (
+        ("vof_h1", "H1", "h/H", "water height at x = 2.725 m (probe H1)"),
+        ("vof_h2", "H2", "h/H", "water height at x = 2.228 m (probe H2)"),
+        ("vof_p2", "P2", "p/(rho g H)", "pressure on the impact wall, sensor centred 0.160 m above the floor"),
+    ):
+        arr, prov = _read(key)
+        series.append(Series(name, arr[:, 0], arr[:, 1], "-",
+                             f"VoF (Fluent) simulation, {unit_desc}: {where}", prov, False, t_unit="-"))
+    return ZhouVoF(*series)
+
+
+@functools.lru_cache(maxsize=None)
+def load_buchner_pressure() -> BuchnerPressure:
+    """Impact-wall pressures P1 (0.160 m) and P2 (0.584 m) of the MARIN dam break, Buchner (2002).
+
+    Experimental, dimensionless and as stored: ``t`` is ``t sqrt(g/H)``, values ``p/(rho g H)``,
+    ``H = 0.6 m``. Buchner's P2 is higher on the wall than Zhou's P2.
+    """
+    p1, prov1 = _read("buchner_p1")
+    p2, prov2 = _read("buchner_p2")
+    return BuchnerPressure(
+        p1=Series("P1", p1[:, 0], p1[:, 1], "-",
+                  "p/(rho g H) on the impact wall, sensor centred 0.160 m above the floor", prov1, False,
+                  t_unit="-"),
+        p2=Series("P2", p2[:, 0], p2[:, 1], "-",
+                  "p/(rho g H) on the impact wall, sensor centred 0.584 m above the floor", prov2, False,
+                  t_unit="-"),
     )
 
 
@@ -446,11 +564,11 @@ def martin_moyce_front_dimensional(H: float, W: float, g: float = 9.81) -> tuple
 
 
 def data_source() -> str:
-    """Short description of where the loaded data came from (env directory or pooch cache)."""
+    """Where the loaded data came from: the packaged copy or ``SPHBENCH_DATA_DIR`` (per data set if mixed)."""
     if not _sources:
         env = os.environ.get(DATA_DIR_ENV)
-        where = f"{DATA_DIR_ENV}={env}" if env else f"pooch cache {cache_dir()}"
-        return f"no data loaded yet (would look in {where})"
+        where = f"{DATA_DIR_ENV}={env}, then " if env else ""
+        return f"no data loaded yet (would read {where}the packaged copy {PACKAGED_DATA_DIR})"
     distinct = sorted(set(_sources.values()))
     if len(distinct) == 1:
         return distinct[0]
@@ -460,5 +578,7 @@ def data_source() -> str:
 def clear_cache() -> None:
     """Forget parsed data and recorded sources (e.g. after changing SPHBENCH_DATA_DIR)."""
     load_zhou_dambreak.cache_clear()
+    load_zhou_vof.cache_clear()
+    load_buchner_pressure.cache_clear()
     load_martin_moyce_front.cache_clear()
     _sources.clear()
