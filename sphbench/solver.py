@@ -22,12 +22,12 @@ from .walls import WallSet, convex_zone_tags, generate_ghosts
 X, Y, U, V, RHO = range(5)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, parallel=True)
 def _map_ghost_gradients(gx, gy, src, gmap):
     """Density gradients of the ghosts from their sources' (grad_g = M grad_src + b)."""
     out_x = np.empty(src.size)
     out_y = np.empty(src.size)
-    for k in range(src.size):
+    for k in nb.prange(src.size):
         ax = gx[src[k]]
         ay = gy[src[k]]
         out_x[k] = gmap[k, 0] * ax + gmap[k, 1] * ay + gmap[k, 4]
@@ -35,7 +35,7 @@ def _map_ghost_gradients(gx, gy, src, gmap):
     return out_x, out_y
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, parallel=True)
 def _assemble(x, y, u, v, rho, vol, gx, gy, gu, gv, grho, gvol, radius, table, phase, floor):
     """Fluid then ghosts, sorted by cell: cell list, order, rank and the sorted fields with pressure.
 
@@ -60,7 +60,7 @@ def _assemble(x, y, u, v, rho, vol, gx, gy, gu, gv, grho, gvol, radius, table, p
     ps = np.empty(m)
     vols = np.empty(m)
     phs = np.empty(m if phase is not None else 0, np.int64)
-    for s in range(m):
+    for s in nb.prange(m):   # a gather: every slot written once, so parallel and bitwise reproducible
         k = order[s]
         xs[s] = cx[k]
         ys[s] = cy[k]

@@ -377,7 +377,7 @@ def _compose_maps(omap, k, nax, nay, nbx, nby, rho_i, rho_a, fax, fay, fbx, fby,
     omap[k, 5] = rb01 * bax + rb11 * bay + gb * nby
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, parallel=True)
 def generate_ghosts(x, y, u, v, rho, vol, origin, tang, nrm, length, wvel, wacc, cc_point, cc_walls, radius,
                     gx, gy, table, phase, concave, want_map):
     """All ghosts of all fluid particles, in fluid-particle order.
@@ -386,13 +386,15 @@ def generate_ghosts(x, y, u, v, rho, vol, origin, tang, nrm, length, wvel, wacc,
 
     Returns (x, y, u, v, rho, vol, source, tag, gradient_map); ``gradient_map`` rows (m00, m01, m10, m11, b0, b1)
     give grad rho_g = M grad rho_source + b and are only filled when ``want_map`` (delta-SPH needs them).
+    Both passes are parallel over the particles: each writes only its own slots (from the serial prefix sum
+    of the counts), so the ghosts come out in the same order, bit for bit, whatever the thread count.
     """
     n = x.size
     offsets = np.zeros(n + 1, np.int64)
     dummy_f = np.empty(0)
     dummy_i = np.empty(0, np.int64)
     dummy_m = np.empty((0, 6))
-    for i in range(n):
+    for i in nb.prange(n):
         offsets[i + 1] = _emit(i, False, 0, x, y, u, v, rho, vol, origin, tang, nrm, length, wvel, wacc,
                                cc_point, cc_walls, radius, gx, gy, table, phase, concave, dummy_f, dummy_f,
                                dummy_f, dummy_f, dummy_f, dummy_f, dummy_i, dummy_i, dummy_m, False)
@@ -408,7 +410,7 @@ def generate_ghosts(x, y, u, v, rho, vol, origin, tang, nrm, length, wvel, wacc,
     osrc = np.empty(ng, np.int64)
     otag = np.empty(ng, np.int64)
     omap = np.empty((ng if want_map else 0, 6))
-    for i in range(n):
+    for i in nb.prange(n):
         if offsets[i + 1] > offsets[i]:
             _emit(i, True, offsets[i], x, y, u, v, rho, vol, origin, tang, nrm, length, wvel, wacc, cc_point,
                   cc_walls, radius, gx, gy, table, phase, concave, ox, oy, ou, ov, orho, ovol, osrc, otag, omap,
