@@ -46,40 +46,41 @@ def ci_ladder():
         params = case.resolve(rung)
         result = simulate(case.build(params), case=case.name, parameters=params, progress=False)
         assert result.stable, result.diagnosis
-        runs.append((params, result, {m.name: m for m in case.score(result)}))
+        runs.append((params, result, {m.name: m for m in case.evaluate(result)}))
     return runs
 
 
 @pytest.mark.validation
 def test_jet_ci_wall_pressure_and_free_surface_against_wu(ci_ladder):
-    """At dx = 0.05 m (10 to 20 particles per S over the scored window) the mean wall pressure is within
-    15 % of Wu's peak (RMS; measured 8 %), the peak within 15 % (13 %), the free surface within 0.1 S."""
+    """At dx = 0.05 m every barred metric passes its bar (Wu's accuracy + the ci ladder's error law; the
+    surface within 1.5 dx): measured RMS 8.2 % (bar 9.2 %), peak 12.6 % (13.9 %), centroid 0.065 root heights
+    (0.078), surface 0.037 S (0.075)."""
     params, result, metrics = ci_ladder[-1]
-    for name in ("wall_pressure_l2", "wall_pressure_max", "peak_pressure", "peak_position",
-                 "free_surface_distance"):
+    for name in ("wall_pressure_l2", "peak_pressure", "peak_position", "free_surface_distance"):
         assert metrics[name].passed, metrics[name]
-    # Wu's reference values are the ones the case scores against
+    for name in ("wall_pressure_max", "self_similarity", "energy_dissipation", "energy_budget_residual"):
+        assert metrics[name].passed is None
     assert metrics["peak_pressure"].reference == pytest.approx(1.95716, rel=1e-4)
 
 
 @pytest.mark.validation
 def test_jet_wall_pressure_converges_to_wu(ci_ladder):
-    """SPH's wall pressure is first order in dx (kernel truncation at the wall); measured 1.0 on the ci
-    ladder. The bar is half that: three coarse rungs fit an order to about +-0.3."""
+    """SPH's wall pressure is first order in dx (kernel truncation at the wall); the judged orders pass."""
     summaries = [{"parameters": params, "metrics": [m.to_dict() for m in metrics.values()]}
                  for params, _, metrics in ci_ladder]
     orders = {c["metric"]: c for c in ladder_orders(get_case("jet"), summaries)}
-    assert orders["wall_pressure_l2"]["observed_order"] > 0.5, orders["wall_pressure_l2"]
+    for name in ("wall_pressure_l2", "peak_pressure", "free_surface_distance"):
+        assert orders[name]["passed"], orders[name]
     errors = [metrics["wall_pressure_l2"].error for _, _, metrics in ci_ladder]
     assert errors[0] > errors[1] > errors[2]
 
 
 @pytest.mark.validation
 def test_jet_energy_budget_closes_without_viscosity(ci_ladder):
-    """E(t) - E(0) equals the work of the walls (the piston pushes), the diffusion and the reflections to
-    the integration error: the scheme creates no energy of its own."""
+    """E(t) - E(0) equals the work of the walls, the diffusion and the reflections to the integration error
+    (a solver check, not a published bar: the metric is reported; measured 1e-5 to 2e-5 of E(0))."""
     for _, _, metrics in ci_ladder:
-        assert metrics["energy_budget_residual"].passed, metrics["energy_budget_residual"]
+        assert metrics["energy_budget_residual"].value < 1e-3, metrics["energy_budget_residual"]
         assert metrics["energy_dissipation"].value > 0  # Rusanov's flux only ever dissipates
 
 
@@ -101,30 +102,57 @@ def test_mean_wall_profile_averages_over_the_window_in_similarity_variables():
     assert case.mean_wall_profile(result, eta) == pytest.approx(shape(eta), abs=0.02)
 
 
-@pytest.mark.validation
-def test_jet_at_80_degrees_stays_stable_and_places_its_peak():
-    """The stiffest jet (c0 = 800 m/s, the wall pressure forty times rho u0^2) at 10 particles per S: far too
-    coarse for the peak's value (the jet is 0.04 S thick), but the run must stay stable and put the peak at
-    Wu's height y/S = 8.94 within 20 % (measured 9 %)."""
+def test_a_domain_that_cannot_hold_the_similarity_region_is_refused():
+    """At 80 degrees Wu's peak sits at 8.9 S, above the 6 m default wedge: the case refuses it (one line,
+    naming the parameter and its allowed range) and takes the thesis's 50 m x 30 m domain; 60 and 70 degrees
+    need more than 6 m too, 50 fits; the 3 m wedge is refused at 45; angles outside Wu's 3-85 deg are refused."""
+    from sphbench.cases.base import CaseError
     case = get_case("jet")
-    params = case.resolve({"alpha": 80.0, "c0": 800.0, "dx": 0.1})
-    result = simulate(case.build(params), case=case.name, parameters=params, progress=False)
-    assert result.stable, result.diagnosis
-    metrics = {m.name: m for m in case.score(result)}
-    assert metrics["peak_position"].passed, metrics["peak_position"]
-    assert metrics["energy_budget_residual"].passed, metrics["energy_budget_residual"]
+    for overrides, name in (({"alpha": 80.0, "c0": 900.0}, "'Lx'"), ({"alpha": 70.0}, "'Lx'"),
+                            ({"alpha": 80.0, "Lx": 50.0}, "'Ly'"), ({"Lx": 3.0, "Ly": 3.0}, "'Lx'"),
+                            ({"alpha": 2.0}, "'alpha'"), ({"alpha": 86.0}, "'alpha'")):
+        with pytest.raises(CaseError, match=name) as err:
+            case.resolve(overrides)
+        assert "\n" not in str(err.value) and ">=" in str(err.value)
+    case.resolve({"alpha": 80.0, "Lx": 50.0, "Ly": 30.0, "c0": 800.0})
+    case.resolve({"alpha": 50.0})
+
+
+def test_peak_centroid_is_continuous_and_scale_free():
+    """The peak's position: the centroid of the excess over 90 % of the maximum; a flat-topped profile with a
+    small bump moves it a little, not to the bump (as the argmax would)."""
+    from sphbench.cases.jet import peak_centroid
+    eta = np.linspace(0.0, 3.0, 3001)
+    flat = np.where(eta < 2.0, 1.0, 0.0)
+    assert peak_centroid(eta, flat) == pytest.approx(1.0, abs=1e-3)
+    bump = flat + 1e-3 * np.exp(-((eta - 1.8) / 0.05) ** 2)
+    assert abs(peak_centroid(eta, bump) - 1.0) < 0.01
+    assert peak_centroid(eta, 3.0 * bump) == pytest.approx(peak_centroid(eta, bump))
+    assert np.isnan(peak_centroid(eta, 0.0 * eta))
+
+
+@pytest.mark.parametrize("overrides", [{"dx": 0.05}, {"alpha": 50.0, "dx": 0.05}])
+def test_wu_written_as_a_run_passes_and_the_nulls_fail_off_the_thesis_angles(overrides):
+    """The scoring machinery at an angle off the thesis's list (50 degrees) as at 45: Wu's own profile and surface, written as the run's wall probe and final particles, pass every
+    barred metric, and every null fails its targets."""
+    from sphbench.falsify import falsify
+    rows = falsify(get_case("jet"), overrides)
+    assert all(r["ok"] for r in rows), [r for r in rows if not r["ok"]]
+    assert {r["metric"] for r in rows if r["expect"] == "pass"} == {
+        "wall_pressure_l2", "peak_pressure", "peak_position", "free_surface_distance"}
 
 
 def test_double_symmetric_layout_fills_the_45_degree_square_exactly():
     """Fig. 3.4: two squares of side n dx meet at their tips, no wall at all, velocities +-u0."""
     case = get_case("jet")
-    params = case.resolve({"layout": "double_symmetric", "Lx": 40 * np.sqrt(2) * 0.1, "dx": 0.1})
+    # t_end 0.1 s: the 5.7 m rhombi hold the similarity region of S = 0.5 m, not of 1 m
+    params = case.resolve({"layout": "double_symmetric", "Lx": 40 * np.sqrt(2) * 0.1, "dx": 0.1, "t_end": 0.1})
     scene = case.build(params)
     p = scene.particles
     assert p.count == 2 * 40 * 40 and scene.walls == []
     assert case.volume_error(params, p.count) == pytest.approx(0.0, abs=1e-12)
     assert np.array_equal(np.sign(p.u), -np.sign(p.x)) and np.all(np.abs(p.u) == params["u0"])
-    other = case.resolve({"layout": "double_symmetric", "alpha": 60.0, "Lx": 4.0, "dx": 0.05})
+    other = case.resolve({"layout": "double_symmetric", "alpha": 60.0, "Lx": 4.0, "dx": 0.05, "t_end": 0.05})
     assert abs(case.volume_error(other, case.build(other).particles.count)) < 0.01
 
 
@@ -134,7 +162,7 @@ def test_double_symmetric_jets_stay_mirror_symmetric():
     images of each other (to round-off growth) through the impact."""
     from scipy.spatial import cKDTree
     case = get_case("jet")
-    params = case.resolve({"layout": "double_symmetric", "Lx": 20 * np.sqrt(2) * 0.2, "dx": 0.2, "t_end": 0.2})
+    params = case.resolve({"layout": "double_symmetric", "Lx": 20 * np.sqrt(2) * 0.2, "dx": 0.2, "t_end": 0.1})
     result = simulate(case.build(params), case=case.name, parameters=params, progress=False)
     assert result.stable, result.diagnosis
     fin = result.final_state

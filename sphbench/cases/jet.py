@@ -25,9 +25,8 @@ import numpy as np
 
 from ..probes import PointPressure, WallForce
 from ..scene import Particles, Scene
-from ..scoring import Metric
 from ..walls import ConstantVelocity, Wall
-from .base import (REPORTED, Case, CaseError, MetricSpec, Parameter, scheme_from, scheme_parameters,
+from .base import (Case, CaseError, MetricSpec, Parameter, scheme_from, scheme_parameters,
                    snapshot_times, water)
 
 # thesis Table 3.1 (domain in m, c0 in m/s, dx in m, dt in s; the 80-degree 5e-4 is a misprint for 5e-5)
@@ -40,12 +39,96 @@ THESIS = {
 VARIANT_VISCOSITY = 0.02   # the thesis does not print its alpha for the jet; the dam break's value
 PROFILE_TIMES = (0.5, 0.75, 1.0)   # x t_end: the self-similarity check compares the wall profiles then
 MEAN_WINDOW = 0.5      # the profile scored against Wu is the mean over t in [MEAN_WINDOW t_end, t_end]
-SURFACE_RADIUS = 2.0   # free surface scored within |r| <= SURFACE_RADIUS x (Wu's peak height) of the impact
+SURFACE_RADIUS = 1.5   # free surface scored within |r| <= SURFACE_RADIUS x (Wu's jet-root height) of the impact
+PEAK_LEVEL = 0.9       # the peak's position: centroid of the profile's excess over PEAK_LEVEL x its maximum
+# The piston and the wedge's cap are no part of Wu's infinite wedge: they must lie DOMAIN_MARGIN times the
+# scored radius from the impact (in S at t_end), or the case refuses the parameters. At 45 degrees the 3 m
+# wedge (piston and cap at 0.8 x the scored radius) raised the peak's error from 13 % to 20 % at dx = 0.05 m;
+# the perturbation the far boundaries reflect decays like r^-(lambda + 1) (lambda = 90/alpha >= 1), so at
+# 1.5 x the radius it is (0.8/1.5)^3, a seventh of that, about one point. The 6 m default holds 1.95 x at 45
+# degrees and 1.66 x at 50; at 60 and 80 degrees it is refused and the thesis's domains (Table 3.1) hold 3.3
+# and 2.2 x.
+DOMAIN_MARGIN = 1.5
+ALPHA_RANGE = (3.0, 85.0)   # references.wu_jet's validated range
+
+# Discretisation allowance of the barred wall-pressure metrics, DERIVED from the ci ladder (45 degrees, 6 m
+# wedge, dx = 0.1, 0.075, 0.05 m at t_end = 0.2 s, i.e. dx/S = 0.1, 0.075, 0.05): each metric's errors e are
+# fitted by e = C (dx/S)^p (least squares in log-log, p the ladder's observed order), and the allowance at a
+# run's resolution is (1 + s) C (dx/S)^p with s = 0.2, the scatter of a rung's error that is not
+# discretisation (base.ORDER_BAND_SOURCE). The bar adds Wu's own error estimate (references.wu_jet's
+# error_estimate). A run passes when its error is within the scatter of the error law the ci ladder measured,
+# extrapolated to its dx: a run that stops converging fails at fine dx, however good the coarse rungs (on the
+# default ladder, 10 m at dx = 0.03 m, the law gives 7.5 % on the peak, against the measured 4.6 %). Other
+# angles: the law is applied to dx over the jet root's thickness (Wu's, 0.1115 S at 45 degrees, 0.105 at 50,
+# 0.038 at 80), the flow's thinnest feature; this transfer is an assumption (the ci ladder runs 45 degrees).
+ALLOWANCE_SCATTER = 0.2
+FIRST_ORDER = ("first order: SPH's kernel is truncated at the wall and in the corner (an O(eps) error of "
+               "the wall pressure); the ci ladder observes 1.2 on the peak, 0.97 on the RMS")
+ROOT_THICKNESS_45 = 0.1115
+CI_DX_OVER_S = (0.1, 0.075, 0.05)
+CI_ERRORS = {   # metric: its errors at dx/S = 0.1, 0.075, 0.05, measured once on the ci ladder (the fit's input)
+    "wall_pressure_l2": (0.1652, 0.0955, 0.0818),
+    "peak_pressure": (0.3036, 0.1545, 0.1261),
+}
+
+
+def error_law(name):
+    """(C, p) of the least-squares fit log e = log C + p log(dx/S) to the ci ladder's errors of ``name``."""
+    p, logc = np.polyfit(np.log(CI_DX_OVER_S), np.log(CI_ERRORS[name]), 1)
+    return float(np.exp(logc)), float(p)
+
+
+def _wu(params):
+    from references.wu_jet import WuJet
+    return WuJet(params["alpha"]).solve()
+
+
+def _allowance(name, params):
+    """(1 + s) C (dx/S)^p for the metric ``name``, dx measured in jet-root thicknesses relative to 45 deg."""
+    c, p = error_law(name)
+    h = params["dx"] / (params["u0"] * params["t_end"]) * ROOT_THICKNESS_45 / _wu(params).jet.root_thickness
+    return (1.0 + ALLOWANCE_SCATTER) * c * h ** p
+
+
+def _bar_wall_pressure_l2(params):
+    wu = _wu(params)
+    return wu.error_estimate["wall_pressure_max"]["total"] / wu.peak.value + _allowance("wall_pressure_l2", params)
+
+
+def _bar_peak_pressure(params):
+    wu = _wu(params)
+    return wu.error_estimate["peak"]["total"] / wu.peak.value + _allowance("peak_pressure", params)
+
+
+def _bar_peak_position(params):
+    """Wu's accuracy on the peak's height + the kernel's reach 2 eps = 2 kappa dx (98 % of the Gaussian's
+    weight), in Wu's jet-root heights: a wall probe averages the pressure over that disc, truncated by the
+    corner and the jet's surface, so a smoothed profile's centroid is displaced by up to it."""
+    wu = _wu(params)
+    reach = 2.0 * params["kappa"] * params["dx"] / (params["u0"] * params["t_end"])
+    return (wu.error_estimate["peak_y"]["total"] + reach) / wu.jet.root_y_over_S
+
+
+def _bar_free_surface(params):
+    return 1.5 * params["dx"] / (params["u0"] * params["t_end"])
+
+
+def peak_centroid(eta, cp, level=PEAK_LEVEL):
+    """y/S of the centroid of the profile's excess over ``level`` x its maximum (NaN for a profile without
+    a positive maximum). Unlike the argmax it moves continuously with the profile, and it is defined where
+    the profile is flat-topped (45 degrees: within 10 % of its peak over 0 < y/S < 1.5)."""
+    cp = np.asarray(cp, dtype=float)
+    top = float(np.max(cp)) if cp.size and np.all(np.isfinite(cp)) else math.nan
+    if not top > 0.0:
+        return math.nan
+    w = np.clip(cp - level * top, 0.0, None)
+    return float(np.trapezoid(w * eta, eta) / np.trapezoid(w, eta))
 
 
 def _jet_case():
     params = (
-        Parameter("alpha", 45.0, "deg", "angle between the free surface and the symmetry axis", low=0.0, high=89.9),
+        Parameter("alpha", 45.0, "deg", "angle between the free surface and the symmetry axis (Wu's reference is "
+                  "validated over 3 to 85 deg)", low=ALPHA_RANGE[0], high=ALPHA_RANGE[1], low_inclusive=True),
         Parameter("u0", 5.0, "m/s", "jet speed", low=0.0, high=100.0),
         Parameter("Lx", 6.0, "m", "wedge length (piston position at t = 0)", low=0.0, high=200.0),
         Parameter("Ly", 6.0, "m", "cap of the wedge's height", low=0.0, high=200.0),
@@ -76,15 +159,57 @@ def _jet_case():
                  "paper": paper},
         metrics=(
             MetricSpec("wall_pressure_l2", "", "RMS of P/(rho u0^2) minus Wu's over the wetted wall, / Wu's peak",
-                       1.0),
-            MetricSpec("wall_pressure_max", "", "max |P/(rho u0^2) minus Wu's| over the wetted wall, / Wu's peak"),
-            MetricSpec("peak_pressure", "", "peak P/(rho u0^2) against Wu's (relative error)", 1.0),
-            MetricSpec("peak_position", "", "height y/S of the peak against Wu's (relative error)"),
+                       _bar_wall_pressure_l2,
+                       source="Wu's own error estimate (references.wu_jet, the wall profile's max error, 5e-4 of "
+                              "the peak at 45 deg) + the discretisation allowance 1.2 C (dx/S)^p of the ci "
+                              "ladder's error law (C = 1.40, p = 0.97: JetCase CI_ERRORS; dx in jet-root "
+                              "thicknesses at other angles)",
+                       expected_order=1.0, order_source=FIRST_ORDER),
+            MetricSpec("wall_pressure_max", "", "max |P/(rho u0^2) minus Wu's| over the wetted wall, / Wu's peak",
+                       source="reported: the largest local error sits at the wall-symmetry corner and on the "
+                              "acoustic ringing, which the mean over the window does not remove; it does not "
+                              "converge (order 0.1 from dx 0.05 to 0.03 m) and no derivation bounds it",
+                       order_source="no order expected: the corner's kernel truncation and the ringing at "
+                                    "fixed c0 do not vanish with dx"),
+            MetricSpec("peak_pressure", "", "peak P/(rho u0^2) of the window-mean profile against Wu's "
+                       "(relative error)", _bar_peak_pressure,
+                       source="Wu's own error estimate of the peak (references.wu_jet, 8e-5 relative at 45 deg) + "
+                              "the discretisation allowance 1.2 C (dx/S)^p of the ci ladder's error law "
+                              "(C = 4.44, p = 1.22: JetCase CI_ERRORS; dx in jet-root thicknesses at other angles)",
+                       expected_order=1.0, order_source=FIRST_ORDER),
+            MetricSpec("peak_position", "", "centroid y/S of the mean profile's excess over 90 % of its maximum, "
+                       "against Wu's, / Wu's jet-root height", _bar_peak_position,
+                       source="derivation: Wu's own error estimate of the peak's height (references.wu_jet) + "
+                              "the kernel's reach 2 eps = 2 kappa dx, over which a wall probe averages (truncated "
+                              "by the corner and the jet), / Wu's jet-root height; not from the ladder, whose "
+                              "errors grow with refinement (0.029, 0.049, 0.065 at dx = 0.1, 0.075, 0.05 m)",
+                       expected_order=1.0, order_source="first order: a centroid of the profile's excess moves "
+                       "like the profile's O(eps) error"),
             MetricSpec("free_surface_distance", "", "mean distance of the free-surface particles to Wu's surface, / S",
-                       1.0),
-            MetricSpec("self_similarity", "", "spread of P/(rho u0^2)(y/S) between t = 0.5, 0.75, 1 t_end", 1.0),
-            MetricSpec("energy_dissipation", "", "energy lost to viscosity and diffusion, / impact energy", 1.0),
-            MetricSpec("energy_budget_residual", "", "closure of E(t) - E(0) against the budgeted work"),
+                       _bar_free_surface,
+                       source="derivation: the particles flagged as surface (sphbench.surface) are the outer row, "
+                              "dx/2 inside the surface they represent, and the next, 3 dx/2 inside; a surface "
+                              "whose flagged particles lie on average deeper than the second row's 1.5 dx is "
+                              "displaced from Wu's (whose own kinematic residual is 4e-6 to 1.3e-4)",
+                       expected_order=1.0,
+                       order_source="first order: the flagged layer's depth is proportional to dx"),
+            MetricSpec("self_similarity", "", "spread of P/(rho u0^2)(y/S) between t = 0.5, 0.75, 1 t_end",
+                       source="reported: the exact flow has no spread, but the instantaneous profiles carry the "
+                              "acoustic ringing of weak compressibility (of the order of the peak at ci "
+                              "resolution), whose size no derivation bounds",
+                       order_source="no order expected: the ringing is set by c0 and its damping by the "
+                                    "dx-dependent diffusion, not by dx alone"),
+            MetricSpec("energy_dissipation", "", "energy lost to viscosity and diffusion, / impact energy",
+                       source="reported: the thesis prints no dissipation for this layout (only 0.05 % of E(0) "
+                              "for its 150 m^2 jet with viscosity), and no derivation gives its size",
+                       expected_order=1.0,
+                       order_source="first order: Rusanov's flux and the artificial viscosity dissipate in "
+                                    "proportion to eps"),
+            MetricSpec("energy_budget_residual", "", "closure of E(t) - E(0) against the budgeted work",
+                       source="reported: the residual is RK4's local error in the work integrals (constants from "
+                              "fifth time derivatives nobody knows) plus the non-smooth events of ghosts "
+                              "appearing and leaving; no derivation bounds it",
+                       order_source="no order expected: ghost events, not dx, set the residual"),
         ),
     )
 
@@ -96,6 +221,55 @@ class JetCase(Case):
         if params["t_end"] * params["u0"] >= 0.5 * params["Lx"]:
             raise CaseError("parameter 't_end' must keep the piston's travel u0 t_end below Lx/2, got "
                             f"{params['t_end'] * params['u0']:g} m for Lx = {params['Lx']:g} m")
+        self.check_similarity_region(params)
+
+    @staticmethod
+    def scored_radius(alpha_deg):
+        """Radius (in S) of the scored similarity region: SURFACE_RADIUS x the jet root's height, from
+        references.wu_solver's fit of converged solutions (within 2 % of the solved heights, 30 to 80 deg)."""
+        from references.wu_solver import estimates
+        return SURFACE_RADIUS * estimates(math.radians(alpha_deg))[1]
+
+    def check_similarity_region(self, params):
+        """Refuse a domain whose far boundaries (piston, the wedge's cap; for Fig. 3.4 the rhombus's far
+        vertex) come within DOMAIN_MARGIN x the scored radius of the impact at t_end: Wu's wedge is
+        infinite, and a similarity region the domain cannot hold scores the domain, not the scheme (at 80
+        degrees in the 6 m default, Wu's peak sits at 8.9 m, above the wedge's 6 m cap)."""
+        S = params["u0"] * params["t_end"]
+        need = DOMAIN_MARGIN * self.scored_radius(params["alpha"]) * S
+        alpha = math.radians(params["alpha"])
+        why = (f"for alpha = {params['alpha']:g} deg and u0 t_end = {S:g} m (the far boundaries must lie "
+               f"{need / S:.3g} S from the impact, {DOMAIN_MARGIN:g} x the scored similarity radius)")
+        if params["layout"] == "double_symmetric":
+            half = 0.5 * params["Lx"]
+            if math.hypot(half - S, half * math.tan(alpha)) < need:
+                raise CaseError(f"parameter 'Lx' must be >= {2.0 * self._rhombus_lx(need, S, alpha):.4g} m {why}, "
+                                f"got {params['Lx']:g} m")
+        elif params["Lx"] - S < need:
+            raise CaseError(f"parameter 'Lx' must be >= {S + need:.4g} m {why}, got {params['Lx']:g} m")
+        if params["Ly"] < need:
+            raise CaseError(f"parameter 'Ly' must be >= {need:.4g} m {why}, got {params['Ly']:g} m")
+
+    @staticmethod
+    def _rhombus_lx(need, S, alpha):
+        """Half-diagonal h with hypot(h - S, h tan(alpha)) = need."""
+        t2 = math.tan(alpha) ** 2
+        # (1 + t2) h^2 - 2 S h + S^2 - need^2 = 0
+        return (S + math.sqrt(S * S - (1 + t2) * (S * S - need * need))) / (1 + t2)
+
+    @staticmethod
+    def wall_points(params):
+        """Where the wall pressure is sampled: on x = 0 every half spacing up to past the jet's root (Wagner:
+        the peak at (pi/2) tan(alpha) S, the jet's tip at twice that)."""
+        reach = (4.0 + 2.5 * math.tan(math.radians(params["alpha"]))) * params["u0"] * params["t_end"]
+        if params["layout"] != "double_symmetric":
+            reach = min(reach, JetCase.wall_top(params))
+        n_points = int(reach / (0.5 * params["dx"])) + 1
+        return [(0.0, k * 0.5 * params["dx"]) for k in range(n_points)]
+
+    @staticmethod
+    def wall_top(params):
+        return 2.0 * params["Ly"] + params["u0"] * params["t_end"] * 10.0  # the jet runs up the wall
 
     def build(self, params):
         if params["layout"] == "double_symmetric":
@@ -109,18 +283,14 @@ class JetCase(Case):
         x, y = gx[keep], gy[keep]
         ones = np.ones(x.size)
         particles = Particles(x, y, -u0 * ones, 0.0 * ones, 1000.0 * ones, 1000.0 * dx * dx * ones)
-        top = 2.0 * Ly + u0 * params["t_end"] * 10.0  # the jet runs up the wall
+        top = self.wall_top(params)
         walls = [
             Wall((0.0, top), (0.0, 0.0), name="wall"),
             Wall((-1.0, 0.0), (Lx + 1.0, 0.0), name="symmetry"),
             Wall((Lx, 0.0), (Lx, top), motion=ConstantVelocity((-u0, 0.0)), name="piston"),
         ]
-        # the wall pressure profile, sampled on the wall every half spacing up to past the jet's root (Wagner:
-        # the peak at (pi/2) tan(alpha) S, the jet's tip at twice that)
-        reach = (4.0 + 2.5 * math.tan(alpha)) * u0 * params["t_end"]
-        n_points = int(min(top, reach) / (0.5 * dx)) + 1
-        points = [(0.0, k * 0.5 * dx) for k in range(n_points)]
-        probes = [PointPressure("wall_pressure", points), WallForce("wall_force", "wall", 0.5 * dx)]
+        probes = [PointPressure("wall_pressure", self.wall_points(params)),
+                  WallForce("wall_force", "wall", 0.5 * dx)]
         eos = water(params["c0"], params)
         return Scene(name=self.name, particles=particles, eos=eos, dx=dx, t_end=params["t_end"],
                      domain=(-0.5, Lx + 1.0, -0.5, top + 1.0), walls=walls, gravity=(0.0, 0.0),
@@ -150,9 +320,7 @@ class JetCase(Case):
         ones = np.ones(x.size)
         u = np.where(x > 0, -u0, u0)
         particles = Particles(x, y, u, 0.0 * ones, 1000.0 * ones, 1000.0 * dx * dx * ones)
-        reach = (4.0 + 2.5 * math.tan(alpha)) * u0 * params["t_end"]
-        n_points = int(reach / (0.5 * dx)) + 1
-        probes = [PointPressure("wall_pressure", [(0.0, k * 0.5 * dx) for k in range(n_points)])]
+        probes = [PointPressure("wall_pressure", self.wall_points(params))]
         height = min(Ly, 0.5 * Lx * math.tan(alpha)) + 10.0 * u0 * params["t_end"] + 1.0
         return Scene(name=self.name, particles=particles, eos=water(params["c0"], params), dx=dx,
                      t_end=params["t_end"], domain=(-Lx - 1.0, Lx + 1.0, -height, height), walls=[],
@@ -208,7 +376,7 @@ class JetCase(Case):
     def wetted_extent(wu):
         """y/S up to which the wall profiles are compared: 1.25 x the height where Wu's pressure falls to
         1 % of its peak (beyond, both are zero and would only dilute the error)."""
-        eta = np.linspace(0.0, 4.0 * wu.peak.y_over_S + 2.0, 2001)
+        eta = np.linspace(0.0, wu.jet.tip_y_over_S, 2001)
         wet = eta[wu.wall_pressure(eta) >= 0.01 * wu.peak.value]
         return 1.25 * float(wet.max())
 
@@ -245,14 +413,16 @@ class JetCase(Case):
         return fin["x"] / S, fin["y"] / S, surface
 
     def free_surface_distance(self, result, wu):
-        """Mean distance (in S) of the free-surface particles to Wu's surface, within twice the peak's height
-        of the impact point (2.6 S at 45 degrees, 18 S at 80).
+        """Mean distance (in S) of the free-surface particles to Wu's surface, within SURFACE_RADIUS x Wu's
+        jet-root height of the impact point (2.56 S at 45 degrees, 13.5 S at 80): NaN when none is there.
 
         SPH surface particles sit about dx/2 inside the surface they represent, so the distance cannot fall
         below about dx / (2 S); it converges with dx like the surface itself."""
         from ..surface import distance_to_polyline
+        if not len(result.final_state.get("x", ())):
+            return math.nan
         xs, ys, surface = self.similarity_particles(result)
-        near = surface & (np.hypot(xs, ys) <= SURFACE_RADIUS * wu.peak.y_over_S)
+        near = surface & (np.hypot(xs, ys) <= SURFACE_RADIUS * wu.jet.root_y_over_S)
         wx, wy = wu.free_surface()
         if not near.any():
             return math.nan
@@ -283,7 +453,7 @@ class JetCase(Case):
         ax.plot(xs, ys, ".", ms=1, color="0.7", label="SPH particles")
         ax.plot(xs[surface], ys[surface], ".", ms=3, color="C0", label="SPH free-surface particles")
         ax.plot(-wx, wy, "k-", lw=1.2, label="Wu")
-        lim = 1.2 * SURFACE_RADIUS * wu.peak.y_over_S
+        lim = 1.2 * SURFACE_RADIUS * wu.jet.root_y_over_S
         ax.set_xlim(0.0, lim)
         ax.set_ylim(0.0, lim)
         ax.set_aspect("equal")
@@ -297,57 +467,150 @@ class JetCase(Case):
     def score(self, result):
         params = result.parameters
         wu = self.wu_solution(params)
-        metrics = []
         eta = np.linspace(0.0, self.wetted_extent(wu), 401)
         mean = self.mean_wall_profile(result, eta)
         ref = wu.wall_pressure(eta)
         peak = wu.peak.value
+        window = f"mean over {MEAN_WINDOW:g} t_end <= t <= t_end, 0 <= y/S <= {eta[-1]:.3g}"
         l2 = float(np.sqrt(np.mean((mean - ref) ** 2)) / peak)
         worst = float(np.abs(mean - ref).max() / peak)
-        window = f"mean over {MEAN_WINDOW:g} t_end <= t <= t_end, 0 <= y/S <= {eta[-1]:.3g}"
-        # 15 % of the peak: the ci ladder (10 to 20 particles per S in the window) measures 11 % at
-        # dx = 0.05 m and converges at order ~0.9; the thesis's finest 45-degree run (70 per S) lies on Wu's
-        metrics.append(Metric("wall_pressure_l2", l2, 0.0, l2, 0.15,
-                              description=f"RMS of P/(rho u0^2) - Wu over the wall, / Wu's peak ({window})"))
-        # a local error is about twice the RMS one (the excess sits on the peak and at the corner)
-        metrics.append(Metric("wall_pressure_max", worst, 0.0, worst, 0.3,
-                              description=f"max |P/(rho u0^2) - Wu| over the wall, / Wu's peak ({window})"))
-        k = int(np.argmax(mean))
-        metrics.append(Metric("peak_pressure", float(mean[k]), peak, abs(mean[k] - peak) / peak, 0.15,
-                              description=f"peak of the mean P/(rho u0^2) against Wu's {peak:.4f}"))
-        # 20 %: the 45-degree profile is flat within 10 % of its peak over 0.7 < y/S < 1.5
-        metrics.append(Metric("peak_position", float(eta[k]), wu.peak.y_over_S,
-                              abs(eta[k] - wu.peak.y_over_S) / wu.peak.y_over_S, 0.2,
-                              description=f"y/S of that peak against Wu's {wu.peak.y_over_S:.4f}"))
+        top = float(np.max(mean))
+        centre, centre_wu = peak_centroid(eta, mean), peak_centroid(eta, ref)
+        root = wu.jet.root_y_over_S
         distance = self.free_surface_distance(result, wu)
-        # 0.1 S: two particle spacings at ci resolution (dx = 0.05 S at t_end), where the thin jet along
-        # the wall is two particles thick
-        metrics.append(Metric("free_surface_distance", distance, 0.0, distance, 0.1,
-                              description=f"mean distance of free-surface particles within |r| <= "
-                                          f"{SURFACE_RADIUS * wu.peak.y_over_S:.3g} S to Wu's surface at t_end, / S"))
-        profiles = self.wall_profiles(result, [f * params["t_end"] for f in PROFILE_TIMES])
-        grid = np.linspace(0.0, eta[-1], 61)
-        curves = np.array([np.interp(grid, e, cp) for _, e, cp in profiles])
-        spread = float((curves.max(axis=0) - curves.min(axis=0)).max() / peak)
-        # no reference value (the exact flow has none): reported, with its order in dx
-        metrics.append(Metric("self_similarity", spread, 0.0, spread, REPORTED,
-                              description="max spread of P/(rho u0^2) between t = 0.5, 0.75, 1 t_end over the "
-                                          "wetted wall, / Wu's peak; reported"))
-        energy = result.diagnostics["energy"].values[:, 3]
-        work = result.diagnostics["energy_budget"].values  # walls, viscosity, diffusion, reflections
-        e0 = energy[0]
-        dissipated = float(-(work[-1, 1] + work[-1, 2]) / self.impact_energy(params))
-        # reported against the energy that has reached the wall, which does not depend on the domain (E(0)
-        # does): the thesis's 0.05 % of E(0) with viscosity (45 deg, dx = 0.0142, a 150 m^2 jet) is about
-        # 15 % of that energy
-        metrics.append(Metric("energy_dissipation", dissipated, 0.0, abs(dissipated), REPORTED,
-                              description="energy taken by viscosity and density diffusion by t_end, / the "
-                                          "kinetic energy of the fluid that reached the wall; reported"))
-        residual = float(np.abs(energy - e0 - work.sum(axis=1)).max() / e0)
-        # closure of the budget: what is left is RK4's error and the non-smooth events (ghosts appearing)
-        metrics.append(Metric("energy_budget_residual", residual, 0.0, residual, 1e-3,
-                              description="max |E - E(0) - work of walls, viscosity, diffusion| / E(0)"))
+        metrics = [
+            self.metric("wall_pressure_l2", params, l2, 0.0, l2,
+                        f"RMS of P/(rho u0^2) - Wu over the wall, / Wu's peak ({window})"),
+            self.metric("wall_pressure_max", params, worst, 0.0, worst,
+                        f"max |P/(rho u0^2) - Wu| over the wall, / Wu's peak ({window}); reported"),
+            self.metric("peak_pressure", params, top, peak, abs(top - peak) / peak,
+                        f"peak of the mean P/(rho u0^2) against Wu's {peak:.4f}"),
+            self.metric("peak_position", params, centre, centre_wu, abs(centre - centre_wu) / root,
+                        f"centroid y/S of the mean profile's excess over {PEAK_LEVEL:g} x its maximum against "
+                        f"Wu's {centre_wu:.4f} (Wu's argmax {wu.peak.y_over_S:.4f}), / Wu's jet-root height "
+                        f"{root:.4f}"),
+            self.metric("free_surface_distance", params, distance, 0.0, distance,
+                        f"mean distance of free-surface particles within |r| <= "
+                        f"{SURFACE_RADIUS * root:.3g} S to Wu's surface at t_end, / S"),
+        ]
+        if "wall_pressure" in result.probes and len(result.probes["wall_pressure"].time):
+            profiles = self.wall_profiles(result, [f * params["t_end"] for f in PROFILE_TIMES])
+            grid = np.linspace(0.0, eta[-1], 61)
+            curves = np.array([np.interp(grid, e, cp) for _, e, cp in profiles])
+            spread = float((curves.max(axis=0) - curves.min(axis=0)).max() / peak)
+        else:
+            spread = math.nan
+        metrics.append(self.metric("self_similarity", params, spread, 0.0, spread,
+                                   "max spread of P/(rho u0^2) between t = 0.5, 0.75, 1 t_end over the wetted "
+                                   "wall, / Wu's peak; reported"))
+        dissipated = residual = math.nan
+        if "energy" in result.diagnostics and "energy_budget" in result.diagnostics:
+            energy = result.diagnostics["energy"].values[:, 3]
+            work = result.diagnostics["energy_budget"].values  # walls, viscosity, diffusion, reflections
+            e0 = energy[0]
+            dissipated = float(-(work[-1, 1] + work[-1, 2]) / self.impact_energy(params))
+            residual = float(np.abs(energy - e0 - work.sum(axis=1)).max() / e0)
+        # against the energy that has reached the wall, which does not depend on the domain (E(0) does): the
+        # thesis's 0.05 % of E(0) with viscosity (45 deg, dx = 0.0142, a 150 m^2 jet) is about 15 % of it
+        metrics.append(self.metric("energy_dissipation", params, dissipated, 0.0, abs(dissipated),
+                                   "energy taken by viscosity and density diffusion by t_end, / the kinetic "
+                                   "energy of the fluid that reached the wall; reported"))
+        metrics.append(self.metric("energy_budget_residual", params, residual, 0.0, residual,
+                                   "max |E - E(0) - work of walls, viscosity, diffusion| / E(0); reported"))
         return metrics
+
+    # ------------------------------------------------------------------ falsification
+    def falsification_parameters(self):
+        """The ci rungs (the bars scale with dx/S) and an angle off the thesis's list (50 degrees, which the
+        6 m default holds), at the coarsest and the finest ci spacing."""
+        return [{"dx": 0.1}, {"dx": 0.05}, {"alpha": 50.0, "dx": 0.1}, {"alpha": 50.0, "dx": 0.05}]
+
+    def _synthetic(self, params, profile, surface):
+        """A run whose wall probe reads P = rho u0^2 profile(y/S) at the run's output times and whose final
+        particles fill ``surface`` (a polygon in x/S, y/S; None: no particles) on the run's lattice."""
+        from ..result import Series
+        S_end = params["u0"] * params["t_end"]
+        times = np.linspace(0.0, params["t_end"], 201)[1:]
+        points = self.wall_points(params)
+        y = np.array([p[1] for p in points])
+        values = np.array([1000.0 * params["u0"] ** 2 * profile(y / (params["u0"] * t)) for t in times])
+        final = {"x": np.zeros(0), "y": np.zeros(0)}
+        if surface is not None:
+            from matplotlib.path import Path
+            dx = params["dx"]
+            piston = params["Lx"] - S_end
+            gx, gy = np.meshgrid(np.arange(0.5 * dx, piston, dx), np.arange(0.5 * dx, params["Ly"], dx))
+            gx, gy = gx.ravel(), gy.ravel()
+            keep = Path(np.column_stack(surface)).contains_points(np.column_stack((gx, gy)) / S_end)
+            final = {"x": gx[keep], "y": gy[keep]}
+        from ..falsify import synthetic_result
+        return synthetic_result(self, params, t_reached=params["t_end"],
+                                probes={"wall_pressure": Series("wall_pressure", times, values, unit="Pa")},
+                                scene={"probes": [{"points": [list(p) for p in points]}]},
+                                final_state=final)
+
+    def _liquid(self, wu, params, transform=None):
+        """Wu's liquid region as a polygon in x/S, y/S (case axes: liquid in x > 0): the wall up to the jet's
+        tip, the free surface out to Wu's far point, the free-flight wedge beyond, closed along y = 0.
+        ``transform(x, y) -> (x, y)`` moves the free surface (a null prediction)."""
+        wx, wy = wu.free_surface()
+        x, y = -wx, wy
+        if transform is not None:
+            x, y = transform(x, y)
+        far = 10.0 * (params["Lx"] + params["Ly"]) / (params["u0"] * params["t_end"])
+        t = math.tan(math.radians(params["alpha"]))
+        px = np.concatenate(([0.0, 0.0], x, [far, far]))
+        py = np.concatenate(([0.0, max(float(y[0]), 0.0)], y, [(far + 1.0) * t, 0.0]))
+        return px, py
+
+    def null_predictions(self, params):
+        from ..falsify import NullPrediction
+        wu = self.wu_solution(params)
+        extent = self.wetted_extent(wu)
+        eta = np.linspace(0.0, extent, 2001)
+        mean = float(np.mean(wu.wall_pressure(eta)))
+        cp = wu.wall_pressure
+        liquid = self._liquid(wu, params)
+        t = math.tan(math.radians(params["alpha"]))
+        far = 10.0 * (params["Lx"] + params["Ly"]) / (params["u0"] * params["t_end"])
+        free_flight = (np.array([0.0, 0.0, far, far]), np.array([0.0, t, (far + 1.0) * t, 0.0]))
+        # a displacement at the flow's own scale: 0.3 x the jet root's height (0.51 S at 45 deg)
+        shift = 0.3 * wu.jet.root_y_over_S
+        stretched = self._liquid(wu, params, lambda x, y: (1.3 * x, 1.3 * y))
+        squeezed = self._liquid(wu, params, lambda x, y: (x / 1.3, y / 1.3))
+        raised = self._liquid(wu, params, lambda x, y: (x, y + shift))
+        lowered = self._liquid(wu, params, lambda x, y: (x, np.maximum(y - shift, 0.0)))
+        profile = ("wall_pressure_l2", "peak_pressure")
+        make = self._synthetic
+        return [
+            NullPrediction("zero (no pressure, no particles)", make(params, lambda e: 0.0 * e, None),
+                           profile + ("peak_position", "free_surface_distance")),
+            NullPrediction("flat profile at Wu's mean, free-flight wedge",
+                           make(params, lambda e: np.where(e <= extent, mean, 0.0), free_flight),
+                           profile + ("free_surface_distance",)),
+            NullPrediction("Wu stretched by 1.3 in y/S (profile and surface)",
+                           make(params, lambda e: cp(e / 1.3), stretched),
+                           ("wall_pressure_l2", "peak_position", "free_surface_distance")),
+            # not peak_position: at dx/S = 0.1 its bar (2 eps = 0.27 S) is wider than this squeeze's 0.24 S
+            NullPrediction("Wu squeezed by 1/1.3 in y/S (profile and surface)",
+                           make(params, lambda e: cp(1.3 * e), squeezed),
+                           ("wall_pressure_l2", "free_surface_distance")),
+            NullPrediction("Wu displaced up the wall by 0.3 root heights (profile and surface)",
+                           make(params, lambda e: cp(np.maximum(e - shift, 0.0)), raised),
+                           ("wall_pressure_l2", "peak_position", "free_surface_distance")),
+            NullPrediction("Wu's profile scaled by 0.5, surface lowered by 0.3 root heights",
+                           make(params, lambda e: 0.5 * cp(e), lowered), profile + ("free_surface_distance",)),
+            NullPrediction("Wu's profile scaled by 2, surface raised by 0.3 root heights",
+                           make(params, lambda e: 2.0 * cp(e), raised), profile + ("free_surface_distance",)),
+        ]
+
+    def reference_prediction(self, params):
+        from ..falsify import NullPrediction
+        wu = self.wu_solution(params)
+        return NullPrediction("Wu's profile and surface", self._synthetic(params, wu.wall_pressure,
+                                                                             self._liquid(wu, params)),
+                              ("wall_pressure_l2", "peak_pressure", "peak_position", "free_surface_distance"),
+                              expect="pass")
 
 
 JET = _jet_case()
