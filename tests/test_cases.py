@@ -8,7 +8,8 @@ import pytest
 from sphbench.cases import CASES, CaseError, get_case
 from sphbench.features import Features
 from sphbench.runner import simulate
-from sphbench.scoring import ConvergenceStudy
+from sphbench.ladder import judge_order
+from sphbench.scoring import observed_order
 
 
 def test_registry_and_unknown_case():
@@ -56,24 +57,41 @@ def test_derived_feature_sets():
 
 @pytest.mark.validation
 def test_hydrostatic_validation_and_order():
-    """ci ladder: every metric within tolerance, and the pressure error converges at first order or better."""
+    """ci ladder: every barred metric within its derived bar, and each declared order reached within its band
+    (pressure 1.5, wall force 1.5, spurious speed 1: the orders of the bars' derivations)."""
     case = get_case("hydrostatic")
-    h, p_err, f_err = [], [], []
+    h, errors = [], {}
     for rung in case.ladder("ci"):
         params = case.resolve(rung)
         result = simulate(case.build(params), case=case.name, parameters=params, progress=False)
         assert result.stable, result.diagnosis
-        metrics = {m.name: m for m in case.score(result)}
+        metrics = {m.name: m for m in case.evaluate(result)}
         for m in metrics.values():
-            assert m.passed, (params["dx"], m)
+            assert m.barred and m.passed, (params["dx"], m)
         h.append(params["dx"])
-        p_err.append(metrics["pressure_error"].error)
-        f_err.append(metrics["wall_force_error"].error)
-    # measured: 1.42 (pressure) and 1.67 (wall force); SPH with eps / dx fixed and truncated supports at
-    # the free surface and walls is first-order consistent, so 1 is the order to expect
-    for errors in (p_err, f_err):
-        study = ConvergenceStudy("hydrostatic", np.array(h), np.array(errors), expected_order=1.0)
-        assert study.passes(tolerance=0.2), study.fit
+        for name in ("pressure_error", "wall_force_error", "spurious_speed"):
+            errors.setdefault(name, []).append(metrics[name].error)
+    for name, errs in errors.items():
+        spec = case.spec(name)
+        order = observed_order(np.array(h), np.array(errs)).order
+        assert judge_order(order, spec.expected_order, spec.order_band), (name, order, spec.expected_order)
+
+
+def test_hydrostatic_bars_are_the_derived_bounds():
+    """The bars follow from eps = kappa dx (sphbench.cases.hydrostatic's docstring), not from a run."""
+    case = get_case("hydrostatic")
+    params = case.resolve({"dx": 0.05})
+    eps = 1.33 * 0.05
+    assert case.spec("pressure_error").bar(params) == pytest.approx(eps * math.sqrt(3 * eps))
+    assert case.spec("wall_force_error").bar(params) == pytest.approx(2 * eps * math.sqrt(3 * eps))
+    c0 = 10 * math.sqrt(2 * 9.81)
+    assert case.spec("spurious_speed").bar(params) == pytest.approx(9.81 * eps / c0 / math.sqrt(9.81))
+    assert case.spec("surface_error").bar(params) == 0.5
+    # the exact lattice at rest passes them all, a column at rho0 (zero pressure) fails the pressure
+    metrics = {m.name: m for m in case.evaluate(case.reference_prediction(params).result)}
+    assert all(m.passed for m in metrics.values())
+    zero = case.null_predictions(params)[0]
+    assert not {m.name: m for m in case.evaluate(zero.result)}["pressure_error"].passed
 
 
 @pytest.mark.validation

@@ -18,7 +18,8 @@ splits into two symmetric lobes):
 - the fraction of air particles outside the bubble (the scattering the thesis shows without cohesion);
 - the symmetry about x = 3R: the centroid's offset and the mean distance from each bubble particle to the
   nearest mirror image of another, in dx;
-- the rise of the centroid (reported), with its velocity and area in the probes' time series.
+- the rise of the centroid (reported: past the start no reference exists), with its velocity and area in the
+  probes' time series.
 The shapes are plotted at t sqrt(g/R) = 1, 2, 3, 4 (the thesis's six instants are not printed).
 """
 
@@ -29,11 +30,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..falsify import NullPrediction, synthetic_result
 from ..probes import Probe
+from ..result import Series
 from ..scene import Particles, Scene
-from ..scoring import Metric
 from ..walls import box_walls
-from .base import REPORTED, Case, CaseError, MetricSpec, Parameter, snapshot_times
+from .base import Case, CaseError, MetricSpec, Parameter, snapshot_times
 from .twophase import (AIR, WATER, GAMMA_AIR, GAMMA_WATER, air_water_phases, describe_sound_speeds, lattice,
                        rest_densities, shared_scheme_parameters, two_phase_parameters, two_phase_scheme)
 
@@ -68,12 +70,40 @@ def _bubble_case():
             "paper": [{"dx": 0.05, "dt": 1e-4, "t_end": 4.0 / math.sqrt(G)}],
         },
         metrics=(
-            MetricSpec("start_acceleration", "", "initial centroid acceleration / potential-flow a0 - 1"),
-            MetricSpec("area_error", "", "|A / A_adiabatic - 1| of the bubble at t_end"),
-            MetricSpec("outside_fraction", "", "air particles outside the bubble at t_end"),
-            MetricSpec("centroid_offset", "", "|x_c - 3R| / R at t_end"),
-            MetricSpec("mirror_distance", "", "mean distance to the nearest mirrored bubble particle / dx"),
-            MetricSpec("rise", "", "(y_c(t_end) - y_c(0)) / R"),
+            MetricSpec("start_acceleration", "", "initial centroid acceleration / potential-flow a0 - 1",
+                       tolerance=TOLERANCES["start"], source=START_SOURCE, expected_order=None,
+                       order_source="no order expected: the bar is the potential-flow start's model error "
+                                    "(confinement, window), which refinement does not remove"),
+            MetricSpec("area_error", "", "|A / A_adiabatic - 1| of the bubble at t_end",
+                       tolerance=lambda p: row_share(p) + 0.01 if p["interface"] == "cohesion" else None,
+                       source=AREA_SOURCE, expected_order=None,
+                       order_source="no order expected: the area counts the detected bubble, whose losses are "
+                                    "the interface model's, not a discretisation error"),
+            MetricSpec("outside_fraction", "", "air particles outside the bubble at t_end",
+                       tolerance=lambda p: row_share(p) if p["interface"] == "cohesion" else None,
+                       source="with cohesion: the thesis (Figs. 5.5-5.6) and Grenier et al. (2009) show a bubble "
+                              "with no detached air; the bar allows the air of one particle row around half "
+                              "the perimeter, pi R dx / (pi R^2) / 2 = dx / (2 R) (0.05 at dx = 0.1 R). Without "
+                              "cohesion reported, no bar: the air scatters into the water (the thesis's own "
+                              "result for the plain model), by an amount no reference gives",
+                       expected_order=None, order_source="no order expected: scattering is a model error of the "
+                                                         "interface treatment"),
+            MetricSpec("centroid_offset", "", "|x_c - 3R| / R at t_end",
+                       tolerance=lambda p: row_share(p),
+                       source="derivation: set-up and scheme are symmetric about x = 3R, so the centroid stays "
+                              "on the axis up to round-off amplified by the interface's instability; the bar "
+                              "is the offset of the whole bubble moved by half a lattice cell, dx / (2 R)",
+                       expected_order=None, order_source="no order expected: the reference is exactly zero "
+                                                         "(symmetry); the error is amplified round-off"),
+            MetricSpec("mirror_distance", "", "mean distance to the nearest mirrored bubble particle / dx",
+                       source="reported, no bar: zero on the symmetric lattice, but the particles' "
+                              "disorder puts a mirror image between lattice sites at a distance no derivation "
+                              "bounds once the lattice has been stirred; the centroid's offset is the barred "
+                              "symmetry check"),
+            MetricSpec("rise", "", "(y_c(t_end) - y_c(0)) / R",
+                       source="reported, no bar: past the potential-flow start (barred as start_acceleration "
+                              "over t sqrt(g/R) <= 0.6) no reference rise exists: the thesis and Grenier et al. "
+                              "show shapes without printed positions"),
         ),
     )
 
@@ -197,21 +227,83 @@ class BubbleCase(Case):
         mirror = _mirror_distance(fin["x"][inside], fin["y"][inside], 0.5 * WIDTH * R) / dx
         rise = float(yc[-1] - yc[0]) / R
         return [
-            Metric("start_acceleration", a, a0, abs(a / a0 - 1.0), TOLERANCES["start"], unit="m/s^2",
-                   description="initial centroid acceleration against the potential-flow start g (rho_w - rho_a) / "
-                               "(rho_a + rho_w)"),
-            Metric("area_error", float(area[-1] / area[0]), expected, area_err, TOLERANCES["area"],
-                   description="bubble area ratio A(t_end)/A(0) against the air's adiabatic expansion"),
-            Metric("outside_fraction", outside, 0.0, outside,
-                   TOLERANCES["outside"] if params["interface"] == "cohesion" else REPORTED,
-                   description="fraction of air particles outside the bubble at t_end (scattering)"),
-            Metric("centroid_offset", offset, 0.0, offset, TOLERANCES["offset"],
-                   description="|x_c - 3R| / R at t_end"),
-            Metric("mirror_distance", mirror, 0.0, mirror, REPORTED,
-                   description="mean distance from each bubble particle to the nearest mirror image / dx"),
-            Metric("rise", rise, None, 0.0 if rise > 0 else math.inf, REPORTED,
-                   description="rise of the bubble's centroid over the run / R"),
+            self.metric("start_acceleration", params, a, a0, abs(a / a0 - 1.0), unit="m/s^2",
+                        description="initial centroid acceleration against the potential-flow start g (rho_w - "
+                                    "rho_a) / (rho_a + rho_w), fitted over t sqrt(g/R) <= 0.6"),
+            self.metric("area_error", params, float(area[-1] / area[0]), expected, area_err,
+                        description="bubble area ratio A(t_end)/A(0) against the air's adiabatic expansion"),
+            self.metric("outside_fraction", params, outside, 0.0, outside,
+                        description="fraction of air particles outside the bubble at t_end (scattering)"),
+            self.metric("centroid_offset", params, offset, 0.0, offset, description="|x_c - 3R| / R at t_end"),
+            self.metric("mirror_distance", params, mirror, 0.0, mirror,
+                        description="mean distance from each bubble particle to the nearest mirror image / dx"),
+            self.metric("rise", params, rise, None, math.nan,
+                        description="rise of the bubble's centroid over the run / R (reported, no reference)"),
         ]
+
+    # ------------------------------------------------------------------------------------ falsification
+    def _synthetic(self, params, accel=None, offset=0.0, area_ratio=None, outside=0.0):
+        """A result holding what ``score`` reads: the probe's series of a centroid on the axis (shifted by
+        ``offset`` R) rising as y0 + a t^2 / 2 over the start window (``accel``, the potential-flow a0 by
+        default) and at the window's speed after it, the area at ``area_ratio`` times the adiabatic one at
+        t_end (linear in time), the ``outside`` fraction at t_end, and the initial disc at the final centroid."""
+        R, dx = params["radius"], params["dx"]
+        scene = self.build(params)
+        p = scene.particles
+        air = p.phase == AIR
+        a = self.potential_flow_acceleration(params) if accel is None else accel
+        t = np.arange(0.0, params["t_end"] + 1e-12, 0.02 * math.sqrt(R / G))
+        tw = START_WINDOW * math.sqrt(R / G)
+        y0 = CENTRE_HEIGHT * R
+        yc = np.where(t <= tw, y0 + 0.5 * a * t ** 2, y0 + 0.5 * a * tw ** 2 + a * tw * (t - tw))
+        vc = np.where(t <= tw, a * t, a * tw)
+        xc = np.full(t.size, 0.5 * WIDTH * R + offset * R)
+        a_0 = float((p.mass[air] / p.rho[air]).sum())
+        ratio = self.adiabatic_area_ratio(params, yc[0], yc[-1]) if area_ratio is None else area_ratio
+        area = a_0 * (1.0 + (ratio - 1.0) * t / t[-1])
+        out = outside * t / t[-1]
+        probes = {"bubble": Series("bubble", t, np.column_stack((xc, yc, vc, area, out)),
+                                   columns=BubbleProbe("bubble", dx).columns, unit="m, m/s, m^2")}
+        final = {"x": p.x + np.where(air, offset * R, 0.0), "y": p.y + np.where(air, yc[-1] - y0, 0.0),
+                 "u": np.zeros(p.count), "v": np.where(air, vc[-1], 0.0), "rho": p.rho.copy(),
+                 "mass": p.mass.copy(), "phase": p.phase.copy()}
+        return synthetic_result(self, params, probes=probes, final_state=final, t_reached=params["t_end"])
+
+    def null_predictions(self, params):
+        a0 = self.potential_flow_acceleration(params)
+        start = ("start_acceleration",)
+        nulls = [
+            NullPrediction("bubble at rest (zero acceleration)", self._synthetic(params, accel=0.0), start),
+            NullPrediction("bubble sinking at a0", self._synthetic(params, accel=-a0), start),
+            NullPrediction("acceleration scaled 0.5", self._synthetic(params, accel=0.5 * a0), start),
+            NullPrediction("acceleration scaled 2", self._synthetic(params, accel=2.0 * a0), start),
+            # a zero reference (symmetry): offsets at the bubble's own scale, its radius
+            NullPrediction("centroid off the axis by R / 2", self._synthetic(params, offset=0.5), ("centroid_offset",)),
+            NullPrediction("centroid off the axis by R", self._synthetic(params, offset=1.0), ("centroid_offset",)),
+            NullPrediction("bubble against the wall (off by 2R)", self._synthetic(params, offset=2.0),
+                           ("centroid_offset",)),
+        ]
+        if params["interface"] == "cohesion":
+            area, outside = ("area_error",), ("outside_fraction",)
+            nulls += [
+                NullPrediction("area halved", self._synthetic(params, area_ratio=0.5), area),
+                NullPrediction("area doubled", self._synthetic(params, area_ratio=2.0), area),
+                NullPrediction("bubble collapsed to a tenth", self._synthetic(params, area_ratio=0.1), area),
+                # a zero reference: the fractions of an air that scatters (the plain model's result)
+                NullPrediction("all the air scattered", self._synthetic(params, outside=1.0), outside),
+                NullPrediction("half the air scattered", self._synthetic(params, outside=0.5), outside),
+                NullPrediction("a quarter of the air scattered", self._synthetic(params, outside=0.25), outside),
+            ]
+        return nulls
+
+    def reference_prediction(self, params):
+        """The potential-flow start on the axis, the adiabatic area, no air outside."""
+        return NullPrediction("potential-flow start, adiabatic area", self._synthetic(params),
+                              tuple(m.name for m in self.metrics if m.bar(params) is not None), expect="pass")
+
+    def falsification_parameters(self):
+        rung = self.ladder("ci")[0]
+        return [{**rung, "interface": "none"}, {**rung, "interface": "cohesion"}]
 
     def extra_plots(self, result, outdir, save):
         """The particles at t sqrt(g/R) = 1, 2, 3, 4 (no reference shapes exist; the thesis's Figs. 5.5-5.6
@@ -246,11 +338,27 @@ def _mirror_distance(x, y, axis):
     return float(d.mean())
 
 
-# start: C_m raised 10-25 % by the confinement (module docstring) puts a / a0 in [0.8, 0.91]; the bar, 0.3, adds
-# the SPH start-up transient of a few acoustic times R / c_w and the coarse disc (measured a / a0: 1.02 and
-# 0.93 at R/dx = 5 and 10 without cohesion, 0.88 and 0.87 with). area: 5 % (the window of the probe's bubble
-# detection: one layer of particles is 2 dx / R = 20 % of the area at dx = 0.1 R, a quarter of it in or out).
-# outside: 5 % of the air with cohesion. offset: 5 % of R.
-TOLERANCES = {"start": 0.3, "area": 0.05, "outside": 0.05, "offset": 0.05}
+def row_share(params):
+    """dx / (2 R): the air of one particle row around half the perimeter, as a share of the bubble; also the
+    bubble's shift by half a lattice cell, in R."""
+    return params["dx"] / (2.0 * params["radius"])
+
+
+START_SOURCE = ("derivation: the potential-flow start of a circular cylinder in unbounded fluid (C_m = 1); the "
+                "bottom 1R below and the walls 2R beside the bubble raise C_m by 10-25 % (image-method "
+                "estimates), a / a0 >= 0.8, and over the fit's window (t sqrt(g/R) <= 0.6, a rise of 0.18 R) "
+                "the bubble's motion and deformation change its added mass at the relative order of that "
+                "rise, 0.1: 0.2 + 0.1")
+
+AREA_SOURCE = ("derivation, with cohesion: the bubble's area is the volume of its detected air particles, whose "
+               "mass is exact but for the air outside (allowed one particle row around half the perimeter, dx / "
+               "(2 R), as outside_fraction), and whose density departs from the adiabatic one at the "
+               "centroid's hydrostatic pressure only by the dynamic pressure rho_w U^2 / 2 and the interface's "
+               "cushion rho_w g eps / (2 sqrt(pi)), each < 0.5 % of gamma P_abs at ci: dx / (2 R) + 0.01. "
+               "Over ci's rise (about 1 R) the adiabatic expansion itself is a few per cent, so the bar checks "
+               "that the air keeps its mass and volume, not its expansion. Without cohesion reported, no bar: "
+               "the scattered air leaves the detected bubble (the plain model's result, no reference)")
+
+TOLERANCES = {"start": 0.3}
 
 BUBBLE = _bubble_case()
