@@ -861,6 +861,21 @@ def runup_fully_nonlinear(a: float, h: float, n: int | None = None, dt: float | 
     return h * head_on_collision(round(a / h, 15), n=n, dt=dt).runup
 
 
+def wall_foot_pressure_fully_nonlinear(a: float, h: float, rho: float = 1000.0, g: float = 9.81,
+                                      n: int | None = None, dt: float | None = None) -> float:
+    """Fully nonlinear maximum gauge pressure (Pa) at the foot of a vertical wall, 0 < a/h <= 0.4.
+
+    From the same head-on collision as :func:`runup_fully_nonlinear`: at the foot the velocity vanishes, so
+    ``p = rho (g h - d phi_bed / dt)`` (:meth:`references.soliton_collision._Flow.foot_pressure`),
+    Richardson-extrapolated over two time steps. Derived for this project (no published value quoted).
+    """
+    from references.soliton_collision import head_on_collision
+
+    h = _real("h", h, "m", gt=0.0)
+    a = _real("a", a, "m", gt=0.0)
+    return rho * g * h * head_on_collision(round(a / h, 15), n=n, dt=dt).foot_pressure_max
+
+
 _RUNUP = {
     "linear": lambda a, h: runup_linear(a, h),
     "byatt_smith": runup_byatt_smith,

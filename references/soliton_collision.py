@@ -85,6 +85,9 @@ class CollisionRunup:
     spectral_tail: float  #: max of the top-quarter spectrum / peak, at the end of the fine run
     wall_time: np.ndarray = field(repr=False)  #: times of the wall record (fine run)
     wall_elevation: np.ndarray = field(repr=False)  #: elevation at the wall (fine run)
+    #: maximum pressure at the wall's foot / (rho g h), gauge (Richardson-extrapolated; see :func:`foot_pressure`)
+    foot_pressure_max: float = math.nan
+    foot_pressure: np.ndarray = field(default=None, repr=False)  #: foot pressure / (rho g h) (fine run)
 
 
 class _Flow:
@@ -121,6 +124,19 @@ class _Flow:
         I = -Qa / J
         R = np.fft.irfft(-1j * ct * np.fft.rfft(I - I.mean()), n=n)
         return R * Ya + I * Xa, Pa * R - (Pa * Pa - Qa * Qa) / (2.0 * J) - Y
+
+    def foot_pressure(self, Y, Phi, Yt, Phit, i0):
+        """Gauge pressure / (rho g h) at the bed under alpha = 0 (the wall's foot, fixed at x = 0, y = -1 by
+        symmetry). There the velocity vanishes (u = 0 by symmetry, v = 0 on the bed), so Bernoulli gives
+        p = 1 - d phi_bed / dt, with phi_bed = sum_k Phi_k / cosh(k d) (Neumann bed at beta = -d) and
+        d/dt at the moving beta = -d(t): Phi_t,k / cosh(k d) - Phi_k k tanh(k d) d' / cosh(k d)
+        (d_beta phi = 0 there), d' = mean(Y_t)."""
+        d = 1.0 + Y.mean()
+        dd = Yt.mean()
+        sech = 1.0 / np.cosh(self.k * d)
+        rate = np.fft.irfft(sech * (np.fft.rfft(Phit) - np.fft.rfft(Phi) * self.k * np.tanh(self.k * d) * dd),
+                            n=self.n)
+        return 1.0 - float(rate[i0])
 
     def invariants(self, Y, Phi):
         """(energy, mass): E = -1/2 int Phi dPsi + 1/2 int Y^2 dX, M = int Y dX."""
@@ -186,10 +202,12 @@ def _run(eps, n, dt, X0):
     ts = [0.0]
     ys = [float(Y[i0])]
     yts = []
+    feet = []
     t = 0.0
     k1 = flow.rhs(Y, Phi)
     for _ in range(nsteps):
         yts.append(float(k1[0][i0]))
+        feet.append(flow.foot_pressure(Y, Phi, k1[0], k1[1], i0))
         k2 = flow.rhs(Y + 0.5 * dt * k1[0], Phi + 0.5 * dt * k1[1])
         k3 = flow.rhs(Y + 0.5 * dt * k2[0], Phi + 0.5 * dt * k2[1])
         k4 = flow.rhs(Y + dt * k3[0], Phi + dt * k3[1])
@@ -205,8 +223,9 @@ def _run(eps, n, dt, X0):
         if ys[-1] < 0.7 * max(ys) and max(ys) > 1.5 * eps:
             break
     yts.append(float(k1[0][i0]))
+    feet.append(flow.foot_pressure(Y, Phi, k1[0], k1[1], i0))
     E1, M1 = flow.invariants(Y, Phi)
-    ts_a, ys_a, yts_a = np.array(ts), np.array(ys), np.array(yts)
+    ts_a, ys_a, yts_a, feet_a = np.array(ts), np.array(ys), np.array(yts), np.array(feet)
     j = int(np.argmax(ys_a))
     if j == 0 or j == ys_a.size - 1:
         raise RuntimeError("no maximum of the wall elevation found")
@@ -221,7 +240,13 @@ def _run(eps, n, dt, X0):
         c = np.polyfit(ts_a[j - 1:j + 2] - ts_a[j], ys_a[j - 1:j + 2], 2)
         t_max = ts_a[j] - c[1] / (2.0 * c[0])
         R = float(np.polyval(c, t_max - ts_a[j]))
-    return (R, t_max, (E1 - E0) / E0, M1 - M0, flow.tail(Y), ts_a, ys_a)
+    jp = int(np.argmax(feet_a))
+    if 0 < jp < feet_a.size - 1:   # parabola through the three samples about the largest
+        c = np.polyfit(ts_a[jp - 1:jp + 2] - ts_a[jp], feet_a[jp - 1:jp + 2], 2)
+        p_max = float(np.polyval(c, -c[1] / (2.0 * c[0]))) if c[0] < 0 else float(feet_a[jp])
+    else:
+        p_max = float(feet_a[jp])
+    return (R, t_max, (E1 - E0) / E0, M1 - M0, flow.tail(Y), ts_a, ys_a, p_max, feet_a)
 
 
 @lru_cache(maxsize=32)
@@ -260,4 +285,5 @@ def head_on_collision(eps: float, n: int | None = None, dt: float | None = None)
         eps=eps, runup=runup, error_estimate=abs(R2[0] - R1[0]) / 15.0, t_max=R2[1],
         half_separation=X0, n=n, dt=dt, energy_drift=R2[2], mass_drift=R2[3],
         spectral_tail=R2[4], wall_time=R2[5], wall_elevation=R2[6],
+        foot_pressure_max=R2[7] + (R2[7] - R1[7]) / 15.0, foot_pressure=R2[8],
     )

@@ -2,14 +2,13 @@
 pressure history built from the reported values, the bands, and a ci run end to end."""
 
 import math
-from types import SimpleNamespace
-
 import numpy as np
 import pytest
 
 from references import kimmoun
 from sphbench.cases import CaseError, get_case
-from sphbench.cases.beach import LENGTH, RISE, TOE, band_metric, bottom, drop_jitter, surface_polyline
+from sphbench.cases.beach import LENGTH, RISE, TOE, bottom, drop_jitter, surface_polyline
+from sphbench.falsify import synthetic_result
 from sphbench.result import Series
 from sphbench.runner import simulate
 
@@ -56,51 +55,55 @@ def test_beach_parameters_are_checked():
 
 
 def test_band_metric():
+    case = get_case("beach")
+    params = case.resolve({})
     record = kimmoun.reported("plateau_P10")      # 87.5 mbar in [80, 95]
-    assert band_metric(record, 90.0).passed and band_metric(record, 90.0).error == 0.0
-    outside = band_metric(record, 100.0)
-    assert not outside.passed and outside.error == pytest.approx(5.0 / 87.5)
-    assert math.isnan(band_metric(record, math.nan).error)
-    upper_only = kimmoun.reported("dome_P11")     # only "a little lower than P10's 125 mbar"
-    assert band_metric(upper_only, 10.0).passed and not band_metric(upper_only, 130.0).passed
+    inside = case.band_metric(record, 90.0, params)
+    assert inside.passed and inside.error == 0.0
+    outside = case.band_metric(record, 100.0, params)
+    assert outside.passed is False and outside.error == pytest.approx(5.0 / 87.5)
+    assert case.band_metric(record, math.nan, params).passed is False
+    # only "a little lower than P10's 125 mbar" is written for P11's dome: reported, an upper bound alone
+    # cannot fail zero, halved or flat records
+    upper_only = case.band_metric(kimmoun.reported("dome_P11"), 130.0, params)
+    assert upper_only.passed is None and upper_only.error == pytest.approx(5.0 / 125.0)
 
 
 def _synthetic_history(onset=8.9):
-    """Wall pressures shaped as the thesis describes the experiment (mbar), on the simulation's clock."""
-    t = np.arange(8.0, 9.0, 2e-4)
-    tau = t - onset
-    mbar = kimmoun.MBAR
-
-    def pulse(centre, width, height):
-        return height * np.exp(-0.5 * ((tau - centre) / width) ** 2)
-    p10 = pulse(0.0008, 0.0003, 175.0) + pulse(0.0065, 0.0012, 125.0)
-    p10 += np.where((tau > 0.009) & (tau < 0.03), 87.5, 0.0)
-    p11 = pulse(0.0065, 0.0012, 115.0) + np.where((tau > 0.009) & (tau < 0.03), 70.0, 0.0)
-    p9 = np.where((tau > 0.009) & (tau < 0.03), 100.0, 0.0)
-    probes = {name: Series(name, t, values[:, None] * mbar)
-              for name, values in (("P10", p10), ("P11", p11), ("P9", p9))}
-    runup = np.full(t.size, 0.713)
-    runup[t > onset] = 0.713 + 4.38 * 0.0864
-    probes["runup"] = Series("runup", t, runup[:, None])
-    crest = np.column_stack((np.full(t.size, 14.4), np.full(t.size, 0.8), np.full(t.size, 2.5)))
-    probes["crest"] = Series("crest", t, crest, columns=["crest_x", "crest_y", "max_speed_near_wall"])
-    return SimpleNamespace(probes=probes, parameters=get_case("beach").resolve({}), snapshots=[])
+    """Wall pressures shaped as the thesis describes the experiment (Pa), on the simulation's clock."""
+    case = get_case("beach")
+    params = case.resolve({})
+    return synthetic_result(case, params, probes=case.experiment_record(params, onset=onset))
 
 
 def test_scores_of_a_history_shaped_as_the_experiment_fall_in_every_band():
     case = get_case("beach")
     result = _synthetic_history(onset=8.9)
     assert case.onset(result) == pytest.approx(8.9, abs=5e-4)   # the foot of the first peak's rise
-    metrics = {m.name: m for m in case.score(result)}
+    metrics = {m.name: m for m in case.evaluate(result)}
     for record in kimmoun.EXPERIMENT:
-        assert metrics[record.name].passed, metrics[record.name]
+        assert metrics[record.name].passed is not False, metrics[record.name]
     assert metrics["spurious_peaks"].value == 0.0
+    # the onset is reported against the thesis's own SPH onset, with a real error
+    assert metrics["onset"].passed is None and metrics["onset"].error == pytest.approx(0.02, abs=5e-4)
     # the thesis's single-phase plateaus (50, 50, 25 mbar) fail the experiment's bands
     weak = _synthetic_history()
     for name in ("P10", "P9"):
         weak.probes[name] = Series(name, weak.probes[name].time, 0.5 * weak.probes[name].values)
-    weak_metrics = {m.name: m for m in case.score(weak)}
-    assert not weak_metrics["plateau_P10"].passed and not weak_metrics["plateau_P9"].passed
+    weak_metrics = {m.name: m for m in case.evaluate(weak)}
+    assert weak_metrics["plateau_P10"].passed is False and weak_metrics["plateau_P9"].passed is False
+
+
+def test_no_impact_fails_every_barred_score():
+    case = get_case("beach")
+    result = _synthetic_history()
+    for name in ("P9", "P10", "P11"):
+        result.probes[name] = Series(name, result.probes[name].time, 0.0 * result.probes[name].values)
+    metrics = {m.name: m for m in case.evaluate(result)}
+    assert math.isnan(metrics["onset"].value) and metrics["onset"].passed is None
+    for record in kimmoun.EXPERIMENT:
+        if record.sensor and metrics[record.name].barred:
+            assert metrics[record.name].passed is False, record.name
 
 
 def test_spurious_peaks_are_found_on_the_relative_clock():
@@ -109,7 +112,7 @@ def test_spurious_peaks_are_found_on_the_relative_clock():
     t = result.probes["P10"].time
     extra = 300.0 * kimmoun.MBAR * np.exp(-0.5 * ((t - 8.9 - 0.025) / 0.0005) ** 2)
     result.probes["P10"] = Series("P10", t, result.probes["P10"].values + extra[:, None])
-    metrics = {m.name: m for m in case.score(result)}
+    metrics = {m.name: m for m in case.evaluate(result)}
     assert metrics["spurious_peaks"].value == 1.0
 
 
@@ -136,7 +139,7 @@ def test_beach_ci_run_end_to_end():
     params = case.resolve({"dx": 0.05})
     result = simulate(case.build(params), case=case.name, parameters=params, progress=False)
     assert result.stable, result.diagnosis
-    metrics = {m.name: m for m in case.score(result)}
+    metrics = {m.name: m for m in case.evaluate(result)}
     # the wave reaches the wall and the clock finds its impact within a wave period of the thesis's 8.88 s
     assert abs(metrics["onset"].value - kimmoun.ONSET_SINGLE_PHASE) < 0.3
     # every reported value is measured (this coarse rung is far from the experiment: no band asserted)
@@ -149,8 +152,7 @@ def test_beach_ci_run_end_to_end():
     crest = np.nanmax(result.probes["gauge"].values[:, 0]) - params["depth"]
     assert 0.5 * params["amplitude"] < crest < 1.2 * params["amplitude"]
     # the cost of the run is recorded beside its scores, to set against the thesis's (THESIS_COST)
-    assert result.particles > 0 and result.steps > 0
-    assert {"particles", "steps", "loop_time_s"} <= set(result.summary())
+    assert result.particles > 0 and result.steps > 0 and result.loop_time_s > 0
 
 
 @pytest.mark.validation

@@ -37,10 +37,9 @@ from references import kimmoun
 from ..impact import classify_impact, impact_onset, spurious_peaks, window_statistic
 from ..probes import Probe, RunUp, WallForce, WallSensor, WaveGauge
 from ..scene import Particles, Scene
-from ..scoring import Metric
 from ..surface import surface_particles
 from ..walls import PrescribedMotion, Wall
-from .base import REPORTED, Case, CaseError, MetricSpec, Parameter, scheme_from, scheme_parameters, water
+from .base import Case, CaseError, MetricSpec, Parameter, scheme_from, scheme_parameters, water
 from .twophase import (AIR, WATER, air_water_phases, describe_sound_speeds, lattice, rest_densities,
                        two_phase_parameters, two_phase_scheme)
 
@@ -53,6 +52,23 @@ RISE = SLOPE_LENGTH * SLOPE                     # 0.7104 m
 TOP = kimmoun.GEOMETRY["closed_top_two_phase"]  # 3 m: the closed top of the two-phase runs, the wall's height
 ONSET_THRESHOLD = 20.0 * kimmoun.MBAR           # Pa: far above the approach's hydrostatic rise at P10
 LATTICE_NEIGHBOURS = 21                         # lattice points within 2.5 dx of a point, itself included
+
+
+NO_ORDER = ("no order expected: an experiment against a model (single phase without air, or two phase) at "
+            "resolutions far coarser than the thesis's; the model error dominates")
+
+
+def _band_spec(record) -> MetricSpec:
+    """A value the thesis reports for the experiment, barred by its band (error 0 inside it), or reported
+    where only one side is written (an upper bound that zero, halved and flat records all satisfy)."""
+    two_sided = record.low is not None and record.high is not None
+    source = (f"the experiment's band [{record.low}, {record.high}] {record.unit} (references.kimmoun, "
+              f"{record.source}: {record.note}); bar 0 on the distance outside the band / the value"
+              if two_sided else
+              f"reported: only the bound {record.high} {record.unit} is written ({record.source}: {record.note}); "
+              "zero, halved and flat records all lie under it, so it cannot discriminate")
+    return MetricSpec(record.name, record.unit, f"{record.source}: {record.note}", 0.0 if two_sided else None,
+                      source=source, expected_order=None, order_source=NO_ORDER)
 
 
 def bottom(x):
@@ -92,10 +108,24 @@ def _beach_case():
                       {"dx": 0.004, "dt": 1e-5, "model": "two_phase", "depth": 0.7185},
                       {"dx": 0.003, "dt": 6e-6, "model": "two_phase", "depth": 0.7185}],
         },
-        metrics=tuple(MetricSpec(r.name, r.unit, f"{r.source}: {r.note}") for r in kimmoun.EXPERIMENT)
-        + (MetricSpec("spurious_peaks", "", "peaks near t = 0.025, 0.035 s above 1.5 x the P10 plateau"),
-           MetricSpec("impact_type", "", "0 slosh, 1 flip-through, 2 air pocket, 3 aerated (experiment: 2)"),
-           MetricSpec("onset", "s", "simulated time of the impact onset (thesis 8.88 / 8.953 s)")),
+        metrics=tuple(_band_spec(r) for r in kimmoun.EXPERIMENT)
+        + (MetricSpec("spurious_peaks", "", "peaks near t = 0.025, 0.035 s above 1.5 x the P10 plateau",
+                      lambda p: 0.0 if p["model"] == "two_phase" else None,
+                      source="two phase: the experiment's P10 shows no such peak (thesis 4.4.5, 5.6: they are the "
+                             "single-phase model's air cavity closing without air), bar 0 peaks; single phase: "
+                             "reported, the peaks are the model's known defect (the thesis's single-phase SPH has two)",
+                      expected_order=None, order_source=NO_ORDER),
+           MetricSpec("impact_type", "", "0 slosh, 1 flip-through, 2 air pocket, 3 aerated (experiment: 2)",
+                      source="reported: the type comes from this suite's heuristic classification of a particle "
+                             "surface chain (sphbench.impact.classify_impact), never checked against the "
+                             "experiment's images at any resolution; an ordinal code has no error scale",
+                      expected_order=None, order_source=NO_ORDER),
+           MetricSpec("onset", "s", "simulated time of the impact onset (thesis 8.88 / 8.953 s)",
+                      source="reported: 8.88 s (single phase) and 8.953 s (two phase) are the thesis's own SPH "
+                             "onsets, not measurements, and neither the thesis nor its digest states the "
+                             "experiment's clock or how its paddle and pressure records were synchronised, so no "
+                             "bar on the absolute time can be defended; every other score is on t - onset",
+                      expected_order=None, order_source=NO_ORDER)),
     )
 
 
@@ -230,26 +260,126 @@ class BeachCase(Case):
         params = result.parameters
         a = params["amplitude"]
         onset = self.onset(result)
-        metrics = [Metric("onset", onset, kimmoun.ONSET_TWO_PHASE if self.two_phase(params)
-                          else kimmoun.ONSET_SINGLE_PHASE, 0.0 if math.isfinite(onset) else math.nan, REPORTED,
-                          unit="s", description="simulated time of the impact onset (from P10)")]
+        reference = kimmoun.ONSET_TWO_PHASE if self.two_phase(params) else kimmoun.ONSET_SINGLE_PHASE
+        metrics = [self.metric("onset", params, onset, reference,
+                               abs(onset - reference) if math.isfinite(onset) else math.nan,
+                               description="simulated time of the impact onset (from P10) against the "
+                                           "thesis's own SPH onset; reported")]
         for record in kimmoun.EXPERIMENT:
             value = self._measured(result, record, onset, a)
-            metrics.append(band_metric(record, value))
+            metrics.append(self.band_metric(record, value, params))
         t, p10 = result.probes["P10"].time, result.probes["P10"].values[:, 0]
-        if math.isfinite(onset) and t[-1] - onset > kimmoun.SPURIOUS_PEAK_TIMES[-1] + 0.005:
+        if not math.isfinite(onset):
+            metrics.append(self.metric("spurious_peaks", params, math.nan, 0.0, math.nan,
+                                       description="no impact onset found"))
+        elif t[-1] - onset > kimmoun.SPURIOUS_PEAK_TIMES[-1] + 0.005:
             peaks = spurious_peaks(t - onset, p10, kimmoun.SPURIOUS_PEAK_TIMES, (0.01, 0.025))
             count = float(len(peaks))
-            metrics.append(Metric("spurious_peaks", count, 0.0, count,
-                                  0.0 if self.two_phase(params) else REPORTED,
-                                  description="P10 peaks near t = 0.025, 0.035 s above 1.5 x its plateau "
-                                              f"({', '.join(f'{tp:.4f} s: {pv / 100:.0f} mbar' for tp, pv in peaks)})"))
+            metrics.append(self.metric(
+                "spurious_peaks", params, count, 0.0, count,
+                description="P10 peaks near t = 0.025, 0.035 s above 1.5 x its plateau "
+                            f"({', '.join(f'{tp:.4f} s: {pv / 100:.0f} mbar' for tp, pv in peaks)})"))
+        else:
+            metrics.append(self.not_scored("spurious_peaks", "t_end ends before t = onset + 0.04 s"))
         kind = self.classify(result, onset)
         code = float(IMPACT_CODES[kind]) if kind else math.nan
-        metrics.append(Metric("impact_type", code, float(IMPACT_CODES["air pocket"]),
-                              abs(code - IMPACT_CODES["air pocket"]), REPORTED,
-                              description=f"impact type at the onset: {kind or 'not found'} (experiment: air pocket)"))
+        metrics.append(self.metric("impact_type", params, code, float(IMPACT_CODES["air pocket"]),
+                                   abs(code - IMPACT_CODES["air pocket"]),
+                                   description=f"impact type at the onset: {kind or 'not found'} "
+                                               "(experiment: air pocket)"))
         return metrics
+
+    def band_metric(self, record, value, params):
+        """A measured value against a reported one (:func:`band_error`), with its declared bar."""
+        ref = record.value if record.value is not None else record.high
+        return self.metric(record.name, params, value, ref, band_error(record, value), unit=record.unit,
+                           description=f"{record.source}: band [{record.low}, {record.high}] {record.unit}")
+
+    # ------------------------------------------------------------------------------------ falsification
+    def falsification_parameters(self):
+        """The ci rung, and the two-phase flume, where ``spurious_peaks`` is barred."""
+        return [self.ladder("ci")[0], {"dx": 0.05, "model": "two_phase", "depth": 0.7185}]
+
+    def experiment_record(self, params, onset=8.9, scale=1.0, delay_side=0.0):
+        """Kimmoun's reported values written as a run's probes (P9-P11, run-up, crest speed), on the
+        simulation's clock with the impact at ``onset``: P10's 1 ms first peak of 175 mbar, its dome of
+        125 mbar (P11's a little lower), the plateaus 87.5, 70 and 100 mbar, the run-up 4.38 a and the crest
+        speed 2.5 m/s peaking at the onset. ``scale`` multiplies the pressures (and the run-up's rise and the
+        speed); ``delay_side`` delays P9 and P11 against P10, which sets the clock."""
+        from ..result import Series
+        t = np.arange(onset - 0.9, onset + 0.1, 2e-4)
+        tau = t - onset
+
+        def pulse(centre, width, height, at=tau):
+            return height * np.exp(-0.5 * ((at - centre) / width) ** 2)
+
+        def plateau(level, at=tau):
+            return np.where((at > 0.009) & (at < 0.03), level, 0.0)
+        side = tau - delay_side
+        p10 = pulse(0.0008, 0.0003, 175.0) + pulse(0.0065, 0.0012, 125.0) + plateau(87.5)
+        p11 = pulse(0.0065, 0.0012, 115.0, side) + plateau(70.0, side)
+        p9 = plateau(100.0, side)
+        probes = {name: Series(name, t, scale * values[:, None] * kimmoun.MBAR, unit="Pa")
+                  for name, values in (("P10", p10), ("P11", p11), ("P9", p9))}
+        h, a = params["depth"], params["amplitude"]
+        probes["runup"] = Series("runup", t, (h + scale * 4.38 * a * pulse(0.02, 0.05, 1.0))[:, None], unit="m")
+        crest = np.column_stack((np.full(t.size, LENGTH - 0.1), np.full(t.size, h + a),
+                                 scale * pulse(0.0, 0.01, 2.5)))
+        probes["crest"] = Series("crest", t, crest, columns=["crest_x", "crest_y", "max_speed_near_wall"])
+        return probes
+
+    def _result(self, params, probes):
+        from ..falsify import synthetic_result
+        return synthetic_result(self, params, probes=probes)
+
+    def null_predictions(self, params):
+        from ..falsify import NullPrediction, time_series_nulls
+        from ..result import Series
+        barred = {m.name for m in self.metrics if m.bar(params) is not None}
+        pressures = {r.name for r in kimmoun.EXPERIMENT if r.sensor} & barred
+        ref = self.experiment_record(params)
+        t = ref["P10"].time
+        arrival = 8.9 - 0.5   # the wave's front nears the wall half a second before the impact
+        delay = 0.02          # the plateau's length; a common delay is absorbed by the onset clock (from P10)
+        out = []
+        nulls = {name: time_series_nulls(t, ref[name].values[:, 0], arrival, delay)
+                 for name in ("P9", "P10", "P11", "runup")}
+        speed = time_series_nulls(t, ref["crest"].values[:, 2], arrival, delay)
+        h = params["depth"]
+        for label in ("zero", "flat at the mean", "scaled 0.5", "scaled 2"):
+            probes = dict(ref)
+            for name in ("P9", "P10", "P11"):
+                probes[name] = Series(name, t, nulls[name][label][:, None], unit="Pa")
+            rise = ref["runup"].values[:, 0] - h   # the nulls act on the rise above still water
+            rise_null = time_series_nulls(t, rise, arrival, delay)[label]
+            probes["runup"] = Series("runup", t, (h + rise_null)[:, None], unit="m")
+            crest = ref["crest"].values.copy()
+            crest[:, 2] = speed[label]
+            probes["crest"] = Series("crest", t, crest, columns=["crest_x", "crest_y", "max_speed_near_wall"])
+            targets = set(pressures) | {"runup_over_a", "crest_speed"}
+            if label == "zero":
+                targets |= {"spurious_peaks"}    # no onset: every score on the impact clock is NaN
+            out.append(NullPrediction(f"{label} (P9-P11, run-up, crest speed)", self._result(params, probes),
+                                      tuple(sorted(targets & barred))))
+        delayed = self.experiment_record(params, delay_side=delay)
+        out.append(NullPrediction(f"P9, P11 delayed {delay:g} s against P10", self._result(params, delayed),
+                                  tuple(sorted({"plateau_P9", "plateau_P11"} & barred))))
+        # spurious_peaks: the record's own peaks are none, so the nulls add the single-phase model's signature,
+        # peaks of 2 and 3 x the plateau where the thesis's single-phase runs show them
+        if "spurious_peaks" in barred:
+            for label, times in (("a peak at 0.025 s", (0.025,)), ("peaks at 0.025 and 0.035 s", (0.025, 0.035))):
+                probes = dict(ref)
+                extra = sum(2.5 * 87.5 * kimmoun.MBAR * np.exp(-0.5 * ((t - 8.9 - tp - 0.003) / 0.0005) ** 2)
+                            for tp in times)
+                probes["P10"] = Series("P10", t, ref["P10"].values + extra[:, None], unit="Pa")
+                out.append(NullPrediction(label, self._result(params, probes), ("spurious_peaks",)))
+        return out
+
+    def reference_prediction(self, params):
+        from ..falsify import NullPrediction
+        barred = tuple(m.name for m in self.metrics if m.bar(params) is not None)
+        return NullPrediction("Kimmoun's reported values as a record", self._result(
+            params, self.experiment_record(params)), barred, expect="pass")
 
     def classify(self, result, onset):
         if not math.isfinite(onset):
@@ -312,16 +442,14 @@ class BeachCase(Case):
 IMPACT_CODES = {"slosh": 0, "flip-through": 1, "air pocket": 2, "aerated": 3}
 
 
-def band_metric(record, value) -> Metric:
-    """A measured value against a reported one: error 0 inside the band, else the distance to it / the value."""
-    ref = record.value if record.value is not None else record.high
+def band_error(record, value) -> float:
+    """The distance of a measured value outside a reported band / the value (0 inside; NaN if not measured)."""
     if not math.isfinite(value):
-        return Metric(record.name, value, ref, math.nan, 0.0, unit=record.unit, description=record.source)
+        return math.nan
+    ref = record.value if record.value is not None else record.high
     lo = -math.inf if record.low is None else record.low
     hi = math.inf if record.high is None else record.high
-    distance = max(lo - value, value - hi, 0.0)
-    return Metric(record.name, value, ref, distance / abs(ref), 0.0, unit=record.unit,
-                  description=f"{record.source}: band [{record.low}, {record.high}] {record.unit}")
+    return max(lo - value, value - hi, 0.0) / abs(ref)
 
 
 def surface_polyline(x, y, link):

@@ -8,8 +8,12 @@ the wave): Rusanov diffusion only, as the thesis.
 
 Theory for the scores: the target wave's crest is at x = c (t - t0) - lambda (Goring's phase), with the
 theory's own profile and celerity (first order: a sech^2(k (x - x_crest)), c = sqrt(g (h + a))); the maximum
-run-up from the fully nonlinear head-on collision of two exact waves (a/h <= 0.4) or Su & Mirie's third-order
-result beyond.
+run-up and the maximum pressure at the wall's foot from the fully nonlinear head-on collision of two exact
+waves (a/h <= 0.4; the foot pressure is rho (g h - d phi_bed/dt) there, the velocity vanishing; the probe
+0.5 dx up reads rho g 0.5 dx less), Su & Mirie's third-order run-up beyond (the wall pressure then reported).
+The bars are the theories' own accuracy (each metric's ``source``): Goring's law is first order, so the wave
+it makes is known only to the first-order theory's distance from the fully nonlinear wave at a/h (its celerity
+0.16 % too fast at a/h = 0.25, an amplitude uncertainty of 1.6 %), propagated into each score.
 The ``ci`` ladder shortens the flume to 2.5 m and resolves h with 6, 8 and 12 particles (the thesis: 40 on a
 5 m flume). Measured there (a/h = 0.25): the crest at 2 m is 4.1, 2.2 and 1.7 % above a (the excess converges
 towards about 1.4 %, with the exact-wave paddle too: a generation error of the SPH piston, not of Goring's
@@ -20,17 +24,78 @@ law), the maximum run-up 0.0512, 0.0536 and 0.0547 m against the fully nonlinear
 from __future__ import annotations
 
 import math
+from functools import lru_cache
 
 import numpy as np
 
 from ..probes import PointPressure, RunUp, WallForce, WaveGauge
 from ..scene import Particles, Scene
-from ..scoring import Metric, refined_peak
+from ..scoring import refined_peak
 from ..walls import PrescribedMotion, Wall
-from .base import (REPORTED, Case, CaseError, MetricSpec, Parameter, scheme_from, scheme_parameters,
+from .base import (Case, CaseError, MetricSpec, Parameter, scheme_from, scheme_parameters,
                    snapshot_times, water)
 
 G = 9.81
+RUNUP_SU_MIRIE_GAP = (0.928 - 0.92372236) / 0.92372236   # Su & Mirie vs the fully nonlinear run-up at a/h = 0.4
+BROKE_FREE = 0.70        # a/h up to which the wave must not break (the ``broke`` metric's bar)
+
+AMPLITUDE_SOURCE = ("derivation, the first-order theory's own accuracy: Goring's first-order law fixes the "
+                    "wave by the first-order relation c = sqrt(g (h + a)), whose celerity exceeds the fully "
+                    "nonlinear wave's of the same a (references.soliton, theory 'exact') by dc/c; the amplitude "
+                    "change that relation needs to absorb it, |dc/c| / (d ln c / d ln a) = 2 (1 + eps) / eps "
+                    "|dc/c|, is the theory's amplitude uncertainty (1.6 % at a/h = 0.25)")
+
+
+def _gauges(params):
+    spacing, length = params["gauge_spacing"], params["flume_length"]
+    return [spacing * k for k in range(1, int(length / spacing)) if spacing * k < length - 0.05]
+
+
+def _x_ref(params):
+    return min(_gauges(params), key=lambda x: abs(x - 2.0)) if _gauges(params) else 2.0
+
+
+@lru_cache(maxsize=64)
+def first_order_accuracy(eps: float) -> dict:
+    """The first-order wave against the fully nonlinear one of the same a/h = ``eps`` (dimensionless):
+    ``dc`` the relative celerity excess, ``amplitude`` the amplitude uncertainty it implies (AMPLITUDE_SOURCE),
+    ``l2`` the RMS profile distance / a over +-2/(k c) about the crest."""
+    from references.soliton import SolitaryWave
+    first = SolitaryWave(eps, 1.0, g=1.0, theory="first")
+    exact = SolitaryWave(eps, 1.0, g=1.0, theory="exact")
+    dc = first.celerity / exact.celerity - 1.0
+    w = 1.0 / (first.k * first.celerity)
+    t = np.linspace(-2.0 * w, 2.0 * w, 401)
+    diff = first.elevation(first.celerity * t, 0.0) - exact.elevation(exact.celerity * t, 0.0)
+    return {"dc": float(dc), "amplitude": float(2.0 * (1.0 + eps) / eps * abs(dc)),
+            "l2": float(np.sqrt(np.mean(diff ** 2)) / eps)}
+
+
+def arrival_tolerance(params) -> float:
+    """k (x + lambda) |dc/c| at the scored gauge (``arrival_error``'s source)."""
+    h, eps = params["depth"], params["amplitude_ratio"]
+    k = math.sqrt(3.0 * eps / (4.0 * h * h))
+    return k * (_x_ref(params) + params["k_lambda"] / k) * abs(first_order_accuracy(eps)["dc"])
+
+
+def _su_mirie(eps):
+    return 2.0 * eps + 0.5 * eps ** 2 + 0.75 * eps ** 3
+
+
+def _runup_log_slope(eps):
+    return eps * (2.0 + eps + 2.25 * eps ** 2) / _su_mirie(eps)
+
+
+def runup_tolerance(eps: float) -> float:
+    reference = 1e-7 if eps <= 0.4 else RUNUP_SU_MIRIE_GAP * (eps / 0.4) ** 4
+    return first_order_accuracy(eps)["amplitude"] * _runup_log_slope(eps) + reference
+
+
+def wall_pressure_tolerance(eps: float):
+    if eps > 0.4:
+        return None
+    r = _su_mirie(eps)
+    return first_order_accuracy(eps)["amplitude"] * _runup_log_slope(eps) * r / (1.0 + r) + 1e-6
 
 
 def _soliton_case():
@@ -65,14 +130,71 @@ def _soliton_case():
                for ratio in (0.3, 0.35, 0.4, 0.5, 0.6, 0.7, 0.75)],
         },
         metrics=(
-            MetricSpec("amplitude_error", "", "|crest - a| / a at the gauge nearest 2 m (first pass)", 1.0),
-            MetricSpec("arrival_error", "", "crest arrival time error there, / (1 / (k c))"),
-            MetricSpec("elevation_l2", "", "RMS elevation error / a over the crest window there"),
-            MetricSpec("amplitude_loss", "", "crest loss between the first and last gauge, / a"),
-            MetricSpec("runup", "m", "maximum run-up on the wall above still water vs Su & Mirie", 1.0),
-            MetricSpec("reflection_loss", "", "reflected crest / incident crest - 1 at the last gauge"),
-            MetricSpec("wall_pressure_max", "Pa", "maximum pressure at the wall's foot", 1.0),
-            MetricSpec("broke", "", "1 if a crest particle outran the wave (overturning) before the wall"),
+            MetricSpec("amplitude_error", "", "|crest - a| / a at the gauge nearest 2 m (first pass)",
+                       lambda p: first_order_accuracy(p["amplitude_ratio"])["amplitude"],
+                       source=AMPLITUDE_SOURCE, expected_order=1.0,
+                       order_source="first order: the Rusanov density diffusion, the only dissipation here, is "
+                                    "first order in dx (the error levels off at the piston's generation error)"),
+            MetricSpec("arrival_error", "", "crest arrival time error there, / (1 / (k c))",
+                       arrival_tolerance,
+                       source="derivation, the first-order theory's own accuracy: its celerity sqrt(g (h + a)) "
+                              "exceeds the fully nonlinear wave's (references.soliton, theory 'exact') by dc/c "
+                              "(0.16 % at a/h = 0.25), so over the travel x + lambda the crest times of the two "
+                              "theories differ by k (x + lambda) dc/c units of 1/(k c) (0.020 at a/h = 0.25, x = 2 m)",
+                       expected_order=None,
+                       order_source="no order expected: the crest time is sampled every 0.01 s (1/(k c) = 0.21 s at a/h = 0.25) "
+                                    "and refined by a parabola, and the bar is the theories' own celerity gap"),
+            MetricSpec("elevation_l2", "", "RMS elevation error / a over the crest window there",
+                       lambda p: first_order_accuracy(p["amplitude_ratio"])["l2"]
+                       + first_order_accuracy(p["amplitude_ratio"])["amplitude"],
+                       source="derivation, the first-order theory's own accuracy: the RMS distance / a between the "
+                              "first-order and the fully nonlinear wave of the same amplitude over the same "
+                              "+-2/(k c) window (0.031 at a/h = 0.25), plus the amplitude uncertainty of "
+                              "amplitude_error",
+                       expected_order=None,
+                       order_source="no order expected: bounded below by the distance between the first-order "
+                                    "target and the physical wave (3 % of a at a/h = 0.25)"),
+            MetricSpec("amplitude_loss", "", "crest loss between the first and last gauge, / a",
+                       lambda p: first_order_accuracy(p["amplitude_ratio"])["amplitude"],
+                       source="potential flow conserves a solitary wave's amplitude exactly; the wave the "
+                              "first-order paddle makes settles to a steady wave only within the theory's "
+                              "amplitude uncertainty (that of amplitude_error)",
+                       expected_order=1.0,
+                       order_source="first order: the loss is numerical dissipation, the Rusanov density "
+                                    "diffusion's, first order in dx"),
+            MetricSpec("runup", "m", "maximum run-up on the wall above still water vs the fully nonlinear "
+                       "collision (a/h <= 0.4) or Su & Mirie",
+                       lambda p: runup_tolerance(p["amplitude_ratio"]),
+                       source="the reference's accuracy (fully nonlinear collision: 1e-8 h; Su & Mirie beyond "
+                              "a/h = 0.4: their 0.46 % gap to it at 0.4 grown as eps^4) plus the incident "
+                              "amplitude's first-order uncertainty (amplitude_error) times d ln R / d ln a",
+                       expected_order=None,
+                       order_source="no order expected: the run-up converges (three-grid order of the values "
+                                    "3.3 at ci) to that of the wave the SPH piston makes, about 1.4 % above the "
+                                    "target, so its error against the reference changes sign on the ladder"),
+            MetricSpec("reflection_loss", "", "reflected crest / incident crest - 1 at the last gauge",
+                       source="reported: the thesis's -5.6 % is its own SPH, not a reference; the exact "
+                              "collision's reflected wave is not computed at the gauge here",
+                       expected_order=None, order_source="no order expected: reported, no reference"),
+            MetricSpec("wall_pressure_max", "Pa", "maximum pressure at the wall's probe (0.5 dx above the "
+                       "foot) vs the fully nonlinear collision's foot pressure less rho g 0.5 dx",
+                       lambda p: wall_pressure_tolerance(p["amplitude_ratio"]),
+                       source="derivation from the fully nonlinear head-on collision (references.soliton_"
+                              "collision: the foot pressure rho (g h - d phi_bed/dt), the velocity vanishing "
+                              "there; 1e-6 accurate); the probe 0.5 dx up reads rho g 0.5 dx less (exact at the "
+                              "bed, where the fluid's vertical acceleration vanishes); bar: the incident "
+                              "amplitude's first-order uncertainty times d ln(p - rho g h)/d ln a ~ d ln R/d ln a, "
+                              "times (p - rho g h)/p; reported beyond a/h = 0.4 (no reference)",
+                       expected_order=1.0,
+                       order_source="first order: the Rusanov density diffusion and the probe's kernel average "
+                                    "over the wall's boundary layer are first order in dx"),
+            MetricSpec("broke", "", "1 if a crest particle outran the wave (overturning) before the wall",
+                       lambda p: 0.0 if p["amplitude_ratio"] <= 0.70 else None,
+                       source="theory for a/h <= 0.70: no solitary wave below the highest (a/h = 0.833) "
+                              "overturns, its crest particle moves at c a / (h + a) < c, and 0.70 plus the "
+                              "first-order amplitude uncertainty stays below the highest wave; reported above "
+                              "0.70: only the thesis's SPH (breaking from 0.75) says the generated wave breaks",
+                       expected_order=None, order_source="no order expected: a 0/1 verdict"),
         ),
     )
 
@@ -93,8 +215,7 @@ class SolitonCase(Case):
         return GoringPiston(self.wave(params), k_lambda=params["k_lambda"])
 
     def gauges(self, params):
-        spacing, length = params["gauge_spacing"], params["flume_length"]
-        return [spacing * k for k in range(1, int(length / spacing)) if spacing * k < length - 0.05]
+        return _gauges(params)
 
     def check(self, params):
         if params["dx"] * 6 > params["depth"]:
@@ -166,67 +287,177 @@ class SolitonCase(Case):
         wave = self.wave(params)
         return (x + params["k_lambda"] / wave.k) / wave.celerity
 
+    def wall_pressure_reference(self, params):
+        """The fully nonlinear collision's maximum foot pressure less rho g y at the probe (Pa), or None beyond
+        a/h = 0.4 (``wall_pressure_max``'s source)."""
+        from references.soliton import wall_foot_pressure_fully_nonlinear
+        h, eps = params["depth"], params["amplitude_ratio"]
+        if eps > 0.4:
+            return None
+        return float(wall_foot_pressure_fully_nonlinear(eps * h, h, g=G)) - 1000.0 * G * 0.5 * params["dx"]
+
     def score(self, result):
         params = result.parameters
         wave = self.wave(params)
         a, h, c, k = wave.a, params["depth"], wave.celerity, wave.k
         gauges = self.gauges(params)
         t_wall = self.crest_time(params, params["flume_length"])
+        width = 1.0 / (k * c)
         first = {}
         for x in gauges:
             series = result.probes[f"gauge_{x:g}"]
             eta = np.nan_to_num(series.values[:, 0], nan=h) - h
-            incident = series.time < 0.5 * (self.crest_time(params, x) + t_wall) + 0.5 / (k * c)
+            incident = series.time < 0.5 * (self.crest_time(params, x) + t_wall) + 0.5 * width
             j = int(np.argmax(np.where(incident, eta, -np.inf)))
             first[x] = (series.time, eta, *refined_peak(series.time, eta, j))
-        x_ref = min(gauges, key=lambda x: abs(x - 2.0))
+        x_ref = _x_ref(params)
         t, eta, t_peak, peak = first[x_ref]
         t_theory = self.crest_time(params, x_ref)
-        width = 1.0 / (k * c)
         window = abs(t - t_theory) <= 2.0 * width
         eta_theory = self.target_elevation(params, x_ref, t[window])
-        l2 = float(np.sqrt(np.mean((eta[window] - eta_theory) ** 2)) / a)
+        l2 = float(np.sqrt(np.mean((eta[window] - eta_theory) ** 2)) / a) if window.any() else math.nan
         peaks = [first[x][3] for x in gauges]
         metrics = [
-            # 10 %: the thesis's resolution keeps the crest within a few per cent; ci particles are 3x coarser
-            Metric("amplitude_error", peak, a, abs(peak - a) / a, 0.1, unit="m",
-                   description=f"crest at x = {x_ref:g} m against a"),
-            Metric("arrival_error", t_peak, t_theory, abs(t_peak - t_theory) / width, 0.5, unit="s",
-                   description=f"crest arrival at x = {x_ref:g} m, error in units of 1/(k c) = {width:.3g} s"),
-            Metric("elevation_l2", l2, 0.0, l2, 0.15,
-                   description="RMS elevation error / a over +-2/(k c) around the theory's crest time"),
-            Metric("amplitude_loss", peaks[0] - peaks[-1], 0.0, abs(peaks[0] - peaks[-1]) / a, 0.05, unit="m",
-                   description=f"crest at x = {gauges[0]:g} m minus crest at x = {gauges[-1]:g} m, / a"),
+            self.metric("amplitude_error", params, peak, a, abs(peak - a) / a, unit="m",
+                        description=f"crest at x = {x_ref:g} m against a"),
+            self.metric("arrival_error", params, t_peak, t_theory, abs(t_peak - t_theory) / width, unit="s",
+                        description=f"crest arrival at x = {x_ref:g} m, error in units of 1/(k c) = {width:.3g} s"),
+            self.metric("elevation_l2", params, l2, 0.0, l2,
+                        description="RMS elevation error / a over +-2/(k c) around the theory's crest time"),
+            self.metric("amplitude_loss", params, peaks[0] - peaks[-1], 0.0, abs(peaks[0] - peaks[-1]) / a,
+                        unit="m", description=f"crest at x = {gauges[0]:g} m minus crest at x = {gauges[-1]:g} m, / a"),
         ]
         run = result.probes["runup"]
         top = np.nan_to_num(run.values[:, 0], nan=-np.inf)
-        rise = refined_peak(run.time, top, int(np.argmax(top)))[1] - h
+        rise = refined_peak(run.time, top, int(np.argmax(top)))[1] - h if np.isfinite(top).any() else math.nan
         theory, source = self.runup_reference(a, h)
-        # 10 %: the reference is exact to 1e-8 h (fully nonlinear, a/h <= 0.4) or to O(eps^4) (Su & Mirie);
-        # the thesis's SPH run-up lies within a few per cent of the theories at its resolution
-        metrics.append(Metric("runup", rise, theory, abs(rise - theory) / theory, 0.1, unit="m",
-                              description=f"maximum run-up above still water against {source}"))
+        metrics.append(self.metric("runup", params, rise, theory,
+                                   abs(rise - theory) / theory if math.isfinite(rise) else math.nan, unit="m",
+                                   description=f"maximum run-up above still water against {source}"))
         t, eta, _, incident_peak = first[gauges[-1]]
-        after = t > t_wall + 0.5 / (k * c)
+        after = t > t_wall + 0.5 * width
         if after.any():
             reflected = float(eta[after].max())
-            metrics.append(Metric("reflection_loss", reflected / incident_peak - 1.0, -0.056,
-                                  abs(reflected / incident_peak - 1.0 + 0.056), REPORTED,
-                                  description="reflected / incident crest - 1 at the last gauge (thesis: "
-                                              "-5.6 %); reported, no independent reference"))
-        speed = result.diagnostics["max_speed"]
-        before = speed.time < t_wall - 1.0 / (k * c)
-        broke = float(speed.values[before, 0].max() > c) if before.any() else math.nan
-        ratio = params["amplitude_ratio"]
-        expected = 1.0 if ratio >= 0.75 else 0.0 if ratio <= 0.70 else None  # thesis: threshold in (0.70, 0.75)
-        metrics.append(Metric("broke", broke, expected, abs(broke - expected) if expected is not None else 0.0,
-                              0.0 if expected is not None else REPORTED,
-                              description="1 if a particle outran the wave (c) before the crest reached the wall; "
-                                          "the thesis breaks from a/h = 0.75, not at 0.70"))
+            ratio = reflected / incident_peak - 1.0 if incident_peak > 0 else math.nan
+            metrics.append(self.metric("reflection_loss", params, ratio, -0.056, abs(ratio + 0.056),
+                                       description="reflected / incident crest - 1 at the last gauge (the thesis's "
+                                                   "SPH: -5.6 %); reported"))
+        else:
+            metrics.append(self.not_scored("reflection_loss", "t_end ends before the reflected crest"))
+        speed = result.diagnostics["max_speed"] if "max_speed" in result.diagnostics else None
+        if speed is None or not (speed.time < t_wall - width).any():
+            metrics.append(self.not_scored("broke", "no speed record before the crest reaches the wall"))
+        else:
+            before = speed.time < t_wall - width
+            broke = float(np.nan_to_num(speed.values[before, 0], nan=np.inf).max() > c)
+            ratio = params["amplitude_ratio"]
+            metrics.append(self.metric("broke", params, broke, 0.0 if ratio <= BROKE_FREE else None,
+                                       broke if ratio <= BROKE_FREE else math.nan,
+                                       description="1 if a particle outran the wave (c) before the crest reached "
+                                                   "the wall (the thesis's SPH breaks from a/h = 0.75)"))
         p = result.probes["wall_pressure"].values[:, 0]
-        metrics.append(Metric("wall_pressure_max", float(p.max()), None, 0.0, REPORTED, unit="Pa",
-                              description="maximum pressure at the wall's foot; reported"))
+        p_max = float(np.nanmax(p)) if np.isfinite(p).any() else math.nan
+        p_ref = self.wall_pressure_reference(params)
+        if p_ref is None:
+            metrics.append(self.metric("wall_pressure_max", params, p_max, None, math.nan, unit="Pa",
+                                       description="maximum pressure at the wall's foot; reported (no fully "
+                                                   "nonlinear reference beyond a/h = 0.4)"))
+        else:
+            metrics.append(self.metric("wall_pressure_max", params, p_max, p_ref,
+                                       abs(p_max - p_ref) / p_ref if math.isfinite(p_max) else math.nan,
+                                       unit="Pa", description="maximum pressure 0.5 dx above the wall's foot "
+                                       "against the fully nonlinear collision"))
         return metrics
 
+    # ------------------------------------------------------------------------------------ falsification
+    def _clock(self, params):
+        return np.arange(0.0, params["t_end"] + 1e-9, 0.01)
+
+    def _theory_record(self, params):
+        """The theory written as the run's probes: the target wave and its mirror image (the reflection) at
+        each gauge, the run-up and the wall pressure peaking as the crest meets the wall, the crest particle's
+        speed c a / (h + a)."""
+        wave = self.wave(params)
+        a, h, c, k, L = wave.a, params["depth"], wave.celerity, wave.k, params["flume_length"]
+        t = self._clock(params)
+        gauges = {}
+        for x in self.gauges(params):
+            eta = self.target_elevation(params, x, t) + self.target_elevation(params, 2.0 * L - x, t)
+            gauges[x] = eta
+        t_wall = self.crest_time(params, L)
+        bump = 1.0 / np.cosh(0.5 * k * c * (t - t_wall)) ** 2   # the doubled wave at the wall, peak 1 at t_wall
+        rise, _ = self.runup_reference(a, h)
+        p_ref = self.wall_pressure_reference(params)
+        hydro = 1000.0 * G * (h - 0.5 * params["dx"])
+        p_peak = p_ref if p_ref is not None else 1000.0 * G * (h + rise) - 1000.0 * G * 0.5 * params["dx"]
+        return {"t": t, "gauges": gauges, "runup": rise * bump, "pressure": hydro + (p_peak - hydro) * bump,
+                "speed": np.full(t.size, c * a / (h + a)), "t_wall": t_wall, "width": 1.0 / (k * c)}
+
+    def _as_result(self, params, gauges, runup, pressure, speed):
+        from ..falsify import synthetic_result
+        from ..result import Series
+        h = params["depth"]
+        t = self._clock(params)
+        probes = {f"gauge_{x:g}": Series(f"gauge_{x:g}", t, (h + eta)[:, None], unit="m")
+                  for x, eta in gauges.items()}
+        probes["runup"] = Series("runup", t, (h + runup)[:, None], unit="m")
+        probes["wall_pressure"] = Series("wall_pressure", t, pressure[:, None], unit="Pa")
+        return synthetic_result(self, params, probes=probes,
+                                diagnostics={"max_speed": Series("max_speed", t, speed[:, None], unit="m/s")})
+
+    def null_predictions(self, params):
+        from ..falsify import NullPrediction, time_series_nulls
+        ref = self._theory_record(params)
+        t, width = ref["t"], ref["width"]
+        wave = self.wave(params)
+        delay = 5.0 * width            # five 1/(k c): longer than the +-2/(k c) crest window
+        start = {x: self.crest_time(params, x) - params["k_lambda"] * width for x in ref["gauges"]}
+        gauge_nulls = {x: time_series_nulls(t, eta, start[x], delay) for x, eta in ref["gauges"].items()}
+        t_start = self.crest_time(params, params["flume_length"]) - params["k_lambda"] * width
+        runup_nulls = time_series_nulls(t, ref["runup"], t_start, delay)
+        pressure_nulls = time_series_nulls(t, ref["pressure"], t_start, delay)
+        barred = {m.name for m in self.metrics if m.bar(params) is not None}
+        fails = {   # which barred metrics each standard null must fail
+            "zero": {"amplitude_error", "arrival_error", "elevation_l2", "runup", "wall_pressure_max"},
+            "flat at the mean": {"amplitude_error", "arrival_error", "elevation_l2", "runup",
+                                 "wall_pressure_max"},
+            f"delayed {delay:g} s": {"arrival_error", "elevation_l2"},   # a delayed maximum is the same maximum
+            "scaled 0.5": {"amplitude_error", "elevation_l2", "runup", "wall_pressure_max"},
+            "scaled 2": {"amplitude_error", "elevation_l2", "runup", "wall_pressure_max"},
+        }
+        out = []
+        for label, targets in fails.items():
+            result = self._as_result(params, {x: n[label] for x, n in gauge_nulls.items()},
+                                     runup_nulls[label], pressure_nulls[label], ref["speed"])
+            out.append(NullPrediction(label, result, tuple(sorted(targets & barred))))
+        # amplitude_loss compares two crests: any null uniform along the flume (all of the above) has no loss,
+        # so its nulls are the theory's wave changing along the flume (damped, as by a viscosity, or growing)
+        xs = sorted(ref["gauges"])
+        for end in (0.5, 0.8, 1.5):
+            factor = {x: 1.0 + (end - 1.0) * (x - xs[0]) / max(xs[-1] - xs[0], 1e-12) for x in xs}
+            result = self._as_result(params, {x: factor[x] * ref["gauges"][x] for x in xs}, ref["runup"],
+                                     ref["pressure"], ref["speed"])
+            out.append(NullPrediction(f"crest x{end:g} at the last gauge", result,
+                                      ("amplitude_loss",) if "amplitude_loss" in barred else ()))
+        # broke: a speed of zero is the exact "did not break"; the nulls are speeds at the flow's own scale, the
+        # celerity c, that outrun the wave
+        if "broke" in barred:
+            c = wave.celerity
+            t_wall = ref["t_wall"]
+            for label, speed in (("speed flat at 1.5 c", np.full(t.size, 1.5 * c)),
+                                 ("crest speed x 2 (h + a) / a", ref["speed"] * 2.0 * (1.0 + 1.0 / params[
+                                     "amplitude_ratio"])),
+                                 ("a spike of 1.1 c", np.where(abs(t - 0.5 * t_wall) < 0.02, 1.1 * c,
+                                                               ref["speed"]))):
+                result = self._as_result(params, ref["gauges"], ref["runup"], ref["pressure"], speed)
+                out.append(NullPrediction(label, result, ("broke",)))
+        return out
+
+    def reference_prediction(self, params):
+        from ..falsify import NullPrediction
+        ref = self._theory_record(params)
+        result = self._as_result(params, ref["gauges"], ref["runup"], ref["pressure"], ref["speed"])
+        barred = tuple(m.name for m in self.metrics if m.bar(params) is not None)
+        return NullPrediction("the theory as a run", result, barred, expect="pass")
 
 SOLITON = _soliton_case()
