@@ -184,6 +184,42 @@ class WaveGauge(Probe):
         return {**super().describe(), "x": self.x, "y_bottom": self.y_bottom, "y_top": self.y_top}
 
 
+def _wet_length(colour, s, threshold=0.5):
+    """Total length of the parts of the line s where the colour is >= threshold, each segment's ends placed
+    at the crossings by linear interpolation."""
+    colour = np.asarray(colour, dtype=float)
+    wet = colour >= threshold
+    c0, c1, ds = colour[:-1], colour[1:], np.diff(s)
+    both = wet[:-1] & wet[1:]
+    cross = wet[:-1] != wet[1:]   # a crossing inside [s_k, s_k+1]: the wet share of that step
+    frac = np.divide(c0 - threshold, c0 - c1, out=np.zeros_like(c0), where=cross)
+    share = np.where(wet[:-1], frac, 1.0 - frac)
+    return float(ds[both].sum() + (share * ds)[cross].sum())
+
+
+@dataclass
+class WireGauge(Probe):
+    """Water height (m) at abscissa x as a resistance wire reads it: the wetted length of a vertical line,
+    the sum of the segments where the liquid colour is >= 1/2. Where the water is one layer from the floor
+    up this is the surface elevation above ``y_bottom`` (as ``WaveGauge``); under an overturning jet with air
+    beneath it, the air gap does not count."""
+
+    name: str
+    x: float
+    y_bottom: float
+    y_top: float
+    resolution: float
+    unit: str = "m"
+
+    def evaluate(self, ctx):
+        s = np.arange(self.y_bottom, self.y_top + 0.5 * self.resolution, self.resolution)
+        colour = ctx.liquid_colour(np.full(s.size, self.x), s)
+        return np.array([_wet_length(colour, s)])
+
+    def describe(self):
+        return {**super().describe(), "x": self.x, "y_bottom": self.y_bottom, "y_top": self.y_top}
+
+
 @dataclass
 class RunUp(Probe):
     """Highest wetted point on a wall (its y coordinate, m), from the colour along the wall itself."""

@@ -1,61 +1,178 @@
-"""Dam break against Zhou et al. (1999): the VoF yardstick behind the tolerances, and the ci validation run."""
+"""Dam break against Zhou et al. (1999): the constants behind the clock and the bars (recomputed from the data),
+the wire gauge, and one ci run scored as it is and with its probes replaced by the null predictions."""
 
-import os
-from pathlib import Path
+import json
+import math
+import shutil
 
+import h5py
 import numpy as np
 import pytest
 
+from sphbench import cli
 from sphbench.cases import get_case
-from sphbench.cases.dambreak import G, VOF_ERRORS, _aligned_metric
+from sphbench.cases.dambreak import (BARS, CLOCK_BOUND, CLOCK_ORIGIN, DIGITISATION_SPREAD_P2, RECORD_RMS,
+                                     RELATIVE_TIMING, RHO, T_END, TIMING_ERRORS, VOF_ERRORS, G, fit_clock,
+                                     zhou_records, zhou_windows)
+from sphbench.probes import _wet_length
 from sphbench.runner import simulate
+from sphbench.scoring import align_by_threshold, align_time, series_errors
 
-references_data = pytest.importorskip("references.data")
-
-
-def _zhou():
-    try:
-        return references_data.load_zhou_dambreak()
-    except references_data.DataUnavailable as err:
-        pytest.skip(f"Zhou et al. data unavailable: {err}")
+import references.data as references_data
+H = 0.6
 
 
-def _vof_series(name):
-    root = os.environ.get("SPHBENCH_DATA_DIR")
-    path = Path(root or "") / f"zhou1999_numerical_fluent_abdolmaleki2004_{name}.csv"
-    if not root or not path.exists():
-        pytest.skip("the VoF comparison series needs SPHBENCH_DATA_DIR")
-    rows = [line for line in path.read_text().splitlines() if line and not line.startswith("#")][1:]
-    data = np.array([[float(v) for v in line.split(",")] for line in rows])
-    data = data[np.argsort(data[:, 0], kind="stable")]
-    data = data[np.concatenate(([True], np.diff(data[:, 0]) > 0))]
-    return data[:, 0], data[:, 1]
+def _records():
+    return zhou_records(H)
+
+
+def _sorted(series):
+    """(t_nd, value_nd) of a digitised series, sorted in time with repeated times dropped."""
+    order = np.argsort(series.t, kind="stable")
+    t, v = np.asarray(series.t)[order], np.asarray(series.values)[order]
+    keep = np.concatenate(([True], np.diff(t) > 0))
+    return t[keep], v[keep]
+
+
+def _vof(name, scale):
+    vof = references_data.load_zhou_vof()
+    t_nd, v_nd = _sorted(getattr(vof, name.lower()))
+    return t_nd / math.sqrt(G / H), v_nd * scale   # the VoF file is in t sqrt(g/H), h/H and p/(rho g H)
+
+
+def _buchner_p1():
+    t_nd, p_nd = _sorted(references_data.load_buchner_pressure().p1)
+    return t_nd / math.sqrt(G / H), p_nd * RHO * G * H
+
+
+# ------------------------------------------------------------------------------- constants from the data
+@pytest.mark.data
+def test_clock_origin_is_where_the_records_place_the_release():
+    records = _records()
+    origins = {}
+    for name, (series, scale, level) in records.items():
+        t, v = _vof(name, scale)
+        origins[name] = align_by_threshold(series.t, series.values, level) - align_by_threshold(t, v, level)
+    assert origins == pytest.approx({"H1": 3.390, "H2": 3.377, "P2": 3.388}, abs=1e-3)
+    assert max(origins.values()) - min(origins.values()) == pytest.approx(RELATIVE_TIMING, abs=1e-3)
+    assert np.mean(list(origins.values())) == pytest.approx(CLOCK_ORIGIN, abs=1e-3)
+    # Buchner's release-referenced record of the same sensor
+    series, _, level = records["P2"]
+    buchner = align_by_threshold(series.t, series.values, level) - align_by_threshold(*_buchner_p1(), level)
+    assert buchner == pytest.approx(3.409, abs=1e-3)
+    for origin in (*origins.values(), buchner):
+        assert abs(origin - CLOCK_ORIGIN) < CLOCK_BOUND
 
 
 @pytest.mark.data
-def test_vof_yardstick_matches_the_tolerance_constants():
-    zhou = _zhou()
-    H = 0.6
-    for name, series, scale, level in (("H1", zhou.h1, H, 0.05 * H), ("H2", zhou.h2, H, 0.05 * H),
-                                       ("P2", zhou.p2, 1000 * G * H, 0.2 * 1000 * G * H)):
-        t_nd, v_nd = _vof_series(name.lower())
-        t = t_nd / np.sqrt(G / H)
-        v = v_nd * scale  # the VoF file is in h/H and p/(rho g H)
-        metric = _aligned_metric(name, t, v, series.t, series.values, scale, level, tolerance=1.0)
-        assert metric.error == pytest.approx(VOF_ERRORS[name], abs=1e-3)
+def test_bars_are_the_references_own_uncertainty():
+    records = _records()
+    windows = zhou_windows(records, T_END)
+    t = np.arange(0.0, T_END + 1e-9, 0.005)
+    for name, (series, scale, _) in records.items():
+        ref = np.interp(t + CLOCK_ORIGIN, series.t, series.values, left=0.0, right=series.values[-1])
+        err = lambda sim: series_errors(t, sim, series.t, series.values, window=windows[name], shift=CLOCK_ORIGIN,
+                                        scale=scale).l2
+        timing = max(err(np.interp(t - RELATIVE_TIMING, t, ref, left=0.0)),
+                     err(np.interp(t + RELATIVE_TIMING, t, ref, right=ref[-1])))
+        assert timing == pytest.approx(TIMING_ERRORS[name], abs=1e-4)
+        assert err(np.zeros_like(t)) == pytest.approx(RECORD_RMS[name], abs=1e-4)
+    series, scale, _ = records["P2"]
+    tb, pb = _buchner_p1()
+    spread = align_time(tb, pb, series.t, series.values, (CLOCK_ORIGIN - 0.1, CLOCK_ORIGIN + 0.1),
+                        window=windows["P2"], scale=scale).errors.l2
+    assert spread == pytest.approx(DIGITISATION_SPREAD_P2, abs=1e-4)
+    assert BARS == {"H1": 0.034, "H2": 0.023, "P2": 0.057}
+
+
+@pytest.mark.data
+def test_vof_yardstick_scored_as_a_run():
+    records = _records()
+    windows = zhou_windows(records, T_END)
+    t, sims = {}, {}
+    for name, (_, scale, _) in records.items():
+        t[name], sims[name] = _vof(name, scale)
+    shift, errors = fit_clock(t, sims, records, windows)
+    assert abs(shift - CLOCK_ORIGIN) <= CLOCK_BOUND
+    assert {k: e.l2 for k, e in errors.items()} == pytest.approx(VOF_ERRORS, abs=1e-3)
+    for name, e in errors.items():   # a yardstick, not a bar: the VoF run is further from Zhou than the bars
+        assert e.l2 > BARS[name]
+
+
+# ------------------------------------------------------------------------------------------ wire gauge
+def test_wire_gauge_counts_the_wet_segments_only():
+    s = np.linspace(0.0, 1.0, 11)
+    layer = np.where(np.arange(11) <= 3, 1.0, 0.0)   # water from the floor to between 0.3 and 0.4
+    assert _wet_length(layer, s) == pytest.approx(0.35)
+    # the same layer with a jet between 0.6 and 0.8 over an air cavity: the cavity does not count
+    jet = layer + np.where((np.arange(11) >= 6) & (np.arange(11) <= 8), 1.0, 0.0)
+    assert _wet_length(jet, s) == pytest.approx(0.35 + 0.3)
+    assert _wet_length(np.zeros_like(s), s) == 0.0
+    assert _wet_length(np.ones_like(s), s) == pytest.approx(1.0)
+
+
+# ------------------------------------------------------------------------------------------- a ci run
+@pytest.fixture(scope="module")
+def ci_run(tmp_path_factory):
+    _records()
+    case = get_case("dambreak")
+    params = case.resolve(case.ladder("ci")[0])
+    assert params["t_end"] >= T_END   # the whole scored window is simulated
+    result = simulate(case.build(params), case=case.name, parameters=params, progress=False)
+    path = tmp_path_factory.mktemp("dambreak") / "run.h5"
+    result.write(path)
+    return result, path
+
+
+def _score_json(path, capsys):
+    capsys.readouterr()
+    assert cli.main(["score", str(path), "--json"]) == 0
+    return {m["name"]: m for m in json.loads(capsys.readouterr().out)["metrics"]}
 
 
 @pytest.mark.validation
 @pytest.mark.data
-def test_dambreak_ci_validation():
-    _zhou()
-    case = get_case("dambreak")
-    params = case.resolve({"dx": 0.03})
-    result = simulate(case.build(params), case=case.name, parameters=params, progress=False)
+def test_dambreak_ci_run(ci_run):
+    result, _ = ci_run
     assert result.stable, result.diagnosis
-    metrics = {m.name: m for m in case.score(result)}
-    assert set(metrics) == {"H1_error", "H2_error", "P2_error", "front_error"}
-    for m in metrics.values():
-        assert m.passed, m
+    case = get_case("dambreak")
+    metrics = {m.name: m for m in case.evaluate(result)}
+    assert set(metrics) == {m.name for m in case.metrics}
+    for name in ("H1_error", "H2_error", "P2_error", "front_error"):
+        assert metrics[name].verdict in ("pass", "fail") and math.isfinite(metrics[name].error), metrics[name]
+    for name in ("H1_top_error", "H2_top_error", "clock_shift"):
+        assert metrics[name].verdict == "reported"
+    assert abs(metrics["clock_shift"].value) <= CLOCK_BOUND + 1e-9
+    assert metrics["front_error"].passed, metrics["front_error"]
+    # the wire never reads more than the top of the water on its line
+    for name in ("H1", "H2"):
+        wire = result.probes[name].values[:, 0]
+        top = np.nan_to_num(result.probes[f"{name}_top"].values[:, 0], nan=0.0)
+        assert np.all(wire <= top + 1e-9)
     # the toe grazes the floor now and then; a handful of elastic reflections per step would mean a leak
     assert result.solver["wall_reflections"] < 0.5 * result.steps
+
+
+@pytest.mark.validation
+@pytest.mark.data
+def test_null_probes_fail_through_sphbench_score(ci_run, tmp_path, capsys):
+    """The issue's "done when": /probes/{H1,H2,P2}/values replaced by each null prediction -> all three fail;
+    the unmodified file gives the run's own verdicts."""
+    result, path = ci_run
+    case = get_case("dambreak")
+    own = {m.name: m.verdict for m in case.evaluate(result)}
+    copy = tmp_path / "unmodified.h5"
+    shutil.copy(path, copy)
+    assert {k: m["verdict"] for k, m in _score_json(copy, capsys).items()} == own
+    params = result.parameters
+    t_ref = case._times(params)
+    for label, series in case.null_series(params):
+        nulled = tmp_path / "null.h5"
+        shutil.copy(path, nulled)
+        with h5py.File(nulled, "r+") as f:
+            for name in ("H1", "H2", "P2"):
+                t = f[f"probes/{name}/time"][...]
+                values = np.interp(t, t_ref, series[name]).reshape(f[f"probes/{name}/values"].shape)
+                f[f"probes/{name}/values"][...] = values
+        verdicts = {k: m["verdict"] for k, m in _score_json(nulled, capsys).items()}
+        assert (verdicts["H1_error"], verdicts["H2_error"], verdicts["P2_error"]) == ("fail",) * 3, label

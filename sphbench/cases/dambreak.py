@@ -5,11 +5,18 @@ set-up of Colagrossi & Landrini 2003). Recorded: water heights at x = 2.725 m (H
 pressure on the right wall from a sensor modelled as its 90 mm diameter centred 0.160 m above the floor
 (the thesis's 0.115 m is its lower edge), and the surge front.
 
-References (``references.data``, digitised, never committed): Zhou's three series, whose clock origin is
-arbitrary, so each is aligned in time before it is scored (a first guess from the arrival of the water, then
-the least-squares shift within +-0.15 s of it, over a window after arrival); and Martin & Moyce's surge-front
-positions, whose clock starts at the release. Scores are RMS differences over the window, in units of H
-(heights, front) and rho g H (pressure).
+Heights are read as Zhou's resistance wires read them: the wetted length of the gauge's vertical line (the sum
+of the segments where the liquid colour is >= 1/2, ``probes.WireGauge``), so the air cavity under an
+overturning jet does not count. The top of the water on the same line (``WaveGauge``, what earlier versions
+scored) is recorded beside it (probes H1_top, H2_top) and reported.
+
+References (``references.data``, digitised, never committed): Zhou's three series share one clock whose origin
+is arbitrary. ONE shift of that clock is fitted for H1, H2 and P2 together (least squares of the sum of their
+squared errors, each over its bar), bounded to +-CLOCK_BOUND around CLOCK_ORIGIN, the release's time on Zhou's clock as the
+arrivals of the water in the records place it (see the constants below). Each record is scored over a window
+from 0.1 s before the water reaches its instrument to WINDOW s after, inside what the run simulated. Martin &
+Moyce's surge-front positions have their clock at the release and are scored up to the wall. Scores are RMS
+differences, in units of H (heights, front) and rho g H (pressure).
 """
 
 from __future__ import annotations
@@ -17,21 +24,114 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from scipy.optimize import minimize_scalar
 
-from ..probes import FrontPosition, WallSensor, WaveGauge
+from ..falsify import NullPrediction, synthetic_result, time_series_nulls
+from ..probes import FrontPosition, WallSensor, WaveGauge, WireGauge
+from ..result import Series
 from ..scene import Particles, Scene
-from ..scoring import Metric, align_by_threshold, align_time, series_errors
+from ..scoring import align_by_threshold, series_errors
 from ..walls import box_walls
 from .base import Case, snapshot_times, CaseError, MetricSpec, Parameter, scheme_from, scheme_parameters, water
 
 G = 9.81
+RHO = 1000.0
 TANK_LENGTH = 3.22
 TANK_HEIGHT = 1.8
 GAUGES = {"H1": 2.725, "H2": 2.228}
 SENSOR_CENTRE = 0.160
 SENSOR_DIAMETER = 0.090
-WINDOW = 1.4          # s of signal scored after the water arrives
-SEARCH = 0.15         # s either side of the arrival-based shift
+ZHOU_COLUMN = (0.6, 1.2)   # (H, L) of Zhou's experiment: its records score only that column
+WINDOW = 1.4          # s of record scored after the water reaches each instrument (from 0.1 s before)
+MIN_WINDOW = 0.5      # s: a run that simulates less of a record's window than this leaves the record unscored
+# The release's time on Zhou's clock: the water reaches H2, H1 and P2 (at 0.05 H, 0.05 H and 0.2 rho g H) at
+# 3.753, 3.904 and 4.032 s of Zhou's records; the Fluent VoF run of Abdolmaleki et al. (2004), whose clock
+# starts at the release, gets there at 0.376, 0.514 and 0.644 s: three origins 3.377, 3.390 and 3.388 s,
+# mean 3.385 s (tests/test_dambreak.py recomputes them). Buchner's (2002) release-referenced record of the
+# same sensor rises at 0.622 s: origin 3.409 s.
+CLOCK_ORIGIN = 3.385
+# The fitted shift stays within +-0.05 s of that origin: the four origins span 32 ms (3.377-3.409 s) and the
+# digitised records are sampled every 11-30 ms; 0.05 s covers the span plus one sample spacing. A run whose
+# timing is further off than that is not realigned: its timing error is part of its score.
+CLOCK_BOUND = 0.05
+# The delayed null prediction's delay: sqrt(H/g) = 0.247 s, the column's free-fall time scale, five times
+# the clock bound.
+DELAY = 0.25
+T_END = 2.1   # s: the scored windows end 4.032 + 1.4 - 3.385 + 0.05 = 2.097 s after the release
+
+# Bars: the reference's own uncertainty, as the error of a prediction that is right up to it, scored the same
+# way (windows, norm). Two parts, added in quadrature: (1) timing: once one clock is fitted, a record's events
+# can still sit RELATIVE_TIMING = 13 ms off the others (the spread of the three records' arrival-based origins
+# above), so Zhou's own record displaced by 13 ms (early or late, the larger error); (2) amplitude: the two
+# independent digitisations of this experiment's 0.160 m pressure sensor (Zhou et al. 1999 by OpenMPS;
+# Buchner 2002 P1 by TrixiParticles) differ by 0.0408 rho g H RMS after their best alignment, 7.9 % of the P2
+# record's own RMS over its window; the heights, digitised by the same hands from the same paper, are given
+# the same 7.9 % of theirs. tests/test_dambreak.py recomputes every number here from the data.
+RELATIVE_TIMING = 0.013
+TIMING_ERRORS = {"H1": 0.0162, "H2": 0.0142, "P2": 0.0402}
+RECORD_RMS = {"H1": 0.3745, "H2": 0.2348, "P2": 0.5164}
+DIGITISATION_SPREAD_P2 = 0.0408
+DIGITISATION_REL = DIGITISATION_SPREAD_P2 / RECORD_RMS["P2"]
+BARS = {k: round(math.hypot(TIMING_ERRORS[k], DIGITISATION_REL * RECORD_RMS[k]), 3) for k in TIMING_ERRORS}
+# Yardstick, not a bar: the Fluent VoF run (Abdolmaleki et al. 2004, digitised beside Zhou's data) scored
+# exactly as a run is (common bounded clock, windows, norm).
+VOF_ERRORS = {"H1": 0.126, "H2": 0.058, "P2": 0.262}
+# The surge front: Martin & Moyce's square-column series scaled by the column width, only indicative for
+# H/W = 1/2 (references.data.martin_moyce_front_dimensional); its bar, 0.3 H, is that scaling's own spread
+# (their n^2 = 2 column reaches each position at 0.92-1.06 times the time of this series, about 0.3 H of
+# travel at the front's speed).
+FRONT_BAR = 0.3
+
+_BAR_SOURCE = ("the reference's own uncertainty, as the error of a prediction right up to it: Zhou's record "
+               "displaced by the {tau:g} ms spread of the three records' origins on their common clock ({te:g} "
+               "{u}), in quadrature with {rel:.1f} % of the record's RMS ({amp:.4f} {u}), the spread of two "
+               "independent digitisations of the wall pressure (Zhou 1999 by OpenMPS, Buchner 2002 by "
+               "TrixiParticles: {spread:g} rho g H). Yardstick, not the bar: the Fluent VoF run (Abdolmaleki "
+               "et al. 2004) scored the same way: {vof:g} {u}")
+_NO_ORDER = ("no order expected: a single-phase model against an experiment (no air, a real gate, a 3-D "
+             "tank): the error is dominated by the model, not by dx")
+
+
+def _zhou_spec(name, where, unit_word, scale_word):
+    source = _BAR_SOURCE.format(tau=RELATIVE_TIMING * 1e3, te=TIMING_ERRORS[name], u=scale_word,
+                                rel=100 * DIGITISATION_REL, amp=DIGITISATION_REL * RECORD_RMS[name],
+                                spread=DIGITISATION_SPREAD_P2, vof=VOF_ERRORS[name])
+    return MetricSpec(f"{name}_error", "", f"RMS {unit_word} error at {where} / {scale_word}, on Zhou's clock "
+                      "(one bounded shift for H1, H2 and P2)", tolerance=BARS[name], source=source,
+                      expected_order=None, order_source=_NO_ORDER)
+
+
+DAMBREAK_METRICS = (
+    _zhou_spec("H1", "x = 2.725 m (wetted length of the wire)", "water height", "H"),
+    _zhou_spec("H2", "x = 2.228 m (wetted length of the wire)", "water height", "H"),
+    _zhou_spec("P2", "the wall sensor (0.160 m, 90 mm)", "wall pressure", "(rho g H)"),
+    MetricSpec("H1_top_error", "", "RMS error of the top of the water at x = 2.725 m / H (same clock)",
+               source="reported: the top of the water on the gauge line reads an overturning jet with air under "
+                      "it as full depth, which Zhou's resistance wire does not; shown beside the scored wetted "
+                      "length", order_source=_NO_ORDER),
+    MetricSpec("H2_top_error", "", "RMS error of the top of the water at x = 2.228 m / H (same clock)",
+               source="reported: as H1_top_error, the top of the water rather than the wire's wetted length",
+               order_source=_NO_ORDER),
+    MetricSpec("clock_shift", "s", f"fitted shift of Zhou's clock minus the release origin {CLOCK_ORIGIN:g} s "
+               f"(bounded to +-{CLOCK_BOUND:g} s)",
+               source="reported: the fitted clock is a nuisance parameter, bounded by the release's own "
+                      "uncertainty on Zhou's clock; a run timed outside the bound shows in H1, H2 and P2",
+               order_source="no order expected: a timing offset against an experiment"),
+    MetricSpec("front_error", "", "RMS surge-front position error / H against Martin & Moyce, up to the wall",
+               tolerance=FRONT_BAR,
+               source="Martin & Moyce's square-column front scaled by the column width is indicative only for "
+                      "H/W = 1/2: their n^2 = 2 column reaches each position at 0.92-1.06 times this series' "
+                      "time, about 0.3 H of travel (references.data.martin_moyce_front_dimensional)",
+               order_source="no order expected: an experiment of another column, rescaled"),
+)
+
+
+def gauge_probes(dx):
+    """Zhou's instruments: wire gauges H1 and H2 (wetted length, scored) with the top of the water on the same
+    lines beside them (H1_top, H2_top, reported), the wall sensor P2, and the surge front."""
+    probes = [WireGauge(name, x, 0.0, TANK_HEIGHT, 0.1 * dx) for name, x in GAUGES.items()]
+    probes += [WaveGauge(f"{name}_top", x, 0.0, TANK_HEIGHT, 0.1 * dx) for name, x in GAUGES.items()]
+    return probes + [WallSensor("P2", "right", SENSOR_CENTRE, SENSOR_DIAMETER), FrontPosition("front", dx)]
 
 
 def _dambreak_case():
@@ -40,7 +140,7 @@ def _dambreak_case():
         Parameter("column_width", 1.2, "m", "initial water column width L", low=0.0, high=TANK_LENGTH),
         # Rusanov with artificial viscosity, the scheme the thesis keeps (chapter 3): without viscosity the
         # wall pressure of a coarse run is dominated by acoustic noise
-        *scheme_parameters(dx=0.03, cfl=1.0, t_end=2.0, viscosity=0.02),
+        *scheme_parameters(dx=0.03, cfl=1.0, t_end=T_END, viscosity=0.02),
     )
     return DamBreakCase(
         name="dambreak",
@@ -52,13 +152,67 @@ def _dambreak_case():
             "default": [{"dx": 0.024}, {"dx": 0.016}, {"dx": 0.012}],
             "paper": [{"dx": 0.012}],
         },
-        metrics=(
-            MetricSpec("H1_error", "", "RMS water height error at x = 2.725 m / H (aligned)"),
-            MetricSpec("H2_error", "", "RMS water height error at x = 2.228 m / H (aligned)"),
-            MetricSpec("P2_error", "", "RMS wall pressure error / (rho g H) (aligned)"),
-            MetricSpec("front_error", "", "RMS surge-front position error / H against Martin & Moyce"),
-        ),
+        metrics=DAMBREAK_METRICS,
     )
+
+
+def zhou_records(H):
+    """{probe: (Zhou's series, scale, arrival level)} for a column of height H."""
+    from references.data import load_zhou_dambreak
+    zhou = load_zhou_dambreak()
+    return {"H1": (zhou.h1, H, 0.05 * H), "H2": (zhou.h2, H, 0.05 * H),
+            "P2": (zhou.p2, RHO * G * H, 0.2 * RHO * G * H)}
+
+
+def zhou_windows(records, t_end):
+    """{probe: (t0, t1)} on Zhou's clock: from 0.1 s before the water reaches the instrument to WINDOW s after,
+    cut where a run of duration t_end stops covering it at every admissible shift; None where less than
+    MIN_WINDOW of it is left."""
+    out = {}
+    for name, (series, _, level) in records.items():
+        arrival = align_by_threshold(series.t, series.values, level)
+        t1 = min(arrival + WINDOW, t_end + CLOCK_ORIGIN - CLOCK_BOUND)
+        out[name] = (arrival - 0.1, t1) if t1 - arrival >= MIN_WINDOW else None
+    return out
+
+
+def fit_clock(t, sims, records, windows):
+    """One shift of Zhou's clock (t_run + shift = t_zhou) for all records together, within CLOCK_BOUND of
+    CLOCK_ORIGIN, minimising the sum over the records of (RMS error / its bar)^2, each record weighted by its
+    own uncertainty (unweighted, P2's large errors would set the clock for all three); (shift, {probe:
+    Errors})."""
+    def errors(shift):
+        return {k: series_errors(t[k], sims[k], records[k][0].t, records[k][0].values, window=windows[k],
+                                 shift=shift, scale=records[k][1]) for k in sims}
+
+    def cost(shift):
+        try:
+            return sum((e.l2 / BARS[k]) ** 2 for k, e in errors(shift).items())
+        except ValueError:   # fewer than 2 samples overlap a window at this shift
+            return math.inf
+
+    lo, hi = CLOCK_ORIGIN - CLOCK_BOUND, CLOCK_ORIGIN + CLOCK_BOUND
+    grid = np.linspace(lo, hi, 201)
+    costs = np.array([cost(x) for x in grid])
+    k = int(np.argmin(costs))
+    step = grid[1] - grid[0]
+    res = minimize_scalar(cost, bounds=(max(lo, grid[k] - step), min(hi, grid[k] + step)), method="bounded",
+                          options={"xatol": 1e-6})
+    best = float(res.x) if res.fun <= costs[k] else float(grid[k])
+    return best, errors(best)
+
+
+def _probe(result, name):
+    series = result.probes[name]
+    return series.time, np.nan_to_num(np.asarray(series.values, float).reshape(series.time.size, -1)[:, 0], nan=0.0)
+
+
+def front_reference(H, L, t_end):
+    """Martin & Moyce's front (t s, x m), width-scaled, up to the wall and to t_end."""
+    from references.data import martin_moyce_front_dimensional
+    t_mm, x_mm = martin_moyce_front_dimensional(H, L)
+    keep = (t_mm <= t_end) & (x_mm < TANK_LENGTH)
+    return t_mm[keep], x_mm[keep]
 
 
 class DamBreakCase(Case):
@@ -83,90 +237,156 @@ class DamBreakCase(Case):
         particles = Particles.lattice(np.arange(0.5 * dx, L, dx), np.arange(0.5 * dx, H, dx), dx,
                                       lambda x, y: column.density(y))
         walls = box_walls(0.0, TANK_LENGTH, 0.0, TANK_HEIGHT)
-        probes = [WaveGauge(name, x, 0.0, TANK_HEIGHT, 0.1 * dx) for name, x in GAUGES.items()]
-        probes += [WallSensor("P2", "right", SENSOR_CENTRE, SENSOR_DIAMETER), FrontPosition("front", dx)]
         return Scene(name=self.name, particles=particles, eos=eos, dx=dx, t_end=params["t_end"],
                      domain=(-0.2, TANK_LENGTH + 0.2, -0.2, 3.0 * TANK_HEIGHT), walls=walls, gravity=(0.0, -G),
-                     scheme=scheme_from(params), probes=probes, snapshot_times=snapshot_times(params), output_interval=0.005,
+                     scheme=scheme_from(params), probes=gauge_probes(dx), snapshot_times=snapshot_times(params), output_interval=0.005,
                      metadata={"tank": [TANK_LENGTH, TANK_HEIGHT], "gauges": GAUGES,
                                "sensor": {"wall": "right", "centre": SENSOR_CENTRE, "diameter": SENSOR_DIAMETER}})
 
-    def score(self, result):
-        from references.data import load_zhou_dambreak, martin_moyce_front_dimensional
+    # ------------------------------------------------------------------------------------------- scoring
+    def _zhou_column(self, params):
+        return (math.isclose(params["column_height"], ZHOU_COLUMN[0], rel_tol=1e-9)
+                and math.isclose(params["column_width"], ZHOU_COLUMN[1], rel_tol=1e-9))
 
+    def clock(self, result):
+        """(shift, {probe: Errors}, windows) of Zhou's common clock for this result, or (None, why, None)."""
+        params = result.parameters
+        if not self._zhou_column(params):
+            return None, (f"Zhou's records are of the column H = {ZHOU_COLUMN[0]:g} m, L = {ZHOU_COLUMN[1]:g} "
+                          f"m, not {params['column_height']:g} x {params['column_width']:g} m"), None
+        records = zhou_records(params["column_height"])
+        windows = zhou_windows(records, params["t_end"])
+        if any(w is None for w in windows.values()):
+            return None, (f"t_end = {params['t_end']:g} s ends before {MIN_WINDOW:g} s of each record's window "
+                          f"is simulated (the full windows need t_end >= {T_END:g} s)"), None
+        t, sims = {}, {}
+        for name in records:
+            t[name], sims[name] = _probe(result, name)
+        shift, errors = fit_clock(t, sims, records, windows)
+        return shift, errors, windows
+
+    def score(self, result):
         params = result.parameters
         H, L = params["column_height"], params["column_width"]
-        zhou = load_zhou_dambreak()
         metrics = []
-        for name, series, scale, level in (("H1", zhou.h1, H, 0.05 * H), ("H2", zhou.h2, H, 0.05 * H),
-                                           ("P2", zhou.p2, 1000.0 * G * H, 0.2 * 1000.0 * G * H)):
-            t = result.probes[name].time
-            sim = np.nan_to_num(result.probes[name].values[:, 0], nan=0.0)
-            metrics.append(_aligned_metric(name, t, sim, series.t, series.values, scale, level,
-                                           tolerance=TOLERANCES[name]))
-        t_mm, x_mm = martin_moyce_front_dimensional(H, L)
-        front = result.probes["front"]
-        keep = t_mm <= front.time[-1]
-        if keep.sum() >= 2:
-            err = series_errors(front.time, front.values[:, 0], t_mm[keep], x_mm[keep], scale=H)
-            metrics.append(Metric("front_error", err.l2, 0.0, err.l2, TOLERANCES["front"],
-                                  description="RMS front position error / H against Martin & Moyce (1952)"))
+        shift, errors, windows = self.clock(result)
+        tops = ("H1_top_error", "H2_top_error")
+        if shift is None:
+            metrics += [self.not_scored(n, errors) for n in ("H1_error", "H2_error", "P2_error", *tops,
+                                                              "clock_shift")]
+        else:
+            records = zhou_records(H)
+            units = {"H1": "H", "H2": "H", "P2": "rho g H"}
+            for name in ("H1", "H2", "P2"):
+                w, e = windows[name], errors[name].l2
+                full = w[1] - w[0] >= WINDOW + 0.1 - 1e-9
+                metrics.append(self.metric(
+                    f"{name}_error", params, e, 0.0, e,
+                    description=(f"RMS error / {units[name]} over Zhou's t = {w[0]:.3f}-{w[1]:.3f} s "
+                                 f"({'the full' if full else 'a shortened'} window, {w[0] - shift:.3f}-"
+                                 f"{w[1] - shift:.3f} s after the release), clock shift {shift:.3f} s; "
+                                 f"the VoF yardstick scores {VOF_ERRORS[name]:g}")))
+            for name, top in zip(("H1", "H2"), tops):
+                if f"{name}_top" not in result.probes:
+                    metrics.append(self.not_scored(top, f"the result has no probe {name}_top"))
+                    continue
+                t, sim = _probe(result, f"{name}_top")
+                series, scale, _ = records[name]
+                e = series_errors(t, sim, series.t, series.values, window=windows[name], shift=shift,
+                                  scale=scale).l2
+                metrics.append(self.metric(top, params, e, 0.0, e,
+                                           description=f"RMS top-of-water error / H at {name}, clock shift "
+                                                       f"{shift:.3f} s (reported beside the wire's {name}_error)"))
+            offset = shift - CLOCK_ORIGIN
+            metrics.append(self.metric("clock_shift", params, offset, 0.0, abs(offset),
+                                       description=f"Zhou's clock = run clock + {shift:.4f} s: {offset * 1e3:+.1f} "
+                                                   f"ms from the release origin {CLOCK_ORIGIN:g} s (bound "
+                                                   f"+-{CLOCK_BOUND * 1e3:.0f} ms)"))
+        metrics.append(self._front_metric(result))
         return metrics
 
+    def _front_metric(self, result):
+        params = result.parameters
+        H, L = params["column_height"], params["column_width"]
+        front = result.probes["front"]
+        try:
+            t_mm, x_mm = front_reference(H, L, front.time[-1])
+        except ValueError as err:   # too shallow a column for the width scaling
+            return self.not_scored("front_error", str(err))
+        if t_mm.size < 2:
+            return self.not_scored("front_error", "the run ends before two of Martin & Moyce's positions")
+        _, x = _probe(result, "front")
+        e = series_errors(front.time, x, t_mm, x_mm, scale=H).l2
+        return self.metric("front_error", params, e, 0.0, e,
+                           description=f"RMS front position error / H against Martin & Moyce's {t_mm.size} "
+                                       f"positions before the wall (t <= {t_mm[-1]:.3f} s)")
+
     def reference_curves(self, result):
-        """Zhou's series on the simulation's clock (shifted as the scores shift them) for the plots."""
-        from references.data import load_zhou_dambreak, martin_moyce_front_dimensional
+        """Zhou's series on the run's clock (shifted as the scores shift them) for the plots."""
         params = result.parameters
         H = params["column_height"]
-        zhou = load_zhou_dambreak()
         curves = {}
-        for name, series, scale, level in (("H1", zhou.h1, H, 0.05 * H), ("H2", zhou.h2, H, 0.05 * H),
-                                           ("P2", zhou.p2, 1000.0 * G * H, 0.2 * 1000.0 * G * H)):
-            t = result.probes[name].time
-            sim = np.nan_to_num(result.probes[name].values[:, 0], nan=0.0)
-            shift = _best_shift(t, sim, series.t, series.values, scale, level)
-            if math.isfinite(shift):
-                curves[name] = [(series.t - shift, series.values, "Zhou et al. (1999), aligned")]
-        t_mm, x_mm = martin_moyce_front_dimensional(H, params["column_width"])
-        curves["front"] = [(t_mm, x_mm, "Martin & Moyce (1952), width scaling")]
+        shift, _, _ = self.clock(result)
+        if shift is not None:
+            for name, (series, _, _) in zhou_records(H).items():
+                curves[name] = [(series.t - shift, series.values, "Zhou et al. (1999), on the fitted clock")]
+                if name in GAUGES:
+                    curves[f"{name}_top"] = curves[name]
+        try:
+            t_mm, x_mm = front_reference(H, params["column_width"], params["t_end"])
+            curves["front"] = [(t_mm, x_mm, "Martin & Moyce (1952), width scaling")]
+        except ValueError:
+            pass
         return curves
 
+    # ------------------------------------------------------------------------------------ falsification
+    def _times(self, params):
+        return np.arange(0.0, params["t_end"] + 1e-9, 0.005)
 
-# Yardstick: the published VoF simulation of this experiment (Abdolmaleki et al. 2004, digitised beside
-# Zhou's data), scored exactly as an SPH run is (same alignment, window and norm). Its errors, recomputed from
-# the data by tests/test_dambreak.py, are H1 0.125 H, H2 0.053 H and P2 0.262 rho g H. A ci-resolution SPH
-# run passes when it is no more than 1.5 times as far from the experiment as that VoF run. The front's
-# reference is Martin & Moyce's square-column series scaled by the column width, only indicative for
-# H/W = 1/2 (references.data.load_martin_moyce_front): its bar, 0.3 H, is that scaling's own spread.
-VOF_ERRORS = {"H1": 0.125, "H2": 0.053, "P2": 0.262}
-TOLERANCES = {**{k: round(1.5 * v, 3) for k, v in VOF_ERRORS.items()}, "front": 0.3}
+    def reference_series(self, params):
+        """Zhou's records and Martin & Moyce's front on a run's clock (release at 0): {probe: values}."""
+        t = self._times(params)
+        H, L = params["column_height"], params["column_width"]
+        out = {}
+        for name, (series, _, _) in zhou_records(H).items():
+            out[name] = np.interp(t + CLOCK_ORIGIN, series.t, series.values, left=0.0, right=series.values[-1])
+        t_mm, x_mm = front_reference(H, L, math.inf)
+        out["front"] = np.minimum(np.interp(t, np.concatenate(([0.0], t_mm)), np.concatenate(([L], x_mm))),
+                                  TANK_LENGTH)
+        return out
 
+    def synthetic(self, params, series, diagnostics=None):
+        """A result whose probes hold ``series`` ({probe: values on the run's clock}); the tops copy H1, H2."""
+        t = self._times(params)
+        units = {"H1": "m", "H2": "m", "P2": "Pa", "front": "m"}
+        probes = {k: Series(k, t, np.asarray(v, float)[:, None], columns=[k], unit=units[k]) for k, v in series.items()}
+        for name in GAUGES:
+            probes[f"{name}_top"] = Series(f"{name}_top", t, probes[name].values.copy(), columns=[f"{name}_top"],
+                                           unit="m")
+        return synthetic_result(self, params, probes=probes, diagnostics=diagnostics or {}, t_reached=params["t_end"])
 
-def _alignment(t, sim, t_ref, ref, scale, level):
-    """Clock shift (t_sim + shift = t_ref) and errors: a first guess from the arrival of the water, then
-    least squares within +-SEARCH over a window after arrival. None when the water never arrives."""
-    arrival_sim = align_by_threshold(t, sim, level)
-    arrival_ref = align_by_threshold(t_ref, ref, level)
-    if not (math.isfinite(arrival_sim) and math.isfinite(arrival_ref)):
-        return None
-    guess = arrival_ref - arrival_sim
-    window = (arrival_ref - 0.1, min(arrival_ref + WINDOW, t[-1] + guess - SEARCH))
-    return align_time(t, sim, t_ref, ref, (guess - SEARCH, guess + SEARCH), window=window, scale=scale)
+    def null_series(self, params):
+        """[(label, {probe: values})]: the standard nulls of every record at once (each against its own
+        arrival), the front's from the release."""
+        ref = self.reference_series(params)
+        t = self._times(params)
+        arrivals = {name: align_by_threshold(series.t, series.values, level) - CLOCK_ORIGIN
+                    for name, (series, _, level) in zhou_records(params["column_height"]).items()}
+        arrivals["front"] = 0.0
+        per_probe = {k: time_series_nulls(t, ref[k], arrivals[k], DELAY) for k in ref}
+        labels = list(per_probe["front"])
+        return [(label, {k: per_probe[k][label] for k in ref}) for label in labels]
 
+    def null_predictions(self, params):
+        barred = ("H1_error", "H2_error", "P2_error", "front_error")
+        return [NullPrediction(f"{label} (H1, H2, P2 and front)", self.synthetic(params, series), barred)
+                for label, series in self.null_series(params)]
 
-def _best_shift(t, sim, t_ref, ref, scale, level):
-    best = _alignment(t, sim, t_ref, ref, scale, level)
-    return math.nan if best is None else best.shift
-
-
-def _aligned_metric(name, t, sim, t_ref, ref, scale, level, tolerance):
-    """RMS error / scale after aligning the reference clock (see ``_alignment``)."""
-    best = _alignment(t, sim, t_ref, ref, scale, level)
-    if best is None:
-        return Metric(f"{name}_error", math.nan, None, math.nan, tolerance,
-                      description=f"{name}: the water never reached the probe (or the reference)")
-    return Metric(f"{name}_error", best.errors.l2, 0.0, best.errors.l2, tolerance,
-                  description=f"RMS error / scale at {name} after a clock shift of {best.shift:.3f} s")
+    def reference_prediction(self, params):
+        """Zhou's records on the release clock and Martin & Moyce's front, written as probes."""
+        barred = tuple(m.name for m in self.metrics if m.bar(params) is not None)
+        return NullPrediction("Zhou et al. and Martin & Moyce written as probes",
+                              self.synthetic(params, self.reference_series(params)), barred, expect="pass")
 
 
 DAMBREAK = _dambreak_case()

@@ -8,8 +8,10 @@ left at the right wall when dx does not divide the tank) at the hydrostatic dens
 
 Variants, each a parameter: ``interface`` none (the thesis's Rusanov model), cohesion or chen (Chen et al.);
 ``top`` closed (the thesis's choice) or open; ``kernel`` gaussian or wendland. Scores: the single-phase case's
-against Zhou's heights and wall pressure and Martin & Moyce's front, on the water only; the total energy
-(kinetic + potential + internal, both phases) must not grow; its loss at t_end is reported. Plots: the
+against Zhou's heights (wire gauges: the wetted length) and wall pressure on one bounded clock, and Martin &
+Moyce's front, on the water only, with dambreak's bars, windows and sources (the same declarations); the total
+energy (kinetic + potential + internal, both phases) must not grow by more than 1 % of the released energy
+(a derivation, see ENERGY_GAIN_BAR); its loss at t_end is reported (no reference for it exists). Plots: the
 interface at t sqrt(g/H) = 1.65, 4.8 and 7.36 and the energy against time.
 """
 
@@ -19,12 +21,12 @@ import math
 
 import numpy as np
 
-from ..probes import FrontPosition, WallSensor, WaveGauge
 from ..scene import Particles, Scene
-from ..scoring import Metric
+from ..falsify import NullPrediction
+from ..result import Series
 from ..walls import box_walls
-from .base import REPORTED, CaseError, MetricSpec, Parameter, snapshot_times
-from .dambreak import DAMBREAK, GAUGES, SENSOR_CENTRE, SENSOR_DIAMETER, TANK_HEIGHT, TANK_LENGTH, DamBreakCase
+from .base import CaseError, MetricSpec, Parameter, snapshot_times
+from .dambreak import DAMBREAK, GAUGES, T_END, gauge_probes, SENSOR_CENTRE, SENSOR_DIAMETER, TANK_HEIGHT, TANK_LENGTH, DamBreakCase
 from .twophase import (AIR, WATER, air_water_phases, describe_sound_speeds, lattice, rest_densities,
                        shared_scheme_parameters, two_phase_parameters, two_phase_scheme)
 
@@ -39,7 +41,7 @@ def _dambreak2_case():
         Parameter("background_ratio", 28.5, "", "P0 / (rho_w g H), the same P0 in both phases (C&L: 28.5)",
                   low=1.0, high=10000.0),
         *two_phase_parameters(air_density=1.0, top="closed"),
-        *shared_scheme_parameters(dx=0.03, cfl=1.0, t_end=2.0, viscosity=0.0),
+        *shared_scheme_parameters(dx=0.03, cfl=1.0, t_end=T_END, viscosity=0.0),
     )
     H = 0.6
     return DamBreak2Case(
@@ -55,10 +57,38 @@ def _dambreak2_case():
         },
         metrics=(
             *DAMBREAK.metrics,
-            MetricSpec("energy_gain", "", "largest rise of the total energy above its start / released energy"),
-            MetricSpec("energy_loss", "", "total energy lost by t_end / released potential energy"),
+            MetricSpec("energy_gain", "", "largest rise of the total energy (kinetic + potential + internal, both "
+                       "phases) above its start / released potential energy", tolerance=ENERGY_GAIN_BAR,
+                       source=ENERGY_GAIN_SOURCE,
+                       order_source="no order expected: the rise is zero in exact arithmetic; what is left is "
+                                    "the time integration's error, not a discretisation error in dx"),
+            MetricSpec("energy_loss", "", "total energy lost by t_end / released potential energy",
+                       source="reported: the loss is the scheme's dissipation (Rusanov/density diffusion, "
+                              "viscosity, the Chen variant's re-initialisation) plus the physical loss of the "
+                              "breaking and the impacts, and no measurement of this experiment's energy exists "
+                              "to bar it against",
+                       order_source="no order expected: a physical loss (breaking, impact) plus numerical "
+                                    "dissipation, with no reference value"),
         ),
     )
+
+
+# energy_gain's bar, a derivation and a stated choice: in the tank, closed or with an open top but no inflow,
+# no force does net work on the fluid but gravity, which the potential energy holds, and every term the
+# scheme adds (Rusanov/density diffusion, artificial viscosity, re-initialisation) is dissipative: the total
+# cannot grow. RK4 cannot feed it either: its amplification on the imaginary axis is
+# |R(iy)|^2 = 1 - y^6/72 + y^8/576 <= 1 for |y| <= 2 sqrt(2), so every mode it resolves is damped. What is
+# left is the time integration's truncation error of the nonlinear flow and the energy's sampling at output
+# times, which we allow up to 1 % of the released energy (chosen: ten times the energy's own output-to-output
+# resolution at ci, where the released energy changes hands between kinetic and potential energy by about
+# 0.1 % per 5 ms output step early on, is larger than any integration error of a stable run). A larger rise is
+# energy the scheme creates.
+ENERGY_GAIN_BAR = 0.01
+ENERGY_GAIN_SOURCE = ("derivation: no force but gravity (held in the potential energy) works on the fluid in the "
+                      "tank and every added term dissipates, and RK4 damps every resolved mode "
+                      "(|R(iy)| <= 1 for |y| <= 2 sqrt 2), so the total cannot grow; the bar, 1 % of the released "
+                      "energy, is a chosen allowance for the time integration's truncation error of the nonlinear "
+                      "flow and the energy's sampling at outputs")
 
 
 class DamBreak2Case(DamBreakCase):
@@ -88,14 +118,12 @@ class DamBreak2Case(DamBreakCase):
         particles = Particles(x, y, np.zeros(x.size), np.zeros(x.size), rho, rho * dx * dx, phase)
         closed = params["top"] == "closed"
         walls = box_walls(0.0, TANK_LENGTH, 0.0, TANK_HEIGHT if closed else 2.0 * TANK_HEIGHT, top=closed)
-        probes = [WaveGauge(name, gx_, 0.0, TANK_HEIGHT, 0.1 * dx) for name, gx_ in GAUGES.items()]
-        probes += [WallSensor("P2", "right", SENSOR_CENTRE, SENSOR_DIAMETER), FrontPosition("front", dx)]
         t_scale = math.sqrt(H / G)
         shots = tuple(t * t_scale for t in INTERFACE_TIMES if t * t_scale <= params["t_end"] + 1e-12)
         shots = tuple(sorted(set(shots + snapshot_times(params))))
         return Scene(name=self.name, particles=particles, eos=phases[0].eos, dx=dx, t_end=params["t_end"],
                      domain=(-0.2, TANK_LENGTH + 0.2, -0.2, 3.0 * TANK_HEIGHT), walls=walls, gravity=(0.0, -G),
-                     scheme=two_phase_scheme(params), probes=probes, snapshot_times=shots, output_interval=0.005,
+                     scheme=two_phase_scheme(params), probes=gauge_probes(dx), snapshot_times=shots, output_interval=0.005,
                      phases=phases,
                      metadata={"case": self.name, **describe_sound_speeds(phases), "tank": [TANK_LENGTH, TANK_HEIGHT],
                                "gauges": GAUGES, "sensor": {"wall": "right", "centre": SENSOR_CENTRE,
@@ -109,18 +137,60 @@ class DamBreak2Case(DamBreakCase):
 
     def score(self, result):
         metrics = super().score(result)
+        params = result.parameters
         energy = result.diagnostics["energy"].column("total")
-        scale = self.released_energy(result.parameters)
+        scale = self.released_energy(params)
         gain = float(max(energy.max() - energy[0], 0.0) / scale)
         loss = float((energy[0] - energy[-1]) / scale)
-        metrics += [
-            # 1 % of the released energy: the time integration's own drift over a run (RK4 at CFL 1)
-            Metric("energy_gain", gain, 0.0, gain, 0.01,
-                   description="largest rise of kinetic + potential + internal energy above its start / released"),
-            Metric("energy_loss", loss, None, abs(loss), REPORTED,
-                   description="energy lost by t_end (diffusion, viscosity, re-initialisation) / released"),
+        return metrics + [
+            self.metric("energy_gain", params, gain, 0.0, gain),
+            self.metric("energy_loss", params, loss, None, abs(loss),
+                        description=f"energy lost by t = {result.diagnostics['energy'].time[-1]:.3f} s (diffusion, "
+                                    "viscosity, re-initialisation, breaking) / released"),
         ]
-        return metrics
+
+    # ------------------------------------------------------------------------------------ falsification
+    def _energy(self, params, total):
+        """An energy diagnostic whose total is ``total`` (values on the run's clock); the parts are nominal."""
+        t = self._times(params)
+        total = np.asarray(total, float)
+        values = np.column_stack((np.zeros_like(total), total, np.zeros_like(total), total))
+        return {"energy": Series("energy", t, values, columns=["kinetic", "potential", "internal", "total"],
+                                 unit="J/m")}
+
+    def _start_energy(self, params):
+        H, L = params["column_height"], params["column_width"]
+        return 1000.0 * G * H * L * 0.5 * H
+
+    def null_predictions(self, params):
+        t = self._times(params)
+        e0, released = self._start_energy(params), self.released_energy(params)
+        conserved = self._energy(params, np.full(t.size, e0))
+        nulls = [NullPrediction(n.label, self.synthetic(params, series, diagnostics=conserved), n.targets)
+                 for n, (_, series) in zip(super().null_predictions(params), self.null_series(params))]
+        # the exact rise is zero, so the nulls rise at the flow's own scale, the released energy
+        reference = self.reference_series(params)
+        arrival = float(np.interp(TANK_LENGTH - 1e-9, reference["front"], t))   # the front reaches the wall
+        for label, total in (
+                ("total energy growing by the released energy over the run", e0 + released * t / t[-1]),
+                ("total energy stepping up by 10 % of the released energy at the impact",
+                 e0 + 0.1 * released * (t >= arrival)),
+                ("total energy oscillating by 5 % of the released energy (period sqrt(H/g))",
+                 e0 + 0.05 * released * np.sin(2 * math.pi * t / math.sqrt(params["column_height"] / G)) ** 2),
+                ("total energy rising by 2 % of the released energy (twice the bar)",
+                 e0 + 0.02 * released * np.minimum(t / t[-1] * 2.0, 1.0))):
+            nulls.append(NullPrediction(label, self.synthetic(params, reference, diagnostics=self._energy(params, total)),
+                                        ("energy_gain",)))
+        return nulls
+
+    def reference_prediction(self, params):
+        """Zhou's records and Martin & Moyce's front as probes, the total energy decaying as a dissipative run's."""
+        t = self._times(params)
+        total = self._start_energy(params) - 0.3 * self.released_energy(params) * t / t[-1]
+        barred = tuple(m.name for m in self.metrics if m.bar(params) is not None)
+        return NullPrediction("Zhou et al. and Martin & Moyce as probes, energy decaying",
+                              self.synthetic(params, self.reference_series(params),
+                                             diagnostics=self._energy(params, total)), barred, expect="pass")
 
     def extra_plots(self, result, outdir, save):
         import matplotlib.pyplot as plt
