@@ -161,7 +161,10 @@ class MetricSpec:
     order_band: float = ORDER_BAND
 
     def __post_init__(self):
-        pass  # HARDEN-AT-END
+        if not self.source:
+            raise ValueError(f"metric {self.name!r}: a bar needs its source, a reported metric its reason")
+        if self.expected_order is not None and not self.order_source:
+            raise ValueError(f"metric {self.name!r}: an expected order needs its source")
 
     def bar(self, params) -> float | None:
         """The tolerance for a run with these resolved parameters (None: reported)."""
