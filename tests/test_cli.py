@@ -134,3 +134,37 @@ def test_a_foreign_checkpoint_is_one_line_not_a_traceback(tmp_path):
     code, _, err = run_cli("run", "hydrostatic", "--dx", "0.1", "--t-end", "0.05", "--out", str(out))
     assert code == EXIT_BAD_INPUT and "belongs to another scene" in err and "Traceback" not in err
     assert len(err.strip().splitlines()) == 1
+
+
+def test_describe_prints_every_bar_with_its_source(capsys):
+    from sphbench.cases import get_case
+    assert main(["describe", "hydrostatic2"]) == 0
+    out = capsys.readouterr().out
+    for spec in get_case("hydrostatic2").metrics:
+        assert spec.name in out and spec.source[:40] in out
+    assert "reported:" in out and "bar " in out
+
+
+def test_falsify_command_prints_every_null_and_exits_zero_when_all_fail(capsys):
+    assert main(["falsify", "hydrostatic"]) == 0
+    out = capsys.readouterr().out
+    assert "zero pressure" in out and "BAD" not in out
+    assert main(["falsify", "hydrostatic", "--json"]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    rows = summary["runs"][0]["rows"]
+    assert all(r["ok"] for r in rows) and {r["expect"] for r in rows} == {"fail", "pass"}
+
+
+def test_score_strict_exits_4_on_a_failed_bar(tmp_path):
+    """A hydrostatic result whose final densities are replaced by rho0 (zero pressure) fails its pressure bar:
+    the verdict is printed, and --strict turns it into exit status 4."""
+    import h5py
+    from sphbench.cli import EXIT_FAILED
+    out = tmp_path / "h.h5"
+    assert main(["run", "hydrostatic", "--dx", "0.1", "--t-end", "0.05", "--out", str(out), "--no-progress"]) == 0
+    assert main(["score", str(out), "--strict"]) == 0
+    with h5py.File(out, "r+") as f:
+        f["final_state/rho"][...] = 1000.0
+    code, stdout, _ = run_cli("score", str(out), "--strict")
+    assert code == EXIT_FAILED and "FAIL" in stdout and "pressure_error" in stdout
+    assert run_cli("score", str(out))[0] == 0   # without --strict a fail is a result, not an error

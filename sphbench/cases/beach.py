@@ -65,7 +65,7 @@ def _band_spec(record) -> MetricSpec:
     source = (f"the experiment's band [{record.low}, {record.high}] {record.unit} (references.kimmoun, "
               f"{record.source}: {record.note}); bar 0 on the distance outside the band / the value"
               if two_sided else
-              f"reported: only the bound {record.high} {record.unit} is written ({record.source}: {record.note}); "
+              f"only the bound {record.high} {record.unit} is written ({record.source}: {record.note}); "
               "zero, halved and flat records all lie under it, so it cannot discriminate")
     return MetricSpec(record.name, record.unit, f"{record.source}: {record.note}", 0.0 if two_sided else None,
                       source=source, expected_order=None, order_source=NO_ORDER)
@@ -116,12 +116,12 @@ def _beach_case():
                              "reported, the peaks are the model's known defect (the thesis's single-phase SPH has two)",
                       expected_order=None, order_source=NO_ORDER),
            MetricSpec("impact_type", "", "0 slosh, 1 flip-through, 2 air pocket, 3 aerated (experiment: 2)",
-                      source="reported: the type comes from this suite's heuristic classification of a particle "
+                      source="the type comes from this suite's heuristic classification of a particle "
                              "surface chain (sphbench.impact.classify_impact), never checked against the "
                              "experiment's images at any resolution; an ordinal code has no error scale",
                       expected_order=None, order_source=NO_ORDER),
            MetricSpec("onset", "s", "simulated time of the impact onset (thesis 8.88 / 8.953 s)",
-                      source="reported: 8.88 s (single phase) and 8.953 s (two phase) are the thesis's own SPH "
+                      source="8.88 s (single phase) and 8.953 s (two phase) are the thesis's own SPH "
                              "onsets, not measurements, and neither the thesis nor its digest states the "
                              "experiment's clock or how its paddle and pressure records were synchronised, so no "
                              "bar on the absolute time can be defended; every other score is on t - onset",

@@ -96,12 +96,12 @@ def _bubble_case():
                        expected_order=None, order_source="no order expected: the reference is exactly zero "
                                                          "(symmetry); the error is amplified round-off"),
             MetricSpec("mirror_distance", "", "mean distance to the nearest mirrored bubble particle / dx",
-                       source="reported, no bar: zero on the symmetric lattice, but the particles' "
+                       source="zero on the symmetric lattice, but the particles' "
                               "disorder puts a mirror image between lattice sites at a distance no derivation "
                               "bounds once the lattice has been stirred; the centroid's offset is the barred "
                               "symmetry check"),
             MetricSpec("rise", "", "(y_c(t_end) - y_c(0)) / R",
-                       source="reported, no bar: past the potential-flow start (barred as start_acceleration "
+                       source="past the potential-flow start (barred as start_acceleration "
                               "over t sqrt(g/R) <= 0.6) no reference rise exists: the thesis and Grenier et al. "
                               "show shapes without printed positions"),
         ),

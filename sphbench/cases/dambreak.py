@@ -106,15 +106,15 @@ DAMBREAK_METRICS = (
     _zhou_spec("H2", "x = 2.228 m (wetted length of the wire)", "water height", "H"),
     _zhou_spec("P2", "the wall sensor (0.160 m, 90 mm)", "wall pressure", "(rho g H)"),
     MetricSpec("H1_top_error", "", "RMS error of the top of the water at x = 2.725 m / H (same clock)",
-               source="reported: the top of the water on the gauge line reads an overturning jet with air under "
+               source="the top of the water on the gauge line reads an overturning jet with air under "
                       "it as full depth, which Zhou's resistance wire does not; shown beside the scored wetted "
                       "length", order_source=_NO_ORDER),
     MetricSpec("H2_top_error", "", "RMS error of the top of the water at x = 2.228 m / H (same clock)",
-               source="reported: as H1_top_error, the top of the water rather than the wire's wetted length",
+               source="as H1_top_error, the top of the water rather than the wire's wetted length",
                order_source=_NO_ORDER),
     MetricSpec("clock_shift", "s", f"fitted shift of Zhou's clock minus the release origin {CLOCK_ORIGIN:g} s "
                f"(bounded to +-{CLOCK_BOUND:g} s)",
-               source="reported: the fitted clock is a nuisance parameter, bounded by the release's own "
+               source="the fitted clock is a nuisance parameter, bounded by the release's own "
                       "uncertainty on Zhou's clock; a run timed outside the bound shows in H1, H2 and P2",
                order_source="no order expected: a timing offset against an experiment"),
     MetricSpec("front_error", "", "RMS surge-front position error / H against Martin & Moyce, up to the wall",

@@ -63,7 +63,7 @@ def _dambreak2_case():
                        order_source="no order expected: the rise is zero in exact arithmetic; what is left is "
                                     "the time integration's error, not a discretisation error in dx"),
             MetricSpec("energy_loss", "", "total energy lost by t_end / released potential energy",
-                       source="reported: the loss is the scheme's dissipation (Rusanov/density diffusion, "
+                       source="the loss is the scheme's dissipation (Rusanov/density diffusion, "
                               "viscosity, the Chen variant's re-initialisation) plus the physical loss of the "
                               "breaking and the impacts, and no measurement of this experiment's energy exists "
                               "to bar it against",

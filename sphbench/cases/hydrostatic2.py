@@ -105,7 +105,7 @@ def _hydrostatic2_case():
                        expected_order=1.5, order_source="the bound's order: a distortion of order eps over a "
                                                         "share of order eps of the particles, in RMS"),
             MetricSpec("air_pressure_error", "", "RMS(P - P_exact) / (rho_w g H_w) over the air",
-                       source="reported, no bar: in water units the air's whole hydrostatic range, rho_air g "
+                       source="in water units the air's whole hydrostatic range, rho_air g "
                               "H_air = 12.66 Pa, is 0.0013 rho_w g H_w, so any bar the water's derivation "
                               "gives (0.030 at dx 0.05 m, 23 times that range) cannot tell the air's pressure "
                               "from zero; the air is barred on its own scale (air_pressure_error_own_scale)"),
@@ -118,7 +118,7 @@ def _hydrostatic2_case():
                               "at dx 0.05 m) is a model error that this bar exposes, not one it allows",
                        expected_order=None, order_source=AIR_ORDER_SOURCE),
             MetricSpec("interface_gap", "", "(lowest air particle - highest water particle) / dx at t_end",
-                       source="reported, no bar: one spacing at rest, but the sigma = 1 form carries the "
+                       source="one spacing at rest, but the sigma = 1 form carries the "
                               "water's pressure across the interface and the air settles on that cushion a "
                               "few spacings up; no derivation fixes how far"),
             MetricSpec("interface_speed", "", "max speed within 3 eps of the interface / sqrt(g H_w)",

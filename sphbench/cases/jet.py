@@ -166,7 +166,7 @@ def _jet_case():
                               "thicknesses at other angles)",
                        expected_order=1.0, order_source=FIRST_ORDER),
             MetricSpec("wall_pressure_max", "", "max |P/(rho u0^2) minus Wu's| over the wetted wall, / Wu's peak",
-                       source="reported: the largest local error sits at the wall-symmetry corner and on the "
+                       source="the largest local error sits at the wall-symmetry corner and on the "
                               "acoustic ringing, which the mean over the window does not remove; it does not "
                               "converge (order 0.1 from dx 0.05 to 0.03 m) and no derivation bounds it",
                        order_source="no order expected: the corner's kernel truncation and the ringing at "
@@ -194,19 +194,19 @@ def _jet_case():
                        expected_order=1.0,
                        order_source="first order: the flagged layer's depth is proportional to dx"),
             MetricSpec("self_similarity", "", "spread of P/(rho u0^2)(y/S) between t = 0.5, 0.75, 1 t_end",
-                       source="reported: the exact flow has no spread, but the instantaneous profiles carry the "
+                       source="the exact flow has no spread, but the instantaneous profiles carry the "
                               "acoustic ringing of weak compressibility (of the order of the peak at ci "
                               "resolution), whose size no derivation bounds",
                        order_source="no order expected: the ringing is set by c0 and its damping by the "
                                     "dx-dependent diffusion, not by dx alone"),
             MetricSpec("energy_dissipation", "", "energy lost to viscosity and diffusion, / impact energy",
-                       source="reported: the thesis prints no dissipation for this layout (only 0.05 % of E(0) "
+                       source="the thesis prints no dissipation for this layout (only 0.05 % of E(0) "
                               "for its 150 m^2 jet with viscosity), and no derivation gives its size",
                        expected_order=1.0,
                        order_source="first order: Rusanov's flux and the artificial viscosity dissipate in "
                                     "proportion to eps"),
             MetricSpec("energy_budget_residual", "", "closure of E(t) - E(0) against the budgeted work",
-                       source="reported: the residual is RK4's local error in the work integrals (constants from "
+                       source="the residual is RK4's local error in the work integrals (constants from "
                               "fifth time derivatives nobody knows) plus the non-smooth events of ghosts "
                               "appearing and leaving; no derivation bounds it",
                        order_source="no order expected: ghost events, not dx, set the residual"),

@@ -173,7 +173,7 @@ def _soliton_case():
                                     "3.3 at ci) to that of the wave the SPH piston makes, about 1.4 % above the "
                                     "target, so its error against the reference changes sign on the ladder"),
             MetricSpec("reflection_loss", "", "reflected crest / incident crest - 1 at the last gauge",
-                       source="reported: the thesis's -5.6 % is its own SPH, not a reference; the exact "
+                       source="the thesis's -5.6 % is its own SPH, not a reference; the exact "
                               "collision's reflected wave is not computed at the gauge here",
                        expected_order=None, order_source="no order expected: reported, no reference"),
             MetricSpec("wall_pressure_max", "Pa", "maximum pressure at the wall's probe (0.5 dx above the "
