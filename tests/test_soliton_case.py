@@ -116,3 +116,48 @@ def test_fully_nonlinear_foot_pressure_lies_under_the_hydrostatic_run_up():
     assert r.foot_pressure[0] == pytest.approx(1.0, abs=1e-9)
     assert 1.0 + 0.9 * r.runup < r.foot_pressure_max < 1.0 + r.runup
     assert abs(r.foot_pressure_max - r.foot_pressure.max()) < 1e-4   # Richardson against the fine run
+
+
+def test_crest_scores_are_read_where_the_wall_reflection_leaves_them_alone():
+    """At a/h = 0.1 the wave is long (1/k = 0.37 m) and its reflection from the wall of the 2.5 m flume reaches
+    the 2 m gauge while the incident crest passes it: the theory's own record (target plus mirror image) then
+    misses the crest bars there (+1.7 % of a against a 0.55 % bar, 0.17 a RMS against 0.020). The crest scores
+    move to the 1.5 m gauge, where the reflection moves them by under a quarter of each bar, and the theory
+    written as a run passes every bar there; at the thesis's a/h = 0.25 the 2 m gauge is still the one scored."""
+    from sphbench.cases.soliton import _reflection_effect, _scored_gauges, _x_ref, first_order_accuracy
+    from sphbench.falsify import MIN_NULLS, coverage, falsify
+    case = get_case("soliton")
+    assert {"dx": 0.1 / 6, "amplitude_ratio": 0.1} in case.falsification_parameters()
+    params = case.resolve({"dx": 0.1 / 6, "amplitude_ratio": 0.1})
+    d_amp, _, d_l2 = _reflection_effect(0.1, 0.1, "first", 0.5)          # the 2 m gauge, 0.5 m from the wall
+    acc = first_order_accuracy(0.1)
+    assert d_amp == pytest.approx(0.0169, abs=5e-4) and d_amp > acc["amplitude"]
+    assert d_l2 == pytest.approx(0.174, abs=5e-3) and d_l2 > acc["l2"] + acc["amplitude"]
+    assert _scored_gauges(params) == [0.5, 1.0, 1.5] and _x_ref(params) == 1.5
+    assert _x_ref(case.resolve({"dx": 0.1 / 6})) == 2.0
+    rows = falsify(case, {"dx": 0.1 / 6, "amplitude_ratio": 0.1})
+    assert all(r["ok"] for r in rows), [r for r in rows if not r["ok"]]
+    passed = {r["metric"] for r in rows if r["expect"] == "pass"}
+    assert {"amplitude_error", "arrival_error", "elevation_l2", "amplitude_loss", "runup"} <= passed
+    assert min(coverage(case, rows, params).values()) >= MIN_NULLS
+
+
+def test_a_flume_too_short_for_the_wave_is_refused_and_a_short_run_not_scored():
+    """a/h = 0.02 on the 2.5 m flume leaves no two gauges clear of the reflection: refused, naming the flume
+    length that would do. A run whose t_end ends before a score's window leaves that score unscored, its bar
+    None (a/h = 0.05: the crest meets the wall at 4.39 s, after the default t_end of 4 s)."""
+    from sphbench.cases.base import CaseError
+    case = get_case("soliton")
+    with pytest.raises(CaseError, match=r"parameter 'flume_length' must be >= 3\.59 m") as err:
+        case.resolve({"amplitude_ratio": 0.02})
+    assert "\n" not in str(err.value)
+    case.resolve({"amplitude_ratio": 0.02, "flume_length": 3.59})
+    params = case.resolve({"amplitude_ratio": 0.05})
+    bars = {m.name: m.bar(params) for m in case.metrics}
+    assert bars["runup"] is None and bars["wall_pressure_max"] is None and bars["amplitude_error"] > 0
+    assert case.resolve({"amplitude_ratio": 0.05, "t_end": 5.0}) and \
+        case.spec("runup").bar(case.resolve({"amplitude_ratio": 0.05, "t_end": 5.0})) > 0
+    short = case.resolve({"t_end": 0.1, "amplitude_ratio": 0.1})
+    assert all(m.bar(short) is None for m in case.metrics)
+    null = case.null_predictions(short)[0].result
+    assert all(m.passed is None for m in case.evaluate(null))

@@ -14,6 +14,11 @@ waves (a/h <= 0.4; the foot pressure is rho (g h - d phi_bed/dt) there, the velo
 The bars are the theories' own accuracy (each metric's ``source``): Goring's law is first order, so the wave
 it makes is known only to the first-order theory's distance from the fully nonlinear wave at a/h (its celerity
 0.16 % too fast at a/h = 0.25, an amplitude uncertainty of 1.6 %), propagated into each score.
+Where the scores are read, over the whole declared range 0 < a/h <= 0.78: the crest scores (amplitude,
+arrival, profile, loss) at the gauges whose first-pass crest the wall's reflection leaves alone, i.e. moves by
+at most a quarter of each bar (``_scored_gauges``; the wave is long at small a/h, 1/k = h sqrt(4 h / (3 a)):
+on the 2.5 m flume the 2 m gauge is scored for a/h >= 0.25, the 1.5 m gauge below), the case refusing a flume
+that holds fewer than two; a score whose window the run's t_end does not reach is not scored (its bar None).
 The ``ci`` ladder shortens the flume to 2.5 m and resolves h with 6, 8 and 12 particles (the thesis: 40 on a
 5 m flume). Measured there (a/h = 0.25): the crest at 2 m is 4.1, 2.2 and 1.7 % above a (the excess converges
 towards about 1.4 %, with the exact-wave paddle too: a generation error of the SPH piston, not of Goring's
@@ -46,13 +51,95 @@ AMPLITUDE_SOURCE = ("derivation, the first-order theory's own accuracy: Goring's
                     "|dc/c|, is the theory's amplitude uncertainty (1.6 % at a/h = 0.25)")
 
 
+REFLECTION_SHARE = 0.25   # the most of a bar the wall's reflection may move a score by, at a scored gauge
+
+
 def _gauges(params):
     spacing, length = params["gauge_spacing"], params["flume_length"]
     return [spacing * k for k in range(1, int(length / spacing)) if spacing * k < length - 0.05]
 
 
+def _target(params):
+    from references.soliton import SolitaryWave
+    return SolitaryWave(params["amplitude_ratio"] * params["depth"], params["depth"], g=G,
+                        theory=params["wave_theory"])
+
+
+@lru_cache(maxsize=1024)
+def _reflection_effect(depth, eps, theory, wall_distance):
+    """What the wall's reflection does to the crest scores at a gauge ``wall_distance`` (m) from the wall, from
+    the theory: the target wave's mirror image about the wall (the reflected wave, to first order: what the
+    synthetic record and a run both carry) added to the target and scored as a run is, against the target
+    alone: (|d crest| / a, |d crest time| k c, RMS of the image / a over +-2/(k c) about the crest)."""
+    from references.soliton import SolitaryWave
+    wave = SolitaryWave(eps * depth, depth, g=G, theory=theory)
+    c, k, a = wave.celerity, wave.k, wave.a
+    tau = np.linspace(-2.0, 2.0, 801)                       # time from the crest at the gauge, in 1/(k c)
+    incident = wave.elevation(tau / k, 0.0)
+    image = wave.elevation(tau / k - 2.0 * wall_distance, 0.0)
+    j = int(np.argmax(incident))
+    t0, p0 = refined_peak(tau, incident, j)
+    t1, p1 = refined_peak(tau, incident + image, int(np.argmax(incident + image)))
+    return abs(p1 - p0) / a, abs(t1 - t0), float(np.sqrt(np.mean(image ** 2)) / a)
+
+
+def _arrival_bar(params, x):
+    eps = params["amplitude_ratio"]
+    k = math.sqrt(3.0 * eps / (4.0 * params["depth"] ** 2))
+    return k * (x + params["k_lambda"] / k) * abs(first_order_accuracy(eps)["dc"])
+
+
+def _clear_of_the_reflection(params, x):
+    """The wall's reflection moves each crest score at x by at most REFLECTION_SHARE of its bar."""
+    eps = params["amplitude_ratio"]
+    acc = first_order_accuracy(eps)
+    d_amp, d_arr, d_l2 = _reflection_effect(params["depth"], eps, params["wave_theory"],
+                                            round(params["flume_length"] - x, 12))
+    return (d_amp <= REFLECTION_SHARE * acc["amplitude"] and d_arr <= REFLECTION_SHARE * _arrival_bar(params, x)
+            and d_l2 <= REFLECTION_SHARE * (acc["l2"] + acc["amplitude"]))
+
+
+def _scored_gauges(params):
+    """The gauges whose first-pass crest the wall's reflection leaves alone (``_clear_of_the_reflection``):
+    the crest scores are read there only. A small a/h makes a long wave (1/k = h sqrt(4 h / (3 a))), whose
+    reflection reaches a gauge near the wall while the incident crest passes it (a/h = 0.1 at 2 m on the
+    2.5 m flume: +1.7 % of a on the crest, 0.17 a RMS over the crest window)."""
+    return [x for x in _gauges(params) if _clear_of_the_reflection(params, x)]
+
+
 def _x_ref(params):
-    return min(_gauges(params), key=lambda x: abs(x - 2.0)) if _gauges(params) else 2.0
+    """The scored gauge nearest 2 m (the thesis's), among those clear of the reflection."""
+    gauges = _scored_gauges(params) or _gauges(params)
+    return min(gauges, key=lambda x: abs(x - 2.0)) if gauges else 2.0
+
+
+def _record_needs(params):
+    """The time (s) a run's record must reach for each group of scores: the crest window +-2/(k c) at the
+    scored gauge nearest 2 m and at the last scored gauge, the crest's meeting with the wall + 1/(2 k c) (the
+    fully nonlinear collision's run-up and foot-pressure peaks come at most 0.29/(k c) from the linear meeting
+    time for a/h <= 0.4: 0.035 and 0.027 at 0.1, 0.21 and -0.29 at 0.4), the approach to the wall (``broke``)."""
+    wave = _target(params)
+    k, c = wave.k, wave.celerity
+    w = 1.0 / (k * c)
+    def crest(x):
+        return (x + params["k_lambda"] / k) / c
+    scored = _scored_gauges(params) or _gauges(params) or [2.0]
+    t_wall = crest(params["flume_length"])
+    return {"crest": crest(_x_ref(params)) + 2.0 * w, "loss": crest(max(scored)) + 2.0 * w,
+            "wall": t_wall + 0.5 * w, "approach": t_wall - w}
+
+
+NEEDS = {"amplitude_error": "crest", "arrival_error": "crest", "elevation_l2": "crest", "amplitude_loss": "loss",
+         "runup": "wall", "wall_pressure_max": "wall", "broke": "approach"}
+
+
+def _recorded(params, name):
+    return params["t_end"] >= _record_needs(params)[NEEDS[name]] - 1e-9
+
+
+def _when_recorded(name, tolerance):
+    """``tolerance`` where the run's t_end records ``name``'s window, None (not scored) where it ends before."""
+    return lambda p: tolerance(p) if _recorded(p, name) else None
 
 
 @lru_cache(maxsize=64)
@@ -73,9 +160,7 @@ def first_order_accuracy(eps: float) -> dict:
 
 def arrival_tolerance(params) -> float:
     """k (x + lambda) |dc/c| at the scored gauge (``arrival_error``'s source)."""
-    h, eps = params["depth"], params["amplitude_ratio"]
-    k = math.sqrt(3.0 * eps / (4.0 * h * h))
-    return k * (_x_ref(params) + params["k_lambda"] / k) * abs(first_order_accuracy(eps)["dc"])
+    return _arrival_bar(params, _x_ref(params))
 
 
 def _su_mirie(eps):
@@ -130,13 +215,15 @@ def _soliton_case():
                for ratio in (0.3, 0.35, 0.4, 0.5, 0.6, 0.7, 0.75)],
         },
         metrics=(
-            MetricSpec("amplitude_error", "", "|crest - a| / a at the gauge nearest 2 m (first pass)",
-                       lambda p: first_order_accuracy(p["amplitude_ratio"])["amplitude"],
+            MetricSpec("amplitude_error", "", "|crest - a| / a at the gauge nearest 2 m clear of the wall's "
+                       "reflection (first pass)",
+                       _when_recorded("amplitude_error",
+                                      lambda p: first_order_accuracy(p["amplitude_ratio"])["amplitude"]),
                        source=AMPLITUDE_SOURCE, expected_order=1.0,
                        order_source="first order: the Rusanov density diffusion, the only dissipation here, is "
                                     "first order in dx (the error levels off at the piston's generation error)"),
             MetricSpec("arrival_error", "", "crest arrival time error there, / (1 / (k c))",
-                       arrival_tolerance,
+                       _when_recorded("arrival_error", arrival_tolerance),
                        source="derivation, the first-order theory's own accuracy: its celerity sqrt(g (h + a)) "
                               "exceeds the fully nonlinear wave's (references.soliton, theory 'exact') by dc/c "
                               "(0.16 % at a/h = 0.25), so over the travel x + lambda the crest times of the two "
@@ -145,8 +232,8 @@ def _soliton_case():
                        order_source="no order expected: the crest time is sampled every 0.01 s (1/(k c) = 0.21 s at a/h = 0.25) "
                                     "and refined by a parabola, and the bar is the theories' own celerity gap"),
             MetricSpec("elevation_l2", "", "RMS elevation error / a over the crest window there",
-                       lambda p: first_order_accuracy(p["amplitude_ratio"])["l2"]
-                       + first_order_accuracy(p["amplitude_ratio"])["amplitude"],
+                       _when_recorded("elevation_l2", lambda p: first_order_accuracy(p["amplitude_ratio"])["l2"]
+                                      + first_order_accuracy(p["amplitude_ratio"])["amplitude"]),
                        source="derivation, the first-order theory's own accuracy: the RMS distance / a between the "
                               "first-order and the fully nonlinear wave of the same amplitude over the same "
                               "+-2/(k c) window (0.031 at a/h = 0.25), plus the amplitude uncertainty of "
@@ -154,8 +241,10 @@ def _soliton_case():
                        expected_order=None,
                        order_source="no order expected: bounded below by the distance between the first-order "
                                     "target and the physical wave (3 % of a at a/h = 0.25)"),
-            MetricSpec("amplitude_loss", "", "crest loss between the first and last gauge, / a",
-                       lambda p: first_order_accuracy(p["amplitude_ratio"])["amplitude"],
+            MetricSpec("amplitude_loss", "", "crest loss between the first and the last gauge clear of the "
+                       "wall's reflection, / a",
+                       _when_recorded("amplitude_loss",
+                                      lambda p: first_order_accuracy(p["amplitude_ratio"])["amplitude"]),
                        source="potential flow conserves a solitary wave's amplitude exactly; the wave the "
                               "first-order paddle makes settles to a steady wave only within the theory's "
                               "amplitude uncertainty (that of amplitude_error)",
@@ -164,7 +253,7 @@ def _soliton_case():
                                     "diffusion's, first order in dx"),
             MetricSpec("runup", "m", "maximum run-up on the wall above still water vs the fully nonlinear "
                        "collision (a/h <= 0.4) or Su & Mirie",
-                       lambda p: runup_tolerance(p["amplitude_ratio"]),
+                       _when_recorded("runup", lambda p: runup_tolerance(p["amplitude_ratio"])),
                        source="the reference's accuracy (fully nonlinear collision: 1e-8 h; Su & Mirie beyond "
                               "a/h = 0.4: their 0.46 % gap to it at 0.4 grown as eps^4) plus the incident "
                               "amplitude's first-order uncertainty (amplitude_error) times d ln R / d ln a",
@@ -178,7 +267,7 @@ def _soliton_case():
                        expected_order=None, order_source="no order expected: reported, no reference"),
             MetricSpec("wall_pressure_max", "Pa", "maximum pressure at the wall's probe (0.5 dx above the "
                        "foot) vs the fully nonlinear collision's foot pressure less rho g 0.5 dx",
-                       lambda p: wall_pressure_tolerance(p["amplitude_ratio"]),
+                       _when_recorded("wall_pressure_max", lambda p: wall_pressure_tolerance(p["amplitude_ratio"])),
                        source="derivation from the fully nonlinear head-on collision (references.soliton_"
                               "collision: the foot pressure rho (g h - d phi_bed/dt), the velocity vanishing "
                               "there; 1e-6 accurate); the probe 0.5 dx up reads rho g 0.5 dx less (exact at the "
@@ -189,7 +278,7 @@ def _soliton_case():
                        order_source="first order: the Rusanov density diffusion and the probe's kernel average "
                                     "over the wall's boundary layer are first order in dx"),
             MetricSpec("broke", "", "1 if a crest particle outran the wave (overturning) before the wall",
-                       lambda p: 0.0 if p["amplitude_ratio"] <= 0.70 else None,
+                       _when_recorded("broke", lambda p: 0.0 if p["amplitude_ratio"] <= BROKE_FREE else None),
                        source="theory for a/h <= 0.70: no solitary wave below the highest (a/h = 0.833) "
                               "overturns, its crest particle moves at c a / (h + a) < c, and 0.70 plus the "
                               "first-order amplitude uncertainty stays below the highest wave; reported above "
@@ -223,6 +312,29 @@ class SolitonCase(Case):
                             f"{params['depth'] / 6:g} m), got {params['dx']:g}")
         if not self.gauges(params):
             raise CaseError("parameter 'gauge_spacing' must leave at least one gauge inside the flume")
+        if len(_scored_gauges(params)) < 2:
+            raise CaseError(f"parameter 'flume_length' must be >= {self.shortest_flume(params):.3g} m at a/h = "
+                            f"{params['amplitude_ratio']:g}, depth {params['depth']:g} m, gauge_spacing "
+                            f"{params['gauge_spacing']:g} m (two gauges clear of the wall's reflection), got "
+                            f"{params['flume_length']:g}")
+
+    @staticmethod
+    def shortest_flume(params):
+        """The shortest flume (m, rounded up to 0.01 m) holding two gauges clear of the wall's reflection: the
+        second gauge, 2 gauge_spacing from the piston, at the distance from the wall where it is clear."""
+        second = 2.0 * params["gauge_spacing"]
+        def clear(d):
+            return _clear_of_the_reflection({**params, "flume_length": second + d}, second)
+        near, far = 0.05, 1.0
+        while not clear(far) and far < 1e4:
+            near, far = far, 2.0 * far
+        for _ in range(40):
+            mid = 0.5 * (near + far)
+            near, far = (near, mid) if clear(mid) else (mid, far)
+        length = math.ceil((second + max(far, 0.05 + 1e-9)) * 100.0) / 100.0
+        while len(_scored_gauges({**params, "flume_length": length})) < 2 and length < 1e5:
+            length = round(length + 0.01, 2)
+        return length
 
     def build(self, params):
         h, dx, L = params["depth"], params["dx"], params["flume_length"]
@@ -300,9 +412,10 @@ class SolitonCase(Case):
         params = result.parameters
         wave = self.wave(params)
         a, h, c, k = wave.a, params["depth"], wave.celerity, wave.k
-        gauges = self.gauges(params)
+        gauges = _scored_gauges(params)   # the crest scores are read where the reflection leaves them alone
         t_wall = self.crest_time(params, params["flume_length"])
         width = 1.0 / (k * c)
+        needs = _record_needs(params)
         first = {}
         for x in gauges:
             series = result.probes[f"gauge_{x:g}"]
@@ -336,14 +449,17 @@ class SolitonCase(Case):
                                    description=f"maximum run-up above still water against {source}"))
         t, eta, _, incident_peak = first[gauges[-1]]
         after = t > t_wall + 0.5 * width
-        if after.any():
+        back = 2.0 * t_wall - self.crest_time(params, gauges[-1]) + 2.0 * width   # the reflected crest window's end
+        if after.any() and params["t_end"] >= back:
             reflected = float(eta[after].max())
             ratio = reflected / incident_peak - 1.0 if incident_peak > 0 else math.nan
             metrics.append(self.metric("reflection_loss", params, ratio, -0.056, abs(ratio + 0.056),
-                                       description="reflected / incident crest - 1 at the last gauge (the thesis's "
-                                                   "SPH: -5.6 %); reported"))
+                                       description=f"reflected / incident crest - 1 at x = {gauges[-1]:g} m, the "
+                                                   "last gauge clear of the reflection (the thesis's SPH: -5.6 %); "
+                                                   "reported"))
         else:
-            metrics.append(self.not_scored("reflection_loss", "t_end ends before the reflected crest"))
+            metrics.append(self.not_scored("reflection_loss", f"t_end ends before the reflected crest's window "
+                                                              f"({back:.3g} s)"))
         speed = result.diagnostics["max_speed"] if "max_speed" in result.diagnostics else None
         if speed is None or not (speed.time < t_wall - width).any():
             metrics.append(self.not_scored("broke", "no speed record before the crest reaches the wall"))
@@ -367,7 +483,11 @@ class SolitonCase(Case):
                                        abs(p_max - p_ref) / p_ref if math.isfinite(p_max) else math.nan,
                                        unit="Pa", description="maximum pressure 0.5 dx above the wall's foot "
                                        "against the fully nonlinear collision"))
-        return metrics
+        # a score whose window the run's t_end leaves out is not scored (its bar is None there too)
+        return [m if m.name not in NEEDS or _recorded(params, m.name) else
+                self.not_scored(m.name, f"t_end = {params['t_end']:g} s ends before its window "
+                                        f"({needs[NEEDS[m.name]]:.3g} s)")
+                for m in metrics]
 
     # ------------------------------------------------------------------------------------ falsification
     def _clock(self, params):
@@ -432,9 +552,11 @@ class SolitonCase(Case):
             out.append(NullPrediction(label, result, tuple(sorted(targets & barred))))
         # amplitude_loss compares two crests: any null uniform along the flume (all of the above) has no loss,
         # so its nulls are the theory's wave changing along the flume (damped, as by a viscosity, or growing)
+        scored = _scored_gauges(params)   # the ramp runs from the first to the last gauge clear of the reflection
         xs = sorted(ref["gauges"])
         for end in (0.5, 0.8, 1.5):
-            factor = {x: 1.0 + (end - 1.0) * (x - xs[0]) / max(xs[-1] - xs[0], 1e-12) for x in xs}
+            factor = {x: 1.0 + (end - 1.0) * min(max((x - scored[0]) / max(scored[-1] - scored[0], 1e-12), 0.0),
+                                                 1.0) for x in xs}
             result = self._as_result(params, {x: factor[x] * ref["gauges"][x] for x in xs}, ref["runup"],
                                      ref["pressure"], ref["speed"])
             out.append(NullPrediction(f"crest x{end:g} at the last gauge", result,
@@ -452,6 +574,12 @@ class SolitonCase(Case):
                 result = self._as_result(params, ref["gauges"], ref["runup"], ref["pressure"], speed)
                 out.append(NullPrediction(label, result, ("broke",)))
         return out
+
+    def falsification_parameters(self):
+        """The ci coarse rung (a/h = 0.25, the 2 m gauge scored) and a/h = 0.1, whose long wave's reflection
+        reaches the 2 m gauge during its crest window (the crest scores move to 1.5 m; a collision solve of a
+        few seconds)."""
+        return [{"dx": 0.1 / 6}, {"dx": 0.1 / 6, "amplitude_ratio": 0.1}]
 
     def reference_prediction(self, params):
         from ..falsify import NullPrediction
