@@ -68,10 +68,13 @@ def falsify(case, overrides=None) -> list[dict]:
     reference = case.reference_prediction(params)
     if reference is not None:
         predictions.append(reference)
+    barred = {spec.name for spec in case.metrics if spec.bar(params) is not None}
     rows = []
     for null in predictions:
         metrics = {m.name: m for m in case.evaluate(null.result)}
         for name in null.targets:
+            if name not in barred:   # e.g. the dam break's Zhou metrics for a column that is not Zhou's
+                continue
             m = metrics[name]
             rows.append({"prediction": null.label, "metric": name, "expect": null.expect, "verdict": m.verdict,
                          "error": m.error, "tolerance": m.tolerance, "ok": m.verdict == null.expect})

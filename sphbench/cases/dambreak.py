@@ -97,8 +97,14 @@ def _zhou_spec(name, where, unit_word, scale_word):
                                 rel=100 * DIGITISATION_REL, amp=DIGITISATION_REL * RECORD_RMS[name],
                                 spread=DIGITISATION_SPREAD_P2, vof=VOF_ERRORS[name])
     return MetricSpec(f"{name}_error", "", f"RMS {unit_word} error at {where} / {scale_word}, on Zhou's clock "
-                      "(one bounded shift for H1, H2 and P2)", tolerance=BARS[name], source=source,
-                      expected_order=None, order_source=_NO_ORDER)
+                      "(one bounded shift for H1, H2 and P2)", tolerance=lambda params: _zhou_bar(name, params),
+                      source=source, expected_order=None, order_source=_NO_ORDER)
+
+
+def _zhou_bar(name, params):
+    """The bar of a Zhou record, for Zhou's column only (another column is not scored against Zhou)."""
+    zhou = (params["column_height"], params["column_width"]) == ZHOU_COLUMN
+    return BARS[name] if zhou else None
 
 
 DAMBREAK_METRICS = (
@@ -376,6 +382,11 @@ class DamBreakCase(Case):
         per_probe = {k: time_series_nulls(t, ref[k], arrivals[k], DELAY) for k in ref}
         labels = list(per_probe["front"])
         return [(label, {k: per_probe[k][label] for k in ref}) for label in labels]
+
+    def falsification_parameters(self):
+        """The ci coarse rung, and a column that is not Zhou's (0.6 m wide): there the Zhou metrics are not
+        scored and the width-scaled front must still discriminate."""
+        return [{"dx": 0.04}, {"dx": 0.04, "column_width": 0.6}]
 
     def null_predictions(self, params):
         barred = ("H1_error", "H2_error", "P2_error", "front_error")

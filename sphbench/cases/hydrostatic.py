@@ -204,6 +204,11 @@ class HydrostaticCase(Case):
                                      unit="m")}
         return synthetic_result(self, params, final_state=final, probes=probes, t_reached=params["t_end"])
 
+    def falsification_parameters(self):
+        """The ci coarse rung, and a shallower, wider tank than the default (the bars scale with eps / H; at
+        dx 0.1 a 0.5 m column has five rows and a bar of 0.24 rho0 g H, which a column lifted by H/4 passes)."""
+        return [{"dx": 0.1}, {"dx": 0.05, "depth": 0.5, "width": 2.0}]
+
     def null_predictions(self, params):
         H, dx = params["depth"], params["dx"]
         eos = water(self.sound_speed(params), params)

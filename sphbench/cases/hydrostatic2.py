@@ -258,6 +258,11 @@ class Hydrostatic2Case(Case):
                                          columns=["air_on_water_x", "air_on_water_y"], unit="N/m")}
         return synthetic_result(self, params, final_state=final, probes=probes, t_reached=params["t_end"])
 
+    def falsification_parameters(self):
+        """The ci coarse rung, and layers other than the default's 1 m + 1 m (at dx 0.05: four rows of air
+        at dx 0.1 give a bar of 0.33 of the air's range, which the air's pressure halved passes)."""
+        return [{"dx": 0.1}, {"dx": 0.05, "water_depth": 0.6, "air_height": 0.4}]
+
     def null_predictions(self, params):
         p = self.build(params).particles
         ref = self.reference_for(params)
