@@ -4,8 +4,7 @@
 # store are skipped, so this script resumes where it was stopped.
 #   benchmarks/publish_report.sh [STORE]        (default results/store)
 # SPHBENCH_JOBS: worker processes per sweep (default 1); SPHBENCH_REPORT_NOTE: a paragraph for the index.
-# The dam break is scored against Zhou's data: set SPHBENCH_DATA_DIR or allow the download (README, Data);
-# a run stored unscored is scored later with `sphbench score FILE`.
+# A run stored unscored (or scored with older bars) is rescored with `sphbench score FILE`.
 set -euo pipefail
 store="${1:-results/store}"
 jobs="${SPHBENCH_JOBS:-1}"
