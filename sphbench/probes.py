@@ -175,9 +175,13 @@ class WaveGauge(Probe):
     resolution: float
     unit: str = "m"
 
-    def evaluate(self, ctx):
+    def line_colour(self, ctx):
+        """The gauge line's sample heights and the liquid colour there."""
         s = np.arange(self.y_bottom, self.y_top + 0.5 * self.resolution, self.resolution)
-        colour = ctx.liquid_colour(np.full(s.size, self.x), s)
+        return s, ctx.liquid_colour(np.full(s.size, self.x), s)
+
+    def evaluate(self, ctx):
+        s, colour = self.line_colour(ctx)
         return np.array([_wet_extent(colour, s) if colour[0] >= 0.5 else math.nan])
 
     def describe(self):
@@ -198,26 +202,15 @@ def _wet_length(colour, s, threshold=0.5):
 
 
 @dataclass
-class WireGauge(Probe):
+class WireGauge(WaveGauge):
     """Water height (m) at abscissa x as a resistance wire reads it: the wetted length of a vertical line,
     the sum of the segments where the liquid colour is >= 1/2. Where the water is one layer from the floor
     up this is the surface elevation above ``y_bottom`` (as ``WaveGauge``); under an overturning jet with air
     beneath it, the air gap does not count."""
 
-    name: str
-    x: float
-    y_bottom: float
-    y_top: float
-    resolution: float
-    unit: str = "m"
-
     def evaluate(self, ctx):
-        s = np.arange(self.y_bottom, self.y_top + 0.5 * self.resolution, self.resolution)
-        colour = ctx.liquid_colour(np.full(s.size, self.x), s)
+        s, colour = self.line_colour(ctx)
         return np.array([_wet_length(colour, s)])
-
-    def describe(self):
-        return {**super().describe(), "x": self.x, "y_bottom": self.y_bottom, "y_top": self.y_top}
 
 
 @dataclass
