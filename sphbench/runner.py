@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from . import checkpoint as checkpoints
+from .cases.base import MetricDeclarationError
 from .integrate import InstabilityError, StabilityMonitor, rk4_step
 from .neighbours import spatial_order
 from .probes import BUDGET_COLUMNS, DIAGNOSTIC_COLUMNS, ProbeContext, diagnostics
@@ -273,6 +274,9 @@ def run_scored(case, params, path, progress=None) -> tuple[RunResult, str]:
     if result.stable:
         try:
             result.metrics = [m.to_dict() for m in case.evaluate(result)]
+        except MetricDeclarationError:   # a bug in the case, not in the run: say so loudly
+            result.write(path)
+            raise
         except Exception as err:   # a missing data set must not lose the run
             scoring_error = str(err)
     result.write(path)
