@@ -63,8 +63,8 @@ def _hydrostatic_case():
                        order_source="the bound's order: a pressure distortion rho0 g eps (order 1) over a "
                                     "surface layer holding a share 3 eps / H of the particles (order 1/2 in RMS)"),
             MetricSpec("spurious_speed", "", "max particle speed at t_end / sqrt(g H)",
-                       tolerance=lambda p: G * p["kappa"] * p["dx"] / HydrostaticCase.sound_speed(p)
-                       / math.sqrt(G * p["depth"]),
+                       tolerance=lambda p: speed_bound(p["kappa"] * p["dx"], HydrostaticCase.sound_speed(p),
+                                                       p["depth"]),
                        source="derivation: the surface layer's unbalanced acceleration, at most g, acts for the "
                               "acoustic time of a kernel, eps / c0, before the pressure rebalances it: "
                               "|u| <= g eps / c0 (0.0047 sqrt(g H) at dx = 0.05 m, c0 = 10 sqrt(2 g H))",
@@ -99,6 +99,11 @@ PRESSURE_SOURCE = ("derivation: SPH sums of a linear field are exact where the k
 def pressure_bound(eps, depth):
     """RMS pressure error bound / (rho0 g H) of a column of depth ``depth`` (module docstring)."""
     return (eps / depth) * math.sqrt(min(3.0 * eps / depth, 1.0))
+
+
+def speed_bound(eps, c0, depth):
+    """Spurious-speed bound g eps / c0 in units of sqrt(g H) (module docstring)."""
+    return G * eps / c0 / math.sqrt(G * depth)
 
 
 def force_bound(eps, depth):

@@ -59,7 +59,7 @@ from ..result import Series
 from ..scene import Particles, Scene
 from ..walls import box_walls
 from .base import Case, CaseError, MetricSpec, Parameter, snapshot_times
-from .hydrostatic import pressure_bound
+from .hydrostatic import pressure_bound, speed_bound
 from .twophase import (AIR, WATER, air_water_phases, check_whole_spacings, describe_sound_speeds, lattice,
                        rest_densities, shared_scheme_parameters, two_phase_parameters, two_phase_scheme)
 
@@ -93,7 +93,7 @@ def _hydrostatic2_case():
         },
         metrics=(
             MetricSpec("interface_force_error", "", "|F_air->water - (-rho_air g H_air L)| / (rho_air g H_air L)",
-                       tolerance=lambda p: force_bar(p), source=FORCE_SOURCE, expected_order=None,
+                       tolerance=force_bar, source=FORCE_SOURCE, expected_order=None,
                        order_source="no order expected: the error is the air's momentum change over the window "
                                     "(a settling residue), not a discretisation error"),
             MetricSpec("water_pressure_error", "", "RMS(P - P_exact) / (rho_w g H_w) over the water",
@@ -122,7 +122,7 @@ def _hydrostatic2_case():
                               "water's pressure across the interface and the air settles on that cushion a "
                               "few spacings up; no derivation fixes how far"),
             MetricSpec("interface_speed", "", "max speed within 3 eps of the interface / sqrt(g H_w)",
-                       tolerance=lambda p: speed_bar(p), source=SPEED_SOURCE, expected_order=None,
+                       tolerance=speed_bar, source=SPEED_SOURCE, expected_order=None,
                        order_source="no order expected: the residual speed is what remains of the start-up "
                                     "kick after the viscous damping of the run, not a consistency error"),
         ),
@@ -320,8 +320,7 @@ FORCE_SOURCE = ("derivation: by the air's momentum balance (slip side walls push
 
 def speed_bar(params):
     """g eps / c_w in units of sqrt(g H_w) (SPEED_SOURCE)."""
-    eps = params["kappa"] * params["dx"]
-    return G * eps / params["c_water"] / math.sqrt(G * params["water_depth"])
+    return speed_bound(params["kappa"] * params["dx"], params["c_water"], params["water_depth"])
 
 
 SPEED_SOURCE = ("derivation (as the single-phase tank, with the water's sound speed): the unbalanced "
