@@ -91,6 +91,13 @@ def build_parser():
                    help="scheme variants, e.g. rusanov delta+visc wendland+rusanov (see sphbench.sweep)")
     w.add_argument("--param", dest="params", action="append", default=[], metavar="KEY=V1,V2",
                    help="a case parameter's values (repeatable; the cross product is run)")
+    w.add_argument("--set", dest="sets", action="append", default=[], metavar="KEY=VALUE",
+                   help="a parameter every run shares (a rung's own value wins)")
+    w.add_argument("--cfl", type=_cfl)
+    w.add_argument("--t-end", dest="t_end", type=_positive_float("--t-end"))
+    w.set_defaults(dx=None)
+    w.add_argument("--rungs", type=int, help="only the ladder's first N rungs (e.g. to leave out an "
+                                             "unaffordable finest one)")
     w.add_argument("--jobs", type=int, default=1, help="local worker processes (default 1)")
     w.add_argument("--scheduler", help="address of a Dask distributed scheduler (tcp://host:8786)")
     w.add_argument("--results", default="results/store", help="results store (default results/store)")
@@ -400,7 +407,8 @@ def cmd_sweep(args):
     if args.jobs < 1:
         raise UsageError(f"--jobs must be an integer >= 1, got {args.jobs}")
     case = get_case(args.case)
-    jobs = plan(case, ResultStore(args.results), ladder=args.ladder, schemes=args.schemes, params=args.params)
+    jobs = plan(case, ResultStore(args.results), ladder=args.ladder, schemes=args.schemes, params=args.params,
+                fixed=_overrides(args), rungs=args.rungs)
     if args.dry_run:
         for job in jobs:
             print(f"{'done' if job.path.is_file() else 'todo'}  {job.path}  {job.overrides}")

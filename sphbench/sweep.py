@@ -87,16 +87,25 @@ class Job:
     path: Path
 
 
-def plan(case, store: ResultStore, ladder="ci", schemes=(), params=()) -> list[Job]:
-    """Every job of the sweep (validated before anything runs), rungs x schemes x parameter values."""
-    rungs = case.ladder(ladder)
+def plan(case, store: ResultStore, ladder="ci", schemes=(), params=(), fixed=None, rungs=None) -> list[Job]:
+    """Every job of the sweep (validated before anything runs), rungs x schemes x parameter values.
+
+    ``fixed`` holds parameters every run shares (``--set``); ``rungs`` keeps the ladder's first rungs only.
+    """
+    ladder_rungs = case.ladder(ladder)
+    if rungs is not None:
+        if not 1 <= rungs <= len(ladder_rungs):
+            raise CaseError(f"--rungs must be an integer in [1, {len(ladder_rungs)}] for {case.name}'s "
+                            f"{ladder!r} ladder, got {rungs}")
+        ladder_rungs = ladder_rungs[:rungs]
+    fixed = dict(fixed or {})
     variants = [parse_scheme(s) for s in schemes] or [{}]
     axes = [parse_param(p) for p in params]
     for key, _ in axes:
         case.parameter(key)
     jobs, seen = [], set()
-    for rung, variant, *values in itertools.product(rungs, variants, *[v for _, v in axes]):
-        overrides = {**variant, **{k: v for (k, _), v in zip(axes, values)}, **rung}
+    for rung, variant, *values in itertools.product(ladder_rungs, variants, *[v for _, v in axes]):
+        overrides = {**fixed, **variant, **{k: v for (k, _), v in zip(axes, values)}, **rung}
         resolved = case.resolve(overrides)
         path = store.path(case.name, resolved)
         if path not in seen:   # a parameter the rung also sets gives the same job twice
