@@ -15,7 +15,7 @@ import json
 import pickle
 from pathlib import Path
 
-from .result import _atomic_target
+from .result import atomic_target
 
 FORMAT = 1
 
@@ -33,7 +33,7 @@ def scene_fingerprint(scene) -> str:
 def save(path, scene, payload: dict) -> Path:
     """Write ``payload`` (the loop's carried values) atomically to ``path``."""
     data = {"format": FORMAT, "fingerprint": scene_fingerprint(scene), "payload": payload}
-    with _atomic_target(path) as tmp:
+    with atomic_target(path) as tmp:
         with open(tmp, "wb") as fh:
             pickle.dump(data, fh, protocol=pickle.HIGHEST_PROTOCOL)
     return Path(path)

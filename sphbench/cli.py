@@ -1,4 +1,5 @@
-"""Command line: ``sphbench list | describe | run | score | plot``.
+"""Command line: ``sphbench list | describe | run | rerun | score | falsify | export | plot | sweep | stability
+| report``.
 
 Bad input exits with status 2 and one line naming the parameter and what is allowed; an unstable run exits
 with status 3 after writing its result and printing its summary. With ``--strict``, a stable run whose barred
@@ -56,7 +57,12 @@ def build_parser():
     d.add_argument("case")
     d.add_argument("--json", action="store_true")
     r = sub.add_parser("run", help="run a case (or a ladder of resolutions) and score it")
-    r.add_argument("case")
+    r.add_argument("case", nargs="?", help="the case (or given by --config)")
+    r.add_argument("--config", help="a TOML file with the case, its parameters, scheme, probes and output "
+                                    "(sphbench.config); command-line parameters override it")
+    r.add_argument("--probe", dest="probes", action="append", default=[], metavar="KIND:KEY=VALUE,...",
+                   help="a probe of your own, recorded and exported, not scored: gauge:x=2.5, "
+                        "pressure:x=3.22,y=0.16,size=0.09 (on a wall), point:x=1,y=0.2 (repeatable)")
     r.add_argument("--dx", type=_positive_float("--dx"))
     r.add_argument("--cfl", type=_cfl)
     r.add_argument("--t-end", dest="t_end", type=_positive_float("--t-end"))
@@ -69,6 +75,14 @@ def build_parser():
     r.add_argument("--no-progress", action="store_true")
     r.add_argument("--strict", action="store_true",
                    help="exit with status 4 when a barred metric or a judged convergence order fails")
+    q = sub.add_parser("rerun", help="repeat a run from the parameters and probes stored in its result file")
+    q.add_argument("file")
+    q.add_argument("--out", help="result file (default: results/, named by the run's non-default parameters, "
+                                 "numbered if the name exists)")
+    q.add_argument("--overwrite", action="store_true", help="replace an existing --out file")
+    q.add_argument("--json", action="store_true", help="print one JSON summary object as the last line")
+    q.add_argument("--no-progress", action="store_true")
+    q.add_argument("--strict", action="store_true", help="exit with status 4 when a barred metric fails")
     s = sub.add_parser("score", help="score a result file against its reference")
     s.add_argument("file")
     s.add_argument("--json", action="store_true")
@@ -81,9 +95,18 @@ def build_parser():
     e = sub.add_parser("export", help="CSV files of a result's probes and diagnostics")
     e.add_argument("file")
     e.add_argument("--out", help="output directory (default: beside the file)")
+    e.add_argument("--xdmf", action="store_true", help="also write FILE.xdmf beside the result: its snapshots "
+                                                       "as a time series of points for ParaView or VisIt")
     p = sub.add_parser("plot", help="PNG plots of a result file")
     p.add_argument("file")
     p.add_argument("--out", help="output directory (default: beside the file)")
+    p.add_argument("--animate", action="store_true", help="also an animation of the snapshots (MP4 with ffmpeg, "
+                                                          "else GIF)")
+    p.add_argument("--colour", default="pressure", choices=("pressure", "phase", "speed"),
+                   help="what colours the particles in the animation (default pressure)")
+    p.add_argument("--format", choices=("mp4", "gif"), help="the animation's format (default: mp4 where ffmpeg "
+                                                           "is found, else gif)")
+    p.add_argument("--fps", type=_positive_float("--fps"), default=10.0, help="animation frames per second")
     w = sub.add_parser("sweep", help="runs of ladder x scheme variants x parameters into a results store")
     w.add_argument("case")
     w.add_argument("--ladder", default="ci", help="ci, default or paper (default: ci)")
@@ -226,17 +249,22 @@ def _run_one(case, overrides, out, args):
             raise UsageError(f"--out: {path} exists; choose another path or pass --overwrite to replace it")
     _check_writable(path)
     result, scoring_error = run_scored(case, params, path,
-                                       progress=False if (args.no_progress or args.json) else None)
+                                       progress=False if (args.no_progress or args.json) else None,
+                                       user_probes=getattr(args, "probes", ()))
     if scoring_error:
         print(f"sphbench: scoring skipped: {scoring_error}", file=sys.stderr)
     status = "stable" if result.stable else f"UNSTABLE: {result.diagnosis['message']}"
     print(f"{case.name}: {result.particles} particles, {result.steps} steps, setup {result.setup_time_s:.1f} s, "
           f"loop {result.loop_time_s:.1f} s, {status}", file=sys.stderr if args.json else sys.stdout)
+    companion = None
+    if result.snapshots:   # the snapshots as a time series ParaView opens
+        from .xdmf import write_xdmf
+        companion = write_xdmf(path)
     if not args.json:
         _print_metrics(result.metrics)
         if result.metrics:
             print(f"  verdicts: {_verdict_counts(result.metrics)}")
-        print(f"  result: {path}")
+        print(f"  result: {path}" + (f" (snapshots for ParaView: {companion})" if companion else ""))
     return params, result, path
 
 
@@ -251,11 +279,31 @@ class _Overwrite:
         return getattr(self._args, name)
 
 
+def _from_config(args):
+    """(case name, overrides) from --config and the command line (the command line wins)."""
+    if not args.config:
+        if not args.case:
+            raise UsageError("run: give a case (sphbench list) or --config FILE.toml")
+        return args.case, _overrides(args)
+    from .config import ConfigError, load_run_config
+    try:
+        config = load_run_config(args.config)
+    except ConfigError as err:
+        raise UsageError(str(err)) from None
+    if args.case and args.case != config.case:
+        raise UsageError(f"run: the case {args.case!r} differs from {config.case!r} in --config {args.config}")
+    args.probes = config.probes + args.probes
+    if args.out is None:
+        args.out = config.out
+    return config.case, {**config.parameters, **_overrides(args)}
+
+
 def cmd_run(args):
     from .cases import get_case
     from .ladder import ladder_orders
-    case = get_case(args.case)
-    overrides = _overrides(args)
+    name, overrides = _from_config(args)
+    case = get_case(name)
+    _check_probes(args.probes)
     if not args.ladder:
         params, result, path = _run_one(case, overrides, args.out, args)
         if args.json:
@@ -283,6 +331,37 @@ def cmd_run(args):
         return EXIT_UNSTABLE
     failed = any(_any_failed(s["metrics"]) for s in summaries) or any(c["passed"] is False for c in convergence)
     return EXIT_FAILED if args.strict and failed else 0
+
+
+def _check_probes(texts):
+    """Bad probe text fails before anything runs (the probes are placed on the scene when it is built)."""
+    from .user_probes import parse_probe
+    for text in texts:
+        parse_probe(text)
+
+
+def cmd_rerun(args):
+    """Repeat a run: the case, parameters and user probes stored in its result file."""
+    from . import __version__
+    from .cases import get_case
+    result = _read(args.file)
+    case = get_case(result.case)
+    known = {p.name for p in case.parameters}
+    dropped = sorted(set(result.parameters) - known)
+    if dropped:
+        print(f"sphbench: {args.file}: parameters this version no longer has are left out: {', '.join(dropped)}",
+              file=sys.stderr)
+    if result.version != __version__:
+        print(f"sphbench: {args.file} was made by sphbench {result.version}; this is {__version__}: the rerun "
+              "may differ", file=sys.stderr)
+    overrides = {k: v for k, v in result.parameters.items() if k in known}
+    args.probes = list((result.scene.get("metadata") or {}).get("user_probes", []))
+    params, rerun, path = _run_one(case, overrides, args.out, args)
+    if args.json:
+        print(json.dumps(_summary(case.name, params, rerun, path), default=_json_default))
+    if not rerun.stable:
+        return EXIT_UNSTABLE
+    return EXIT_FAILED if args.strict and _any_failed(rerun.metrics) else 0
 
 
 def _json_default(obj):
@@ -352,9 +431,24 @@ def cmd_falsify(args):
 def cmd_plot(args):
     from .plotting import plot_result
     result = _read(args.file)
+    if args.animate:
+        if not result.snapshots:
+            raise UsageError(f"--animate: {args.file} has no snapshots (run with --set snapshots=N, N >= 2)")
+        from .animation import writer_kind
+        try:
+            args.format = writer_kind(args.format)
+        except ValueError as err:
+            raise UsageError(str(err)) from None
     outdir = Path(args.out) if args.out else Path(args.file).with_suffix("")
     for path in plot_result(result, outdir):
         print(path)
+    if args.animate:
+        from .animation import animate_result
+        try:
+            print(animate_result(result, outdir / f"{result.case}_animation", colour=args.colour, fps=args.fps,
+                                 kind=args.format))
+        except ValueError as err:
+            raise UsageError(str(err)) from None
     return 0
 
 
@@ -363,6 +457,13 @@ def cmd_export(args):
     outdir = Path(args.out) if args.out else Path(args.file).with_suffix("")
     for path in result.to_csv(outdir):
         print(path)
+    if args.xdmf:
+        from .result import ResultFileError
+        from .xdmf import write_xdmf
+        try:
+            print(write_xdmf(args.file))
+        except ResultFileError as err:
+            raise UsageError(str(err)) from None
     return 0
 
 
@@ -446,7 +547,7 @@ def cmd_report(args):
     return 0
 
 
-COMMANDS = {"list": cmd_list, "describe": cmd_describe, "run": cmd_run, "score": cmd_score,
+COMMANDS = {"list": cmd_list, "describe": cmd_describe, "run": cmd_run, "rerun": cmd_rerun, "score": cmd_score,
             "falsify": cmd_falsify, "plot": cmd_plot,
             "export": cmd_export, "sweep": cmd_sweep, "stability": cmd_stability, "report": cmd_report}
 
@@ -456,9 +557,10 @@ def main(argv=None):
     from .cases.base import CaseError
     from .checkpoint import CheckpointError
     from .scene import SceneError
+    from .user_probes import ProbeSpecError
     try:
         return COMMANDS[args.command](args)
-    except (UsageError, CaseError, SceneError, CheckpointError) as err:
+    except (UsageError, CaseError, SceneError, CheckpointError, ProbeSpecError) as err:
         print(f"sphbench: error: {err}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:

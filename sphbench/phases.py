@@ -139,6 +139,15 @@ def sound_speeds(rho, phase, table):
 
 
 @nb.njit(cache=True)
+def pressures(rho, phase, table):
+    """The thermodynamic pressure of every particle (cohesion included): what a snapshot records."""
+    out = np.empty(rho.size)
+    for s in range(rho.size):
+        out[s] = phase_thermodynamic_pressure(rho[s], table, phase_of(phase, s))
+    return out
+
+
+@nb.njit(cache=True)
 def densities(p, phase, table):
     """Density of every particle at the (thermodynamic) pressures p: initial states at rest."""
     out = np.empty(p.size)

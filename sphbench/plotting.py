@@ -3,7 +3,6 @@ budget, and the final particles coloured by pressure."""
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import matplotlib
@@ -13,16 +12,15 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 from .eos import EquationOfState  # noqa: E402
+from .result import atomic_target  # noqa: E402
 
 
-def _save(fig, path: Path) -> Path:
-    """Write atomically: a reader never sees half a PNG."""
+def save_figure(fig, path: Path) -> Path:
+    """Write a figure as PNG atomically (a reader never sees half a file) and close it."""
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
-    fig.savefig(tmp, dpi=120, format="png")
+    with atomic_target(path) as tmp:
+        fig.savefig(tmp, dpi=120, format="png")
     plt.close(fig)
-    os.replace(tmp, path)
     return path
 
 
@@ -49,7 +47,7 @@ def plot_result(result, outdir) -> list[Path]:
         ax.set_title(f"{result.case}: {name}")
         ax.legend(fontsize=8)
         ax.grid(alpha=0.3)
-        paths.append(_save(fig, outdir / f"{result.case}_{name}.png"))
+        paths.append(save_figure(fig, outdir / f"{result.case}_{name}.png"))
     energy = result.diagnostics.get("energy")
     if energy is not None:
         fig, ax = plt.subplots(figsize=(7, 4))
@@ -61,10 +59,10 @@ def plot_result(result, outdir) -> list[Path]:
         ax.set_title(f"{result.case}: energy budget")
         ax.legend(fontsize=8)
         ax.grid(alpha=0.3)
-        paths.append(_save(fig, outdir / f"{result.case}_energy.png"))
+        paths.append(save_figure(fig, outdir / f"{result.case}_energy.png"))
     fin = result.final_state
     if fin:
-        pressure = _particle_pressure(result.scene, fin)
+        pressure = particle_pressure(result.scene, fin)
         fig, ax = plt.subplots(figsize=(8, 5))
         dx = result.scene.get("dx", 0.01)
         xmin, xmax, ymin, ymax = result.scene.get("domain", (0.0, 1.0, 0.0, 1.0))
@@ -77,12 +75,12 @@ def plot_result(result, outdir) -> list[Path]:
         fig.colorbar(sc, ax=ax, label="P (Pa)")
         ax.set_aspect("equal")
         ax.set_title(f"{result.case}: particles at t = {result.t_reached:.3f} s")
-        paths.append(_save(fig, outdir / f"{result.case}_snapshot.png"))
-    paths += case.extra_plots(result, outdir, _save)
+        paths.append(save_figure(fig, outdir / f"{result.case}_snapshot.png"))
+    paths += case.extra_plots(result, outdir, save_figure)
     return paths
 
 
-def _particle_pressure(scene: dict, state: dict) -> np.ndarray:
+def particle_pressure(scene: dict, state: dict) -> np.ndarray:
     """Pressure of stored particles from the scene's EOS, each phase its own when there are several."""
     def eos_of(info):
         return EquationOfState(info.get("rho0", 1000.0), info.get("c0", 30.0), info.get("gamma", 7.0),

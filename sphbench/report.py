@@ -107,8 +107,8 @@ def _plot_lines(groups, name, x_of, path: Path, xlabel: str, title: str, fit=Fal
     ax.set_title(title, fontsize=9)
     ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize=7)
-    from .plotting import _save
-    return _save(fig, path)
+    from .plotting import save_figure
+    return save_figure(fig, path)
 
 
 def _case_page(case, store: ResultStore, out: Path) -> tuple[str, dict]:
@@ -167,7 +167,7 @@ def _case_plots(case, groups, figures: Path) -> list[str]:
             speed_curves.append((label, result.diagnostics["max_speed"]))
     if case.name.startswith("hydrostatic") and speed_curves:
         import matplotlib.pyplot as plt
-        from .plotting import _save
+        from .plotting import save_figure
         fig, ax = plt.subplots(figsize=(5.5, 4))
         for label, series in speed_curves:
             ax.semilogy(series.time, np.maximum(series.values[:, 0], 1e-12), label=label)
@@ -176,7 +176,7 @@ def _case_plots(case, groups, figures: Path) -> list[str]:
         ax.set_title("long-time stability: spurious speed of the tank at rest", fontsize=9)
         ax.grid(alpha=0.3, which="both")
         ax.legend(fontsize=7)
-        path = _save(fig, figures / "spurious_speed.png")
+        path = save_figure(fig, figures / "spurious_speed.png")
         lines += [f"![spurious speed]({case.name}/{path.name})", ""]
     return lines
 

@@ -8,7 +8,8 @@ loads it back, ``RunResult.write_metrics(path, metrics)`` rewrites only the
 scores of an existing file and ``RunResult.to_csv(directory)`` exports the time
 series for spreadsheet users.
 
-File layout (``format = "sphbench-result"``, ``format_version = 1``)::
+File layout (``format = "sphbench-result"``, ``format_version = 2``; version 1 files, whose snapshots
+store x and y apart, are read too)::
 
     /                    attrs: format, format_version, case, version, created,
                                 wall_time_s, setup_time_s, loop_time_s,
@@ -19,7 +20,9 @@ File layout (``format = "sphbench-result"``, ``format_version = 1``)::
     /probes/<key>        datasets time (n,), values (n,) or (n, k)
                          attrs name, columns (JSON list), unit, description
     /diagnostics/<key>   same as probes
-    /snapshots/000000    attr time; one dataset per particle array
+    /snapshots/000000    attr time; xy (n, 2) positions, one dataset per other particle
+                         array (u, v, rho, p, mass, id, phase)
+    /snapshots/vertices  0 ... n-1, the particles as XDMF's polyvertex topology
     /final_state         one dataset per particle array
 
 Arrays with more than 1000 elements are gzip-compressed (level 4).  Groups keep
@@ -60,7 +63,7 @@ __all__ = [
 ]
 
 FORMAT = "sphbench-result"
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2   # 2: snapshot positions as one (n, 2) dataset xy, /snapshots/vertices
 
 #: arrays with more elements than this are stored gzip-compressed
 _COMPRESS_ABOVE = 1000
@@ -150,7 +153,7 @@ def _fsync_dir(directory: Path) -> None:
 
 
 @contextlib.contextmanager
-def _atomic_target(path: str | os.PathLike) -> Iterator[Path]:
+def atomic_target(path: str | os.PathLike) -> Iterator[Path]:
     """Yield a temporary path next to ``path``; on success fsync it and
     ``os.replace`` it onto ``path``, on failure remove it and re-raise.
 
@@ -159,7 +162,8 @@ def _atomic_target(path: str | os.PathLike) -> Iterator[Path]:
     """
     final = Path(path)
     final.parent.mkdir(parents=True, exist_ok=True)
-    tmp = final.parent / f".{final.name}.tmp-{os.getpid()}-{secrets.token_hex(4)}"
+    # the final suffix kept last: writers that choose a format by extension (ffmpeg, pillow) see the right one
+    tmp = final.parent / f".{final.stem}.tmp-{os.getpid()}-{secrets.token_hex(4)}{final.suffix}"
     try:
         yield tmp
         with open(tmp, "rb+") as fh:
@@ -318,7 +322,7 @@ class RunResult:
         # serialise JSON first: a bad parameter fails before any file exists
         json_attrs = {name: _dumps(getattr(self, name)) for name in _JSON_ATTRS}
 
-        with _atomic_target(path) as tmp:
+        with atomic_target(path) as tmp:
             with h5py.File(tmp, "w", libver=_LIBVER, track_order=True) as f:
                 self._write_root(f, json_attrs)
                 self._write_series_group(f.create_group("probes", track_order=True),
@@ -362,8 +366,14 @@ class RunResult:
         for i, snap in enumerate(self.snapshots):
             g = group.create_group(f"{i:06d}", track_order=True)
             g.attrs["time"] = float(snap.time)
-            for name, arr in snap.arrays.items():
+            arrays = dict(snap.arrays)
+            if "x" in arrays and "y" in arrays:   # one (n, 2) dataset: the geometry an XDMF file points at
+                _write_array(g, "xy", np.column_stack((arrays.pop("x"), arrays.pop("y"))))
+            for name, arr in arrays.items():
                 _write_array(g, name, arr)
+        if self.snapshots:   # the particles as XDMF's polyvertex topology: 0 ... n-1
+            first = next(iter(self.snapshots[0].arrays.values()), np.empty(0))
+            _write_array(group, "vertices", np.arange(np.asarray(first).shape[0], dtype=np.int64))
 
     @classmethod
     def write_metrics(cls, path: str | os.PathLike, metrics: list[dict]) -> None:
@@ -374,9 +384,9 @@ class RunResult:
         """
         path = Path(path)
         text = _dumps(list(metrics))
-        with cls._open(path):
+        with cls.open_file(path):
             pass  # validates existence, HDF5-ness, format and version
-        with _atomic_target(path) as tmp:
+        with atomic_target(path) as tmp:
             shutil.copyfile(path, tmp)
             with contextlib.suppress(OSError):
                 shutil.copymode(path, tmp)
@@ -387,7 +397,7 @@ class RunResult:
 
     @staticmethod
     @contextlib.contextmanager
-    def _open(path: Path) -> Iterator[h5py.File]:
+    def open_file(path: Path) -> Iterator[h5py.File]:
         """Open a result file read-only, or raise ResultFileError."""
         if not path.exists():
             raise ResultFileError(f"{path}: no such file")
@@ -425,7 +435,7 @@ class RunResult:
     def read(cls, path: str | os.PathLike) -> "RunResult":
         """Load a result file; raises ResultFileError if it is not one."""
         path = Path(path)
-        with cls._open(path) as f:
+        with cls.open_file(path) as f:
             try:
                 return cls._from_h5(f)
             except ResultFileError:
@@ -438,7 +448,7 @@ class RunResult:
     def read_summary(cls, path: str | os.PathLike) -> dict:
         """The run's scalars and JSON attributes only (no arrays): what tables and indexes need, fast."""
         path = Path(path)
-        with cls._open(path) as f:
+        with cls.open_file(path) as f:
             a = f.attrs
             out = {"case": _attr_str(a, "case"), "version": _attr_str(a, "version"),
                    "created": _attr_str(a, "created"), "stable": bool(a.get("stable", True)), "path": str(path)}
@@ -472,10 +482,13 @@ class RunResult:
 
         snapshots = []
         if "snapshots" in f:
-            for key in sorted(f["snapshots"], key=int):
+            for key in sorted((k for k in f["snapshots"] if k.isdigit()), key=int):
                 g = f["snapshots"][key]
-                snapshots.append(Snapshot(time=float(g.attrs["time"]),
-                                          arrays=_read_arrays(g)))
+                arrays = _read_arrays(g)
+                if "xy" in arrays:   # format 2 stores the positions as one (n, 2) dataset
+                    xy = arrays.pop("xy")
+                    arrays = {"x": xy[:, 0].copy(), "y": xy[:, 1].copy(), **arrays}
+                snapshots.append(Snapshot(time=float(g.attrs["time"]), arrays=arrays))
 
         return cls(
             case=_attr_str(a, "case"),
@@ -603,6 +616,6 @@ def _write_csv(path: Path, comments: list[str], header: list[str],
     for t, row in zip(time.tolist(), table.tolist()):
         buf.write(",".join([_fmt(t)] + [_fmt(v) for v in row]))
         buf.write("\n")
-    with _atomic_target(path) as tmp:
+    with atomic_target(path) as tmp:
         with open(tmp, "w", encoding="utf-8", newline="") as fh:
             fh.write(buf.getvalue())

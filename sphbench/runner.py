@@ -19,9 +19,11 @@ from . import checkpoint as checkpoints
 from .cases.base import MetricDeclarationError
 from .integrate import InstabilityError, StabilityMonitor, rk4_step
 from .neighbours import spatial_order
+from .phases import pressures
 from .probes import BUDGET_COLUMNS, DIAGNOSTIC_COLUMNS, ProbeContext, diagnostics
 from .result import RunResult, Series, Snapshot, machine_info
 from .solver import Solver
+from .user_probes import add_user_probes
 
 
 class _Recorder:
@@ -117,6 +119,14 @@ def _state_arrays(state, ids, phase=None):
     return out
 
 
+def _snapshot_arrays(state, ids, solver):
+    """The state with each particle's EOS pressure and mass: what a viewer (XDMF) shows."""
+    out = _state_arrays(state, ids, solver.phase)
+    out["p"] = pressures(state[4], solver.phase, solver.eos_table)
+    out["mass"] = solver.mass.copy()
+    return out
+
+
 def simulate(scene, *, case="", parameters=None, progress=None, checkpoint=None,
              checkpoint_interval=None) -> RunResult:
     """Run ``scene`` to its t_end and return the result (not yet written to disk).
@@ -157,7 +167,7 @@ def simulate(scene, *, case="", parameters=None, progress=None, checkpoint=None,
     setup_time = time.perf_counter() - wall0
     next_output = scene.output_interval
     while pending_snaps and pending_snaps[0] <= 0.0:
-        snapshots.append(Snapshot(0.0, _state_arrays(state, ids, solver.phase)))
+        snapshots.append(Snapshot(0.0, _snapshot_arrays(state, ids, solver)))
         pending_snaps.pop(0)
     diagnosis = None
     tiny = 1e-9 * dt
@@ -221,7 +231,7 @@ def simulate(scene, *, case="", parameters=None, progress=None, checkpoint=None,
                 # the next multiple of the interval (a step longer than the interval skips the ones inside it)
                 next_output = (math.floor(t / scene.output_interval + 1e-9) + 1) * scene.output_interval
             while pending_snaps and pending_snaps[0] <= t + tiny:
-                snapshots.append(Snapshot(t, _state_arrays(state, ids, solver.phase)))
+                snapshots.append(Snapshot(t, _snapshot_arrays(state, ids, solver)))
                 pending_snaps.pop(0)
             if checkpoint and t >= next_checkpoint - tiny and t < scene.t_end - tiny:
                 save_checkpoint()
@@ -261,15 +271,18 @@ def simulate(scene, *, case="", parameters=None, progress=None, checkpoint=None,
     )
 
 
-def run_scored(case, params, path, progress=None) -> tuple[RunResult, str]:
+def run_scored(case, params, path, progress=None, user_probes=()) -> tuple[RunResult, str]:
     """Build the case's scene, simulate it, score a stable run and write the result file (atomically).
+
+    ``user_probes``: probe texts (``sphbench.user_probes``) added to the scene: recorded, not scored.
 
     Returns the result and why it could not be scored ("" when scored, or unstable): a run whose scoring
     fails (e.g. its data set is missing) is still written, to be scored later with ``sphbench score``.
     """
     checkpoint = Path(path).with_name(Path(path).name + ".checkpoint")
-    result = simulate(case.build(params), case=case.name, parameters=params, progress=progress,
-                      checkpoint=checkpoint)
+    scene = case.build(params)
+    add_user_probes(scene, user_probes)
+    result = simulate(scene, case=case.name, parameters=params, progress=progress, checkpoint=checkpoint)
     scoring_error = ""
     if result.stable:
         try:

@@ -172,9 +172,11 @@ def test_layout(tmp_path):
         assert g["values"].shape == (11, 3) and g["values"].compression is None
         snap = f["snapshots/000001"]
         assert snap.attrs["time"] == 0.5
-        assert snap["x"].compression == "gzip" and snap["x"].compression_opts == 4
+        assert snap["xy"].compression == "gzip" and snap["xy"].compression_opts == 4
+        assert snap["xy"].shape[1] == 2 and "x" not in snap   # positions as one (n, 2) dataset (format 2)
         assert f["final_state/rho"].compression == "gzip"
-        assert list(f["snapshots"]) == ["000000", "000001"]
+        assert list(f["snapshots"]) == ["000000", "000001", "vertices"]
+        assert list(f["snapshots/vertices"][()]) == list(range(snap["xy"].shape[0]))
     small = make_result(n_particles=1000)
     small.write(tmp_path / "small.h5")
     with h5py.File(tmp_path / "small.h5") as f:
@@ -378,3 +380,21 @@ def test_csv_name_clash(tmp_path):
     with pytest.raises(ValueError, match="c_a_b.csv"):
         r.to_csv(tmp_path)
     assert os.listdir(tmp_path) == []
+
+
+def test_format_1_snapshots_with_x_and_y_apart_still_read(tmp_path):
+    """Format 1 stored a snapshot's positions as datasets x and y; format 2 as one (n, 2) xy."""
+    r = make_result()
+    path = r.write(tmp_path / "v1.h5")
+    with h5py.File(path, "r+") as f:
+        f.attrs["format_version"] = 1
+        del f["snapshots/vertices"]
+        for key in ("000000", "000001"):
+            g = f[f"snapshots/{key}"]
+            xy = g["xy"][()]
+            del g["xy"]
+            g["x"], g["y"] = xy[:, 0], xy[:, 1]
+    back = RunResult.read(path)
+    for old, new in zip(r.snapshots, back.snapshots):
+        np.testing.assert_array_equal(new.arrays["x"], old.arrays["x"])
+        np.testing.assert_array_equal(new.arrays["y"], old.arrays["y"])

@@ -122,7 +122,8 @@ def scheme_parameters(dx: float, cfl: float, t_end: float, diffusion="rusanov", 
 
 def snapshot_times(params) -> tuple:
     n = params["snapshots"]
-    return tuple(params["t_end"] * (k + 1) / n for k in range(n))
+    # the last one exactly at t_end: t_end * n / n can round above it
+    return tuple(min(params["t_end"] * (k + 1) / n, params["t_end"]) for k in range(n))
 
 
 def scheme_from(params) -> Scheme:
@@ -249,7 +250,11 @@ class Case:
                       source=spec.source)
 
     def evaluate(self, result) -> list[Metric]:
-        """Score a result and check that exactly the declared metrics came back, each with its declared bar."""
+        """Score a result and check that exactly the declared metrics came back, each with its declared bar.
+
+        A result written before a parameter existed ran with what is now that parameter's default (a new
+        parameter's default is the old behaviour), so the missing ones are filled in from the defaults."""
+        result.parameters = {**{p.name: p.default for p in self.parameters}, **result.parameters}
         metrics = list(self.score(result))
         names = [m.name for m in metrics]
         declared = [m.name for m in self.metrics]

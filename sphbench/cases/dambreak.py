@@ -1,7 +1,8 @@
 """Dam break against a wall (single phase): Zhou, De Kat & Buchner (1999), MARIN experiment.
 
 A water column L = 1.2 m wide and H = 0.6 m high collapses in a tank 3.22 m long (CASES.md section 8, the
-set-up of Colagrossi & Landrini 2003). Recorded: water heights at x = 2.725 m (H1) and 2.228 m (H2), the
+set-up of Colagrossi & Landrini 2003); these are the defaults: the tank, the column, the gauges' positions and
+the sensor's height and size are parameters, and Zhou's records score Zhou's set-up only. Recorded: water heights at x = 2.725 m (H1) and 2.228 m (H2), the
 pressure on the right wall from a sensor modelled as its 90 mm diameter centred 0.160 m above the floor
 (the thesis's 0.115 m is its lower edge), and the surge front.
 
@@ -102,9 +103,8 @@ def _zhou_spec(name, where, unit_word, scale_word):
 
 
 def _zhou_bar(name, params):
-    """The bar of a Zhou record, for Zhou's column only (another column is not scored against Zhou)."""
-    zhou = (params["column_height"], params["column_width"]) == ZHOU_COLUMN
-    return BARS[name] if zhou else None
+    """The bar of a Zhou record, for Zhou's set-up only (another column or tank is not scored against Zhou)."""
+    return None if differs_from_zhou(params) else BARS[name]
 
 
 DAMBREAK_METRICS = (
@@ -132,18 +132,70 @@ DAMBREAK_METRICS = (
 )
 
 
-def gauge_probes(dx):
-    """Zhou's instruments: wire gauges H1 and H2 (wetted length, scored) with the top of the water on the same
+def tank_parameters():
+    """The tank and its instruments, Zhou's set-up by default (shared with ``dambreak2``)."""
+    return (
+        Parameter("tank_length", TANK_LENGTH, "m", "tank length (Zhou: 3.22)", low=0.0, high=100.0),
+        Parameter("tank_height", TANK_HEIGHT, "m", "tank height (Zhou: 1.8)", low=0.0, high=100.0),
+        Parameter("gauge_H1", GAUGES["H1"], "m", "x of the wire gauge H1 (Zhou: 2.725)", low=0.0, high=100.0),
+        Parameter("gauge_H2", GAUGES["H2"], "m", "x of the wire gauge H2 (Zhou: 2.228)", low=0.0, high=100.0),
+        Parameter("sensor_height", SENSOR_CENTRE, "m", "height of the right-wall pressure sensor P2's centre "
+                  "(Zhou: 0.160)", low=0.0, high=100.0),
+        Parameter("sensor_size", SENSOR_DIAMETER, "m", "diameter of the sensor P2 (Zhou: 0.090)", low=0.0,
+                  high=10.0),
+    )
+
+
+ZHOU_SETUP = {"column_height": ZHOU_COLUMN[0], "column_width": ZHOU_COLUMN[1], "tank_length": TANK_LENGTH,
+              "tank_height": TANK_HEIGHT, "gauge_H1": GAUGES["H1"], "gauge_H2": GAUGES["H2"],
+              "sensor_height": SENSOR_CENTRE, "sensor_size": SENSOR_DIAMETER}
+
+
+def differs_from_zhou(params) -> list[str]:
+    """The set-up parameters that are not Zhou's (his records score his set-up only)."""
+    return [k for k, v in ZHOU_SETUP.items() if not math.isclose(params[k], v, rel_tol=1e-9)]
+
+
+def check_tank(params):
+    """The column, the gauges and the sensor inside the tank."""
+    L, H = params["tank_length"], params["tank_height"]
+    if params["column_width"] >= L:
+        raise CaseError(f"parameter 'column_width' must be < tank_length ({L:g} m), got {params['column_width']:g}")
+    if params["column_height"] >= H:
+        raise CaseError(f"parameter 'column_height' must be < tank_height ({H:g} m), got "
+                        f"{params['column_height']:g}")
+    for name in GAUGES:
+        if not 0.0 < params[f"gauge_{name}"] < L:
+            raise CaseError(f"parameter 'gauge_{name}' must be inside the tank, in (0, {L:g}) m, got "
+                            f"{params[f'gauge_{name}']:g}")
+    half = 0.5 * params["sensor_size"]
+    if not half <= params["sensor_height"] <= H - half:
+        raise CaseError(f"parameter 'sensor_height' must keep the {params['sensor_size']:g} m sensor on the wall, "
+                        f"in [{half:g}, {H - half:g}] m, got {params['sensor_height']:g}")
+
+
+def gauge_probes(params):
+    """The instruments: wire gauges H1 and H2 (wetted length, scored) with the top of the water on the same
     lines beside them (H1_top, H2_top, reported), the wall sensor P2, and the surge front."""
-    probes = [WireGauge(name, x, 0.0, TANK_HEIGHT, 0.1 * dx) for name, x in GAUGES.items()]
-    probes += [WaveGauge(f"{name}_top", x, 0.0, TANK_HEIGHT, 0.1 * dx) for name, x in GAUGES.items()]
-    return probes + [WallSensor("P2", "right", SENSOR_CENTRE, SENSOR_DIAMETER), FrontPosition("front", dx)]
+    dx, top = params["dx"], params["tank_height"]
+    gauges = {name: params[f"gauge_{name}"] for name in GAUGES}
+    probes = [WireGauge(name, x, 0.0, top, 0.1 * dx) for name, x in gauges.items()]
+    probes += [WaveGauge(f"{name}_top", x, 0.0, top, 0.1 * dx) for name, x in gauges.items()]
+    return probes + [WallSensor("P2", "right", params["sensor_height"], params["sensor_size"]),
+                     FrontPosition("front", dx)]
+
+
+def tank_metadata(params):
+    return {"tank": [params["tank_length"], params["tank_height"]],
+            "gauges": {name: params[f"gauge_{name}"] for name in GAUGES},
+            "sensor": {"wall": "right", "centre": params["sensor_height"], "diameter": params["sensor_size"]}}
 
 
 def _dambreak_case():
     params = (
-        Parameter("column_height", 0.6, "m", "initial water column height H", low=0.0, high=TANK_HEIGHT),
-        Parameter("column_width", 1.2, "m", "initial water column width L", low=0.0, high=TANK_LENGTH),
+        Parameter("column_height", 0.6, "m", "initial water column height H", low=0.0, high=100.0),
+        Parameter("column_width", 1.2, "m", "initial water column width L", low=0.0, high=100.0),
+        *tank_parameters(),
         # Rusanov with artificial viscosity, the scheme the thesis keeps (chapter 3): without viscosity the
         # wall pressure of a coarse run is dominated by acoustic noise
         *scheme_parameters(dx=0.03, cfl=1.0, t_end=T_END, viscosity=0.02),
@@ -213,11 +265,11 @@ def _probe(result, name):
     return series.time, np.nan_to_num(np.asarray(series.values, float).reshape(series.time.size, -1)[:, 0], nan=0.0)
 
 
-def front_reference(H, L, t_end):
+def front_reference(H, L, t_end, tank_length):
     """Martin & Moyce's front (t s, x m), width-scaled, up to the wall and to t_end."""
     from references.data import martin_moyce_front_dimensional
     t_mm, x_mm = martin_moyce_front_dimensional(H, L)
-    keep = (t_mm <= t_end) & (x_mm < TANK_LENGTH)
+    keep = (t_mm <= t_end) & (x_mm < tank_length)
     return t_mm[keep], x_mm[keep]
 
 
@@ -229,6 +281,7 @@ class DamBreakCase(Case):
         return params["sound_speed_factor"] * math.sqrt(2.0 * G * params["column_height"])
 
     def check(self, params):
+        check_tank(params)
         if params["column_height"] < 4 * params["dx"] or params["column_width"] < 4 * params["dx"]:
             raise CaseError("parameter 'dx' must be <= a quarter of the column height and width, "
                             f"got {params['dx']:g} m")
@@ -242,24 +295,21 @@ class DamBreakCase(Case):
                                    eos="linear" if params["linear_eos"] else "tait", g=G)
         particles = Particles.lattice(np.arange(0.5 * dx, L, dx), np.arange(0.5 * dx, H, dx), dx,
                                       lambda x, y: column.density(y))
-        walls = box_walls(0.0, TANK_LENGTH, 0.0, TANK_HEIGHT)
+        tank_x, tank_y = params["tank_length"], params["tank_height"]
+        walls = box_walls(0.0, tank_x, 0.0, tank_y)
         return Scene(name=self.name, particles=particles, eos=eos, dx=dx, t_end=params["t_end"],
-                     domain=(-0.2, TANK_LENGTH + 0.2, -0.2, 3.0 * TANK_HEIGHT), walls=walls, gravity=(0.0, -G),
-                     scheme=scheme_from(params), probes=gauge_probes(dx), snapshot_times=snapshot_times(params), output_interval=0.005,
-                     metadata={"tank": [TANK_LENGTH, TANK_HEIGHT], "gauges": GAUGES,
-                               "sensor": {"wall": "right", "centre": SENSOR_CENTRE, "diameter": SENSOR_DIAMETER}})
+                     domain=(-0.2, tank_x + 0.2, -0.2, 3.0 * tank_y), walls=walls, gravity=(0.0, -G),
+                     scheme=scheme_from(params), probes=gauge_probes(params), snapshot_times=snapshot_times(params),
+                     output_interval=0.005, metadata=tank_metadata(params))
 
     # ------------------------------------------------------------------------------------------- scoring
-    def _zhou_column(self, params):
-        return (math.isclose(params["column_height"], ZHOU_COLUMN[0], rel_tol=1e-9)
-                and math.isclose(params["column_width"], ZHOU_COLUMN[1], rel_tol=1e-9))
-
     def clock(self, result):
         """(shift, {probe: Errors}, windows) of Zhou's common clock for this result, or (None, why, None)."""
         params = result.parameters
-        if not self._zhou_column(params):
-            return None, (f"Zhou's records are of the column H = {ZHOU_COLUMN[0]:g} m, L = {ZHOU_COLUMN[1]:g} "
-                          f"m, not {params['column_height']:g} x {params['column_width']:g} m"), None
+        other = differs_from_zhou(params)
+        if other:
+            return None, ("Zhou's records score his set-up only; this run's " + ", ".join(
+                f"{k} = {params[k]:g} (Zhou's {ZHOU_SETUP[k]:g})" for k in other)), None
         records = zhou_records(params["column_height"])
         windows = zhou_windows(records, params["t_end"])
         if any(w is None for w in windows.values()):
@@ -316,7 +366,7 @@ class DamBreakCase(Case):
         H, L = params["column_height"], params["column_width"]
         front = result.probes["front"]
         try:
-            t_mm, x_mm = front_reference(H, L, front.time[-1])
+            t_mm, x_mm = front_reference(H, L, front.time[-1], params["tank_length"])
         except ValueError as err:   # too shallow a column for the width scaling
             return self.not_scored("front_error", str(err))
         if t_mm.size < 2:
@@ -339,7 +389,7 @@ class DamBreakCase(Case):
                 if name in GAUGES:
                     curves[f"{name}_top"] = curves[name]
         try:
-            t_mm, x_mm = front_reference(H, params["column_width"], params["t_end"])
+            t_mm, x_mm = front_reference(H, params["column_width"], params["t_end"], params["tank_length"])
             curves["front"] = [(t_mm, x_mm, "Martin & Moyce (1952), width scaling")]
         except ValueError:
             pass
@@ -356,9 +406,9 @@ class DamBreakCase(Case):
         out = {}
         for name, (series, _, _) in zhou_records(H).items():
             out[name] = np.interp(t + CLOCK_ORIGIN, series.t, series.values, left=0.0, right=series.values[-1])
-        t_mm, x_mm = front_reference(H, L, math.inf)
+        t_mm, x_mm = front_reference(H, L, math.inf, params["tank_length"])
         out["front"] = np.minimum(np.interp(t, np.concatenate(([0.0], t_mm)), np.concatenate(([L], x_mm))),
-                                  TANK_LENGTH)
+                                  params["tank_length"])
         return out
 
     def synthetic(self, params, series, diagnostics=None):
@@ -384,9 +434,9 @@ class DamBreakCase(Case):
         return [(label, {k: per_probe[k][label] for k in ref}) for label in labels]
 
     def falsification_parameters(self):
-        """The ci coarse rung, and a column that is not Zhou's (0.6 m wide): there the Zhou metrics are not
-        scored and the width-scaled front must still discriminate."""
-        return [{"dx": 0.04}, {"dx": 0.04, "column_width": 0.6}]
+        """The ci coarse rung, a column that is not Zhou's (0.6 m wide) and a longer tank: there the Zhou
+        metrics are not scored and the width-scaled front must still discriminate."""
+        return [{"dx": 0.04}, {"dx": 0.04, "column_width": 0.6}, {"dx": 0.04, "tank_length": 4.0}]
 
     def null_predictions(self, params):
         barred = ("H1_error", "H2_error", "P2_error", "front_error")

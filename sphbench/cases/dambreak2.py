@@ -26,7 +26,7 @@ from ..falsify import NullPrediction
 from ..result import Series
 from ..walls import box_walls
 from .base import CaseError, MetricSpec, Parameter, snapshot_times
-from .dambreak import DAMBREAK, GAUGES, T_END, gauge_probes, SENSOR_CENTRE, SENSOR_DIAMETER, TANK_HEIGHT, TANK_LENGTH, DamBreakCase
+from .dambreak import DAMBREAK, T_END, DamBreakCase, gauge_probes, tank_metadata, tank_parameters
 from .twophase import (AIR, WATER, air_water_phases, describe_sound_speeds, lattice, rest_densities,
                        shared_scheme_parameters, two_phase_parameters, two_phase_scheme)
 
@@ -38,6 +38,7 @@ def _dambreak2_case():
     params = (
         DAMBREAK.parameter("column_height"),
         DAMBREAK.parameter("column_width"),
+        *tank_parameters(),
         Parameter("background_ratio", 28.5, "", "P0 / (rho_w g H), the same P0 in both phases (C&L: 28.5)",
                   low=1.0, high=10000.0),
         *two_phase_parameters(air_density=1.0, top="closed"),
@@ -98,41 +99,42 @@ class DamBreak2Case(DamBreakCase):
 
     def check(self, params):
         super().check(params)
-        if TANK_LENGTH / params["dx"] < 20:
-            raise CaseError(f"parameter 'dx' must be <= {TANK_LENGTH / 20:g} m (20 spacings along the tank)")
+        if params["tank_length"] / params["dx"] < 20:
+            raise CaseError(f"parameter 'dx' must be <= {params['tank_length'] / 20:g} m (20 spacings along the "
+                            "tank)")
 
     def rest_pressure(self, params, x, y, phase):
         """Hydrostatic pressure: the air column's weight above, plus the water's below its surface."""
         H = params["column_height"]
         rho_air = params["air_density"]
-        p_air = rho_air * G * (TANK_HEIGHT - y)
-        p_water = rho_air * G * (TANK_HEIGHT - H) + 1000.0 * G * (H - y)
+        top = params["tank_height"]
+        p_air = rho_air * G * (top - y)
+        p_water = rho_air * G * (top - H) + 1000.0 * G * (H - y)
         return np.where(phase == WATER, p_water, p_air)
 
     def build(self, params):
         H, L, dx = params["column_height"], params["column_width"], params["dx"]
         phases = self.phases(params)
-        x, y = lattice(0.0, TANK_LENGTH, 0.0, TANK_HEIGHT, dx)
+        tank_x, tank_y = params["tank_length"], params["tank_height"]
+        x, y = lattice(0.0, tank_x, 0.0, tank_y, dx)
         phase = np.where((x < L) & (y < H), WATER, AIR)
         rho = rest_densities(self.rest_pressure(params, x, y, phase), phase, phases)
         particles = Particles(x, y, np.zeros(x.size), np.zeros(x.size), rho, rho * dx * dx, phase)
         closed = params["top"] == "closed"
-        walls = box_walls(0.0, TANK_LENGTH, 0.0, TANK_HEIGHT if closed else 2.0 * TANK_HEIGHT, top=closed)
+        walls = box_walls(0.0, tank_x, 0.0, tank_y if closed else 2.0 * tank_y, top=closed)
         t_scale = math.sqrt(H / G)
         shots = tuple(t * t_scale for t in INTERFACE_TIMES if t * t_scale <= params["t_end"] + 1e-12)
         shots = tuple(sorted(set(shots + snapshot_times(params))))
         return Scene(name=self.name, particles=particles, eos=phases[0].eos, dx=dx, t_end=params["t_end"],
-                     domain=(-0.2, TANK_LENGTH + 0.2, -0.2, 3.0 * TANK_HEIGHT), walls=walls, gravity=(0.0, -G),
-                     scheme=two_phase_scheme(params), probes=gauge_probes(dx), snapshot_times=shots, output_interval=0.005,
-                     phases=phases,
-                     metadata={"case": self.name, **describe_sound_speeds(phases), "tank": [TANK_LENGTH, TANK_HEIGHT],
-                               "gauges": GAUGES, "sensor": {"wall": "right", "centre": SENSOR_CENTRE,
-                                                            "diameter": SENSOR_DIAMETER}})
+                     domain=(-0.2, tank_x + 0.2, -0.2, 3.0 * tank_y), walls=walls, gravity=(0.0, -G),
+                     scheme=two_phase_scheme(params), probes=gauge_probes(params), snapshot_times=shots,
+                     output_interval=0.005, phases=phases,
+                     metadata={"case": self.name, **describe_sound_speeds(phases), **tank_metadata(params)})
 
     def released_energy(self, params):
         """Potential energy the column can release falling to a layer over the tank floor (J/m)."""
         H, L = params["column_height"], params["column_width"]
-        layer = H * L / TANK_LENGTH
+        layer = H * L / params["tank_length"]
         return 1000.0 * G * H * L * 0.5 * (H - layer)
 
     def score(self, result):
@@ -170,7 +172,7 @@ class DamBreak2Case(DamBreakCase):
                  for n, (_, series) in zip(super().null_predictions(params), self.null_series(params))]
         # the exact rise is zero, so the nulls rise at the flow's own scale, the released energy
         reference = self.reference_series(params)
-        arrival = float(np.interp(TANK_LENGTH - 1e-9, reference["front"], t))   # the front reaches the wall
+        arrival = float(np.interp(params["tank_length"] - 1e-9, reference["front"], t))   # the front reaches the wall
         for label, total in (
                 ("total energy growing by the released energy over the run", e0 + released * t / t[-1]),
                 ("total energy stepping up by 10 % of the released energy at the impact",
@@ -205,8 +207,8 @@ class DamBreak2Case(DamBreakCase):
                 ax.plot(a["x"][air] / H, a["y"][air] / H, ".", ms=1, color="lightsteelblue")
                 ax.plot(a["x"][~air] / H, a["y"][~air] / H, ".", ms=1.5, color="navy")
                 ax.set_aspect("equal")
-                ax.set_xlim(0, TANK_LENGTH / H)
-                ax.set_ylim(0, TANK_HEIGHT / H)
+                ax.set_xlim(0, result.parameters["tank_length"] / H)
+                ax.set_ylim(0, result.parameters["tank_height"] / H)
                 ax.set_title(f"t sqrt(g/H) = {snap.time / math.sqrt(H / G):.2f}", fontsize=9)
             written.append(save(fig, outdir / f"{self.name}_interface.png"))
         e = result.diagnostics["energy"]

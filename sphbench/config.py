@@ -1,0 +1,71 @@
+"""A run described in a TOML file (``sphbench run --config FILE.toml``)::
+
+    case = "dambreak"
+    scheme = "delta+visc"            # optional: a sweep's scheme variant (sphbench.sweep.parse_scheme)
+    probes = ["gauge:x=2.5", "pressure:x=4,y=0.2,size=0.05"]   # optional: sphbench.user_probes
+    out = "results/long_tank.h5"     # optional: the result file
+
+    [parameters]                     # any of the case's parameters (sphbench describe CASE)
+    dx = 0.03
+    tank_length = 4.0
+
+Parameters given on the command line (``--set``, ``--dx``, ...) override the file's. Every problem (a file
+that is not TOML, an unknown key, a value of the wrong type) is one line naming the file and the key.
+"""
+
+from __future__ import annotations
+
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+KEYS = ("case", "scheme", "probes", "out", "parameters")
+
+
+class ConfigError(ValueError):
+    """A run configuration that cannot be used; the message names the file."""
+
+
+@dataclass
+class RunConfig:
+    case: str
+    parameters: dict = field(default_factory=dict)
+    probes: list = field(default_factory=list)
+    out: str | None = None
+
+
+def load_run_config(path) -> RunConfig:
+    path = Path(path)
+    try:
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
+    except OSError as err:
+        raise ConfigError(f"--config {path}: cannot read it ({err.strerror})") from None
+    except tomllib.TOMLDecodeError as err:
+        raise ConfigError(f"--config {path}: not valid TOML: {err}") from None
+    unknown = sorted(set(data) - set(KEYS))
+    if unknown:
+        raise ConfigError(f"--config {path}: unknown key {unknown[0]!r}; allowed: {', '.join(KEYS)}")
+    if not isinstance(data.get("case"), str):
+        raise ConfigError(f"--config {path}: 'case' must be given as a string (sphbench list names them)")
+    params = data.get("parameters", {})
+    if not isinstance(params, dict):
+        raise ConfigError(f"--config {path}: 'parameters' must be a table ([parameters])")
+    for key, value in params.items():
+        if not isinstance(value, (int, float, bool, str)):
+            raise ConfigError(f"--config {path}: parameter {key!r} must be a number, a bool or a string, "
+                              f"got {type(value).__name__}")
+    params = dict(params)
+    if "scheme" in data:
+        if not isinstance(data["scheme"], str):
+            raise ConfigError(f"--config {path}: 'scheme' must be a string such as \"delta+visc\"")
+        from .sweep import parse_scheme
+        params = {**parse_scheme(data["scheme"]), **params}
+    probes = data.get("probes", [])
+    if not isinstance(probes, list) or not all(isinstance(p, str) for p in probes):
+        raise ConfigError(f"--config {path}: 'probes' must be a list of strings such as [\"gauge:x=2.5\"]")
+    out = data.get("out")
+    if out is not None and not isinstance(out, str):
+        raise ConfigError(f"--config {path}: 'out' must be a path string")
+    if out is not None and not Path(out).is_absolute():
+        out = str(path.parent / out)   # relative to the file, as a user reading it expects
+    return RunConfig(data["case"], params, list(probes), out)
