@@ -12,9 +12,7 @@ from __future__ import annotations
 
 import json
 import math
-import os
 import platform
-import tempfile
 import time
 from pathlib import Path
 
@@ -22,17 +20,15 @@ import numpy as np
 
 from .cases import get_case
 from .ladder import judge_order, ladder_series, metric_statistics
+from .result import atomic_target
 from .scoring import metric_verdict, observed_order
 from .stability import load_limits
 from .store import ResultStore
 
 
 def _write_text(path: Path, text: str) -> Path:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
-    with os.fdopen(fd, "w") as fh:
-        fh.write(text)
-    os.replace(tmp, path)
+    with atomic_target(path) as tmp:
+        tmp.write_text(text, encoding="utf-8")
     return path
 
 

@@ -84,14 +84,10 @@ def stability_path(root, case_name: str, overrides: dict) -> Path:
 
 
 def save_limit(root, limit: StabilityLimit) -> Path:
-    import os
-    import tempfile
+    from .result import atomic_target
     path = stability_path(root, limit.case, limit.overrides)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
-    with os.fdopen(fd, "w") as fh:   # atomic: write aside, then rename
-        json.dump(limit.to_dict(), fh, indent=1)
-    os.replace(tmp, path)
+    with atomic_target(path) as tmp:
+        tmp.write_text(json.dumps(limit.to_dict(), indent=1), encoding="utf-8")
     return path
 
 

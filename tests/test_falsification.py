@@ -9,11 +9,8 @@ from sphbench.falsify import MIN_NULLS, coverage, falsify
 
 
 def _rows(name, overrides):
-    case = get_case(name)
-    try:
-        return case, falsify(case, overrides)
-    except FileNotFoundError as err:   # a case scored against digitised data that cannot be found
-        pytest.skip(f"{name}: reference data unavailable: {err}")
+    case = get_case(name)   # the digitised data ship with the package: missing data is a failure, not a skip
+    return case, falsify(case, overrides)
 
 
 @pytest.mark.parametrize("name", sorted(CASES))

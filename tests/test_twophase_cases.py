@@ -190,11 +190,6 @@ def test_cohesion_keeps_the_air_together(bubble_runs):
 @pytest.mark.validation
 @pytest.mark.data
 def test_dambreak2_ci_validation():
-    references_data = pytest.importorskip("references.data")
-    try:
-        references_data.load_zhou_dambreak()
-    except references_data.DataUnavailable as err:
-        pytest.skip(f"Zhou et al. data unavailable: {err}")
     case = get_case("dambreak2")
     params = case.resolve({"dx": 0.06})
     result = simulate(case.build(params), case=case.name, parameters=params, progress=False)
