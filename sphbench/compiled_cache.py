@@ -1,0 +1,69 @@
+"""Where numba keeps the compiled kernels: a folder keyed by a hash of every jitted source file.
+
+numba's own on-disk cache checks the source file of the function it compiled, not the files that function
+calls: an edit to ``kernels.py`` or ``eos.py`` would leave a stale compiled ``pair_rhs`` (from ``physics.py``)
+in use. Keying the whole cache folder by the contents of all the files that hold jitted code makes any such
+edit start from an empty folder, at the cost of one full compilation. A ``NUMBA_CACHE_DIR`` the user sets is
+left alone. The three most recently used folders are kept; older ones are removed.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import shutil
+from pathlib import Path
+
+KEEP = 3
+_PACKAGES = ("sphbench",)
+
+
+def jitted_sources(root: Path | None = None) -> list[Path]:
+    """The package's source files that define numba-compiled code, in a stable order."""
+    root = Path(root) if root else Path(__file__).resolve().parent.parent
+    files = []
+    for package in _PACKAGES:
+        for path in sorted((root / package).rglob("*.py")):
+            if "njit" in path.read_text(encoding="utf-8", errors="replace"):
+                files.append(path)
+    return files
+
+
+def source_key(files) -> str:
+    """A short hash of the files' names and contents."""
+    digest = hashlib.sha256()
+    for path in files:
+        digest.update(Path(path).name.encode())
+        digest.update(Path(path).read_bytes())
+    return digest.hexdigest()[:16]
+
+
+def cache_root() -> Path:
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    return Path(base) / "sphbench" / "numba"
+
+
+def configure() -> Path | None:
+    """Point numba's cache at the folder of the current sources (before any kernel is decorated); returns it,
+    or None where the user chose NUMBA_CACHE_DIR or the folder cannot be made (numba's default then)."""
+    if os.environ.get("NUMBA_CACHE_DIR"):
+        return None
+    folder = cache_root() / source_key(jitted_sources())
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        os.utime(folder)   # most recently used
+    except OSError:
+        return None
+    from numba.core import config
+    config.CACHE_DIR = str(folder)
+    _prune(folder.parent, keep=folder)
+    return folder
+
+
+def _prune(root: Path, keep: Path):
+    try:
+        folders = sorted((p for p in root.iterdir() if p.is_dir()), key=lambda p: p.stat().st_mtime, reverse=True)
+    except OSError:
+        return
+    for old in [p for p in folders if p != keep][KEEP - 1:]:
+        shutil.rmtree(old, ignore_errors=True)
