@@ -56,6 +56,12 @@ def build_parser():
     d = sub.add_parser("describe", help="a case's parameters, ladders and metrics")
     d.add_argument("case")
     d.add_argument("--json", action="store_true")
+    d.add_argument("--inputs", action="store_true",
+                   help="what the case's scoring reads from a run instead: each probe's and diagnostic's "
+                        "columns, units and sampling, the particle arrays, the metrics each feeds (what another "
+                        "code writes for score CASE --external DIR)")
+    d.add_argument("--set", dest="sets", action="append", default=[], metavar="KEY=VALUE",
+                   help="with --inputs: the parameters of the run (the inputs of some cases depend on them)")
     r = sub.add_parser("run", help="run a case (or a ladder of resolutions) and score it")
     r.add_argument("case", nargs="?", help="the case (or given by --config)")
     r.add_argument("--config", help="a TOML file with the case, its parameters, scheme, probes and output "
@@ -83,10 +89,20 @@ def build_parser():
     q.add_argument("--json", action="store_true", help="print one JSON summary object as the last line")
     q.add_argument("--no-progress", action="store_true")
     q.add_argument("--strict", action="store_true", help="exit with status 4 when a barred metric fails")
-    s = sub.add_parser("score", help="score a result file against its reference")
-    s.add_argument("file")
+    s = sub.add_parser("score", help="score a result file, or another code's runs (--external), against the "
+                                     "case's reference",
+                       description="sphbench score FILE.h5 scores a sphbench result file (and stores the metrics "
+                                   "in it); sphbench score CASE --external DIR [DIR ...] scores runs of any code, "
+                                   "each a folder of CSV files and a manifest.toml (sphbench.external; sphbench "
+                                   "describe CASE --inputs lists what to write), with the same scoring and "
+                                   "verdicts; several folders are a ladder and get observed orders.")
+    s.add_argument("file", metavar="FILE|CASE", help="a result file (.h5); with --external, the case the folders "
+                                                    "were run for")
+    s.add_argument("--external", nargs="+", metavar="DIR", help="folders of external runs of CASE (several: a "
+                                                                "ladder, scored with observed orders)")
     s.add_argument("--json", action="store_true")
-    s.add_argument("--strict", action="store_true", help="exit with status 4 when a barred metric fails")
+    s.add_argument("--strict", action="store_true", help="exit with status 4 when a barred metric (or, for a "
+                                                         "ladder, a judged order) fails")
     f = sub.add_parser("falsify", help="score null predictions (zero, flat, delayed, scaled) to show that "
                                        "the case's bars discriminate")
     f.add_argument("case")
@@ -100,6 +116,10 @@ def build_parser():
     e.add_argument("--out", help="output directory (default: beside the file)")
     e.add_argument("--xdmf", action="store_true", help="also write FILE.xdmf beside the result: its snapshots "
                                                        "as a time series of points for ParaView or VisIt")
+    e.add_argument("--external", metavar="DIR", help="instead of the CSV export, write DIR as an external run's "
+                                                     "folder (manifest.toml and the files the case's scoring "
+                                                     "reads, sphbench.external): score CASE --external DIR "
+                                                     "scores it")
     p = sub.add_parser("plot", help="PNG plots of a result file")
     p.add_argument("file")
     p.add_argument("--out", help="output directory (default: beside the file)")
@@ -145,6 +165,9 @@ def build_parser():
     o.add_argument("--out", default="docs/results")
     o.add_argument("--cases", nargs="+", help="only these cases")
     o.add_argument("--note", default="", help="a paragraph for the index (e.g. how the sweeps were run)")
+    o.add_argument("--external", nargs="+", default=[], metavar="DIR",
+                   help="other codes' runs (score CASE --external DIR's folders) beside the store's: one line per "
+                        "code and hardware in the error plots, and a table of them")
     return parser
 
 
@@ -390,6 +413,8 @@ def _read(path):
 def cmd_score(args):
     from .cases import get_case
     from .result import RunResult
+    if args.external:
+        return _score_external(args)
     result = _read(args.file)
     metrics = [m.to_dict() for m in get_case(result.case).evaluate(result)]
     RunResult.write_metrics(args.file, metrics)
@@ -400,6 +425,40 @@ def cmd_score(args):
         _print_metrics(metrics)
         print(f"  verdicts: {_verdict_counts(metrics)}")
     return EXIT_FAILED if args.strict and _any_failed(metrics) else 0
+
+
+def _score_external(args):
+    """``score CASE --external DIR [DIR ...]``: other codes' runs, scored as a result file is; a ladder with
+    observed orders when several folders are given."""
+    from .cases import get_case
+    from .external import ExternalInputError, score_external
+    from .ladder import ladder_orders
+    case = get_case(args.file)
+    runs = []
+    for folder in args.external:
+        try:
+            runs.append(score_external(folder, case))
+        except ExternalInputError as err:
+            raise UsageError(str(err)) from None
+    summaries = [run.summary() for run in runs]
+    convergence = ladder_orders(case, summaries) if len(runs) > 1 else []
+    if args.json:
+        if len(runs) == 1:
+            s = summaries[0]
+            print(json.dumps({"case": case.name, "metrics": s["metrics"], "output": s["output"],
+                              "external": s["external"]}, default=_json_default))
+        else:
+            print(json.dumps({"case": case.name, "runs": summaries, "convergence": convergence},
+                             default=_json_default))
+    else:
+        for run, s in zip(runs, summaries):
+            print(f"{case.name}: {run.folder} ({run.manifest.label}, dx {s['parameters']['dx']:g} m, "
+                  f"{s['particles']} particles, {s['wall_time_s']:.1f} s)")
+            _print_metrics(s["metrics"], stream=sys.stdout)
+            print(f"  verdicts: {_verdict_counts(s['metrics'])}")
+        _print_orders(convergence, stream=sys.stdout)
+    failed = any(_any_failed(s["metrics"]) for s in summaries) or any(c["passed"] is False for c in convergence)
+    return EXIT_FAILED if args.strict and failed else 0
 
 
 def cmd_falsify(args):
@@ -457,8 +516,16 @@ def cmd_plot(args):
 
 def cmd_export(args):
     result = _read(args.file)
-    outdir = Path(args.out) if args.out else Path(args.file).with_suffix("")
-    for path in result.to_csv(outdir):
+    if args.external:
+        from .external import export_external
+        try:
+            paths = export_external(result, args.external)
+        except ValueError as err:
+            raise UsageError(f"{args.file}: {err}") from None
+    else:
+        outdir = Path(args.out) if args.out else Path(args.file).with_suffix("")
+        paths = result.to_csv(outdir)
+    for path in paths:
         print(path)
     if args.xdmf:
         from .result import ResultFileError
@@ -477,8 +544,51 @@ def cmd_list(args):
     return 0
 
 
+def _describe_inputs(case, args):
+    """``describe CASE --inputs``: what a run must provide for the case's scoring."""
+    overrides = _overrides(args)
+    params = case.resolve(overrides)
+    specs = case.inputs(params)
+    if args.json:
+        print(json.dumps({"case": case.name, "parameters": overrides, "inputs": [s.describe() for s in specs]},
+                         default=_json_default))
+        return 0
+    from .external import DIAGNOSTICS, FINAL_STATE, MANIFEST, POINTS_SUFFIX, SNAPSHOTS
+    barred = {m.name for m in case.metrics if m.bar(params) is not None}
+    shown = json.dumps(overrides) if overrides else "the defaults"
+    print(f"{case.name}: what the scoring reads from a run (parameters: {shown}); another code writes it as "
+          f"a folder with {MANIFEST} for sphbench score {case.name} --external DIR")
+    for spec in specs:
+        if spec.kind == "final_state":
+            where = FINAL_STATE
+        elif spec.kind == "snapshots":
+            where = f"{SNAPSHOTS}/NNN.csv, each with '# time_s: T'"
+        else:
+            where = f"{spec.name}.csv" + (f" (or columns of {DIAGNOSTICS})" if spec.kind == "diagnostic" else "")
+            if spec.points:
+                where += f" and {spec.name}{POINTS_SUFFIX}"
+        title = spec.kind.replace("_", " ") + ("" if spec.kind in ("final_state", "snapshots") else f" {spec.name}")
+        print(f"  {title}{' (optional)' if spec.optional else ''}: {where}")
+        cols = ", ".join(f"{c.name} [{c.unit}]" if c.unit else c.name for c in spec.columns if c.required)
+        extra = ", ".join(f"{c.name} [{c.unit}]" if c.unit else c.name for c in spec.columns if not c.required)
+        first = "time_s, " if spec.kind in ("probe", "diagnostic") else ""
+        if spec.points:
+            cols = f"one column per sensor point, each [{spec.columns[0].unit}]"
+        print(f"      columns: {first}{cols}" + (f"; optional: {extra}" if extra else ""))
+        if spec.doc:
+            print(f"      what: {spec.doc}")
+        if spec.sampling:
+            print(f"      sampling: {spec.sampling}")
+        print("      feeds: " + ", ".join(f"{m} (barred)" if m in barred else m for m in spec.metrics))
+    return 0
+
+
 def cmd_describe(args):
     from .cases import get_case
+    if args.inputs:
+        return _describe_inputs(get_case(args.case), args)
+    if args.sets:
+        raise UsageError("describe: --set applies to --inputs only")
     info = get_case(args.case).describe()
     if args.json:
         print(json.dumps(info, default=_json_default))
@@ -544,9 +654,13 @@ def cmd_stability(args):
 def cmd_report(args):
     from .report import build_report
     from .store import ResultStore
-    if not ResultStore(args.results).cases():
+    from .external import ExternalInputError
+    if not ResultStore(args.results).cases() and not args.external:
         raise UsageError(f"--results: no runs in {args.results}")
-    print(build_report(args.results, args.out, cases=args.cases, note=args.note))
+    try:
+        print(build_report(args.results, args.out, cases=args.cases, note=args.note, external=args.external))
+    except ExternalInputError as err:
+        raise UsageError(str(err)) from None
     return 0
 
 

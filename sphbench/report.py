@@ -107,10 +107,43 @@ def _plot_lines(groups, name, x_of, path: Path, xlabel: str, title: str, fit=Fal
     return save_figure(fig, path)
 
 
-def _case_page(case, store: ResultStore, out: Path) -> tuple[str, dict]:
+def external_groups(folders) -> dict:
+    """External runs (``sphbench.external``) scored and grouped for the report: {case: [(code and hardware,
+    summaries)]}, one group per code, version and hardware named by the manifests."""
+    from .external import score_external
+    out = {}
+    for folder in folders:
+        run = score_external(folder)
+        groups = out.setdefault(run.result.case, {})
+        groups.setdefault(run.manifest.label, []).append(run.summary())
+    return {case: list(groups.items()) for case, groups in out.items()}
+
+
+def _external_section(external) -> list[str]:
+    if not external:
+        return []
+    lines = ["## External runs", "", "Runs of other codes, scored by the same cases (`sphbench score CASE "
+             "--external DIR`); their run time in the plots is the manifest's wall time.", "",
+             "| code (hardware) | folder | dx | particles | wall time (s) | passed | failed | reported |",
+             "|---|---|---|---|---|---|---|---|"]
+    for label, runs in external:
+        for r in sorted(runs, key=lambda r: -r["parameters"]["dx"]):
+            verdicts = [metric_verdict(m) for m in r["metrics"]]
+            lines.append(f"| {label} | `{r['output']}` | {_fmt(r['parameters']['dx'])} | {r['particles']} | "
+                         f"{r['wall_time_s']:.1f} | {verdicts.count('pass')} | {verdicts.count('fail')} | "
+                         f"{verdicts.count('reported')} |")
+    return lines + [""]
+
+
+def _case_page(case, store: ResultStore, out: Path, external=()) -> tuple[str, dict]:
     summaries = store.summaries(case.name)
     stable = [s for s in summaries if s["stable"]]
     groups = [(_label(series), runs) for series, runs in ladder_series(stable)] if stable else []
+    external = list(external)
+    # beside other codes, each line of the plots names its code: sphbench's own series say so
+    plotted = ([(f"sphbench: {label}", runs) for label, runs in groups] if external else groups) + external
+    clock = ("run time (s): sphbench's time loop, the external codes' wall time" if external else
+             "run time of the time loop (s)")
     figures = out / case.name
     lines = [f"# {case.name}: {case.summary}", "", f"Reference: {case.reference}.", "",
              f"{len(summaries)} runs in the store ({len(summaries) - len(stable)} unstable), "
@@ -123,14 +156,16 @@ def _case_page(case, store: ResultStore, out: Path) -> tuple[str, dict]:
         lines.append("")
     names = [m.name for m in case.metrics]
     plots = []
+    lines += _external_section(external)
     for name in names:
-        if not any(m["name"] == name for s in stable for m in s["metrics"]):
+        if not any(m["name"] == name for s in stable + [r for _, runs in external for r in runs]
+                   for m in s["metrics"]):
             continue
-        lines += _metric_table(case, name, groups)
+        lines += _metric_table(case, name, groups) if groups else [f"### `{name}`", ""]
         # the time loop only: set-up includes numba's first compilation, which says nothing about the scheme
-        wp = _plot_lines(groups, name, lambda r: max(r["loop_time_s"], 1e-3), figures / f"work_precision_{name}.png",
-                         "run time of the time loop (s)", f"{case.name}: {name} against run time")
-        conv = _plot_lines(groups, name, lambda r: r["parameters"]["dx"], figures / f"convergence_{name}.png",
+        wp = _plot_lines(plotted, name, lambda r: max(r["loop_time_s"], 1e-3),
+                         figures / f"work_precision_{name}.png", clock, f"{case.name}: {name} against run time")
+        conv = _plot_lines(plotted, name, lambda r: r["parameters"]["dx"], figures / f"convergence_{name}.png",
                            "dx (m)", f"{case.name}: {name} against dx", fit=True)
         for fig, what in ((conv, "convergence"), (wp, "error against run time")):
             if fig is not None:
@@ -207,10 +242,12 @@ def _versions() -> dict:
             "numba": numba.__version__, "scipy": scipy.__version__}
 
 
-def build_report(store_root, out, cases=None, note: str = "") -> Path:
+def build_report(store_root, out, cases=None, note: str = "", external=()) -> Path:
+    """``external``: folders of other codes' runs (``sphbench.external``) shown beside the store's."""
     store = ResultStore(store_root)
     out = Path(out)
-    names = cases or store.cases()
+    outside = external_groups(external)
+    names = cases or sorted(set(store.cases()) | set(outside))
     from .result import machine_info
     lines = ["# sphbench results", "", f"Generated {time.strftime('%Y-%m-%d %H:%M')} from `{store_root}`.", "",
              "Versions: " + ", ".join(f"{k} {v}" for k, v in _versions().items()) + ".", "",
@@ -231,7 +268,7 @@ def build_report(store_root, out, cases=None, note: str = "") -> Path:
     lines += ["## Cases", ""]
     for name in names:
         case = get_case(name)
-        page, info = _case_page(case, store, out)
+        page, info = _case_page(case, store, out, outside.get(name, ()))
         _write_text(out / f"{name}.md", page)
         v = info["verdicts"]
         lines.append(f"- [{name}]({name}.md): {case.summary}; {info['runs']} runs, {info['unstable']} unstable; "

@@ -186,6 +186,78 @@ class MetricSpec:
 NOT_SCORED = "not scored: "   # description prefix of a declared metric that a run's parameters leave out
 
 
+@dataclass(frozen=True)
+class Column:
+    """One column of an input: its label, its unit (exactly as the case reads it: no conversion), and whether
+    ``score()`` reads it (an unread column may be left out; it is then NaN)."""
+
+    name: str
+    unit: str
+    required: bool = True
+
+    def describe(self) -> dict:
+        return {"name": self.name, "unit": self.unit, "required": self.required}
+
+
+INPUT_KINDS = ("probe", "diagnostic", "final_state", "snapshots")
+
+
+@dataclass(frozen=True)
+class InputSpec:
+    """What a case's ``score()`` reads from a run, declared once (``Case.inputs``): another code's user reads
+    it to know what to write (``sphbench describe CASE --inputs``) and ``sphbench.external`` reads a folder of
+    CSV files by it.
+
+    ``kind`` is a probe or diagnostic time series (``name`` is its key), the final particle state or the
+    snapshots (their particle arrays are the ``columns``). ``metrics`` are the metrics it feeds; ``sampling``
+    says what the scoring needs of its samples. ``series_unit`` is the unit a sphbench series states for all
+    its columns together where they differ (``"m, m/s, m^2"``), accepted beside each column's own. ``points``:
+    one column per sensor point, any number of them, located by ``<name>_points.csv``. ``optional``: ``score()``
+    scores without it (the metrics it feeds are then reported, or not scored, by the case itself)."""
+
+    kind: str
+    name: str
+    columns: tuple
+    metrics: tuple
+    sampling: str = ""
+    doc: str = ""
+    series_unit: str = ""
+    points: bool = False
+    optional: bool = False
+
+    def __post_init__(self):
+        if self.kind not in INPUT_KINDS:
+            raise ValueError(f"input {self.name!r}: kind must be one of {', '.join(INPUT_KINDS)}")
+        if not self.metrics:
+            raise ValueError(f"input {self.name!r}: name the metrics it feeds")
+
+    def describe(self) -> dict:
+        return {"kind": self.kind, "name": self.name, "columns": [c.describe() for c in self.columns],
+                "metrics": list(self.metrics), "sampling": self.sampling, "doc": self.doc,
+                "series_unit": self.series_unit, "points": self.points, "optional": self.optional}
+
+
+def probe_input(name, columns, metrics, sampling="", doc="", **kw) -> InputSpec:
+    """A probe's input; ``columns`` are Column records or (name, unit) pairs (a str: one column of that unit
+    named as the probe)."""
+    if isinstance(columns, str):
+        columns = ((name, columns),)
+    cols = tuple(c if isinstance(c, Column) else Column(*c) for c in columns)
+    return InputSpec("probe", name, cols, tuple(metrics), sampling, doc, **kw)
+
+
+PARTICLE_UNITS = {"x": "m", "y": "m", "u": "m/s", "v": "m/s", "rho": "kg/m^3", "p": "Pa", "mass": "kg/m",
+                  "phase": "", "id": ""}
+
+
+def particles_input(kind, arrays, metrics, sampling="", doc="", optional_arrays=(), **kw) -> InputSpec:
+    """The final state's or the snapshots' input: the particle arrays ``score()`` reads (units
+    ``PARTICLE_UNITS``), and ``optional_arrays`` it reads where they are given."""
+    cols = tuple(Column(a, PARTICLE_UNITS[a]) for a in arrays) + \
+        tuple(Column(a, PARTICLE_UNITS[a], required=False) for a in optional_arrays)
+    return InputSpec(kind, kind, cols, tuple(metrics), sampling, doc, **kw)
+
+
 @dataclass
 class Case:
     """Base class of the benchmark cases."""
@@ -227,6 +299,11 @@ class Case:
     def score(self, result) -> list:
         """The declared metrics of a result, each built with :meth:`metric` (override in a case)."""
         raise NotImplementedError
+
+    def inputs(self, params) -> tuple:
+        """What :meth:`score` reads from a run at the resolved ``params``: :class:`InputSpec` records (override
+        in a case; ``sphbench describe CASE --inputs``, ``sphbench.external``)."""
+        raise NotImplementedError(f"case {self.name!r} declares no inputs")
 
     def spec(self, name) -> MetricSpec:
         for m in self.metrics:

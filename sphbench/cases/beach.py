@@ -39,7 +39,8 @@ from ..probes import Probe, RunUp, WallForce, WallSensor, WaveGauge
 from ..scene import Particles, Scene
 from ..surface import surface_particles
 from ..walls import PrescribedMotion, Wall
-from .base import Case, CaseError, MetricSpec, Parameter, scheme_from, scheme_parameters, water
+from .base import (Case, CaseError, Column, MetricSpec, Parameter, particles_input, probe_input, scheme_from,
+                   scheme_parameters, water)
 from .twophase import (AIR, WATER, air_water_phases, describe_sound_speeds, lattice, rest_densities,
                        two_phase_parameters, two_phase_scheme)
 
@@ -255,6 +256,35 @@ class BeachCase(Case):
         # the bed is no free surface either (an oblique wall: dropped by its distance instead of a mirror)
         surface &= (x > LENGTH - 1.0) & ((y - bottom(x)) > 1.5 * dx)
         return surface_polyline(x[surface], y[surface], 2.5 * dx)
+
+    def inputs(self, params):
+        """P10 sets the impact clock (the onset), so it feeds every score on that clock."""
+        records = {r.name: r for r in kimmoun.EXPERIMENT}
+        clocked = tuple(n for n, r in records.items() if r.name != "runup_over_a")
+        sampling = (f"every {params['output_interval']:g} s or finer (impact peaks last about 1 ms) from before the "
+                    "impact to at least onset + 0.04 s")
+        sensors = []
+        for name, height in kimmoun.SENSORS.items():
+            feeds = ("onset", *clocked, "spurious_peaks", "impact_type") if name == "P10" else \
+                tuple(n for n, r in records.items() if r.sensor == name)
+            sensors.append(probe_input(name, "Pa", feeds, sampling,
+                                       f"mean pressure over the sensor's {params['sensor_diameter']:g} m face on "
+                                       f"the wall x = {LENGTH:g} m, centred {height:g} m above the end of the slope"
+                                       + ("; it sets the impact clock" if name == "P10" else "")))
+        return (
+            *sensors,
+            probe_input("runup", "m", ("runup_over_a",), "the whole run (its maximum is scored)",
+                        "height of the water on the wall (from y = 0, the flat bottom)"),
+            probe_input("crest", (Column("crest_x", "m", required=False), Column("crest_y", "m", required=False),
+                                  Column("max_speed_near_wall", "m/s")), ("crest_speed",), sampling,
+                        "the highest water particle (x, y) and the largest water speed within 0.5 m of the wall "
+                        "(its maximum within 0.01 s of the onset is scored)", series_unit="m, m, m/s"),
+            particles_input("snapshots", ("x", "y"), ("impact_type",),
+                            f"snapshots from shape_from ({params['shape_from']:g} s) every shape_interval "
+                            f"({params['shape_interval']:g} s): the last one at or before the onset is classified",
+                            "the water's particles (phase 0; air, phase 1, is left out)", optional_arrays=("phase",),
+                            optional=True),
+        )
 
     def score(self, result):
         params = result.parameters

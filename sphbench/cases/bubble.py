@@ -35,7 +35,7 @@ from ..probes import Probe
 from ..result import Series
 from ..scene import Particles, Scene
 from ..walls import box_walls
-from .base import Case, CaseError, MetricSpec, Parameter, snapshot_times
+from .base import Case, CaseError, Column, MetricSpec, Parameter, particles_input, probe_input, snapshot_times
 from .twophase import (AIR, WATER, GAMMA_AIR, GAMMA_WATER, air_water_phases, describe_sound_speeds, lattice,
                        rest_densities, shared_scheme_parameters, two_phase_parameters, two_phase_scheme)
 
@@ -209,6 +209,21 @@ class BubbleCase(Case):
         keep = t <= START_WINDOW * math.sqrt(result.parameters["radius"] / G) + 1e-12
         a = np.linalg.lstsq(np.column_stack((np.ones(keep.sum()), 0.5 * t[keep] ** 2)), y[keep], rcond=None)[0]
         return float(a[1])
+
+    def inputs(self, params):
+        return (
+            probe_input("bubble", (Column("centroid_x", "m"), Column("centroid_y", "m"),
+                                   Column("rise_velocity", "m/s", required=False), Column("area", "m^2"),
+                                   Column("outside_fraction", "")),
+                        ("start_acceleration", "area_error", "outside_fraction", "centroid_offset", "rise"),
+                        "from t = 0, every 0.02 sqrt(R/g) or finer: the start acceleration is fitted over t "
+                        "sqrt(g/R) <= 0.6; the first and last samples give the area ratio, offset and rise",
+                        "the bubble (the connected sets of air particles, links < 1.5 dx, holding >= 10 % of "
+                        "the air): centroid, mean vertical velocity, area (its particles' volume m / rho) and the "
+                        "fraction of air particles outside it", series_unit="m, m/s, m^2"),
+            particles_input("final_state", ("x", "y", "phase"), ("mirror_distance",), "the particles at t_end",
+                            "phase 0 water, 1 air"),
+        )
 
     def score(self, result):
         params = result.parameters

@@ -33,7 +33,8 @@ from ..result import Series
 from ..scene import Particles, Scene
 from ..scoring import align_by_threshold, series_errors
 from ..walls import box_walls
-from .base import Case, snapshot_times, CaseError, MetricSpec, Parameter, scheme_from, scheme_parameters, water
+from .base import (Case, snapshot_times, CaseError, MetricSpec, Parameter, probe_input, scheme_from,
+                   scheme_parameters, water)
 
 G = 9.81
 RHO = 1000.0
@@ -303,6 +304,25 @@ class DamBreakCase(Case):
                      output_interval=0.005, metadata=tank_metadata(params))
 
     # ------------------------------------------------------------------------------------------- scoring
+    def inputs(self, params):
+        """The gauges H1, H2 and the sensor P2 set one clock together, so each feeds all of Zhou's scores."""
+        zhou = ("H1_error", "H2_error", "P2_error", "clock_shift", "H1_top_error", "H2_top_error")
+        sampling = ("from the release (t = 0) to t_end, every 0.005 s or finer; Zhou's windows need t_end >= "
+                    f"{T_END:g} s (NaN, no water, reads as 0)")
+        where = {name: f"x = {params[f'gauge_{name}']:g} m" for name in GAUGES}
+        return (
+            *(probe_input(name, "m", zhou, sampling, f"wire gauge at {where[name]}: the wetted length of the "
+                          "vertical line (the sum of the wet segments; an air cavity under a jet does not count)")
+              for name in GAUGES),
+            probe_input("P2", "Pa", zhou, sampling, f"mean pressure over the sensor ({params['sensor_size']:g} m "
+                        f"across, centred {params['sensor_height']:g} m above the floor) on the right wall"),
+            *(probe_input(f"{name}_top", "m", (f"{name}_top_error",), sampling,
+                          f"top of the water on the gauge line at {where[name]}", optional=True)
+              for name in GAUGES),
+            probe_input("front", "m", ("front_error",), "from the release (t = 0), every 0.005 s or finer, up to "
+                        "the wall", "x of the surge front along the floor"),
+        )
+
     def clock(self, result):
         """(shift, {probe: Errors}, windows) of Zhou's common clock for this result, or (None, why, None)."""
         params = result.parameters

@@ -25,7 +25,7 @@ from ..scene import Particles, Scene
 from ..falsify import NullPrediction
 from ..result import Series
 from ..walls import box_walls
-from .base import CaseError, MetricSpec, Parameter, snapshot_times
+from .base import CaseError, Column, InputSpec, MetricSpec, Parameter, snapshot_times
 from .dambreak import DAMBREAK, T_END, DamBreakCase, gauge_probes, tank_metadata, tank_parameters
 from .twophase import (AIR, WATER, air_water_phases, describe_sound_speeds, lattice, rest_densities,
                        shared_scheme_parameters, two_phase_parameters, two_phase_scheme)
@@ -136,6 +136,15 @@ class DamBreak2Case(DamBreakCase):
         H, L = params["column_height"], params["column_width"]
         layer = H * L / params["tank_length"]
         return 1000.0 * G * H * L * 0.5 * (H - layer)
+
+    def inputs(self, params):
+        energy = InputSpec("diagnostic", "energy", (Column("kinetic", "J/m", required=False),
+                                                    Column("potential", "J/m", required=False),
+                                                    Column("internal", "J/m", required=False),
+                                                    Column("total", "J/m")), ("energy_gain", "energy_loss"),
+                           "from t = 0 to t_end: the largest rise above the first sample and the last sample",
+                           "energy of both phases per unit width: kinetic + potential + internal (the EOS's)")
+        return (*super().inputs(params), energy)
 
     def score(self, result):
         metrics = super().score(result)

@@ -35,7 +35,8 @@ from ..probes import WallForce, WaveGauge
 from ..result import Series
 from ..scene import Particles, Scene
 from ..walls import box_walls
-from .base import Case, snapshot_times, MetricSpec, Parameter, scheme_from, scheme_parameters, water
+from .base import (Case, Column, MetricSpec, Parameter, particles_input, probe_input, scheme_from, scheme_parameters,
+                   snapshot_times, water)
 
 G = 9.81
 
@@ -166,6 +167,21 @@ class HydrostaticCase(Case):
         ax.legend(fontsize=8)
         ax.grid(alpha=0.3)
         return [save(fig, outdir / f"{self.name}_pressure_profile.png")]
+
+    def inputs(self, params):
+        return (
+            probe_input("left_wall_force", (Column("left_wall_force_normal", "N/m"),
+                                            Column("left_wall_force_x", "N/m", required=False),
+                                            Column("left_wall_force_y", "N/m", required=False)),
+                        ("wall_force_error",), "its last sample, at t_end, is scored",
+                        "force per unit width of the water on the left wall x = 0, normal to it"),
+            probe_input("surface", "m", ("surface_error",), "its last sample, at t_end, is scored",
+                        "height of the free surface at mid-tank (NaN where no water is found)"),
+            particles_input("final_state", ("y", "u", "v", "rho"), ("pressure_error", "spurious_speed"),
+                            "the particles at t_end",
+                            "pressure from rho by the case's equation of state (Tait, rho0 1000 kg/m^3, gamma 7 "
+                            "or linear_eos, c0 = sound_speed_factor sqrt(2 g H))"),
+        )
 
     def score(self, result):
         params = result.parameters

@@ -58,7 +58,7 @@ from ..probes import InterphaseForce
 from ..result import Series
 from ..scene import Particles, Scene
 from ..walls import box_walls
-from .base import Case, CaseError, MetricSpec, Parameter, snapshot_times
+from .base import Case, CaseError, Column, MetricSpec, Parameter, particles_input, probe_input, snapshot_times
 from .hydrostatic import pressure_bound, speed_bound
 from .twophase import (AIR, WATER, air_water_phases, check_whole_spacings, describe_sound_speeds, lattice,
                        rest_densities, shared_scheme_parameters, two_phase_parameters, two_phase_scheme)
@@ -197,6 +197,19 @@ class Hydrostatic2Case(Case):
             ax.legend(fontsize=8)
         axes[0].set_ylabel("y (m)")
         return [save(fig, outdir / f"{self.name}_pressure_profile.png")]
+
+    def inputs(self, params):
+        return (
+            probe_input("air_on_water", (Column("air_on_water_x", "N/m", required=False),
+                                         Column("air_on_water_y", "N/m")), ("interface_force_error",),
+                        "its mean over the second half of the run, t >= t_reached / 2",
+                        "force per unit width of the air on the water through their pressure pairs"),
+            particles_input("final_state", ("y", "u", "v", "rho", "phase"),
+                            ("water_pressure_error", "air_pressure_error", "air_pressure_error_own_scale",
+                             "interface_speed", "interface_gap"), "the particles at t_end",
+                            "phase 0 water, 1 air; pressure from rho by each phase's equation of state (equal "
+                            "background pressures, c_water and the air's from it)"),
+        )
 
     def score(self, result):
         params = result.parameters

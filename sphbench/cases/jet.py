@@ -26,8 +26,8 @@ import numpy as np
 from ..probes import PointPressure, WallForce
 from ..scene import Particles, Scene
 from ..walls import ConstantVelocity, Wall
-from .base import (Case, CaseError, MetricSpec, Parameter, scheme_from, scheme_parameters,
-                   snapshot_times, water)
+from .base import (Case, CaseError, Column, InputSpec, MetricSpec, Parameter, particles_input, probe_input,
+                   scheme_from, scheme_parameters, snapshot_times, water)
 
 # thesis Table 3.1 (domain in m, c0 in m/s, dx in m, dt in s; the 80-degree 5e-4 is a misprint for 5e-5)
 THESIS = {
@@ -463,6 +463,32 @@ class JetCase(Case):
         ax.legend(fontsize=8, loc="upper right")
         paths.append(save(fig, outdir / f"{self.name}_free_surface_vs_wu.png"))
         return paths
+
+    def inputs(self, params):
+        energy = ("energy_dissipation", "energy_budget_residual")
+        return (
+            probe_input("wall_pressure", (Column("wall_pressure[k]", "Pa"),),
+                        ("wall_pressure_l2", "wall_pressure_max", "peak_pressure", "peak_position",
+                         "self_similarity"),
+                        "the profile scored is the mean over the samples in [0.5 t_end, t_end] (sphbench: every "
+                        "t_end / 200); the self-similarity check takes the samples nearest 0.5, 0.75 and 1 t_end",
+                        "pressure at points on the wall x = 0, one column per point, located by "
+                        "wall_pressure_points.csv (x [m], y [m], one row per column, in order); sphbench samples "
+                        "every dx / 2 from y = 0 up past the jet's root", points=True),
+            particles_input("final_state", ("x", "y"), ("free_surface_distance",), "the particles at t_reached",
+                            "the whole jet in the case's axes (wall x = 0, liquid in x > 0, symmetry plane y = 0); "
+                            "S = u0 t_reached"),
+            InputSpec("diagnostic", "energy", (Column("kinetic", "J/m", required=False),
+                                               Column("potential", "J/m", required=False),
+                                               Column("internal", "J/m", required=False), Column("total", "J/m")),
+                      energy, "from t = 0 to t_end, on the energy budget's clock", "energy of the fluid per unit "
+                      "width", optional=True),
+            InputSpec("diagnostic", "energy_budget", tuple(Column(c, "J/m") for c in
+                                                           ("wall_work", "viscous_work", "diffusion_work",
+                                                            "reflection_work")),
+                      energy, "from t = 0 to t_end, on the energy's clock", "cumulative work of the walls, the "
+                      "viscosity, the density diffusion and the wall reflections, per unit width", optional=True),
+        )
 
     def score(self, result):
         params = result.parameters

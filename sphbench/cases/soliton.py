@@ -37,8 +37,8 @@ from ..probes import PointPressure, RunUp, WallForce, WaveGauge
 from ..scene import Particles, Scene
 from ..scoring import refined_peak
 from ..walls import PrescribedMotion, Wall
-from .base import (Case, CaseError, MetricSpec, Parameter, scheme_from, scheme_parameters,
-                   snapshot_times, water)
+from .base import (Case, CaseError, Column, InputSpec, MetricSpec, Parameter, probe_input, scheme_from,
+                   scheme_parameters, snapshot_times, water)
 
 G = 9.81
 RUNUP_SU_MIRIE_GAP = (0.928 - 0.92372236) / 0.92372236   # Su & Mirie vs the fully nonlinear run-up at a/h = 0.4
@@ -407,6 +407,28 @@ class SolitonCase(Case):
         if eps > 0.4:
             return None
         return float(wall_foot_pressure_fully_nonlinear(eps * h, h, g=G)) - 1000.0 * G * 0.5 * params["dx"]
+
+    def inputs(self, params):
+        """The gauges whose crest is scored (``_scored_gauges``; the others are recorded, not read)."""
+        gauges = _scored_gauges(params)
+        needs = _record_needs(params)
+        sampling = "from t = 0, every 0.01 s or finer, to t_end (t_end >= {:.3g} s for {})"
+        crest = ("amplitude_error", "arrival_error", "elevation_l2")
+        out = []
+        for x in gauges:
+            feeds = (crest if x == _x_ref(params) else ()) + ("amplitude_loss",) + \
+                (("reflection_loss",) if x == gauges[-1] else ())
+            out.append(probe_input(f"gauge_{x:g}", "m", feeds, sampling.format(needs["loss"], "its crest"),
+                                   f"water height (from the bottom) at x = {x:g} m; NaN, no water, reads as h"))
+        wall = sampling.format(needs["wall"], "the crest's meeting with the wall")
+        return (*out,
+                probe_input("runup", "m", ("runup",), wall, "height (from the bottom) of the water on the end "
+                            "wall x = flume_length"),
+                probe_input("wall_pressure", "Pa", ("wall_pressure_max",), wall,
+                            "pressure on the end wall 0.5 dx above the bottom (the maximum is scored)"),
+                InputSpec("diagnostic", "max_speed", (Column("max_speed", "m/s"),), ("broke",),
+                          sampling.format(needs["approach"], "the approach to the wall"),
+                          "largest particle speed (the wave broke if it exceeds the celerity c)", optional=True))
 
     def score(self, result):
         params = result.parameters

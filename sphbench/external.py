@@ -1,0 +1,761 @@
+"""Score any code's results: a folder of CSV files and a manifest, read into the :class:`RunResult` that the
+case's own ``score()`` reads unchanged, so another code's run gets the same metrics, bars and verdicts as a
+sphbench run (``sphbench score CASE --external DIR [DIR ...]``).
+
+The folder (the interchange format; what each case reads is declared once, ``Case.inputs``, and printed by
+``sphbench describe CASE --inputs``)::
+
+    manifest.toml          the case, its parameters, the code, the resolution, the cost (below)
+    <probe>.csv            one per probe the case reads, in ``sphbench export``'s layout: '#' comment lines,
+                           then the header ``time_s,<column> [<unit>],...`` and one row per sample
+                           (``<case>_<probe>.csv``, the name ``sphbench export`` writes, is read too)
+    <probe>_points.csv     where a probe has one column per sensor point (the jet's wall pressure): the
+                           header ``x [m],y [m]`` and one row per column of <probe>.csv, in order
+    <diagnostic>.csv       a diagnostic series a case reads (the two-phase dam break's energy), as a probe;
+                           or the columns of ``diagnostics.csv`` / ``<case>_diagnostics.csv``, the table
+                           ``sphbench export`` writes (labels ``<column>`` or ``<series>.<column>``)
+    final_state.csv        the particles at the end of the run: the header ``x [m],y [m],u [m/s],v [m/s],
+                           rho [kg/m^3],phase,...`` (no time column) and one row per particle
+    snapshots/NNN.csv      particle snapshots, each as final_state.csv with a comment ``# time_s: T``
+
+``manifest.toml`` (a template: the values are placeholders)::
+
+    case = "dambreak"
+    omit = ["front"]                # optional: inputs this run does not provide (their metrics: not scored)
+
+    [code]
+    name = "MySPH"                  # required
+    version = "1.0"                 # required; any other key (scheme = "...", url = "...") is kept
+
+    [run]
+    dx = 0.012                      # required, m: the initial spacing (the case's parameter dx; [parameters]
+                                    # may repeat it, equal)
+    particles = 100000              # required (0 where not known)
+    wall_time_s = 3600.0            # required (0 where not known)
+    hardware = "1 GPU, model ..."   # required: the GPU or the CPU it ran on
+    cores = 16                      # optional: CPU cores (and/or gpus = 1)
+    t_reached = 2.1                 # optional: the simulated time reached (default: the parameter t_end)
+
+    [parameters]                    # the case's parameters the run used (sphbench describe CASE); the rest
+    t_end = 2.1                     # are the case's defaults, and all are checked against its ranges
+
+Columns are found by their labels (``describe --inputs``); a file with one value column for an input of one
+may label it freely, and a column the case does not read may be left out (optional ones: NaN). Units are never
+converted: a column must be in exactly the unit the case reads, a sphbench series' combined unit (``"m, m/s,
+m^2"``) is accepted for each of its columns, and a dimensionless column has no unit (or ``[-]``). Time must be
+finite and strictly increasing; NaN in a value column is kept and scored as the case scores NaN (a gauge that
+finds no water); an empty cell is NaN. An omitted input is scored as zeros and the metrics it feeds are then
+reported as not scored. Every problem is an :class:`ExternalInputError`, one line naming the file and what is
+wrong.
+
+:func:`export_external` writes a sphbench result (or any :class:`RunResult`) as such a folder.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+import re
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .result import RunResult, Series, Snapshot, _safe_name, atomic_target
+
+MANIFEST = "manifest.toml"
+FINAL_STATE = "final_state.csv"
+SNAPSHOTS = "snapshots"
+DIAGNOSTICS = "diagnostics.csv"
+POINTS_SUFFIX = "_points.csv"
+SNAPSHOT_TIME = "time_s"   # the comment key of a snapshot's time: ``# time_s: 1.25``
+
+TOP_KEYS = ("case", "code", "run", "parameters", "omit")
+RUN_KEYS = ("dx", "particles", "wall_time_s", "hardware", "cores", "gpus", "t_reached")
+RUN_REQUIRED = ("dx", "particles", "wall_time_s", "hardware")
+DIMENSIONLESS = ("", "-", "1")
+INTEGER_ARRAYS = ("phase", "id")
+# how many samples an omitted time series is replaced by (its metrics are then reported as not scored)
+_PLACEHOLDER_SAMPLES = 101
+
+
+class ExternalInputError(ValueError):
+    """An external run's folder that cannot be scored: one line naming the file and what is wrong."""
+
+
+# --------------------------------------------------------------------------------------------- manifest
+@dataclass
+class Manifest:
+    """The manifest of an external run."""
+
+    path: Path
+    case: str
+    parameters: dict
+    code: dict
+    run: dict
+    omit: tuple = ()
+
+    @property
+    def label(self) -> str:
+        """``code version (hardware)``: how the run is named in tables and plots."""
+        return f"{self.code['name']} {self.code['version']} ({self.run['hardware']})"
+
+    def describe(self) -> dict:
+        return {"manifest": str(self.path), "code": dict(self.code), "run": dict(self.run),
+                "omit": list(self.omit), "label": self.label}
+
+
+def _number(path, key, value, kind=float, low=None, inclusive=True):
+    ok = isinstance(value, (int, float)) and not isinstance(value, bool)
+    if kind is int:
+        ok = isinstance(value, int) and not isinstance(value, bool)
+    if ok:
+        value = kind(value)
+        ok = math.isfinite(value) and (low is None or (value >= low if inclusive else value > low))
+    if not ok:
+        what = "an integer" if kind is int else "a finite number"
+        bound = "" if low is None else f" {'>=' if inclusive else '>'} {low:g}"
+        raise ExternalInputError(f"{path}: {key} must be {what}{bound}, got {value!r}")
+    return value
+
+
+def read_manifest(folder) -> Manifest:
+    """The folder's ``manifest.toml``, checked for its keys and their types (not yet against the case)."""
+    folder = Path(folder)
+    if not folder.is_dir():
+        raise ExternalInputError(f"{folder}: not a directory (an external run is a folder with {MANIFEST})")
+    path = folder / MANIFEST
+    if not path.is_file():
+        raise ExternalInputError(f"{path}: no such file (every external run folder needs its manifest)")
+    try:
+        data = tomllib.loads(path.read_text(encoding="utf-8-sig"))
+    except (OSError, UnicodeDecodeError) as err:
+        raise ExternalInputError(f"{path}: cannot read it ({err})") from None
+    except tomllib.TOMLDecodeError as err:
+        raise ExternalInputError(f"{path}: not valid TOML: {err}") from None
+    unknown = sorted(set(data) - set(TOP_KEYS))
+    if unknown:
+        raise ExternalInputError(f"{path}: unknown key {unknown[0]!r}; allowed: {', '.join(TOP_KEYS)}")
+    if not isinstance(data.get("case"), str) or not data["case"]:
+        raise ExternalInputError(f"{path}: 'case' must be given as a string (sphbench list names the cases)")
+    for table in ("code", "run"):
+        if not isinstance(data.get(table), dict):
+            raise ExternalInputError(f"{path}: the table [{table}] is missing")
+    code = dict(data["code"])
+    for key in ("name", "version"):
+        if not isinstance(code.get(key), str) or not code[key].strip():
+            raise ExternalInputError(f"{path}: [code] {key} must be given as a non-empty string")
+    run = dict(data["run"])
+    unknown = sorted(set(run) - set(RUN_KEYS))
+    if unknown:
+        raise ExternalInputError(f"{path}: unknown key [run] {unknown[0]}; allowed: {', '.join(RUN_KEYS)}")
+    missing = [k for k in RUN_REQUIRED if k not in run]
+    if missing:
+        raise ExternalInputError(f"{path}: [run] lacks {', '.join(missing)} (required: {', '.join(RUN_REQUIRED)})")
+    run["dx"] = _number(path, "[run] dx", run["dx"], low=0.0, inclusive=False)
+    run["particles"] = _number(path, "[run] particles", run["particles"], int, low=0)
+    run["wall_time_s"] = _number(path, "[run] wall_time_s", run["wall_time_s"], low=0.0)
+    if not isinstance(run["hardware"], str) or not run["hardware"].strip():
+        raise ExternalInputError(f"{path}: [run] hardware must be a non-empty string (the GPU or CPU it ran on)")
+    for key in ("cores", "gpus"):
+        if key in run:
+            run[key] = _number(path, f"[run] {key}", run[key], int, low=0)
+    if "t_reached" in run:
+        run["t_reached"] = _number(path, "[run] t_reached", run["t_reached"], low=0.0, inclusive=False)
+    params = data.get("parameters", {})
+    if not isinstance(params, dict):
+        raise ExternalInputError(f"{path}: 'parameters' must be a table ([parameters])")
+    for key, value in params.items():
+        if not isinstance(value, (int, float, bool, str)):
+            raise ExternalInputError(f"{path}: parameter {key!r} must be a number, a bool or a string, got "
+                                     f"{type(value).__name__}")
+    params = dict(params)
+    if "dx" in params:
+        if isinstance(params["dx"], bool) or not isinstance(params["dx"], (int, float)) or \
+                not math.isclose(float(params["dx"]), run["dx"], rel_tol=1e-12):
+            raise ExternalInputError(f"{path}: [parameters] dx = {params['dx']!r} differs from [run] dx = "
+                                     f"{run['dx']:g}")
+    params["dx"] = run["dx"]
+    omit = data.get("omit", [])
+    if not isinstance(omit, list) or not all(isinstance(o, str) for o in omit):
+        raise ExternalInputError(f"{path}: 'omit' must be a list of input names such as [\"front\"]")
+    return Manifest(path, data["case"], params, code, run, tuple(omit))
+
+
+# ------------------------------------------------------------------------------------------------ tables
+@dataclass
+class Table:
+    """A CSV file read: its ``#`` comments, column labels and units, and its numbers (rows x columns)."""
+
+    path: Path
+    comments: list
+    labels: list
+    units: list
+    data: np.ndarray
+    lines: list = field(default_factory=list)   # the file's line number of each row
+
+    def index(self, label):
+        return self.labels.index(label) if label in self.labels else None
+
+
+_HEADER = re.compile(r"(.*?)\s*\[([^\[\]]*)\]\s*")
+
+
+def _split_label(cell: str) -> tuple[str, str]:
+    m = _HEADER.fullmatch(cell.strip())
+    return (m[1].strip(), m[2].strip()) if m else (cell.strip(), "")
+
+
+def read_table(path, time=True) -> Table:
+    """A CSV file of the interchange format; with ``time``, its first column must be ``time_s`` (finite,
+    strictly increasing, at least one row)."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8-sig")   # a spreadsheet's byte-order mark dropped
+    except (OSError, UnicodeDecodeError) as err:
+        raise ExternalInputError(f"{path}: cannot read it ({err})") from None
+    comments, header, rows, lines = [], None, [], []
+    for number, line in enumerate(text.splitlines(), start=1):
+        stripped = line.strip()
+        if not stripped:
+            continue
+        if stripped.startswith("#"):
+            comments.append(stripped[1:].strip())
+            continue
+        cells = next(csv.reader([line]))
+        if header is None:
+            header = cells
+            continue
+        if len(cells) != len(header):
+            raise ExternalInputError(f"{path}: line {number} has {len(cells)} fields, the header {len(header)}")
+        rows.append(cells)
+        lines.append(number)
+    if header is None:
+        raise ExternalInputError(f"{path}: no header line (expected "
+                                 f"{'time_s,<column> [<unit>],...' if time else '<column> [<unit>],...'})")
+    labels, units = map(list, zip(*(_split_label(c) for c in header)))
+    seen = set()
+    for label in labels:
+        if not label:
+            raise ExternalInputError(f"{path}: the header has an empty column label")
+        if label in seen:
+            raise ExternalInputError(f"{path}: column {label!r} appears twice in the header")
+        seen.add(label)
+    data = _numbers(path, rows, lines, len(header))
+    table = Table(path, comments, labels, units, data, lines)
+    if time:
+        first = (labels[0], units[0])
+        if first not in (("time_s", ""), ("time", "s"), ("time_s", "s")):
+            raise ExternalInputError(f"{path}: the first column is {header[0].strip()!r}; it must be time_s "
+                                     "(seconds)")
+        if not rows:
+            raise ExternalInputError(f"{path}: no data rows")
+        t = data[:, 0]
+        bad = np.nonzero(~np.isfinite(t))[0]
+        if bad.size:
+            raise ExternalInputError(f"{path}: line {lines[bad[0]]}: time_s is {float(t[bad[0]])!r}; times must be "
+                                     "finite")
+        back = np.nonzero(np.diff(t) <= 0.0)[0]
+        if back.size:
+            k = back[0] + 1
+            raise ExternalInputError(f"{path}: line {lines[k]}: time_s {float(t[k])!r} after {float(t[k - 1])!r}; "
+                                     "times must be strictly increasing")
+    return table
+
+
+def _numbers(path, rows, lines, width) -> np.ndarray:
+    if not rows:
+        return np.empty((0, width))
+    try:
+        return np.array(rows, dtype=np.float64)
+    except ValueError:
+        pass
+    out = np.empty((len(rows), width))
+    for i, row in enumerate(rows):
+        for j, cell in enumerate(row):
+            cell = cell.strip()
+            if not cell:
+                out[i, j] = math.nan   # an empty cell is a missing value
+                continue
+            try:
+                out[i, j] = float(cell)
+            except ValueError:
+                raise ExternalInputError(f"{path}: line {lines[i]}: {cell!r} is not a number") from None
+    return out
+
+
+def _unit_ok(unit, column, spec) -> bool:
+    if unit == column.unit:
+        return True
+    if spec.series_unit and unit == spec.series_unit:
+        return True
+    return column.unit in DIMENSIONLESS and unit in DIMENSIONLESS
+
+
+def _check_unit(table, j, column, spec):
+    unit = table.units[j]
+    if not _unit_ok(unit, column, spec):
+        shown = f"in {unit!r}" if unit else "without a unit"
+        need = f"{column.unit!r}" if column.unit else "no unit (dimensionless)"
+        raise ExternalInputError(f"{table.path}: column {table.labels[j]!r} is {shown}; the case reads it in "
+                                 f"{need} (units are not converted)")
+
+
+def _columns(table, spec, prefixes=("",)) -> np.ndarray:
+    """The declared columns of ``spec`` from ``table`` (rows x columns; an absent optional column is NaN),
+    unit-checked. A label is the column's name, or with one of ``prefixes`` (``energy.total``)."""
+    n = table.data.shape[0]
+    values = np.full((n, len(spec.columns)), math.nan)
+    for k, column in enumerate(spec.columns):
+        j = next((table.index(p + column.name) for p in prefixes if p + column.name in table.labels), None)
+        if j is None and len(spec.columns) == 1 and len(table.labels) == 2 and prefixes == ("",):
+            j = 1   # a file of one value column for an input of one: its label is free
+        if j is None:
+            if column.required:
+                have = ", ".join(table.labels[1:]) or "none"
+                raise ExternalInputError(f"{table.path}: no column {column.name!r} (the case reads "
+                                         f"{column.name} [{column.unit or '-'}] for "
+                                         f"{', '.join(spec.metrics)}; columns: {have})")
+            continue
+        _check_unit(table, j, column, spec)
+        values[:, k] = table.data[:, j]
+    return values
+
+
+# -------------------------------------------------------------------------------------------- inputs
+def _find(folder, case, name):
+    """The file of an input: ``<name>.csv`` or ``<case>_<name>.csv`` (None if neither; both is an error)."""
+    found = [folder / _safe_name(f) for f in (f"{name}.csv", f"{case}_{name}.csv")]
+    found = [p for p in found if p.is_file()]
+    if len(found) > 1:
+        raise ExternalInputError(f"{found[1]}: {found[0].name} holds the same input {name!r}; keep one")
+    return found[0] if found else None
+
+
+def _candidates(case, name, suffix=".csv") -> str:
+    return f"{_safe_name(name + suffix)} or {_safe_name(f'{case}_{name}{suffix}')}"
+
+
+def _series_from(table, spec, prefixes=("",), drop_empty=False) -> Series:
+    values = _columns(table, spec, prefixes)
+    time = table.data[:, 0]
+    if drop_empty:   # a row of the shared diagnostics table where this series has no sample
+        keep = ~np.all(np.isnan(values), axis=1)
+        time, values = time[keep], values[keep]
+        if not time.size:
+            raise ExternalInputError(f"{table.path}: the columns of {spec.name!r} hold no sample")
+    units = {c.unit for c in spec.columns}
+    unit = spec.series_unit or (units.pop() if len(units) == 1 else "")
+    return Series(spec.name, time, values, columns=[c.name for c in spec.columns], unit=unit, description=spec.doc)
+
+
+def _points_probe(folder, case, spec, table) -> tuple[Series, list]:
+    """A probe with one column per sensor point and its points file."""
+    for j in range(1, len(table.labels)):
+        _check_unit(table, j, spec.columns[0], spec)
+    if len(table.labels) < 2:
+        raise ExternalInputError(f"{table.path}: no value column (one per sensor point)")
+    path = _find(folder, case, spec.name + POINTS_SUFFIX[:-4])
+    if path is None:
+        raise ExternalInputError(f"{folder / _safe_name(spec.name + POINTS_SUFFIX)}: no such file (the sensor "
+                                 f"points of {table.path.name}: x [m], y [m], one row per column)")
+    pts = read_table(path, time=False)
+    xy = []
+    for axis in ("x", "y"):
+        j = pts.index(axis)
+        if j is None:
+            raise ExternalInputError(f"{path}: no column {axis!r} (the header must be x [m],y [m])")
+        if pts.units[j] != "m":
+            raise ExternalInputError(f"{path}: column {axis!r} is in {pts.units[j]!r}; the case reads it in 'm' "
+                                     "(units are not converted)")
+        xy.append(pts.data[:, j])
+    xy = np.column_stack(xy)
+    if not np.isfinite(xy).all():
+        raise ExternalInputError(f"{path}: the points must be finite numbers")
+    k = len(table.labels) - 1
+    if xy.shape[0] != k:
+        raise ExternalInputError(f"{path}: {xy.shape[0]} points, but {table.path.name} has {k} value columns "
+                                 "(one point per column, in order)")
+    series = Series(spec.name, table.data[:, 0], table.data[:, 1:], columns=table.labels[1:],
+                    unit=spec.columns[0].unit, description=spec.doc)
+    return series, xy.tolist()
+
+
+def _particles(table, spec) -> dict:
+    """The particle arrays of a final state or snapshot: the declared ones unit-checked, the others as given."""
+    arrays = {}
+    declared = {c.name: c for c in spec.columns}
+    for j, label in enumerate(table.labels):
+        column = declared.get(label)
+        if column is not None:
+            _check_unit(table, j, column, spec)
+        arrays[label] = table.data[:, j].copy()
+    for column in spec.columns:
+        if column.required and column.name not in arrays:
+            raise ExternalInputError(f"{table.path}: no column {column.name!r} (the case reads "
+                                     f"{column.name} [{column.unit or '-'}] for {', '.join(spec.metrics)}; "
+                                     f"columns: {', '.join(table.labels)})")
+    for name in INTEGER_ARRAYS:
+        if name in arrays:
+            a = arrays[name]
+            if not (np.isfinite(a).all() and np.array_equal(a, np.round(a))):
+                raise ExternalInputError(f"{table.path}: column {name!r} must hold integers"
+                                         + (" (0 water, 1 air)" if name == "phase" else ""))
+            arrays[name] = a.astype(np.int64)
+    return arrays
+
+
+def _snapshots(directory, spec) -> list:
+    files = sorted(p for p in directory.iterdir() if p.suffix == ".csv" and p.is_file())
+    snaps = []
+    for path in files:
+        table = read_table(path, time=False)
+        times = [c.split(":", 1)[1].strip() for c in table.comments
+                 if c.split(":", 1)[0].strip() == SNAPSHOT_TIME and ":" in c]
+        if len(times) != 1:
+            raise ExternalInputError(f"{path}: needs one comment line '# {SNAPSHOT_TIME}: T' (the snapshot's time "
+                                     "in s)")
+        try:
+            t = float(times[0])
+        except ValueError:
+            raise ExternalInputError(f"{path}: '# {SNAPSHOT_TIME}: {times[0]}' is not a number") from None
+        if not math.isfinite(t):
+            raise ExternalInputError(f"{path}: the snapshot's time must be finite, got {times[0]}")
+        snaps.append((t, path, Snapshot(t, _particles(table, spec))))
+    snaps.sort(key=lambda s: s[0])
+    for (t0, p0, _), (t1, p1, _) in zip(snaps, snaps[1:]):
+        if t1 == t0:
+            raise ExternalInputError(f"{p1}: the same time ({t1!r} s) as {p0.name}")
+    return [s for _, _, s in snaps]
+
+
+def _placeholder(spec, t_reached, dx):
+    """What stands for an omitted input while the case scores (its metrics are then reported as not
+    scored): zeros over the run, two particles (one of each phase)."""
+    if spec.kind in ("probe", "diagnostic"):
+        t = np.linspace(0.0, t_reached, _PLACEHOLDER_SAMPLES)[1:]
+        return Series(spec.name, t, np.zeros((t.size, len(spec.columns))),
+                      columns=[c.name for c in spec.columns])
+    if spec.kind == "final_state":
+        names = [c.name for c in spec.columns]
+        arrays = {n: np.array([dx, 2.0 * dx]) for n in names}
+        arrays.update({n: np.zeros(2) for n in ("u", "v") if n in arrays})
+        if "rho" in arrays:
+            arrays["rho"] = np.full(2, 1000.0)
+        if "phase" in arrays:
+            arrays["phase"] = np.array([0, 1])
+        return arrays
+    return []
+
+
+# ------------------------------------------------------------------------------------------------ runs
+@dataclass
+class ExternalRun:
+    """An external run read: its manifest, the result the case scores, and (once scored) the metrics."""
+
+    folder: Path
+    manifest: Manifest
+    result: RunResult
+    omitted: tuple = ()
+    metrics: list = field(default_factory=list)
+
+    def summary(self) -> dict:
+        """The shape of ``sphbench run --json``'s summary (feeds ``sphbench.ladder.ladder_orders``)."""
+        r = self.result
+        return {"case": r.case, "parameters": r.parameters, "particles": r.particles, "steps": r.steps,
+                "setup_time_s": r.setup_time_s, "loop_time_s": r.loop_time_s, "wall_time_s": r.wall_time_s,
+                "stable": r.stable, "diagnosis": r.diagnosis, "metrics": [m.to_dict() for m in self.metrics],
+                "output": str(self.folder), "external": self.manifest.describe()}
+
+
+def read_external(folder, case=None) -> ExternalRun:
+    """Read an external run's folder into the result its case scores. ``case``: the case it must be run for
+    (a Case or a name; by default the manifest's)."""
+    from .cases import get_case
+    from .cases.base import CaseError
+    folder = Path(folder)
+    manifest = read_manifest(folder)
+    try:
+        named = get_case(manifest.case)
+    except CaseError as err:
+        raise ExternalInputError(f"{manifest.path}: {err}") from None
+    if case is not None:
+        expected = case if isinstance(case, str) else case.name
+        if named.name != expected:
+            raise ExternalInputError(f"{manifest.path}: names case {named.name!r}, not {expected!r}")
+    case = named
+    try:
+        params = case.resolve(manifest.parameters)
+    except CaseError as err:
+        raise ExternalInputError(f"{manifest.path}: {err}") from None
+    specs = case.inputs(params)
+    names = [s.name for s in specs]
+    for name in manifest.omit:
+        if name not in names:
+            raise ExternalInputError(f"{manifest.path}: omit names {name!r}, which the case does not read; its "
+                                     f"inputs: {', '.join(names)}")
+    t_reached = manifest.run.get("t_reached", params["t_end"])
+    probes, diagnostics, final_state, snapshots, points = {}, {}, {}, [], []
+    omitted = []
+    shared = None
+    for spec in specs:
+        if spec.name in manifest.omit:
+            if not spec.optional:
+                omitted.append(spec.name)
+            continue
+        if spec.kind in ("probe", "diagnostic"):
+            path = _find(folder, case.name, spec.name)
+            prefixes, drop = ("",), False
+            if path is None and spec.kind == "diagnostic":
+                if shared is None:   # the table sphbench export writes, read once
+                    where = _find(folder, case.name, DIAGNOSTICS[:-4])
+                    shared = read_table(where) if where else False
+                if shared and any(p + c.name in shared.labels for c in spec.columns if c.required
+                                  for p in (f"{spec.name}.", "")):
+                    path, prefixes, drop = shared.path, (f"{spec.name}.", ""), True
+            if path is None:
+                if spec.optional:
+                    continue
+                where = _candidates(case.name, spec.name) + (f" (or its columns in {DIAGNOSTICS})"
+                                                            if spec.kind == "diagnostic" else "")
+                raise ExternalInputError(f"{folder}: no {spec.kind} file {where}: the case reads {spec.name} for "
+                                         f"{', '.join(spec.metrics)} (list it in {MANIFEST}'s omit to score "
+                                         "without it)")
+            table = shared if drop else read_table(path)
+            if spec.points:
+                series, xy = _points_probe(folder, case.name, spec, table)
+                points.append({"name": spec.name, "kind": "external", "unit": series.unit, "points": xy})
+            else:
+                series = _series_from(table, spec, prefixes, drop)
+            (probes if spec.kind == "probe" else diagnostics)[spec.name] = series
+        elif spec.kind == "final_state":
+            path = _find(folder, case.name, FINAL_STATE[:-4])
+            if path is None:
+                if spec.optional:
+                    continue
+                raise ExternalInputError(f"{folder / FINAL_STATE}: no such file: the case reads the final particle "
+                                         f"state for {', '.join(spec.metrics)} (list final_state in {MANIFEST}'s "
+                                         "omit to score without it)")
+            final_state = _particles(read_table(path, time=False), spec)
+        elif spec.kind == "snapshots":
+            directory = folder / SNAPSHOTS
+            if not directory.is_dir():
+                if spec.optional:
+                    continue
+                raise ExternalInputError(f"{directory}: no such folder: the case reads snapshots for "
+                                         f"{', '.join(spec.metrics)} (list snapshots in {MANIFEST}'s omit)")
+            snapshots = _snapshots(directory, spec)
+    # what an omitted input leaves out is scored as zeros and then reported as not scored
+    for spec in specs:
+        if spec.name in omitted:
+            stand_in = _placeholder(spec, t_reached, params["dx"])
+            if spec.kind == "probe":
+                probes[spec.name] = stand_in
+                if spec.points:
+                    points.append({"name": spec.name, "kind": "external", "points": [[0.0, 0.0]]})
+            elif spec.kind == "diagnostic":
+                diagnostics[spec.name] = stand_in
+            elif spec.kind == "final_state":
+                final_state = stand_in
+            else:
+                snapshots = stand_in
+    run = manifest.run
+    result = RunResult(case=case.name, parameters=params, scene={"probes": points, "external": str(folder)},
+                       solver={"code": manifest.code["name"], "code_version": manifest.code["version"],
+                               **{k: v for k, v in manifest.code.items() if k not in ("name", "version")}},
+                       wall_time_s=run["wall_time_s"], loop_time_s=run["wall_time_s"], particles=run["particles"],
+                       t_reached=t_reached, stable=True, probes=probes, diagnostics=diagnostics,
+                       snapshots=snapshots, final_state=final_state,
+                       machine={k: run[k] for k in ("hardware", "cores", "gpus") if k in run})
+    return ExternalRun(folder, manifest, result, tuple(omitted))
+
+
+def evaluate_omitting(case, result, omitted=()) -> list:
+    """``case.evaluate(result)``, the metrics fed by an ``omitted`` input reported as not scored."""
+    if not omitted:
+        return case.evaluate(result)
+    with np.errstate(invalid="ignore", divide="ignore"):   # the stand-ins' zeros: 0 / 0, discarded below
+        metrics = case.evaluate(result)
+    specs = {s.name: s for s in case.inputs(result.parameters)}
+    lost = {}
+    for name in omitted:
+        for metric in specs[name].metrics:
+            lost.setdefault(metric, []).append(name)
+    return [case.not_scored(m.name, f"the run does not provide {', '.join(lost[m.name])} (omitted)")
+            if m.name in lost else m for m in metrics]
+
+
+def score_external(folder, case=None) -> ExternalRun:
+    """Read and score an external run (:func:`read_external`); its ``metrics`` are the case's."""
+    run = read_external(folder, case)
+    from .cases import get_case
+    case = get_case(run.result.case)
+    try:
+        run.metrics = evaluate_omitting(case, run.result, run.omitted)
+    except (ValueError, KeyError, IndexError, ZeroDivisionError, FloatingPointError, np.linalg.LinAlgError) as err:
+        msg = str(err).splitlines()[0] if str(err) else type(err).__name__
+        if run.omitted:
+            raise ExternalInputError(f"{run.manifest.path}: the case cannot score without "
+                                     f"{', '.join(run.omitted)} (omit): {msg}") from None
+        raise ExternalInputError(f"{folder}: the case's scoring cannot use these files: {msg}") from None
+    return run
+
+
+# ----------------------------------------------------------------------------------------------- export
+def _toml_value(value) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, (int, np.integer)):
+        return str(int(value))
+    if isinstance(value, (float, np.floating)):
+        value = float(value)
+        if math.isnan(value):
+            return "nan"
+        if math.isinf(value):
+            return "inf" if value > 0 else "-inf"
+        return repr(value)
+    if isinstance(value, str):
+        return json.dumps(value)   # a TOML basic string: the same escapes
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
+    raise TypeError(f"cannot write {type(value).__name__} to TOML")
+
+
+def manifest_text(case, parameters, code, version, dx, particles, wall_time_s, hardware, cores=None, gpus=None,
+                  t_reached=None, omit=(), code_extra=None) -> str:
+    """The text of a ``manifest.toml``."""
+    lines = ["# an external run for sphbench score CASE --external DIR (sphbench.external)",
+             f"case = {_toml_value(case)}"]
+    if omit:
+        lines.append(f"omit = {_toml_value(list(omit))}")
+    lines += ["", "[code]", f"name = {_toml_value(code)}", f"version = {_toml_value(version)}"]
+    lines += [f"{k} = {_toml_value(v)}" for k, v in (code_extra or {}).items()]
+    lines += ["", "[run]", f"dx = {_toml_value(float(dx))}", f"particles = {int(particles)}",
+              f"wall_time_s = {_toml_value(float(wall_time_s))}", f"hardware = {_toml_value(hardware)}"]
+    for key, value in (("cores", cores), ("gpus", gpus)):
+        if value is not None:
+            lines.append(f"{key} = {int(value)}")
+    if t_reached is not None:
+        lines.append(f"t_reached = {_toml_value(float(t_reached))}")
+    lines += ["", "[parameters]"]
+    lines += [f"{k} = {_toml_value(v)}" for k, v in parameters.items() if k != "dx"]
+    return "\n".join(lines) + "\n"
+
+
+def _write_text(path: Path, text: str) -> Path:
+    with atomic_target(path) as tmp:
+        with open(tmp, "w", encoding="utf-8", newline="") as fh:
+            fh.write(text)
+    return path
+
+
+def _fmt(x) -> str:
+    return repr(float(x))   # shortest round-trip text; nan, inf as such
+
+
+def _csv_text(comments, header, columns) -> str:
+    buf = io.StringIO()
+    for line in comments:
+        buf.write(f"# {line}\n")
+    csv.writer(buf, lineterminator="\n").writerow(header)
+    rows = zip(*[np.asarray(c, dtype=np.float64).tolist() for c in columns]) if columns else ()
+    for row in rows:
+        buf.write(",".join(_fmt(v) for v in row) + "\n")
+    return buf.getvalue()
+
+
+def _unit_for(series_unit, column, spec) -> str:
+    """The unit written for a declared column: its own where the series states it (alone, or as sphbench's
+    combined unit) or states none; otherwise the series' (which scoring then refuses, as it should)."""
+    if series_unit in ("", column.unit) or (spec.series_unit and series_unit == spec.series_unit):
+        return column.unit
+    return series_unit
+
+
+def _label(name, unit) -> str:
+    return f"{name} [{unit}]" if unit else name
+
+
+def export_external(result: RunResult, folder, code="sphbench", version=None, hardware=None, cores=None,
+                    gpus=None, wall_time_s=None, particles=None) -> list[Path]:
+    """Write ``result`` as an external run's folder (the interchange format above): the inputs its case
+    reads (``Case.inputs``), each column in the unit the case declares, and a ``manifest.toml`` naming the
+    code (sphbench by default, its version and this machine). Returns the paths written."""
+    from . import __version__
+    from .cases import get_case
+    case = get_case(result.case)
+    params = {**{p.name: p.default for p in case.parameters}, **result.parameters}
+    folder = Path(folder)
+    written = []
+    head = [f"{code} run of {case.name}, written by sphbench {__version__} (sphbench.external)"]
+    for spec in case.inputs(params):
+        if spec.kind in ("probe", "diagnostic"):
+            table = result.probes if spec.kind == "probe" else result.diagnostics
+            series = table.get(spec.name)
+            if series is None:
+                if spec.optional:
+                    continue
+                raise ValueError(f"{result.case}: the result has no {spec.kind} {spec.name!r} (the case reads it "
+                                 f"for {', '.join(spec.metrics)})")
+            values = series.as_2d()
+            if spec.points:
+                unit = _unit_for(series.unit, spec.columns[0], spec)
+                header = ["time_s"] + [_label(c, unit) for c in series.columns]
+                columns = [series.time] + [values[:, j] for j in range(values.shape[1])]
+                pts = next((p for p in result.scene.get("probes", []) if p.get("name") == spec.name), None) or \
+                    next(p for p in result.scene.get("probes", []) if len(p.get("points", ())) == values.shape[1])
+                xy = np.asarray(pts["points"], dtype=float).reshape(-1, 2)
+                written.append(_write_text(folder / _safe_name(spec.name + POINTS_SUFFIX),
+                                           _csv_text(head + [f"sensor points of {spec.name}.csv, one per column"],
+                                                     ["x [m]", "y [m]"], [xy[:, 0], xy[:, 1]])))
+            else:
+                header, columns = ["time_s"], [series.time]
+                if len(series.columns) == len(spec.columns) and not set(series.columns) & \
+                        {c.name for c in spec.columns}:   # labelled otherwise (e.g. P10[0]): by position
+                    series = Series(series.name, series.time, values, columns=[c.name for c in spec.columns],
+                                    unit=series.unit, description=series.description)
+                for column in spec.columns:
+                    if column.name not in series.columns:
+                        if column.required:
+                            raise ValueError(f"{result.case}: {spec.kind} {spec.name!r} has no column "
+                                             f"{column.name!r}")
+                        continue
+                    header.append(_label(column.name, _unit_for(series.unit, column, spec)))
+                    columns.append(series.column(column.name))
+            comments = head + [f"{spec.kind}: {spec.name}"] + \
+                [f"description: {line}" for line in (series.description or spec.doc).splitlines()]
+            written.append(_write_text(folder / _safe_name(f"{spec.name}.csv"), _csv_text(comments, header, columns)))
+        elif spec.kind == "final_state":
+            written.append(_write_text(folder / FINAL_STATE, _particle_csv(result.final_state, spec, head)))
+        elif spec.kind == "snapshots":
+            if not result.snapshots and spec.optional:
+                continue
+            for k, snap in enumerate(result.snapshots):
+                written.append(_write_text(folder / SNAPSHOTS / f"{k:03d}.csv", _particle_csv(
+                    snap.arrays, spec, head + [f"{SNAPSHOT_TIME}: {_fmt(snap.time)}"])))
+    machine = result.machine or {}
+    if hardware is None:
+        hardware = f"{machine.get('machine', 'unknown')} CPU, {machine.get('cpu_count', '?')} cores " \
+                   f"({machine.get('hostname', 'unknown host')})"
+    text = manifest_text(case.name, params, code, version or result.version, params["dx"],
+                         particles if particles is not None else result.particles,
+                         result.wall_time_s if wall_time_s is None else wall_time_s, hardware, cores=cores,
+                         gpus=gpus, t_reached=result.t_reached if result.t_reached > 0 else None)
+    written.append(_write_text(folder / MANIFEST, text))
+    return written
+
+
+def _particle_csv(arrays, spec, comments) -> str:
+    header, columns = [], []
+    for column in spec.columns:
+        if column.name not in arrays:
+            if column.required:
+                raise ValueError(f"the particle arrays have no {column.name!r} (the case reads it for "
+                                 f"{', '.join(spec.metrics)})")
+            continue
+        header.append(_label(column.name, column.unit))
+        columns.append(arrays[column.name])
+    return _csv_text(comments, header, columns)
