@@ -196,7 +196,7 @@ def _case_plots(case, groups, figures: Path) -> list[str]:
         lines.append("")
         if "max_speed" in result.diagnostics:
             speed_curves.append((label, result.diagnostics["max_speed"]))
-    if case.name.startswith("hydrostatic") and speed_curves:
+    if case.at_rest and speed_curves:
         import matplotlib.pyplot as plt
         from .plotting import save_figure
         fig, ax = plt.subplots(figsize=(5.5, 4))

@@ -24,6 +24,9 @@ ORDER_BAND_SOURCE = ("one-sided band 0.5: the slope uncertainty s / ln r of thre
                      "whose errors scatter by s = 15-20 %")
 
 
+G = 9.81   # m/s^2, the gravity of every case (the thesis's value)
+
+
 class CaseError(ValueError):
     """Bad case name, parameter name or value: the message names the parameter and what is allowed."""
 
@@ -261,6 +264,9 @@ def particles_input(kind, arrays, metrics, sampling="", doc="", optional_arrays=
 @dataclass
 class Case:
     """Base class of the benchmark cases."""
+
+    # a tank at rest: the report plots its spurious speed against time (long-time stability)
+    at_rest = False
 
     name: str = ""
     summary: str = ""

@@ -39,12 +39,11 @@ from ..probes import Probe, RunUp, WallForce, WallSensor, WaveGauge
 from ..scene import Particles, Scene
 from ..surface import surface_particles
 from ..walls import PrescribedMotion, Wall
-from .base import (Case, CaseError, Column, MetricSpec, Parameter, particles_input, probe_input, scheme_from,
+from .base import (G, Case, CaseError, Column, MetricSpec, Parameter, particles_input, probe_input, scheme_from,
                    scheme_parameters, water)
 from .twophase import (AIR, WATER, air_water_phases, describe_sound_speeds, lattice, rest_densities,
                        two_phase_parameters, two_phase_scheme)
 
-G = 9.81
 LENGTH = kimmoun.GEOMETRY["flume_length"]
 SLOPE = kimmoun.GEOMETRY["slope"]
 SLOPE_LENGTH = kimmoun.GEOMETRY["slope_length"]

@@ -35,11 +35,10 @@ from ..probes import Probe
 from ..result import Series
 from ..scene import Particles, Scene
 from ..walls import box_walls
-from .base import Case, CaseError, Column, MetricSpec, Parameter, particles_input, probe_input, snapshot_times
+from .base import G, Case, CaseError, Column, MetricSpec, Parameter, particles_input, probe_input, snapshot_times
 from .twophase import (AIR, WATER, GAMMA_AIR, GAMMA_WATER, air_water_phases, describe_sound_speeds, lattice,
                        rest_densities, shared_scheme_parameters, two_phase_parameters, two_phase_scheme)
 
-G = 9.81
 WIDTH, HEIGHT, CENTRE_HEIGHT = 6.0, 10.0, 2.0      # in R
 SHAPE_TIMES = (1.0, 2.0, 3.0, 4.0)   # t sqrt(g/R) of the shape plots (the thesis's six instants are not printed)
 LINK = 1.5                                          # dx: air particles closer than this belong together

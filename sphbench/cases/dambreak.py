@@ -33,10 +33,9 @@ from ..result import Series
 from ..scene import Particles, Scene
 from ..scoring import align_by_threshold, series_errors
 from ..walls import box_walls
-from .base import (Case, snapshot_times, CaseError, MetricSpec, Parameter, probe_input, scheme_from,
+from .base import (G, Case, snapshot_times, CaseError, MetricSpec, Parameter, probe_input, scheme_from,
                    scheme_parameters, water)
 
-G = 9.81
 RHO = 1000.0
 TANK_LENGTH = 3.22
 TANK_HEIGHT = 1.8

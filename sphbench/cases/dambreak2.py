@@ -25,12 +25,11 @@ from ..scene import Particles, Scene
 from ..falsify import NullPrediction
 from ..result import Series
 from ..walls import box_walls
-from .base import CaseError, Column, InputSpec, MetricSpec, Parameter, snapshot_times
+from .base import G, CaseError, Column, InputSpec, MetricSpec, Parameter, snapshot_times
 from .dambreak import DAMBREAK, T_END, DamBreakCase, gauge_probes, tank_metadata, tank_parameters
 from .twophase import (AIR, WATER, air_water_phases, describe_sound_speeds, lattice, rest_densities,
                        shared_scheme_parameters, two_phase_parameters, two_phase_scheme)
 
-G = 9.81
 INTERFACE_TIMES = (1.65, 4.8, 7.36)   # t sqrt(g/H) of the thesis's interface figures
 
 

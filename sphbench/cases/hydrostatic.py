@@ -35,10 +35,9 @@ from ..probes import WallForce, WaveGauge
 from ..result import Series
 from ..scene import Particles, Scene
 from ..walls import box_walls
-from .base import (Case, Column, MetricSpec, Parameter, particles_input, probe_input, scheme_from, scheme_parameters,
+from .base import (G, Case, Column, MetricSpec, Parameter, particles_input, probe_input, scheme_from, scheme_parameters,
                    snapshot_times, water)
 
-G = 9.81
 
 
 def _hydrostatic_case():
@@ -113,6 +112,8 @@ def force_bound(eps, depth):
 
 
 class HydrostaticCase(Case):
+    at_rest = True
+
     def reference_for(self, params):
         c0 = self.sound_speed(params)
         return HydrostaticColumn(depth=params["depth"], rho0=1000.0, c0=c0, gamma=7.0,

@@ -58,12 +58,11 @@ from ..probes import InterphaseForce
 from ..result import Series
 from ..scene import Particles, Scene
 from ..walls import box_walls
-from .base import Case, CaseError, Column, MetricSpec, Parameter, particles_input, probe_input, snapshot_times
+from .base import G, Case, CaseError, Column, MetricSpec, Parameter, particles_input, probe_input, snapshot_times
 from .hydrostatic import pressure_bound, speed_bound
 from .twophase import (AIR, WATER, air_water_phases, check_whole_spacings, describe_sound_speeds, lattice,
                        rest_densities, shared_scheme_parameters, two_phase_parameters, two_phase_scheme)
 
-G = 9.81
 
 
 def _hydrostatic2_case():
@@ -130,6 +129,8 @@ def _hydrostatic2_case():
 
 
 class Hydrostatic2Case(Case):
+    at_rest = True
+
     def phases(self, params):
         return air_water_phases(params["c_water"], params)
 

@@ -37,10 +37,9 @@ from ..probes import PointPressure, RunUp, WallForce, WaveGauge
 from ..scene import Particles, Scene
 from ..scoring import refined_peak
 from ..walls import PrescribedMotion, Wall
-from .base import (Case, CaseError, Column, InputSpec, MetricSpec, Parameter, probe_input, scheme_from,
+from .base import (G, Case, CaseError, Column, InputSpec, MetricSpec, Parameter, probe_input, scheme_from,
                    scheme_parameters, snapshot_times, water)
 
-G = 9.81
 RUNUP_SU_MIRIE_GAP = (0.928 - 0.92372236) / 0.92372236   # Su & Mirie vs the fully nonlinear run-up at a/h = 0.4
 BROKE_FREE = 0.70        # a/h up to which the wave must not break (the ``broke`` metric's bar)
 
