@@ -8,9 +8,16 @@ from sphbench.cases import CASES, get_case
 from sphbench.falsify import MIN_NULLS, coverage, falsify
 
 
+_ROWS = {}
+
+
 def _rows(name, overrides):
+    """The falsification table of a case at a parameter point, computed once for the tests that read it."""
     case = get_case(name)   # the digitised data ship with the package: missing data is a failure, not a skip
-    return case, falsify(case, overrides)
+    key = (name, tuple(sorted(overrides.items())))
+    if key not in _ROWS:
+        _ROWS[key] = falsify(case, overrides)
+    return case, _ROWS[key]
 
 
 @pytest.mark.parametrize("name", sorted(CASES))

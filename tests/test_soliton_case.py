@@ -61,7 +61,8 @@ def test_bars_come_from_the_theories_accuracy():
 
 @pytest.fixture(scope="module")
 def ci_ladder():
-    """The ci ladder (6, 8 and 12 particles per depth on the 2.5 m flume): about five minutes."""
+    """The ci ladder (6, 8 and 10 particles per depth on the 2.5 m flume, to 3.2 s): about ten minutes on one
+    core."""
     case = get_case("soliton")
     runs = []
     for rung in case.ladder("ci"):
@@ -92,9 +93,8 @@ def test_soliton_converges_on_the_ci_ladder(ci_ladder):
     """Crest, run-up and wall pressure converge monotonically as dx halves. The crest's error against the
     target wave falls at order 1.2 (measured; expected 1, levelling off at the piston's generation error of
     about 1.4 %); run-up and wall pressure have no exact limit here (the wave is not exactly the target),
-    so their order is the three-grid (Richardson) order of the values (measured 3.3 and 0.95; the ladder's
-    dx steps are equal, 1/240 m, so first order shows as equal increments). The bars are half the expected
-    order: a factor 2 in dx fits an order to about +-0.3."""
+    so their order is the three-grid (Richardson) order of the values (3.3 and 0.95 measured on a 6-8-12
+    particles-per-depth ladder; this one's refinement ratios are 4/3 and 5/4). The bars are half the expected order."""
     summaries = [{"parameters": p, "metrics": [m.to_dict() for m in ms.values()]} for p, ms in ci_ladder]
     orders = {c["metric"]: c for c in ladder_orders(get_case("soliton"), summaries)}
     assert orders["amplitude_error"]["observed_order"] > 0.5, orders["amplitude_error"]

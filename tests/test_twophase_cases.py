@@ -191,7 +191,9 @@ def test_cohesion_keeps_the_air_together(bubble_runs):
 @pytest.mark.data
 def test_dambreak2_ci_validation():
     case = get_case("dambreak2")
-    params = case.resolve({"dx": 0.06})
+    # to 1.25 s, not the 2.1 s of Zhou's full windows: each record is scored over the part of its window the
+    # run covers (at least dambreak.MIN_WINDOW, 0.5 s, for P2, the last to be reached), at 60 % of the cost
+    params = case.resolve({"dx": 0.06, "t_end": 1.25})
     result = simulate(case.build(params), case=case.name, parameters=params, progress=False)
     assert result.stable, result.diagnosis
     metrics = {m.name: m for m in case.evaluate(result)}

@@ -202,8 +202,9 @@ def _soliton_case():
                   "run-up (references.soliton)",
         parameters=params,
         ladders={
-            # 6, 8 and 12 particles per depth: a factor 2 in dx, about five minutes on two cores
-            "ci": [{"dx": 0.1 / 6}, {"dx": 0.0125}, {"dx": 0.1 / 12}],
+            # 6, 8 and 10 particles per depth, to t = 3.2 s (every barred score's window ends by 3.16 s at
+            # the defaults; the reflection's, reported, is left out): about ten minutes on one core
+            "ci": [{"dx": 0.1 / 6, "t_end": 3.2}, {"dx": 0.0125, "t_end": 3.2}, {"dx": 0.01, "t_end": 3.2}],
             "default": [{"dx": 0.005, "flume_length": 5.0, "t_end": 7.0},
                         {"dx": 0.0033333, "flume_length": 5.0, "t_end": 7.0},
                         {"dx": 0.0025, "flume_length": 5.0, "t_end": 7.0}],
@@ -597,7 +598,7 @@ class SolitonCase(Case):
         return out
 
     def falsification_parameters(self):
-        """The ci coarse rung (a/h = 0.25, the 2 m gauge scored) and a/h = 0.1, whose long wave's reflection
+        """A ci rung (a/h = 0.25, the 2 m gauge scored) and a/h = 0.1, whose long wave's reflection
         reaches the 2 m gauge during its crest window (the crest scores move to 1.5 m; a collision solve of a
         few seconds)."""
         return [{"dx": 0.1 / 6}, {"dx": 0.1 / 6, "amplitude_ratio": 0.1}]
