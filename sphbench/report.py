@@ -212,6 +212,32 @@ def _case_plots(case, groups, figures: Path) -> list[str]:
     return lines
 
 
+def _summary_section(store: ResultStore, names) -> list[str]:
+    """One row per case and series: the finest run's verdicts (barred metrics by name), its cost, and the
+    series' judged convergence orders (``ladder.ladder_orders``)."""
+    from .ladder import ladder_orders
+    lines = ["## Summary (finest run of each series)", "",
+             "| case | series | dx | particles | steps | loop time (s) | passed | failed | reported | orders |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    for name in names:
+        case = get_case(name)
+        stable = [s for s in store.summaries(name) if s["stable"]]
+        orders = ladder_orders(case, stable) if stable else []
+        for series, runs in ladder_series(stable):
+            finest = min(runs, key=lambda r: r["parameters"]["dx"])
+            by = {v: [m["name"] for m in finest["metrics"] if metric_verdict(m) == v] for v in ("pass", "fail",
+                                                                                             "reported")}
+            judged = [o for o in orders if o["series"] == series and o["expected_order"] is not None]
+            shown = "; ".join(f"{o['metric']} {_fmt(o['observed_order'], 2)} (expected {o['expected_order']:g}: "
+                              f"{'pass' if o['passed'] else '**fail**'})" for o in judged) or \
+                ("none expected" if len(runs) > 1 else "one run")
+            lines.append(f"| [{name}]({name}.md) | {_label(series)} | {_fmt(finest['parameters']['dx'])} | "
+                         f"{finest['particles']} | {finest['steps']} | {finest['loop_time_s']:.0f} | "
+                         f"{', '.join(by['pass']) or '-'} | {', '.join(f'**{n}**' for n in by['fail']) or '-'} | "
+                         f"{len(by['reported'])} | {shown} |")
+    return lines + [""]
+
+
 def _stability_section(limits) -> list[str]:
     if not limits:
         return []
@@ -249,10 +275,11 @@ def build_report(store_root, out, cases=None, note: str = "", external=()) -> Pa
     outside = external_groups(external)
     names = cases or sorted(set(store.cases()) | set(outside))
     from .result import machine_info
-    lines = ["# sphbench results", "", f"Generated {time.strftime('%Y-%m-%d %H:%M')} from `{store_root}`.", "",
+    machine = machine_info()
+    lines = ["# sphbench results", "", f"Generated {time.strftime('%Y-%m-%d %H:%M')} from a results store "
+             f"({sum(len(store.summaries(n)) for n in names)} runs).", "",
              "Versions: " + ", ".join(f"{k} {v}" for k, v in _versions().items()) + ".", "",
-             "Machine: " + ", ".join(f"{k} {machine_info()[k]}" for k in ("hostname", "platform", "cpu_count"))
-             + ".", ""]
+             f"Machine: {machine['machine']}, {machine['cpu_count']} cores, {machine['platform']}.", ""]
     if note:
         lines += [note, ""]
     log = store.root / "sweeps.jsonl"
@@ -265,6 +292,7 @@ def build_report(store_root, out, cases=None, note: str = "", external=()) -> Pa
             lines.append(f"| {row['case']} | {row['started']} | {row['runs']} | {row['ran']} | {row['skipped']} | "
                          f"{row['wall_time_s'] / 60:.1f} | {row.get('scheduler') or row.get('workers')} | {where} |")
         lines.append("")
+    lines += _summary_section(store, [n for n in names if store.summaries(n)])
     lines += ["## Cases", ""]
     for name in names:
         case = get_case(name)

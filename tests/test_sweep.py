@@ -116,6 +116,9 @@ def test_report_of_a_tiny_store(tmp_path):
     index = build_report(store.root, tmp_path / "report")
     text = index.read_text()
     assert "[hydrostatic](hydrostatic.md)" in text and "Stability map" in text and "Versions:" in text
+    # the summary: one row per series, its finest run's verdicts and judged orders; no filesystem path
+    assert "## Summary (finest run of each series)" in text and "| [hydrostatic](hydrostatic.md) | diffusion=" in text
+    assert str(store.root) not in text and "cores" in text
     page = (tmp_path / "report" / "hydrostatic.md").read_text()
     # one table row per run and metric, an order per series, the plots linked and written
     assert page.count("| diffusion=rusanov | 0.05 |") == len(case.metrics)
