@@ -331,12 +331,7 @@ def cmd_run(args):
     case = get_case(name)
     _check_probes(args.probes)
     if not args.ladder:
-        params, result, path = _run_one(case, overrides, args.out, args)
-        if args.json:
-            print(json.dumps(_summary(case.name, params, result, path), default=_json_default))
-        if not result.stable:
-            return EXIT_UNSTABLE
-        return EXIT_FAILED if args.strict and _any_failed(result.metrics) else 0
+        return _single_run(case, overrides, args)
     rungs = case.ladder(args.ladder)
     outdir = Path(args.out) if args.out else Path("results") / f"{case.name}_{args.ladder}"
     summaries = []
@@ -382,12 +377,17 @@ def cmd_rerun(args):
               "may differ", file=sys.stderr)
     overrides = {k: v for k, v in result.parameters.items() if k in known}
     args.probes = list((result.scene.get("metadata") or {}).get("user_probes", []))
-    params, rerun, path = _run_one(case, overrides, args.out, args)
+    return _single_run(case, overrides, args)
+
+
+def _single_run(case, overrides, args):
+    """One run to ``args.out``; its JSON summary with --json; the exit status of its stability and verdicts."""
+    params, result, path = _run_one(case, overrides, args.out, args)
     if args.json:
-        print(json.dumps(_summary(case.name, params, rerun, path), default=_json_default))
-    if not rerun.stable:
+        print(json.dumps(_summary(case.name, params, result, path), default=_json_default))
+    if not result.stable:
         return EXIT_UNSTABLE
-    return EXIT_FAILED if args.strict and _any_failed(rerun.metrics) else 0
+    return EXIT_FAILED if args.strict and _any_failed(result.metrics) else 0
 
 
 def _json_default(obj):
