@@ -114,7 +114,6 @@ def plan(case, store: ResultStore, ladder="ci", schemes=(), params=(), fixed=Non
     return jobs
 
 
-from .scoring import metric_verdict
 
 
 def run_job(case_name: str, overrides: dict, path: str) -> dict:

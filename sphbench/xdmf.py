@@ -11,7 +11,6 @@ from __future__ import annotations
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
-import h5py
 import numpy as np
 
 from .result import ResultFileError, RunResult, atomic_target
