@@ -34,6 +34,19 @@ class RunConfig:
     out: str | None = None
 
 
+def parameter_table(data: dict, where: str, error=ConfigError) -> dict:
+    """A TOML document's ``[parameters]`` table, checked to hold plain values (numbers, bools, strings) for
+    ``Case.resolve``; ``error`` (a ValueError type) names ``where`` (run configurations, external manifests)."""
+    params = data.get("parameters", {})
+    if not isinstance(params, dict):
+        raise error(f"{where}: 'parameters' must be a table ([parameters])")
+    for key, value in params.items():
+        if not isinstance(value, (int, float, bool, str)):
+            raise error(f"{where}: parameter {key!r} must be a number, a bool or a string, got "
+                        f"{type(value).__name__}")
+    return dict(params)
+
+
 def load_run_config(path) -> RunConfig:
     path = Path(path)
     try:
@@ -47,14 +60,7 @@ def load_run_config(path) -> RunConfig:
         raise ConfigError(f"--config {path}: unknown key {unknown[0]!r}; allowed: {', '.join(KEYS)}")
     if not isinstance(data.get("case"), str):
         raise ConfigError(f"--config {path}: 'case' must be given as a string (sphbench list names them)")
-    params = data.get("parameters", {})
-    if not isinstance(params, dict):
-        raise ConfigError(f"--config {path}: 'parameters' must be a table ([parameters])")
-    for key, value in params.items():
-        if not isinstance(value, (int, float, bool, str)):
-            raise ConfigError(f"--config {path}: parameter {key!r} must be a number, a bool or a string, "
-                              f"got {type(value).__name__}")
-    params = dict(params)
+    params = parameter_table(data, f"--config {path}", ConfigError)
     if "scheme" in data:
         if not isinstance(data["scheme"], str):
             raise ConfigError(f"--config {path}: 'scheme' must be a string such as \"delta+visc\"")

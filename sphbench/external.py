@@ -64,6 +64,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .config import parameter_table
 from .result import RunResult, Series, Snapshot, _safe_name, atomic_target
 
 MANIFEST = "manifest.toml"
@@ -165,14 +166,7 @@ def read_manifest(folder) -> Manifest:
             run[key] = _number(path, f"[run] {key}", run[key], int, low=0)
     if "t_reached" in run:
         run["t_reached"] = _number(path, "[run] t_reached", run["t_reached"], low=0.0, inclusive=False)
-    params = data.get("parameters", {})
-    if not isinstance(params, dict):
-        raise ExternalInputError(f"{path}: 'parameters' must be a table ([parameters])")
-    for key, value in params.items():
-        if not isinstance(value, (int, float, bool, str)):
-            raise ExternalInputError(f"{path}: parameter {key!r} must be a number, a bool or a string, got "
-                                     f"{type(value).__name__}")
-    params = dict(params)
+    params = parameter_table(data, str(path), ExternalInputError)
     if "dx" in params:
         if isinstance(params["dx"], bool) or not isinstance(params["dx"], (int, float)) or \
                 not math.isclose(float(params["dx"]), run["dx"], rel_tol=1e-12):
