@@ -31,7 +31,7 @@ import numpy as np
 from sphbench.cases import get_case
 from sphbench.integrate import rk4_step
 from sphbench.kernels import kernel_f
-from sphbench.neighbours import cell_coords
+from sphbench.neighbours import neighbour_rows
 from sphbench.solver import Solver
 
 COLUMN_AREA = 0.6 * 1.2   # Zhou's column, m^2
@@ -51,21 +51,19 @@ def bare_pair_loop(n_fluid, rank, xs, ys, us, vs, rhos, ps, vols, start, xmin, y
         a = 0.0
         fx = 0.0
         fy = 0.0
-        cx, cy = cell_coords(xi, yi, xmin, ymin, size, ncx, ncy)
-        for oy in range(max(cy - 1, 0), min(cy + 2, ncy)):
-            for ox in range(max(cx - 1, 0), min(cx + 2, ncx)):
-                c = oy * ncx + ox
-                for s in range(start[c], start[c + 1]):
-                    dx = xi - xs[s]
-                    dy = yi - ys[s]
-                    r2 = dx * dx + dy * dy
-                    if r2 >= r2max or r2 == 0.0:
-                        continue
-                    fv = kernel_f(math.sqrt(r2), eps, kind) * vols[s]
-                    a += ((ui - us[s]) * dx + (vi - vs[s]) * dy) * fv
-                    g = (pi_ + ps[s]) * fv
-                    fx -= g * dx
-                    fy -= g * dy
+        row_lo, row_hi, col_lo, col_hi = neighbour_rows(xi, yi, xmin, ymin, size, ncx, ncy)
+        for row in range(row_lo, row_hi):   # the solver's traversal (neighbours.neighbour_rows)
+            for s in range(start[row * ncx + col_lo], start[row * ncx + col_hi]):
+                dx = xi - xs[s]
+                dy = yi - ys[s]
+                r2 = dx * dx + dy * dy
+                if r2 >= r2max or r2 == 0.0:
+                    continue
+                fv = kernel_f(math.sqrt(r2), eps, kind) * vols[s]
+                a += ((ui - us[s]) * dx + (vi - vs[s]) * dy) * fv
+                g = (pi_ + ps[s]) * fv
+                fx -= g * dx
+                fy -= g * dy
         drho[i] = ri * a
         du[i] = fx / ri
         dv[i] = fy / ri

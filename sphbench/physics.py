@@ -29,7 +29,7 @@ import numpy as np
 
 from .eos import density, hydrostatic_jump
 from .kernels import kernel_f, kernel_w
-from .neighbours import cell_coords
+from .neighbours import neighbour_rows
 from .phases import eos_row
 
 
@@ -98,71 +98,69 @@ def pair_rhs(n_fluid, rank, xs, ys, us, vs, rhos, ps, vols, start, xmin, ymin, s
         vy = 0.0
         cox = 0.0
         coy = 0.0
-        cx, cy = cell_coords(xi, yi, xmin, ymin, size, ncx, ncy)
-        for oy in range(max(cy - 1, 0), min(cy + 2, ncy)):
-            for ox in range(max(cx - 1, 0), min(cx + 2, ncx)):
-                c = oy * ncx + ox
-                for s in range(start[c], start[c + 1]):
-                    if s == si:
+        row_lo, row_hi, col_lo, col_hi = neighbour_rows(xi, yi, xmin, ymin, size, ncx, ncy)
+        for row in range(row_lo, row_hi):
+            for s in range(start[row * ncx + col_lo], start[row * ncx + col_hi]):
+                if s == si:
+                    continue
+                dx = xi - xs[s]
+                dy = yi - ys[s]
+                r2 = dx * dx + dy * dy
+                if r2 >= r2max or r2 == 0.0:
+                    continue
+                if visibility is not None:
+                    tag = visibility[1][s]
+                    if tag >= 0 and tag != visibility[0][i]:
                         continue
-                    dx = xi - xs[s]
-                    dy = yi - ys[s]
-                    r2 = dx * dx + dy * dy
-                    if r2 >= r2max or r2 == 0.0:
-                        continue
-                    if visibility is not None:
-                        tag = visibility[1][s]
-                        if tag >= 0 and tag != visibility[0][i]:
-                            continue
-                    kj = ki
-                    if multiphase is not None:
-                        kj = multiphase[0][s]
-                    r = math.sqrt(r2)
-                    f = kernel_f(r, eps, kind)
-                    vj = vols[s]
-                    gwx = f * dx
-                    gwy = f * dy
-                    dux = ui - us[s]
-                    duy = vi - vs[s]
-                    cont += (dux * gwx + duy * gwy) * vj
-                    if plain is not None:
-                        pp = ps[s] * vj
+                kj = ki
+                if multiphase is not None:
+                    kj = multiphase[0][s]
+                r = math.sqrt(r2)
+                f = kernel_f(r, eps, kind)
+                vj = vols[s]
+                gwx = f * dx
+                gwy = f * dy
+                dux = ui - us[s]
+                duy = vi - vs[s]
+                cont += (dux * gwx + duy * gwy) * vj
+                if plain is not None:
+                    pp = ps[s] * vj
+                else:
+                    pp = (pi + ps[s]) * vj
+                ax -= pp * gwx
+                ay -= pp * gwy
+                if multiphase is not None and cohesion_i > 0.0 and kj == ki:
+                    coh = (rhoi * rhoi + rhos[s] * rhos[s]) * vj
+                    cox += coh * gwx
+                    coy += coh * gwy
+                pij = 0.0
+                if viscosity is not None:
+                    pij = (dux * dx + duy * dy) / (r2 + reg) * vj
+                    if multiphase is not None:  # one phase: the coefficient multiplies the sum, below
+                        pij *= multiphase[2][ki, kj]
+                    vx += pij * gwx
+                    vy += pij * gwy
+                if budget is not None:
+                    voli = vols[si]
+                    u_dot_gw = ui * gwx + vi * gwy
+                    visc_power = voli * visc_scale * pij * u_dot_gw
+                    if budget[s] >= n_fluid:  # a ghost: the wall acts on the fluid
+                        p_wall[i] += visc_power - voli * vj * (ps[s] * u_dot_gw + pi * (us[s] * gwx + vs[s] * gwy))
                     else:
-                        pp = (pi + ps[s]) * vj
-                    ax -= pp * gwx
-                    ay -= pp * gwy
-                    if multiphase is not None and cohesion_i > 0.0 and kj == ki:
-                        coh = (rhoi * rhoi + rhos[s] * rhos[s]) * vj
-                        cox += coh * gwx
-                        coy += coh * gwy
-                    pij = 0.0
-                    if viscosity is not None:
-                        pij = (dux * dx + duy * dy) / (r2 + reg) * vj
-                        if multiphase is not None:  # one phase: the coefficient multiplies the sum, below
-                            pij *= multiphase[2][ki, kj]
-                        vx += pij * gwx
-                        vy += pij * gwy
-                    if budget is not None:
-                        voli = vols[si]
-                        u_dot_gw = ui * gwx + vi * gwy
-                        visc_power = voli * visc_scale * pij * u_dot_gw
-                        if budget[s] >= n_fluid:  # a ghost: the wall acts on the fluid
-                            p_wall[i] += visc_power - voli * vj * (ps[s] * u_dot_gw + pi * (us[s] * gwx + vs[s] * gwy))
-                        else:
-                            p_visc[i] += visc_power
-                    if multiphase is not None and kj != ki:
-                        continue  # no density diffusion across an interface: its density jump is physical
-                    if rusanov is not None:
-                        cij = max(rusanov[si], rusanov[s])
-                        jump = rhos[s] - rhoi
-                        if gravity is not None:
-                            dphi = gravity[0] * (xs[s] - xi) + gravity[1] * (ys[s] - yi)
-                            jump -= hydrostatic_jump(rhoi, dphi, ci2, gamma_i, linear_i)
-                        diff -= cij * jump * r * f * vj
-                    if delta is not None:
-                        gsum = ((delta[1][si] + delta[1][s]) * dx + (delta[2][si] + delta[2][s]) * dy) / r
-                        psi = delta_i * (2.0 * (rhos[s] - rhoi) / r + gsum)
-                        diff -= psi * r * f * vj
+                        p_visc[i] += visc_power
+                if multiphase is not None and kj != ki:
+                    continue  # no density diffusion across an interface: its density jump is physical
+                if rusanov is not None:
+                    cij = max(rusanov[si], rusanov[s])
+                    jump = rhos[s] - rhoi
+                    if gravity is not None:
+                        dphi = gravity[0] * (xs[s] - xi) + gravity[1] * (ys[s] - yi)
+                        jump -= hydrostatic_jump(rhoi, dphi, ci2, gamma_i, linear_i)
+                    diff -= cij * jump * r * f * vj
+                if delta is not None:
+                    gsum = ((delta[1][si] + delta[1][s]) * dx + (delta[2][si] + delta[2][s]) * dy) / r
+                    psi = delta_i * (2.0 * (rhos[s] - rhoi) / r + gsum)
+                    diff -= psi * r * f * vj
         drho[i] = rhoi * cont + diff
         if budget is not None:
             p_diff[i] = vols[si] * pi / rhoi * diff
@@ -203,33 +201,31 @@ def renormalised_density_gradient(n_fluid, rank, xs, ys, rhos, vols, start, xmin
         l11 = 0.0
         sx = 0.0
         sy = 0.0
-        cx, cy = cell_coords(xi, yi, xmin, ymin, size, ncx, ncy)
-        for oy in range(max(cy - 1, 0), min(cy + 2, ncy)):
-            for ox in range(max(cx - 1, 0), min(cx + 2, ncx)):
-                c = oy * ncx + ox
-                for s in range(start[c], start[c + 1]):
-                    if s == si:
+        row_lo, row_hi, col_lo, col_hi = neighbour_rows(xi, yi, xmin, ymin, size, ncx, ncy)
+        for row in range(row_lo, row_hi):
+            for s in range(start[row * ncx + col_lo], start[row * ncx + col_hi]):
+                if s == si:
+                    continue
+                dx = xi - xs[s]
+                dy = yi - ys[s]
+                r2 = dx * dx + dy * dy
+                if r2 >= r2max or r2 == 0.0:
+                    continue
+                if visibility is not None:
+                    tag = visibility[1][s]
+                    if tag >= 0 and tag != visibility[0][i]:
                         continue
-                    dx = xi - xs[s]
-                    dy = yi - ys[s]
-                    r2 = dx * dx + dy * dy
-                    if r2 >= r2max or r2 == 0.0:
-                        continue
-                    if visibility is not None:
-                        tag = visibility[1][s]
-                        if tag >= 0 and tag != visibility[0][i]:
-                            continue
-                    if phase is not None and phase[s] != phase[si]:
-                        continue
-                    fv = kernel_f(math.sqrt(r2), eps, kind) * vols[s]
-                    # grad W = f (dx, dy); x_ji = -(dx, dy)
-                    l00 -= fv * dx * dx
-                    l01 -= fv * dx * dy
-                    l10 -= fv * dy * dx
-                    l11 -= fv * dy * dy
-                    drho = rhos[s] - rhos[si]
-                    sx += drho * fv * dx
-                    sy += drho * fv * dy
+                if phase is not None and phase[s] != phase[si]:
+                    continue
+                fv = kernel_f(math.sqrt(r2), eps, kind) * vols[s]
+                # grad W = f (dx, dy); x_ji = -(dx, dy)
+                l00 -= fv * dx * dx
+                l01 -= fv * dx * dy
+                l10 -= fv * dy * dx
+                l11 -= fv * dy * dy
+                drho = rhos[s] - rhos[si]
+                sx += drho * fv * dx
+                sy += drho * fv * dy
         det = l00 * l11 - l01 * l10
         if abs(det) > 1e-3:
             gx[i] = (l11 * sx - l01 * sy) / det
@@ -258,27 +254,25 @@ def reinitialised_density(n_fluid, rank, xs, ys, rhos, ps, vols, start, xmin, ym
         rho0, c0, gamma, linear = eos_row(table, ki)
         num = 0.0
         den = 0.0
-        cx, cy = cell_coords(xs[si], ys[si], xmin, ymin, size, ncx, ncy)
-        for oy in range(max(cy - 1, 0), min(cy + 2, ncy)):
-            for ox in range(max(cx - 1, 0), min(cx + 2, ncx)):
-                c = oy * ncx + ox
-                for s in range(start[c], start[c + 1]):
-                    dx = xs[si] - xs[s]
-                    dy = ys[si] - ys[s]
-                    r2 = dx * dx + dy * dy
-                    if r2 >= r2max:
+        row_lo, row_hi, col_lo, col_hi = neighbour_rows(xs[si], ys[si], xmin, ymin, size, ncx, ncy)
+        for row in range(row_lo, row_hi):
+            for s in range(start[row * ncx + col_lo], start[row * ncx + col_hi]):
+                dx = xs[si] - xs[s]
+                dy = ys[si] - ys[s]
+                r2 = dx * dx + dy * dy
+                if r2 >= r2max:
+                    continue
+                if visibility is not None:
+                    tag = visibility[1][s]
+                    if tag >= 0 and tag != visibility[0][i]:
                         continue
-                    if visibility is not None:
-                        tag = visibility[1][s]
-                        if tag >= 0 and tag != visibility[0][i]:
-                            continue
-                    same = phase is None or phase[s] == ki
-                    rho_t = rhos[s] if same else density(ps[s], rho0, c0, gamma, linear)
-                    if not math.isfinite(rho_t):  # below the EOS's tension limit: leave the neighbour out
-                        continue
-                    wv = kernel_w(math.sqrt(r2), eps, kind) * vols[s]
-                    num += rho_t * wv
-                    den += wv
+                same = phase is None or phase[s] == ki
+                rho_t = rhos[s] if same else density(ps[s], rho0, c0, gamma, linear)
+                if not math.isfinite(rho_t):  # below the EOS's tension limit: leave the neighbour out
+                    continue
+                wv = kernel_w(math.sqrt(r2), eps, kind) * vols[s]
+                num += rho_t * wv
+                den += wv
         out[i] = num / den
     return out
 
@@ -295,19 +289,17 @@ def kernel_gradient_sum(n_fluid, rank, xs, ys, vols, start, xmin, ymin, size, nc
         yi = ys[si]
         sx = 0.0
         sy = 0.0
-        cx, cy = cell_coords(xi, yi, xmin, ymin, size, ncx, ncy)
-        for oy in range(max(cy - 1, 0), min(cy + 2, ncy)):
-            for ox in range(max(cx - 1, 0), min(cx + 2, ncx)):
-                c = oy * ncx + ox
-                for s in range(start[c], start[c + 1]):
-                    dx = xi - xs[s]
-                    dy = yi - ys[s]
-                    r2 = dx * dx + dy * dy
-                    if r2 >= r2max or r2 == 0.0:
-                        continue
-                    fv = kernel_f(math.sqrt(r2), eps, kind) * vols[s]
-                    sx += fv * dx
-                    sy += fv * dy
+        row_lo, row_hi, col_lo, col_hi = neighbour_rows(xi, yi, xmin, ymin, size, ncx, ncy)
+        for row in range(row_lo, row_hi):
+            for s in range(start[row * ncx + col_lo], start[row * ncx + col_hi]):
+                dx = xi - xs[s]
+                dy = yi - ys[s]
+                r2 = dx * dx + dy * dy
+                if r2 >= r2max or r2 == 0.0:
+                    continue
+                fv = kernel_f(math.sqrt(r2), eps, kind) * vols[s]
+                sx += fv * dx
+                sy += fv * dy
         gx[i] = sx
         gy[i] = sy
     return gx, gy

@@ -17,7 +17,7 @@ import numba as nb
 import numpy as np
 
 from .kernels import kernel_f, kernel_w
-from .neighbours import cell_coords
+from .neighbours import neighbour_rows
 from .phases import phase_internal_energy, phase_of
 
 
@@ -28,21 +28,19 @@ def interpolate(px, py, xs, ys, vols, field, start, xmin, ymin, size, ncx, ncy, 
     colour = np.zeros(px.size)
     r2max = radius * radius
     for k in nb.prange(px.size):
-        cx, cy = cell_coords(px[k], py[k], xmin, ymin, size, ncx, ncy)
+        row_lo, row_hi, col_lo, col_hi = neighbour_rows(px[k], py[k], xmin, ymin, size, ncx, ncy)
         num = 0.0
         den = 0.0
-        for oy in range(max(cy - 1, 0), min(cy + 2, ncy)):
-            for ox in range(max(cx - 1, 0), min(cx + 2, ncx)):
-                c = oy * ncx + ox
-                for s in range(start[c], start[c + 1]):
-                    dx = px[k] - xs[s]
-                    dy = py[k] - ys[s]
-                    r2 = dx * dx + dy * dy
-                    if r2 >= r2max:
-                        continue
-                    wv = kernel_w(math.sqrt(r2), eps, kind) * vols[s]
-                    num += field[s] * wv
-                    den += wv
+        for row in range(row_lo, row_hi):
+            for s in range(start[row * ncx + col_lo], start[row * ncx + col_hi]):
+                dx = px[k] - xs[s]
+                dy = py[k] - ys[s]
+                r2 = dx * dx + dy * dy
+                if r2 >= r2max:
+                    continue
+                wv = kernel_w(math.sqrt(r2), eps, kind) * vols[s]
+                num += field[s] * wv
+                den += wv
         colour[k] = den
         value[k] = num / den if den > 0.0 else 0.0
     return value, colour
@@ -282,21 +280,19 @@ def interphase_force(n_fluid, rank, xs, ys, ps, vols, phase, start, xmin, ymin, 
         si = rank[i]
         if phase[si] != on_phase:
             continue
-        cx, cy = cell_coords(xs[si], ys[si], xmin, ymin, size, ncx, ncy)
-        for oy in range(max(cy - 1, 0), min(cy + 2, ncy)):
-            for ox in range(max(cx - 1, 0), min(cx + 2, ncx)):
-                c = oy * ncx + ox
-                for s in range(start[c], start[c + 1]):
-                    if phase[s] != by_phase:
-                        continue
-                    dx = xs[si] - xs[s]
-                    dy = ys[si] - ys[s]
-                    r2 = dx * dx + dy * dy
-                    if r2 >= r2max or r2 == 0.0:
-                        continue
-                    w = -(ps[si] + ps[s]) * kernel_f(math.sqrt(r2), eps, kind) * vols[si] * vols[s]
-                    fx += w * dx
-                    fy += w * dy
+        row_lo, row_hi, col_lo, col_hi = neighbour_rows(xs[si], ys[si], xmin, ymin, size, ncx, ncy)
+        for row in range(row_lo, row_hi):
+            for s in range(start[row * ncx + col_lo], start[row * ncx + col_hi]):
+                if phase[s] != by_phase:
+                    continue
+                dx = xs[si] - xs[s]
+                dy = ys[si] - ys[s]
+                r2 = dx * dx + dy * dy
+                if r2 >= r2max or r2 == 0.0:
+                    continue
+                w = -(ps[si] + ps[s]) * kernel_f(math.sqrt(r2), eps, kind) * vols[si] * vols[s]
+                fx += w * dx
+                fy += w * dy
     return fx, fy
 
 
