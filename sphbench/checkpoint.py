@@ -1,58 +1,117 @@
 """Checkpoints of a running simulation, so that a long run interrupted loses at most one interval.
 
-A checkpoint holds everything the time loop carries from one step to the next (state, particle order and
-masses, phase, time, step counter, the probe and diagnostic rows recorded so far, the snapshots, the energy
-budget's work, the monitor's counters), pickled and written atomically: an interruption while writing keeps
-the previous checkpoint. It also holds a fingerprint of the scene; resuming a different scene is refused.
+A checkpoint is the loop's ``LoopState`` written with h5py, field by field (numbers as attributes, arrays
+and lists as datasets, the row tables and snapshots as groups): plain data, so opening a checkpoint found in
+a results folder cannot run code, as unpickling could. It is written atomically (an interruption while
+writing keeps the previous checkpoint) and carries a fingerprint of the scene, its scheme and the package
+version; resuming another scene, or with another version of the code, is refused in one line.
 A resumed run repeats exactly the steps the interrupted one would have taken (the particle re-sorting goes by
 step count), so it ends with the same result as an uninterrupted run.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import json
-import pickle
 from pathlib import Path
 
-from .result import atomic_target
+import h5py
+import numpy as np
 
-FORMAT = 1
+from .loop_state import LoopState
+from .result import Snapshot, atomic_target
+
+FORMAT = 2    # 1 was a pickle, refused (it could run code)
+_NONE = "none"
 
 
 class CheckpointError(ValueError):
-    """A checkpoint that cannot be resumed (another scene, another format, unreadable)."""
+    """A checkpoint that cannot be resumed (another scene or version, another format, unreadable)."""
 
 
 def scene_fingerprint(scene) -> str:
-    """SHA-256 of the scene's description and scheme: what must match to resume."""
-    text = json.dumps({"scene": scene.describe(), "scheme": scene.scheme.describe()}, sort_keys=True, default=str)
+    """SHA-256 of the scene's description, its scheme and the package version: what must match to resume."""
+    from . import __version__
+    text = json.dumps({"scene": scene.describe(), "scheme": scene.scheme.describe(), "version": __version__},
+                      sort_keys=True, default=str)
     return hashlib.sha256(text.encode()).hexdigest()
 
 
-def save(path, scene, payload: dict) -> Path:
-    """Write ``payload`` (the loop's carried values) atomically to ``path``."""
-    data = {"format": FORMAT, "fingerprint": scene_fingerprint(scene), "payload": payload}
+def _write_rows(group, rows: dict) -> None:
+    for name, table in rows.items():
+        group.create_dataset(name, data=np.vstack(table) if table else np.empty((0, 0)))
+
+
+def _read_rows(group) -> dict:
+    return {name: list(np.asarray(ds[()])) for name, ds in group.items()}
+
+
+def save(path, scene, loop: LoopState) -> Path:
+    """Write ``loop`` atomically to ``path``."""
     with atomic_target(path) as tmp:
-        with open(tmp, "wb") as fh:
-            pickle.dump(data, fh, protocol=pickle.HIGHEST_PROTOCOL)
+        with h5py.File(tmp, "w") as f:
+            f.attrs["format"] = FORMAT
+            f.attrs["fingerprint"] = scene_fingerprint(scene)
+            for fld in dataclasses.fields(LoopState):
+                name, value = fld.name, getattr(loop, fld.name)
+                if value is None:
+                    f.attrs[name] = _NONE
+                elif isinstance(value, (bool, int, float, np.integer, np.floating)):
+                    f.attrs[name] = value
+                elif isinstance(value, np.ndarray):
+                    f.create_dataset(name, data=value)
+                elif name in ("probe_rows", "diagnostic_rows"):
+                    _write_rows(f.create_group(name), value)
+                elif name == "snapshots":
+                    group = f.create_group(name)
+                    for k, snap in enumerate(value):
+                        g = group.create_group(f"{k:06d}")
+                        g.attrs["time"] = snap.time
+                        for key, arr in snap.arrays.items():
+                            g.create_dataset(key, data=arr)
+                else:   # a list of numbers
+                    f.create_dataset(name, data=np.asarray(value, dtype=np.float64))
     return Path(path)
 
 
-def load(path, scene) -> dict | None:
-    """The payload of the checkpoint at ``path`` for ``scene``, or None if there is none."""
+def _read(f) -> LoopState:
+    values = {}
+    for fld in dataclasses.fields(LoopState):
+        name = fld.name
+        if name in f.attrs:
+            value = f.attrs[name]
+            value = None if isinstance(value, str) and value == _NONE else value
+            values[name] = value.item() if isinstance(value, np.generic) else value
+        elif name in ("probe_rows", "diagnostic_rows"):
+            values[name] = _read_rows(f[name])
+        elif name == "snapshots":
+            values[name] = [Snapshot(float(g.attrs["time"]), {k: np.asarray(ds[()]) for k, ds in g.items()})
+                            for _, g in sorted(f[name].items())]
+        elif name in ("state", "ids", "budget_work"):
+            values[name] = np.asarray(f[name][()])
+        else:
+            values[name] = [float(v) for v in f[name][()]]
+    return LoopState(**values)
+
+
+def load(path, scene) -> LoopState | None:
+    """The loop state saved at ``path`` for ``scene``, or None if there is none."""
     path = Path(path)
     if not path.exists():
         return None
     try:
-        with open(path, "rb") as fh:
-            data = pickle.load(fh)
-    except Exception as err:  # a truncated or foreign file: say so rather than start over silently
+        f = h5py.File(path, "r")
+    except OSError as err:  # a truncated or foreign file: say so rather than start over silently
         raise CheckpointError(f"checkpoint {path}: unreadable ({err}); delete it to start afresh") from None
-    if not isinstance(data, dict) or data.get("format") != FORMAT:
-        raise CheckpointError(f"checkpoint {path}: format {data.get('format') if isinstance(data, dict) else '?'}, "
-                              f"expected {FORMAT}")
-    if data["fingerprint"] != scene_fingerprint(scene):
-        raise CheckpointError(f"checkpoint {path} belongs to another scene (different parameters); delete it or "
-                              "choose another checkpoint path")
-    return data["payload"]
+    with f:
+        fmt = f.attrs.get("format")
+        if fmt != FORMAT:
+            raise CheckpointError(f"checkpoint {path}: format {fmt}, expected {FORMAT}; delete it to start afresh")
+        if f.attrs.get("fingerprint") != scene_fingerprint(scene):
+            raise CheckpointError(f"checkpoint {path} belongs to another scene or version of sphbench (different "
+                                  "parameters or code); delete it or choose another checkpoint path")
+        try:
+            return _read(f)
+        except (KeyError, TypeError, ValueError) as err:
+            raise CheckpointError(f"checkpoint {path}: incomplete ({err}); delete it to start afresh") from None

@@ -87,21 +87,20 @@ class StabilityMonitor:
         self.scene = scene
         self.walls = walls
         self.eos_table = eos_table(scene.phase_list)
-        self.reflections = 0
-        self.reflection_energy = 0.0  # J/m given to the fluid by reflections (the energy budget's share)
 
     def reflect(self, state, t, previous, t_previous, mass):
-        """Send particles that grazed less than the wall tolerance behind a wall since ``previous`` back."""
-        if self.walls.walls:
-            origin0, _, _ = self.walls.state(t_previous)
-            origin, wvel, _ = self.walls.state(t)
-            x, y, u, v, _ = state
-            g = self.scene.gravity
-            count, energy = reflect_shallow_crossings(
-                previous[0], previous[1], origin0, x, y, u, v, origin, self.walls.tangent, self.walls.normal,
-                self.walls.length, wvel, self.scene.scheme.wall_tolerance * self.scene.dx, mass, g[0], g[1])
-            self.reflections += count
-            self.reflection_energy += energy
+        """Send particles that grazed less than the wall tolerance behind a wall since ``previous`` back.
+
+        Returns how many, and the energy (J/m) the reflections gave the fluid (the energy budget's share)."""
+        if not self.walls.walls:
+            return 0, 0.0
+        origin0, _, _ = self.walls.state(t_previous)
+        origin, wvel, _ = self.walls.state(t)
+        x, y, u, v, _ = state
+        g = self.scene.gravity
+        return reflect_shallow_crossings(
+            previous[0], previous[1], origin0, x, y, u, v, origin, self.walls.tangent, self.walls.normal,
+            self.walls.length, wvel, self.scene.scheme.wall_tolerance * self.scene.dx, mass, g[0], g[1])
 
     def check(self, state, step, t, previous=None, t_previous=None, phase=None):
         """Raise InstabilityError if ``state`` is out of bounds, or crossed a wall since ``previous``.

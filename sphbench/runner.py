@@ -18,41 +18,43 @@ import numpy as np
 from . import checkpoint as checkpoints
 from .cases.base import MetricDeclarationError
 from .integrate import InstabilityError, StabilityMonitor, rk4_step
+from .loop_state import LoopState
 from .neighbours import spatial_order
 from .phases import pressures
 from .probes import BUDGET_COLUMNS, DIAGNOSTIC_COLUMNS, ProbeContext, diagnostics
-from .result import RunResult, Series, Snapshot, machine_info
+from .result import RunResult, Series, machine_info
 from .solver import Solver
 from .user_probes import add_user_probes
 
 
 class _Recorder:
-    """Accumulates probe and diagnostic rows at output times."""
+    """Appends probe and diagnostic rows at output times to the loop state's tables."""
 
-    def __init__(self, probes, budget):
+    def __init__(self, probes, budget, loop):
         self.probes = probes
-        self.times = []
-        self.rows = {p.name: [] for p in probes}
+        self.loop = loop
         self.columns = dict(DIAGNOSTIC_COLUMNS)
         if budget:
             self.columns["energy_budget"] = BUDGET_COLUMNS
-        self.diag = {k: [] for k in self.columns}
+        loop.probe_rows = loop.probe_rows or {p.name: [] for p in probes}
+        loop.diagnostic_rows = loop.diagnostic_rows or {k: [] for k in self.columns}
 
     def record(self, ctx, work=None):
-        self.times.append(ctx.t)
+        self.loop.output_times.append(ctx.t)
         for p in self.probes:
-            self.rows[p.name].append(np.asarray(p.evaluate(ctx), float))
+            self.loop.probe_rows[p.name].append(np.asarray(p.evaluate(ctx), float))
         for key, row in diagnostics(ctx).items():
-            self.diag[key].append(row)
+            self.loop.diagnostic_rows[key].append(row)
         if work is not None:
-            self.diag["energy_budget"].append(work.copy())
+            self.loop.diagnostic_rows["energy_budget"].append(work.copy())
 
     def series(self):
-        t = np.asarray(self.times)
-        probes = {p.name: Series(p.name, t, np.vstack(self.rows[p.name]), p.columns, p.unit, p.description)
+        t = np.asarray(self.loop.output_times)
+        rows = self.loop.probe_rows
+        probes = {p.name: Series(p.name, t, np.vstack(rows[p.name]), p.columns, p.unit, p.description)
                   for p in self.probes}
         diags = {k: Series(k, t, np.vstack(rows), self.columns[k][0], self.columns[k][1])
-                 for k, rows in self.diag.items()}
+                 for k, rows in self.loop.diagnostic_rows.items()}
         return probes, diags
 
 
@@ -61,7 +63,6 @@ class _BudgetedStep:
 
     def __init__(self, solver):
         self.solver = solver
-        self.work = np.zeros(3)
         self._stages = []
 
     def derivatives(self, t, state):
@@ -76,8 +77,9 @@ class _BudgetedStep:
         self._pending = dt / 6.0 * (p1 + 2.0 * p2 + 2.0 * p3 + p4)
         return new
 
-    def accept(self):
-        self.work += self._pending
+    def accept(self, work):
+        """Add the accepted step's work to ``work`` (walls, viscosity, diffusion; J/m), in place."""
+        work += self._pending
 
 
 class _Progress:
@@ -131,7 +133,7 @@ def simulate(scene, *, case="", parameters=None, progress=None, checkpoint=None,
              checkpoint_interval=None) -> RunResult:
     """Run ``scene`` to its t_end and return the result (not yet written to disk).
 
-    ``checkpoint``: a file path. The loop's carried values are saved there every ``checkpoint_interval``
+    ``checkpoint``: a file path. The loop state (``LoopState``) is saved there every ``checkpoint_interval``
     simulated seconds (default t_end / 20), and a run that finds a checkpoint of the same scene there resumes
     from it, repeating exactly the steps the interrupted run would have taken. The caller removes the file
     once the result is safe (``run_scored`` does).
@@ -140,132 +142,120 @@ def simulate(scene, *, case="", parameters=None, progress=None, checkpoint=None,
     solver = Solver(scene)
     monitor = StabilityMonitor(scene, solver.walls)
     p = scene.particles
-    state = np.stack((p.x, p.y, p.u, p.v, p.rho)).astype(np.float64)
-    ids = np.arange(p.count)
     dt = scene.time_step()
     budget = _BudgetedStep(solver) if solver.features.energy_budget else None
-    recorder = _Recorder(scene.probes, budget is not None)
-    snapshots = []
-    pending_snaps = sorted(scene.snapshot_times)
-    ghosts_total = 0.0
-    outputs = 0
+    loop = LoopState(t=0.0, step=0, state=np.stack((p.x, p.y, p.u, p.v, p.rho)).astype(np.float64),
+                     ids=np.arange(p.count), next_output=scene.output_interval,
+                     pending_snapshots=sorted(scene.snapshot_times),
+                     budget_work=None if budget is None else np.zeros(3))
 
-    def output(t):
-        nonlocal ghosts_total, outputs
-        nbh = solver.neighbourhood(t, state)
-        work = None if budget is None else np.append(budget.work, monitor.reflection_energy)
-        recorder.record(ProbeContext(t, state, nbh, solver), work)
-        ghosts_total += nbh.n_ghosts
-        outputs += 1
+    # the first evaluation compiles (or loads from numba's cache) every kernel: set-up time
+    solver.derivatives(0.0, loop.state)
+    saved = checkpoints.load(checkpoint, scene) if checkpoint else None
+    resumed_at = None
+    if saved is not None:
+        loop = saved
+        solver.reorder(loop.ids)   # masses and phases follow the particles' order (see LoopState)
+        resumed_at = loop.t
+    recorder = _Recorder(scene.probes, budget is not None, loop)
 
-    # the first evaluation, output and check compile (or load from numba's cache) every kernel: set-up time
-    solver.derivatives(0.0, state)
-    solver.rhs_evaluations = 0
-    t = 0.0
-    step = 0
-    output(t)
-    setup_time = time.perf_counter() - wall0
-    next_output = scene.output_interval
-    while pending_snaps and pending_snaps[0] <= 0.0:
-        snapshots.append(Snapshot(0.0, _snapshot_arrays(state, ids, solver)))
-        pending_snaps.pop(0)
-    diagnosis = None
+    def output():
+        nbh = solver.neighbourhood(loop.t, loop.state)
+        work = None if budget is None else np.append(loop.budget_work, loop.reflection_energy)
+        recorder.record(ProbeContext(loop.t, loop.state, nbh, solver), work)
+        loop.ghosts_total += nbh.n_ghosts
+        loop.outputs += 1
+
+    def take_due_snapshots(until):
+        while loop.pending_snapshots and loop.pending_snapshots[0] <= until:
+            loop.take_snapshot(_snapshot_arrays(loop.state, loop.ids, solver))
+
     tiny = 1e-9 * dt
+    if saved is None:
+        output()
+        take_due_snapshots(0.0)
+    solver.rhs_evaluations = loop.rhs_evaluations
+    setup_time = time.perf_counter() - wall0
+    diagnosis = None
     reinit_every = scene.scheme.density_reinit_every
     interval = checkpoint_interval or scene.t_end / 20.0
-    earlier_loop_time = 0.0
-    resumed_at = None
-    saved = checkpoints.load(checkpoint, scene) if checkpoint else None
-    if saved is not None:
-        t, step, state, ids = saved["t"], saved["step"], saved["state"], saved["ids"]
-        solver.mass, solver.phase = saved["mass"], saved["phase"]
-        recorder.times, recorder.rows, recorder.diag = saved["recorder"]
-        snapshots, pending_snaps, next_output = saved["snapshots"], saved["pending_snaps"], saved["next_output"]
-        ghosts_total, outputs = saved["ghosts_total"], saved["outputs"]
-        monitor.reflections, monitor.reflection_energy = saved["reflections"]
-        solver.rhs_evaluations, earlier_loop_time = saved["rhs_evaluations"], saved["loop_time"]
-        if budget is not None:
-            budget.work = saved["budget_work"]
-        resumed_at = t
-    next_checkpoint = (math.floor(t / interval + 1e-9) + 1) * interval
+    next_checkpoint = (math.floor(loop.t / interval + 1e-9) + 1) * interval
     bar = _Progress(scene.t_end, progress)
     loop0 = time.perf_counter()
+    earlier_loop_time = loop.loop_time
 
     def save_checkpoint():
-        checkpoints.save(checkpoint, scene, {
-            "t": t, "step": step, "state": state, "ids": ids, "mass": solver.mass, "phase": solver.phase,
-            "recorder": (recorder.times, recorder.rows, recorder.diag), "snapshots": snapshots,
-            "pending_snaps": pending_snaps, "next_output": next_output, "ghosts_total": ghosts_total,
-            "outputs": outputs, "reflections": (monitor.reflections, monitor.reflection_energy),
-            "rhs_evaluations": solver.rhs_evaluations,
-            "loop_time": earlier_loop_time + time.perf_counter() - loop0,
-            "budget_work": None if budget is None else budget.work})
+        loop.rhs_evaluations = solver.rhs_evaluations
+        loop.loop_time = earlier_loop_time + time.perf_counter() - loop0
+        checkpoints.save(checkpoint, scene, loop)
 
     try:
-        monitor.check(state, step, t, phase=solver.phase)  # a bad initial (or resumed) state is reported too
-        while t < scene.t_end - tiny:
-            if step % scene.scheme.reorder_every == 0:
-                perm = spatial_order(state[0], state[1], scene.support)
-                state = state[:, perm]
-                ids = ids[perm]
+        monitor.check(loop.state, loop.step, loop.t, phase=solver.phase)  # a bad initial (or resumed) state too
+        while loop.t < scene.t_end - tiny:
+            t = loop.t
+            if loop.step % scene.scheme.reorder_every == 0:
+                perm = spatial_order(loop.state[0], loop.state[1], scene.support)
+                loop.state = loop.state[:, perm]
+                loop.ids = loop.ids[perm]
                 solver.reorder(perm)
+            state = loop.state
             h = min(dt, scene.t_end - t)
-            if pending_snaps and pending_snaps[0] - t > tiny:
-                h = min(h, pending_snaps[0] - t)  # land exactly on a requested snapshot time
+            if loop.pending_snapshots and loop.pending_snapshots[0] - t > tiny:
+                h = min(h, loop.pending_snapshots[0] - t)  # land exactly on a requested snapshot time
             if budget is None:
                 new_state = rk4_step(solver.derivatives, t, state, h)
             else:
                 new_state = budget.step(t, state, h)
             if np.isfinite(new_state).all():
-                monitor.reflect(new_state, t + h, state, t, solver.mass)
-            monitor.check(new_state, step + 1, t + h, state, t, solver.phase)
-            state = new_state
+                count, energy = monitor.reflect(new_state, t + h, state, t, solver.mass)
+                loop.reflections += count
+                loop.reflection_energy += energy
+            monitor.check(new_state, loop.step + 1, t + h, state, t, solver.phase)
+            loop.state = new_state
             if budget is not None:
-                budget.accept()
-            t += h
-            step += 1
-            if reinit_every and step % reinit_every == 0:
-                state[4] = solver.reinitialised_density(t, state)
-            if t >= next_output - tiny:
-                output(t)
+                budget.accept(loop.budget_work)
+            loop.t = t + h
+            loop.step += 1
+            if reinit_every and loop.step % reinit_every == 0:
+                loop.state[4] = solver.reinitialised_density(loop.t, loop.state)
+            if loop.t >= loop.next_output - tiny:
+                output()
                 # the next multiple of the interval (a step longer than the interval skips the ones inside it)
-                next_output = (math.floor(t / scene.output_interval + 1e-9) + 1) * scene.output_interval
-            while pending_snaps and pending_snaps[0] <= t + tiny:
-                snapshots.append(Snapshot(t, _snapshot_arrays(state, ids, solver)))
-                pending_snaps.pop(0)
-            if checkpoint and t >= next_checkpoint - tiny and t < scene.t_end - tiny:
+                loop.next_output = (math.floor(loop.t / scene.output_interval + 1e-9) + 1) * scene.output_interval
+            take_due_snapshots(loop.t + tiny)
+            if checkpoint and loop.t >= next_checkpoint - tiny and loop.t < scene.t_end - tiny:
                 save_checkpoint()
-                next_checkpoint = (math.floor(t / interval + 1e-9) + 1) * interval
-            bar.update(t, step)
+                next_checkpoint = (math.floor(loop.t / interval + 1e-9) + 1) * interval
+            bar.update(loop.t, loop.step)
     except InstabilityError as err:
-        diagnosis = err.renumbered(ids).to_dict()
+        diagnosis = err.renumbered(loop.ids).to_dict()
     finally:
-        bar.close(t)
+        bar.close(loop.t)
     loop_time = earlier_loop_time + time.perf_counter() - loop0
 
     probes, diags = recorder.series()
-    final = _state_arrays(state, ids, solver.phase)
+    final = _state_arrays(loop.state, loop.ids, solver.phase)
     final["mass"] = solver.mass.copy()
     return RunResult(
         case=case or scene.name,
         parameters=dict(parameters or {}),
         scene=scene.describe(),
         solver={**scene.scheme.describe(), "dt": dt, "cfl_effective": dt * scene.max_sound_speed / scene.eps,
-                "features": solver.features.as_dict(), "wall_reflections": monitor.reflections,
+                "features": solver.features.as_dict(), "wall_reflections": loop.reflections,
                 "resumed_at": resumed_at},
         wall_time_s=earlier_loop_time + time.perf_counter() - wall0,   # a resumed run: all its pieces' loops
         setup_time_s=setup_time,
         loop_time_s=loop_time,
         particles=p.count,
-        ghosts_mean=ghosts_total / max(outputs, 1),
-        steps=step,
+        ghosts_mean=loop.ghosts_total / max(loop.outputs, 1),
+        steps=loop.step,
         rhs_evaluations=solver.rhs_evaluations,
-        t_reached=t,
+        t_reached=loop.t,
         stable=diagnosis is None,
         diagnosis=diagnosis,
         probes=probes,
         diagnostics=diags,
-        snapshots=snapshots,
+        snapshots=loop.snapshots,
         final_state=final,
         machine=machine_info(),
     )

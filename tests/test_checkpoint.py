@@ -88,3 +88,56 @@ def test_run_scored_removes_its_checkpoint(tmp_path):
     result, _ = runner.run_scored(case, params, out, progress=False)
     assert out.exists() and result.stable
     assert not (tmp_path / "h.h5.checkpoint").exists()
+
+
+class _Payload:
+    """Unpickling this would create ``marker``: a pickle can run code, so a checkpoint must never be one."""
+
+    def __init__(self, marker):
+        self.marker = str(marker)
+
+    def __reduce__(self):
+        return (open, (self.marker, "w"))
+
+
+def test_a_pickled_checkpoint_is_refused_without_running_it(tmp_path):
+    import pickle
+    marker = tmp_path / "code_ran"
+    path = tmp_path / "run.checkpoint"
+    path.write_bytes(pickle.dumps({"format": 1, "payload": _Payload(marker)}))
+    _, _, scene = _scene()
+    with pytest.raises(CheckpointError, match="unreadable"):
+        runner.simulate(scene, progress=False, checkpoint=path)
+    assert not marker.exists()
+
+
+def test_a_checkpoint_is_plain_hdf5_with_the_loop_state(tmp_path, monkeypatch):
+    import dataclasses
+
+    import h5py
+
+    from sphbench.loop_state import LoopState
+    case, params, scene = _scene()
+    path = tmp_path / "run.checkpoint"
+    with monkeypatch.context() as m:
+        m.setattr(runner, "rk4_step", _interrupting_step(30))
+        with pytest.raises(_Interrupt):
+            runner.simulate(scene, progress=False, checkpoint=path, checkpoint_interval=0.01)
+    with h5py.File(path, "r") as f:
+        stored = set(f.attrs) | set(f)
+        assert f["state"].shape == (5, scene.particles.count)
+        assert f.attrs["step"] > 0 and f.attrs["t"] > 0
+    assert {fld.name for fld in dataclasses.fields(LoopState)} <= stored
+
+
+def test_a_checkpoint_of_another_version_is_refused(tmp_path, monkeypatch):
+    import sphbench
+    case, params, scene = _scene()
+    path = tmp_path / "run.checkpoint"
+    with monkeypatch.context() as m:
+        m.setattr(runner, "rk4_step", _interrupting_step(30))
+        with pytest.raises(_Interrupt):
+            runner.simulate(scene, progress=False, checkpoint=path, checkpoint_interval=0.01)
+    monkeypatch.setattr(sphbench, "__version__", "999.0")
+    with pytest.raises(CheckpointError, match="another scene or version"):
+        runner.simulate(case.build(params), progress=False, checkpoint=path)
