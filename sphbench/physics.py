@@ -23,6 +23,7 @@ passes ``multiphase=None``).
 from __future__ import annotations
 
 import math
+from collections import namedtuple
 
 import numba as nb
 import numpy as np
@@ -31,6 +32,17 @@ from .eos import density, hydrostatic_jump
 from .kernels import kernel_f, kernel_w
 from .neighbours import neighbour_rows
 from .phases import eos_row
+
+
+# The optional inputs of the compiled kernels, as named records (numba compiles namedtuples like tuples):
+DeltaSPH = namedtuple("DeltaSPH", "coefficient grad_x grad_y")
+DeltaSPH.__doc__ = "delta c0 eps, and the renormalised density gradient (x, y) of every sorted particle."
+Multiphase = namedtuple("Multiphase", "phase cohesion viscosity delta")
+Multiphase.__doc__ = ("The phase of every sorted particle; per phase the cohesion coefficient a and delta c0 eps; "
+                      "per pair of phases the viscosity coefficient alpha eps c_kl rho_kl.")
+Visibility = namedtuple("Visibility", "fluid_tags tags")
+Visibility.__doc__ = ("Guilcher's convex-corner rule: the zone tag of every fluid particle, and the tag of every "
+                      "sorted particle (-1: seen by all); a tagged ghost is seen only from its own zone.")
 
 
 @nb.njit(cache=True, parallel=True)
@@ -43,16 +55,16 @@ def pair_rhs(n_fluid, rank, xs, ys, us, vs, rhos, ps, vols, start, xmin, ymin, s
     Optional arguments (None when unused):
       gravity    (gx, gy)
       rusanov    sound speeds of all sorted particles (the Rusanov flux)
-      delta      (delta * c0 * eps, grad_x, grad_y): renormalised density gradients of all sorted particles
+      delta      ``DeltaSPH``: delta * c0 * eps and the renormalised density gradients of all sorted particles
       viscosity  alpha * eps * c0 * rho0 (one phase; several phases read their pair coefficients below)
-      visibility (fluid zone tags, tags of the sorted particles): the convex-corner visibility rule
+      visibility ``Visibility``: the convex-corner visibility rule
       budget     ``order`` (sorted index -> combined index, ghosts >= n_fluid): also return, per fluid
                  particle, the power its pairs put into the fluid's energy E = kinetic + potential + internal:
                  through ghosts (the walls' work), through fluid-fluid viscosity, and through the density
                  diffusion (m P / rho^2 D). Fluid-fluid pressure pairs cancel exactly in E (sigma = 1 form),
                  so dE/dt is the sum of these three.
-      multiphase (phase of the sorted particles, cohesion coefficient a per phase, viscosity coefficient per
-                 pair of phases, delta * c0 * eps per phase): density diffusion acts only between particles
+      multiphase ``Multiphase`` (phase of the sorted particles, cohesion coefficient a per phase, viscosity
+                 coefficient per pair of phases, delta * c0 * eps per phase): density diffusion acts only between particles
                  of one phase (the density jump at an interface is physical), the cohesion term
                  a / rho_i sum_{j same phase} (rho_i^2 + rho_j^2) grad W V_j acts on phases with a > 0
       plain      True: Chen et al.'s plain gradient -1/rho_i sum_j P_j grad W V_j instead of (P_i + P_j)
@@ -78,10 +90,10 @@ def pair_rhs(n_fluid, rank, xs, ys, us, vs, rhos, ps, vols, start, xmin, ymin, s
         cohesion_i = 0.0
         delta_i = 0.0
         if multiphase is not None:
-            ki = multiphase[0][si]
-            cohesion_i = multiphase[1][ki]
+            ki = multiphase.phase[si]
+            cohesion_i = multiphase.cohesion[ki]
         if delta is not None:
-            delta_i = delta[0] if multiphase is None else multiphase[3][ki]
+            delta_i = delta.coefficient if multiphase is None else multiphase.delta[ki]
         visc_scale = 1.0
         if viscosity is not None and multiphase is None:
             visc_scale = viscosity
@@ -109,12 +121,12 @@ def pair_rhs(n_fluid, rank, xs, ys, us, vs, rhos, ps, vols, start, xmin, ymin, s
                 if r2 >= r2max or r2 == 0.0:
                     continue
                 if visibility is not None:
-                    tag = visibility[1][s]
-                    if tag >= 0 and tag != visibility[0][i]:
+                    tag = visibility.tags[s]
+                    if tag >= 0 and tag != visibility.fluid_tags[i]:
                         continue
                 kj = ki
                 if multiphase is not None:
-                    kj = multiphase[0][s]
+                    kj = multiphase.phase[s]
                 r = math.sqrt(r2)
                 f = kernel_f(r, eps, kind)
                 vj = vols[s]
@@ -137,7 +149,7 @@ def pair_rhs(n_fluid, rank, xs, ys, us, vs, rhos, ps, vols, start, xmin, ymin, s
                 if viscosity is not None:
                     pij = (dux * dx + duy * dy) / (r2 + reg) * vj
                     if multiphase is not None:  # one phase: the coefficient multiplies the sum, below
-                        pij *= multiphase[2][ki, kj]
+                        pij *= multiphase.viscosity[ki, kj]
                     vx += pij * gwx
                     vy += pij * gwy
                 if budget is not None:
@@ -158,7 +170,7 @@ def pair_rhs(n_fluid, rank, xs, ys, us, vs, rhos, ps, vols, start, xmin, ymin, s
                         jump -= hydrostatic_jump(rhoi, dphi, ci2, gamma_i, linear_i)
                     diff -= cij * jump * r * f * vj
                 if delta is not None:
-                    gsum = ((delta[1][si] + delta[1][s]) * dx + (delta[2][si] + delta[2][s]) * dy) / r
+                    gsum = ((delta.grad_x[si] + delta.grad_x[s]) * dx + (delta.grad_y[si] + delta.grad_y[s]) * dy) / r
                     psi = delta_i * (2.0 * (rhos[s] - rhoi) / r + gsum)
                     diff -= psi * r * f * vj
         drho[i] = rhoi * cont + diff
@@ -212,8 +224,8 @@ def renormalised_density_gradient(n_fluid, rank, xs, ys, rhos, vols, start, xmin
                 if r2 >= r2max or r2 == 0.0:
                     continue
                 if visibility is not None:
-                    tag = visibility[1][s]
-                    if tag >= 0 and tag != visibility[0][i]:
+                    tag = visibility.tags[s]
+                    if tag >= 0 and tag != visibility.fluid_tags[i]:
                         continue
                 if phase is not None and phase[s] != phase[si]:
                     continue
@@ -263,8 +275,8 @@ def reinitialised_density(n_fluid, rank, xs, ys, rhos, ps, vols, start, xmin, ym
                 if r2 >= r2max:
                     continue
                 if visibility is not None:
-                    tag = visibility[1][s]
-                    if tag >= 0 and tag != visibility[0][i]:
+                    tag = visibility.tags[s]
+                    if tag >= 0 and tag != visibility.fluid_tags[i]:
                         continue
                 same = phase is None or phase[s] == ki
                 rho_t = rhos[s] if same else density(ps[s], rho0, c0, gamma, linear)

@@ -15,7 +15,7 @@ import numpy as np
 from .features import Features
 from .neighbours import build_cell_list, grid_bounds
 from .phases import eos_table, phase_pressure, sound_speeds
-from .physics import pair_rhs, reinitialised_density, renormalised_density_gradient
+from .physics import DeltaSPH, Multiphase, Visibility, pair_rhs, reinitialised_density, renormalised_density_gradient
 from .walls import WallSet, convex_zone_tags, generate_ghosts
 
 # state rows
@@ -116,7 +116,7 @@ class Neighbourhood:
 
     @property
     def visibility(self):
-        return None if self.tags is None else (self.fluid_tags, self.tags)
+        return None if self.tags is None else Visibility(self.fluid_tags, self.tags)
 
 
 class Solver:
@@ -204,11 +204,12 @@ class Solver:
             gx, gy = renormalised_density_gradient(nb_.n_fluid, nb_.rank, nb_.x, nb_.y, nb_.rho, nb_.vol, *cells,
                                                    self.eps, self.kind, self.radius, nb_.visibility, nb_.phase)
             ggx, ggy = _map_ghost_gradients(gx, gy, nb_.ghost_source, nb_.ghost_map)
-            delta = (self.delta_coef, np.concatenate((gx, ggx))[nb_.order], np.concatenate((gy, ggy))[nb_.order])
+            delta = DeltaSPH(self.delta_coef, np.concatenate((gx, ggx))[nb_.order],
+                             np.concatenate((gy, ggy))[nb_.order])
         budget = nb_.order if f.energy_budget else None
         multiphase = None
         if f.multiphase:
-            multiphase = (nb_.phase, *self.multiphase_constants)
+            multiphase = Multiphase(nb_.phase, *self.multiphase_constants)
         drho, du, dv, p_wall, p_visc, p_diff = pair_rhs(
             nb_.n_fluid, nb_.rank, nb_.x, nb_.y, nb_.u, nb_.v, nb_.rho, nb_.p, nb_.vol, *cells, self.eps, self.kind,
             self.radius, self.gravity, rusanov, delta, self.viscosity, nb_.visibility, budget, self.eos_table,
@@ -218,7 +219,7 @@ class Solver:
         self.rhs_evaluations += 1
         self.workspace_bytes = nb_.nbytes() + sum(a.nbytes for a in (rusanov, drho, du, dv) if a is not None)
         if delta is not None:
-            self.workspace_bytes += delta[1].nbytes + delta[2].nbytes + gx.nbytes + gy.nbytes
+            self.workspace_bytes += delta.grad_x.nbytes + delta.grad_y.nbytes + gx.nbytes + gy.nbytes
         return np.stack((state[U], state[V], du, dv, drho)), nb_
 
     def reinitialised_density(self, t, state) -> np.ndarray:
