@@ -65,7 +65,7 @@ from pathlib import Path
 import numpy as np
 
 from .config import parameter_table
-from .result import RunResult, Series, Snapshot, _safe_name, atomic_target
+from .result import RunResult, Series, Snapshot, safe_file_name, atomic_target
 
 MANIFEST = "manifest.toml"
 FINAL_STATE = "final_state.csv"
@@ -322,7 +322,7 @@ def _columns(table, spec, prefixes=("",)) -> np.ndarray:
 # -------------------------------------------------------------------------------------------- inputs
 def _find(folder, case, name):
     """The file of an input: ``<name>.csv`` or ``<case>_<name>.csv`` (None if neither; both is an error)."""
-    found = [folder / _safe_name(f) for f in (f"{name}.csv", f"{case}_{name}.csv")]
+    found = [folder / safe_file_name(f) for f in (f"{name}.csv", f"{case}_{name}.csv")]
     found = [p for p in found if p.is_file()]
     if len(found) > 1:
         raise ExternalInputError(f"{found[1]}: {found[0].name} holds the same input {name!r}; keep one")
@@ -330,7 +330,7 @@ def _find(folder, case, name):
 
 
 def _candidates(case, name, suffix=".csv") -> str:
-    return f"{_safe_name(name + suffix)} or {_safe_name(f'{case}_{name}{suffix}')}"
+    return f"{safe_file_name(name + suffix)} or {safe_file_name(f'{case}_{name}{suffix}')}"
 
 
 def _series_from(table, spec, prefixes=("",), drop_empty=False) -> Series:
@@ -354,7 +354,7 @@ def _points_probe(folder, case, spec, table) -> tuple[Series, list]:
         raise ExternalInputError(f"{table.path}: no value column (one per sensor point)")
     path = _find(folder, case, spec.name + POINTS_SUFFIX[:-4])
     if path is None:
-        raise ExternalInputError(f"{folder / _safe_name(spec.name + POINTS_SUFFIX)}: no such file (the sensor "
+        raise ExternalInputError(f"{folder / safe_file_name(spec.name + POINTS_SUFFIX)}: no such file (the sensor "
                                  f"points of {table.path.name}: x [m], y [m], one row per column)")
     pts = read_table(path, time=False)
     xy = []
@@ -702,7 +702,7 @@ def export_external(result: RunResult, folder, code="sphbench", version=None, ha
                 pts = next((p for p in result.scene.get("probes", []) if p.get("name") == spec.name), None) or \
                     next(p for p in result.scene.get("probes", []) if len(p.get("points", ())) == values.shape[1])
                 xy = np.asarray(pts["points"], dtype=float).reshape(-1, 2)
-                written.append(_write_text(folder / _safe_name(spec.name + POINTS_SUFFIX),
+                written.append(_write_text(folder / safe_file_name(spec.name + POINTS_SUFFIX),
                                            _csv_text(head + [f"sensor points of {spec.name}.csv, one per column"],
                                                      ["x [m]", "y [m]"], [xy[:, 0], xy[:, 1]])))
             else:
@@ -721,7 +721,7 @@ def export_external(result: RunResult, folder, code="sphbench", version=None, ha
                     columns.append(series.column(column.name))
             comments = head + [f"{spec.kind}: {spec.name}"] + \
                 [f"description: {line}" for line in (series.description or spec.doc).splitlines()]
-            written.append(_write_text(folder / _safe_name(f"{spec.name}.csv"), _csv_text(comments, header, columns)))
+            written.append(_write_text(folder / safe_file_name(f"{spec.name}.csv"), _csv_text(comments, header, columns)))
         elif spec.kind == "final_state":
             written.append(_write_text(folder / FINAL_STATE, _particle_csv(result.final_state, spec, head)))
         elif spec.kind == "snapshots":

@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 
 import numba as nb
+import numpy as np
 
 from .phases import eos_table, phase_of
 from .walls import first_wall_crossing, reflect_shallow_crossings
@@ -18,10 +19,33 @@ from .walls import first_wall_crossing, reflect_shallow_crossings
 def rk4_step(derivatives, t, state, dt):
     """One classical RK4 step; ``derivatives(t, state)`` returns (d state/dt, anything)."""
     k1, _ = derivatives(t, state)
-    k2, _ = derivatives(t + 0.5 * dt, state + 0.5 * dt * k1)
-    k3, _ = derivatives(t + 0.5 * dt, state + 0.5 * dt * k2)
-    k4, _ = derivatives(t + dt, state + dt * k3)
-    return state + (dt / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+    k2, _ = derivatives(t + 0.5 * dt, _stage(state, 0.5 * dt, k1))
+    k3, _ = derivatives(t + 0.5 * dt, _stage(state, 0.5 * dt, k2))
+    k4, _ = derivatives(t + dt, _stage(state, dt, k3))
+    return _combine(state, dt / 6.0, k1, k2, k3, k4)
+
+
+@nb.njit(cache=True, parallel=True)
+def _stage(state, h, k):
+    """state + h k, element by element in one parallel pass (numpy would make a temporary per operation);
+    the same operations in the same order as the numpy expression, so the same bits."""
+    out = np.empty_like(state)
+    rows, n = state.shape
+    for i in nb.prange(n):
+        for r in range(rows):
+            out[r, i] = state[r, i] + h * k[r, i]
+    return out
+
+
+@nb.njit(cache=True, parallel=True)
+def _combine(state, w, k1, k2, k3, k4):
+    """state + w (k1 + 2 k2 + 2 k3 + k4), summed left to right as the numpy expression did."""
+    out = np.empty_like(state)
+    rows, n = state.shape
+    for i in nb.prange(n):
+        for r in range(rows):
+            out[r, i] = state[r, i] + w * (((k1[r, i] + 2.0 * k2[r, i]) + 2.0 * k3[r, i]) + k4[r, i])
+    return out
 
 
 class InstabilityError(RuntimeError):

@@ -198,7 +198,8 @@ def _attr_str(attrs: h5py.AttributeManager, name: str, default: str = "") -> str
     return str(value)
 
 
-def _safe_name(text: str) -> str:
+def safe_file_name(text: str) -> str:
+    """``text`` with every character but letters, digits, '_', '.' and '-' replaced by '_' (a file name)."""
     return re.sub(r"[^A-Za-z0-9_.-]", "_", text)
 
 
@@ -534,10 +535,10 @@ class RunResult:
             comments = [f"series: {s.name}", f"unit: {s.unit}"]
             comments += [f"description: {line}" for line in s.description.splitlines()]
             labels = [_label(c, s.unit) for c in s.columns]
-            jobs.append((directory / _safe_name(f"{self.case}_{key}.csv"),
+            jobs.append((directory / safe_file_name(f"{self.case}_{key}.csv"),
                          comments, labels, s.time, s.as_2d()))
         if self.diagnostics:
-            jobs.append((directory / _safe_name(f"{self.case}_diagnostics.csv"),
+            jobs.append((directory / safe_file_name(f"{self.case}_diagnostics.csv"),
                          *self._diagnostics_table()))
 
         names = [p.name for p, *_ in jobs]
