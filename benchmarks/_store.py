@@ -5,8 +5,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from sphbench.result import RunResult
-from sphbench.runner import run_scored
+from sphbench.run.result import RunResult
+from sphbench.run.runner import run_scored
 
 
 def run_or_load(case, params, path: Path, progress=None) -> RunResult:

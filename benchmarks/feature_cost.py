@@ -12,8 +12,8 @@ import time
 import numpy as np
 
 from sphbench.cases import get_case
-from sphbench.physics import kernel_gradient_sum
-from sphbench.solver import Solver
+from sphbench.core.physics import kernel_gradient_sum
+from sphbench.core.solver import Solver
 
 
 def best_time(fn, repeats=30):

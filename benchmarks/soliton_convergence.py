@@ -19,8 +19,8 @@ from pathlib import Path
 import numpy as np
 
 from sphbench.cases import get_case
-from sphbench.plotting import _save
-from sphbench.scoring import OscillatoryConvergenceError, observed_order, richardson
+from sphbench.campaign.plotting import _save
+from sphbench.evaluation.scoring import OscillatoryConvergenceError, observed_order, richardson
 from _store import run_or_load
 
 QUANTITIES = (("amplitude_error", "crest at 2 m (m)"), ("runup", "maximum run-up (m)"),

@@ -22,7 +22,7 @@ import numpy as np
 
 from references.soliton import runup
 from sphbench.cases import get_case
-from sphbench.plotting import _save
+from sphbench.campaign.plotting import _save
 from _store import run_or_load
 
 

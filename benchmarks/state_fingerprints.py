@@ -20,7 +20,7 @@ import sys
 import numpy as np
 
 from sphbench.cases import CASES
-from sphbench.runner import simulate
+from sphbench.run.runner import simulate
 
 STEPS = 12
 VARIANTS = {

@@ -14,8 +14,8 @@ import numpy as np
 import pytest
 
 from sphbench.cases import CASES, get_case
-from sphbench.integrate import rk4_step
-from sphbench.solver import Solver
+from sphbench.core.integrate import rk4_step
+from sphbench.core.solver import Solver
 
 LADDER = os.environ.get("SPHBENCH_BENCH_LADDER", "ci")
 RUNGS = [(name, rung) for name in sorted(CASES) for rung in get_case(name).ladders.get(LADDER, [])]

@@ -12,7 +12,7 @@ import numpy as np
 
 from references.soliton import GoringPiston, SolitaryWave
 from sphbench.cases import get_case
-from sphbench.solver import Solver
+from sphbench.core.solver import Solver
 
 
 def _evaluate_all(piston, ts):

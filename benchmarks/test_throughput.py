@@ -14,9 +14,9 @@ import numpy as np
 import pytest
 
 from sphbench.cases import get_case
-from sphbench.integrate import rk4_step
-from sphbench.physics import kernel_gradient_sum
-from sphbench.solver import Solver
+from sphbench.core.integrate import rk4_step
+from sphbench.core.physics import kernel_gradient_sum
+from sphbench.core.solver import Solver
 
 DX = 0.0125  # 6400 fluid particles in the 1 m hydrostatic column
 

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from sphbench.cases import get_case
-from sphbench.solver import Solver
+from sphbench.core.solver import Solver
 
 DX = 0.0125
 

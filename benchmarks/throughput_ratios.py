@@ -29,10 +29,10 @@ import numba as nb
 import numpy as np
 
 from sphbench.cases import get_case
-from sphbench.integrate import rk4_step
-from sphbench.kernels import kernel_f
-from sphbench.neighbours import neighbour_rows
-from sphbench.solver import Solver
+from sphbench.core.integrate import rk4_step
+from sphbench.core.kernels import kernel_f
+from sphbench.core.neighbours import neighbour_rows
+from sphbench.core.solver import Solver
 
 COLUMN_AREA = 0.6 * 1.2   # Zhou's column, m^2
 

@@ -7,7 +7,7 @@ translated into numbers, with where it says it:
 
 * times are relative to the impact onset, ``t = t_sim - 8.88 s`` in its single-phase runs and ``t_sim - 8.953 s``
   in its two-phase runs (Figs. 4.20, 5.21); a simulation must be put on the same clock by an onset rule
-  (:func:`sphbench.impact.impact_onset`);
+  (:func:`sphbench.evaluation.impact.impact_onset`);
 * pressures are gauge pressures in mbar (1 mbar = 100 Pa) at the sensors P11, P10, P9, 53, 73 and 93 mm above
   the end of the slope on the (flexible, in the experiment) wall;
 * bands: a value the text gives as "about X" from a figure is read to the figure's resolution, +-5 mbar

@@ -7,7 +7,7 @@ try:
 except PackageNotFoundError:  # running from a source tree that is not installed
     __version__ = "0.0.0+unknown"
 
-from . import compiled_cache as _compiled_cache
+from sphbench import compiled_cache as _compiled_cache
 
 # before any module decorates a kernel: numba's cache folder follows the jitted sources (compiled_cache)
 NUMBA_CACHE = _compiled_cache.configure()

@@ -65,7 +65,7 @@ def build_parser():
     r = sub.add_parser("run", help="run a case (or a ladder of resolutions) and score it")
     r.add_argument("case", nargs="?", help="the case (or given by --config)")
     r.add_argument("--config", help="a TOML file with the case, its parameters, scheme, probes and output "
-                                    "(sphbench.config); command-line parameters override it")
+                                    "(sphbench.run.config); command-line parameters override it")
     r.add_argument("--probe", dest="probes", action="append", default=[], metavar="KIND:KEY=VALUE,...",
                    help="a probe of your own, recorded and exported, not scored: gauge:x=2.5, "
                         "pressure:x=3.22,y=0.16,size=0.09 (on a wall), point:x=1,y=0.2 (repeatable)")
@@ -93,7 +93,7 @@ def build_parser():
                                      "case's reference",
                        description="sphbench score FILE.h5 scores a sphbench result file (and stores the metrics "
                                    "in it); sphbench score CASE --external DIR [DIR ...] scores runs of any code, "
-                                   "each a folder of CSV files and a manifest.toml (sphbench.external; sphbench "
+                                   "each a folder of CSV files and a manifest.toml (sphbench.evaluation.external; sphbench "
                                    "describe CASE --inputs lists what to write), with the same scoring and "
                                    "verdicts; several folders are a ladder and get observed orders.")
     s.add_argument("file", metavar="FILE|CASE", help="a result file (.h5); with --external, the case the folders "
@@ -118,7 +118,7 @@ def build_parser():
                                                        "as a time series of points for ParaView or VisIt")
     e.add_argument("--external", metavar="DIR", help="instead of the CSV export, write DIR as an external run's "
                                                      "folder (manifest.toml and the files the case's scoring "
-                                                     "reads, sphbench.external): score CASE --external DIR "
+                                                     "reads, sphbench.evaluation.external): score CASE --external DIR "
                                                      "scores it")
     p = sub.add_parser("plot", help="PNG plots of a result file")
     p.add_argument("file")
@@ -134,7 +134,7 @@ def build_parser():
     w.add_argument("case")
     w.add_argument("--ladder", default="ci", help="ci, default or paper (default: ci)")
     w.add_argument("--schemes", nargs="+", default=[], metavar="VARIANT",
-                   help="scheme variants, e.g. rusanov delta+visc wendland+rusanov (see sphbench.sweep)")
+                   help="scheme variants, e.g. rusanov delta+visc wendland+rusanov (see sphbench.campaign.sweep)")
     w.add_argument("--param", dest="params", action="append", default=[], metavar="KEY=V1,V2",
                    help="a case parameter's values (repeatable; the cross product is run)")
     w.add_argument("--set", dest="sets", action="append", default=[], metavar="KEY=VALUE",
@@ -198,7 +198,7 @@ def _check_writable(path: Path):
 def _run_name(case, params) -> str:
     """A run's file stem from every parameter that differs from the case's default (``jet_alpha70_dx0.05``),
     so runs of other parameters never share a name."""
-    from .ladder import rung_tag
+    from sphbench.evaluation.ladder import rung_tag
     changed = {p.name: params[p.name] for p in case.parameters if params[p.name] != p.default}
     return f"{case.name}_{rung_tag(changed)}"
 
@@ -225,7 +225,7 @@ def _summary(case, params, result, path):
 
 
 def _print_metrics(metrics, stream=sys.stdout):
-    from .scoring import metric_verdict
+    from sphbench.evaluation.scoring import metric_verdict
     for m in metrics:
         ref = "" if m.get("reference") is None else f" (reference {m['reference']:.6g})"
         val = "nan" if m.get("value") is None else f"{m['value']:.6g}"
@@ -240,14 +240,14 @@ def _print_metrics(metrics, stream=sys.stdout):
 
 
 def _verdict_counts(metrics) -> str:
-    from .scoring import metric_verdict
+    from sphbench.evaluation.scoring import metric_verdict
     verdicts = [metric_verdict(m) for m in metrics]
     return (f"{verdicts.count('pass')} passed, {verdicts.count('fail')} failed, "
             f"{verdicts.count('reported')} reported")
 
 
 def _any_failed(metrics) -> bool:
-    from .scoring import metric_verdict
+    from sphbench.evaluation.scoring import metric_verdict
     return any(metric_verdict(m) == "fail" for m in metrics)
 
 
@@ -265,7 +265,7 @@ def _print_orders(convergence, stream=sys.stdout):
 
 
 def _run_one(case, overrides, out, args):
-    from .runner import run_scored
+    from sphbench.run.runner import run_scored
     params = case.resolve(overrides)
     if out is None:
         path = _unused(Path("results") / f"{_run_name(case, params)}.h5")
@@ -284,7 +284,7 @@ def _run_one(case, overrides, out, args):
           f"loop {result.loop_time_s:.1f} s, {status}", file=sys.stderr if args.json else sys.stdout)
     companion = None
     if result.snapshots:   # the snapshots as a time series ParaView opens
-        from .xdmf import write_xdmf
+        from sphbench.run.xdmf import write_xdmf
         companion = write_xdmf(path)
     if not args.json:
         _print_metrics(result.metrics)
@@ -311,7 +311,7 @@ def _from_config(args):
         if not args.case:
             raise UsageError("run: give a case (sphbench list) or --config FILE.toml")
         return args.case, _overrides(args)
-    from .config import ConfigError, load_run_config
+    from sphbench.run.config import ConfigError, load_run_config
     try:
         config = load_run_config(args.config)
     except ConfigError as err:
@@ -325,8 +325,8 @@ def _from_config(args):
 
 
 def cmd_run(args):
-    from .cases import get_case
-    from .ladder import ladder_orders
+    from sphbench.cases import get_case
+    from sphbench.evaluation.ladder import ladder_orders
     name, overrides = _from_config(args)
     case = get_case(name)
     _check_probes(args.probes)
@@ -356,15 +356,15 @@ def cmd_run(args):
 
 def _check_probes(texts):
     """Bad probe text fails before anything runs (the probes are placed on the scene when it is built)."""
-    from .user_probes import parse_probe
+    from sphbench.run.user_probes import parse_probe
     for text in texts:
         parse_probe(text)
 
 
 def cmd_rerun(args):
     """Repeat a run: the case, parameters and user probes stored in its result file."""
-    from . import __version__
-    from .cases import get_case
+    from sphbench import __version__
+    from sphbench.cases import get_case
     result = _read(args.file)
     case = get_case(result.case)
     known = {p.name for p in case.parameters}
@@ -403,7 +403,7 @@ def _json_default(obj):
 
 
 def _read(path):
-    from .result import ResultFileError, RunResult
+    from sphbench.run.result import ResultFileError, RunResult
     try:
         return RunResult.read(path)
     except ResultFileError as err:
@@ -411,8 +411,8 @@ def _read(path):
 
 
 def cmd_score(args):
-    from .cases import get_case
-    from .result import RunResult
+    from sphbench.cases import get_case
+    from sphbench.run.result import RunResult
     if args.external:
         return _score_external(args)
     result = _read(args.file)
@@ -430,9 +430,9 @@ def cmd_score(args):
 def _score_external(args):
     """``score CASE --external DIR [DIR ...]``: other codes' runs, scored as a result file is; a ladder with
     observed orders when several folders are given."""
-    from .cases import get_case
-    from .external import ExternalInputError, score_external
-    from .ladder import ladder_orders
+    from sphbench.cases import get_case
+    from sphbench.evaluation.external import ExternalInputError, score_external
+    from sphbench.evaluation.ladder import ladder_orders
     case = get_case(args.file)
     runs = []
     for folder in args.external:
@@ -462,8 +462,8 @@ def _score_external(args):
 
 
 def cmd_falsify(args):
-    from .cases import get_case
-    from .falsify import MIN_NULLS, coverage, falsify
+    from sphbench.cases import get_case
+    from sphbench.evaluation.falsify import MIN_NULLS, coverage, falsify
     case = get_case(args.case)
     overrides = _overrides(args)
     runs = [overrides] if overrides else case.falsification_parameters()
@@ -491,12 +491,12 @@ def cmd_falsify(args):
 
 
 def cmd_plot(args):
-    from .plotting import plot_result
+    from sphbench.campaign.plotting import plot_result
     result = _read(args.file)
     if args.animate:
         if not result.snapshots:
             raise UsageError(f"--animate: {args.file} has no snapshots (run with --set snapshots=N, N >= 2)")
-        from .animation import writer_kind
+        from sphbench.campaign.animation import writer_kind
         try:
             args.format = writer_kind(args.format)
         except ValueError as err:
@@ -505,7 +505,7 @@ def cmd_plot(args):
     for path in plot_result(result, outdir):
         print(path)
     if args.animate:
-        from .animation import animate_result
+        from sphbench.campaign.animation import animate_result
         try:
             print(animate_result(result, outdir / f"{result.case}_animation", colour=args.colour, fps=args.fps,
                                  kind=args.format))
@@ -517,7 +517,7 @@ def cmd_plot(args):
 def cmd_export(args):
     result = _read(args.file)
     if args.external:
-        from .external import export_external
+        from sphbench.evaluation.external import export_external
         try:
             paths = export_external(result, args.external)
         except ValueError as err:
@@ -528,8 +528,8 @@ def cmd_export(args):
     for path in paths:
         print(path)
     if args.xdmf:
-        from .result import ResultFileError
-        from .xdmf import write_xdmf
+        from sphbench.run.result import ResultFileError
+        from sphbench.run.xdmf import write_xdmf
         try:
             print(write_xdmf(args.file))
         except ResultFileError as err:
@@ -538,7 +538,7 @@ def cmd_export(args):
 
 
 def cmd_list(args):
-    from .cases import CASES
+    from sphbench.cases import CASES
     for name, case in sorted(CASES.items()):
         print(f"{name:<14} {case.summary}")
     return 0
@@ -553,7 +553,7 @@ def _describe_inputs(case, args):
         print(json.dumps({"case": case.name, "parameters": overrides, "inputs": [s.describe() for s in specs]},
                          default=_json_default))
         return 0
-    from .external import DIAGNOSTICS, FINAL_STATE, MANIFEST, POINTS_SUFFIX, SNAPSHOTS
+    from sphbench.evaluation.external import DIAGNOSTICS, FINAL_STATE, MANIFEST, POINTS_SUFFIX, SNAPSHOTS
     barred = {m.name for m in case.metrics if m.bar(params) is not None}
     shown = json.dumps(overrides) if overrides else "the defaults"
     print(f"{case.name}: what the scoring reads from a run (parameters: {shown}); another code writes it as "
@@ -584,7 +584,7 @@ def _describe_inputs(case, args):
 
 
 def cmd_describe(args):
-    from .cases import get_case
+    from sphbench.cases import get_case
     if args.inputs:
         return _describe_inputs(get_case(args.case), args)
     if args.sets:
@@ -615,9 +615,9 @@ def cmd_describe(args):
 
 
 def cmd_sweep(args):
-    from .cases import get_case
-    from .store import ResultStore
-    from .sweep import plan, run_sweep
+    from sphbench.cases import get_case
+    from sphbench.campaign.store import ResultStore
+    from sphbench.campaign.sweep import plan, run_sweep
     if args.jobs < 1:
         raise UsageError(f"--jobs must be an integer >= 1, got {args.jobs}")
     case = get_case(args.case)
@@ -633,9 +633,9 @@ def cmd_sweep(args):
 
 
 def cmd_stability(args):
-    from .cases import get_case
-    from .stability import largest_stable_cfl, save_limit
-    from .sweep import parse_scheme
+    from sphbench.cases import get_case
+    from sphbench.campaign.stability import largest_stable_cfl, save_limit
+    from sphbench.campaign.sweep import parse_scheme
     case = get_case(args.case)
     base = _overrides(args)
     if not args.low < args.high:
@@ -652,9 +652,9 @@ def cmd_stability(args):
 
 
 def cmd_report(args):
-    from .report import build_report
-    from .store import ResultStore
-    from .external import ExternalInputError
+    from sphbench.campaign.report import build_report
+    from sphbench.campaign.store import ResultStore
+    from sphbench.evaluation.external import ExternalInputError
     if not ResultStore(args.results).cases() and not args.external:
         raise UsageError(f"--results: no runs in {args.results}")
     try:
@@ -671,10 +671,10 @@ COMMANDS = {"list": cmd_list, "describe": cmd_describe, "run": cmd_run, "rerun":
 
 def main(argv=None):
     args = build_parser().parse_args(argv)
-    from .cases.base import CaseError
-    from .checkpoint import CheckpointError
-    from .scene import SceneError
-    from .user_probes import ProbeSpecError
+    from sphbench.cases.base import CaseError
+    from sphbench.run.checkpoint import CheckpointError
+    from sphbench.core.scene import SceneError
+    from sphbench.run.user_probes import ProbeSpecError
     try:
         return COMMANDS[args.command](args)
     except (UsageError, CaseError, SceneError, CheckpointError, ProbeSpecError) as err:

@@ -8,9 +8,9 @@ import pytest
 from references import kimmoun
 from sphbench.cases import CaseError, get_case
 from sphbench.cases.beach import LENGTH, RISE, TOE, bottom, drop_jitter, surface_polyline
-from sphbench.falsify import synthetic_result
-from sphbench.result import Series
-from sphbench.runner import simulate
+from sphbench.evaluation.falsify import synthetic_result
+from sphbench.run.result import Series
+from sphbench.run.runner import simulate
 
 
 def test_flume_geometry_and_probe_placement():

@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 
 from sphbench.cases import CASES, CaseError, get_case
-from sphbench.features import Features
-from sphbench.runner import simulate
-from sphbench.ladder import judge_order
-from sphbench.scoring import observed_order
+from sphbench.core.features import Features
+from sphbench.run.runner import simulate
+from sphbench.evaluation.ladder import judge_order
+from sphbench.evaluation.scoring import observed_order
 
 
 def test_registry_and_unknown_case():

@@ -1,13 +1,13 @@
-"""Checkpoint and restart (sphbench.checkpoint through sphbench.runner.simulate): an interrupted run resumed
+"""Checkpoint and restart (sphbench.run.checkpoint through sphbench.run.runner.simulate): an interrupted run resumed
 from its checkpoint ends exactly as an uninterrupted one."""
 
 import numpy as np
 import pytest
 
-import sphbench.runner as runner
+import sphbench.run.runner as runner
 from sphbench.cases import get_case
-from sphbench.checkpoint import CheckpointError
-from sphbench.integrate import rk4_step
+from sphbench.run.checkpoint import CheckpointError
+from sphbench.core.integrate import rk4_step
 
 
 def _scene(case_name="hydrostatic", **overrides):
@@ -116,7 +116,7 @@ def test_a_checkpoint_is_plain_hdf5_with_the_loop_state(tmp_path, monkeypatch):
 
     import h5py
 
-    from sphbench.loop_state import LoopState
+    from sphbench.run.loop_state import LoopState
     case, params, scene = _scene()
     path = tmp_path / "run.checkpoint"
     with monkeypatch.context() as m:

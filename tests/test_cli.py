@@ -4,6 +4,7 @@ import json
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 from sphbench.cli import EXIT_BAD_INPUT, EXIT_UNSTABLE, main
@@ -69,7 +70,7 @@ def test_run_json_score_plot(tmp_path):
     assert summary["parameters"]["dx"] == 0.1 and summary["output"] == str(out)
     assert {m["name"] for m in summary["metrics"]} >= {"pressure_error", "spurious_speed"}
     assert all({"name", "value", "reference", "error", "tolerance", "passed"} <= set(m) for m in summary["metrics"])
-    from sphbench.result import RunResult
+    from sphbench.run.result import RunResult
     stored = RunResult.read(out)
     assert [s.time for s in stored.snapshots] == pytest.approx([0.1, 0.2])
     code, stdout, _ = run_cli("score", str(out), "--json")
@@ -96,7 +97,7 @@ def test_unstable_run_exits_nonzero_after_writing(tmp_path):
 
 
 def test_rung_tag():
-    from sphbench.ladder import rung_tag
+    from sphbench.evaluation.ladder import rung_tag
     assert rung_tag({"dx": 0.05, "alpha": 45.0}) == "alpha45_dx0.05"
 
 
@@ -126,11 +127,13 @@ def test_runs_of_other_parameters_never_overwrite_each_other(tmp_path, monkeypat
 
 def test_a_foreign_checkpoint_is_one_line_not_a_traceback(tmp_path):
     out = tmp_path / "h.h5"
-    from sphbench import checkpoint
+    from sphbench.run import checkpoint
     from sphbench.cases import get_case
     case = get_case("hydrostatic")
     other = case.build(case.resolve({"dx": 0.1, "viscosity": 0.05}))
-    checkpoint.save(str(out) + ".checkpoint", other, {"t": 0.0})   # an interrupted run of other parameters
+    from sphbench.run.loop_state import LoopState
+    state = LoopState(t=0.0, step=0, state=np.zeros((5, 1)), ids=np.arange(1), next_output=0.0)
+    checkpoint.save(str(out) + ".checkpoint", other, state)   # an interrupted run of other parameters
     code, _, err = run_cli("run", "hydrostatic", "--dx", "0.1", "--t-end", "0.05", "--out", str(out))
     assert code == EXIT_BAD_INPUT and "belongs to another scene" in err and "Traceback" not in err
     assert len(err.strip().splitlines()) == 1

@@ -14,9 +14,9 @@ from sphbench.cases import get_case
 from sphbench.cases.dambreak import (BARS, CLOCK_BOUND, CLOCK_ORIGIN, DIGITISATION_SPREAD_P2, RECORD_RMS,
                                      RELATIVE_TIMING, RHO, T_END, TIMING_ERRORS, VOF_ERRORS, G, fit_clock,
                                      zhou_records, zhou_windows)
-from sphbench.probes import _wet_length
-from sphbench.runner import simulate
-from sphbench.scoring import align_by_threshold, align_time, series_errors
+from sphbench.run.probes import _wet_length
+from sphbench.run.runner import simulate
+from sphbench.evaluation.scoring import align_by_threshold, align_time, series_errors
 
 import references.data as references_data
 H = 0.6

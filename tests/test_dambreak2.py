@@ -7,7 +7,7 @@ import math
 import pytest
 
 from sphbench.cases import get_case
-from sphbench.runner import simulate
+from sphbench.run.runner import simulate
 
 
 @pytest.mark.validation

@@ -1,4 +1,4 @@
-"""Equations of state (sphbench.eos): Tait and linear."""
+"""Equations of state (sphbench.core.eos): Tait and linear."""
 
 import math
 
@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy.integrate import quad, solve_ivp
 
-from sphbench.eos import (EquationOfState, density, hydrostatic_density, hydrostatic_jump, internal_energy, pressure,
+from sphbench.core.eos import (EquationOfState, density, hydrostatic_density, hydrostatic_jump, internal_energy, pressure,
                          sound_speed)
 
 EOSES = {

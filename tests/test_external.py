@@ -1,4 +1,4 @@
-"""Scoring other codes' runs (``sphbench.external``, ``score CASE --external DIR``): the interchange folder
+"""Scoring other codes' runs (``sphbench.evaluation.external``, ``score CASE --external DIR``): the interchange folder
 round-trips every case's scoring exactly, the published VoF series scores to the errors the dam break states,
 bad input is one line naming the file, and ``describe --inputs`` declares what every metric reads."""
 
@@ -15,9 +15,9 @@ import pytest
 from sphbench import cli
 from sphbench.cases import CASES, get_case
 from sphbench.cases.dambreak import VOF_ERRORS, G, RHO
-from sphbench.external import (MANIFEST, ExternalInputError, _placeholder, evaluate_omitting, export_external,
+from sphbench.evaluation.external import (MANIFEST, ExternalInputError, _placeholder, evaluate_omitting, export_external,
                                manifest_text, score_external)
-from sphbench.result import RunResult, Snapshot
+from sphbench.run.result import RunResult, Snapshot
 
 
 def _params(case):
@@ -358,7 +358,7 @@ def test_the_report_draws_external_runs_beside_the_store(tmp_path, monkeypatch):
         export_external(case._synthetic(case.resolve({"dx": dx}), speed=0.5 * dx), folder, code=code,
                         version="2.0", hardware="NVIDIA H100", wall_time_s=10.0 / dx)
         folders.append(str(folder))
-    from sphbench import report
+    from sphbench.campaign import report
     drawn = []
     real = report._plot_lines
 

@@ -5,7 +5,7 @@ predictions fails the coverage check, so none can slip past."""
 import pytest
 
 from sphbench.cases import CASES, get_case
-from sphbench.falsify import MIN_NULLS, coverage, falsify
+from sphbench.evaluation.falsify import MIN_NULLS, coverage, falsify
 
 
 _ROWS = {}

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from references import kimmoun
-from sphbench.impact import impact_onset, spurious_peaks, window_statistic
+from sphbench.evaluation.impact import impact_onset, spurious_peaks, window_statistic
 
 
 def _impact(t, onset, peak=175.0, plateau=85.0, noise=0.0, seed=0):
@@ -70,7 +70,7 @@ def test_kimmoun_records_are_consistent_with_what_the_thesis_writes():
 
 
 def _classify(points, **kw):
-    from sphbench.impact import classify_impact
+    from sphbench.evaluation.impact import classify_impact
     x, y = np.array(points, float).T
     return classify_impact(x, y, 1.0, tolerance=kw.pop("tolerance", 0.02), **kw)
 

@@ -1,4 +1,4 @@
-"""Time integration (sphbench.integrate): RK4 order, the stability monitor and InstabilityError."""
+"""Time integration (sphbench.core.integrate): RK4 order, the stability monitor and InstabilityError."""
 
 import math
 
@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 
 from sphbench.cases import get_case
-from sphbench.eos import EquationOfState
-from sphbench.integrate import InstabilityError, StabilityMonitor, rk4_step
-from sphbench.runner import simulate
-from sphbench.scene import Particles, Scene, Scheme
-from sphbench.walls import WallSet, box_walls
+from sphbench.core.eos import EquationOfState
+from sphbench.core.integrate import InstabilityError, StabilityMonitor, rk4_step
+from sphbench.run.runner import simulate
+from sphbench.core.scene import Particles, Scene, Scheme
+from sphbench.core.walls import WallSet, box_walls
 
 N = 7  # particles in the toy (5, n) states
 
@@ -202,10 +202,12 @@ def test_monitor_tolerates_and_reflects_a_graze():
     state[1, 0] = -depth
     state[3, 0] = -0.3
     monitor.check(state, 1, 0.01, previous, 0.0)  # within the tolerance: no error
-    monitor.reflect(state, 0.01, previous, 0.0, scene.particles.mass)
+    count, energy = monitor.reflect(state, 0.01, previous, 0.0, scene.particles.mass)
     assert state[1, 0] == pytest.approx(depth)
     assert state[3, 0] == pytest.approx(0.3)
-    assert monitor.reflections == 1
+    assert count == 1
+    # elastic at a fixed wall: the speed is kept, the particle rises by 2 depth in the gravity field
+    assert energy == pytest.approx(scene.particles.mass[0] * -scene.gravity[1] * 2.0 * depth, rel=1e-9)
 
 
 # --------------------------------------------------------------------------------------- a run that blows up

@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 
 from sphbench.cases import get_case
-from sphbench.ladder import ladder_orders
-from sphbench.features import Features
-from sphbench.runner import simulate
+from sphbench.evaluation.ladder import ladder_orders
+from sphbench.core.features import Features
+from sphbench.run.runner import simulate
 
 
 def test_particle_volume_matches_the_thesis_layout():
@@ -88,7 +88,7 @@ def test_mean_wall_profile_averages_over_the_window_in_similarity_variables():
     """A wall profile that is exactly self-similar, plus an oscillation in time, averages back to itself."""
     from types import SimpleNamespace
 
-    from sphbench.result import Series
+    from sphbench.run.result import Series
     case = get_case("jet")
     params = case.resolve({})
     y = np.linspace(0.0, 3.0, 301)
@@ -135,7 +135,7 @@ def test_peak_centroid_is_continuous_and_scale_free():
 def test_wu_written_as_a_run_passes_and_the_nulls_fail_off_the_thesis_angles(overrides):
     """The scoring machinery at an angle off the thesis's list (50 degrees) as at 45: Wu's own profile and surface, written as the run's wall probe and final particles, pass every
     barred metric, and every null fails its targets."""
-    from sphbench.falsify import falsify
+    from sphbench.evaluation.falsify import falsify
     rows = falsify(get_case("jet"), overrides)
     assert all(r["ok"] for r in rows), [r for r in rows if not r["ok"]]
     assert {r["metric"] for r in rows if r["expect"] == "pass"} == {

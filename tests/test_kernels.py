@@ -1,4 +1,4 @@
-"""Smoothing kernels (sphbench.kernels): normalisation, gradient, support, F(0), lattice partition of unity."""
+"""Smoothing kernels (sphbench.core.kernels): normalisation, gradient, support, F(0), lattice partition of unity."""
 
 import math
 
@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from sphbench.kernels import GAUSSIAN, WENDLAND, Kernel, kernel_f, kernel_w, support_factor
+from sphbench.core.kernels import GAUSSIAN, WENDLAND, Kernel, kernel_f, kernel_w, support_factor
 
 NAMES = ("gaussian", "wendland")
 EPS_VALUES = (0.013, 0.7, 2.5)

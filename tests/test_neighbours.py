@@ -1,11 +1,11 @@
-"""Cell-linked neighbour search (sphbench.neighbours) against brute force."""
+"""Cell-linked neighbour search (sphbench.core.neighbours) against brute force."""
 
 import math
 
 import numpy as np
 import pytest
 
-from sphbench.neighbours import CellList, brute_force_pairs, build_cell_list, grid_bounds, spatial_order
+from sphbench.core.neighbours import CellList, brute_force_pairs, build_cell_list, grid_bounds, spatial_order
 
 
 def uniform(seed, n=300, size=1.0):

@@ -1,4 +1,4 @@
-"""Several phases (sphbench.phases and the multi-phase right-hand side): per-phase EOS, no diffusion across
+"""Several phases (sphbench.core.phases and the multi-phase right-hand side): per-phase EOS, no diffusion across
 phases, the cohesion term, Chen et al.'s plain gradient and density re-initialisation, ghosts of each phase,
 and the interphase force on a flat interface."""
 
@@ -7,14 +7,14 @@ import math
 import numpy as np
 import pytest
 
-from sphbench.eos import EquationOfState
-from sphbench.features import Features
-from sphbench.phases import (Phase, densities, eos_table, phase_density, phase_internal_energy,
+from sphbench.core.eos import EquationOfState
+from sphbench.core.features import Features
+from sphbench.core.phases import (Phase, densities, eos_table, phase_density, phase_internal_energy,
                              phase_thermodynamic_pressure, sound_speed_for_background)
-from sphbench.probes import ProbeContext, InterphaseForce
-from sphbench.scene import Particles, Scene, SceneError, Scheme
-from sphbench.solver import Solver
-from sphbench.walls import box_walls
+from sphbench.run.probes import ProbeContext, InterphaseForce
+from sphbench.core.scene import Particles, Scene, SceneError, Scheme
+from sphbench.core.solver import Solver
+from sphbench.core.walls import box_walls
 
 WATER = EquationOfState(rho0=1000.0, c0=30.0, gamma=7.0)
 AIR = EquationOfState(rho0=1.29, c0=sound_speed_for_background(1000.0 * 30.0 ** 2 / 7.0, 1.29, 1.4), gamma=1.4)

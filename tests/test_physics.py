@@ -1,4 +1,4 @@
-"""The SPH right-hand side (sphbench.physics through sphbench.solver.Solver): conservation, signs, diffusion
+"""The SPH right-hand side (sphbench.core.physics through sphbench.core.solver.Solver): conservation, signs, diffusion
 terms, feature set, and energy conservation of a short free oscillation."""
 
 import math
@@ -7,13 +7,13 @@ import numpy as np
 import pytest
 
 from references.hydrostatic import HydrostaticColumn
-from sphbench.eos import EquationOfState
-from sphbench.features import Features
-from sphbench.physics import renormalised_density_gradient
-from sphbench.runner import simulate
-from sphbench.scene import Particles, Scene, Scheme
-from sphbench.solver import Solver
-from sphbench.walls import ConstantVelocity, Wall, box_walls
+from sphbench.core.eos import EquationOfState
+from sphbench.core.features import Features
+from sphbench.core.physics import renormalised_density_gradient
+from sphbench.run.runner import simulate
+from sphbench.core.scene import Particles, Scene, Scheme
+from sphbench.core.solver import Solver
+from sphbench.core.walls import ConstantVelocity, Wall, box_walls
 
 EOS = EquationOfState(rho0=1000.0, c0=30.0, gamma=7.0)
 DX = 0.05
@@ -419,8 +419,8 @@ def test_viscosity_dissipates_energy():
 
 def _budget_run(diffusion, viscosity, motion=None, t_end=0.3):
     """Water at rest in a box with a wall pushed inwards: the energy budget must close."""
-    from sphbench.runner import simulate
-    from sphbench.walls import ConstantVelocity, Wall
+    from sphbench.run.runner import simulate
+    from sphbench.core.walls import ConstantVelocity, Wall
     dx = 0.05
     xs = np.arange(0.5 * dx, 1.0, dx)
     ys = np.arange(0.5 * dx, 0.5, dx)

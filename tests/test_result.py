@@ -1,4 +1,4 @@
-"""Tests for sphbench.result: HDF5 round trip, atomic writes, read errors, CSV."""
+"""Tests for sphbench.run.result: HDF5 round trip, atomic writes, read errors, CSV."""
 
 import json
 import os
@@ -7,8 +7,8 @@ import h5py
 import numpy as np
 import pytest
 
-from sphbench import result as result_mod
-from sphbench.result import (
+from sphbench.run import result as result_mod
+from sphbench.run.result import (
     FORMAT_VERSION,
     ResultFileError,
     RunResult,

@@ -1,4 +1,4 @@
-"""Tests of sphbench.scoring: error norms, time alignment, convergence."""
+"""Tests of sphbench.evaluation.scoring: error norms, time alignment, convergence."""
 
 import json
 import math
@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from sphbench.scoring import (
+from sphbench.evaluation.scoring import (
     GCI,
     ConvergenceStudy,
     Metric,
@@ -390,7 +390,7 @@ def test_work_precision_pareto():
 def test_refined_peak_recovers_a_crest_between_samples():
     """A sech^2 crest sampled every 0.1 of its width: the raw maximum misses the top by 0.19 %, the parabola
     through the three top samples by less than 1e-4."""
-    from sphbench.scoring import refined_peak
+    from sphbench.evaluation.scoring import refined_peak
     t = np.arange(0.0, 4.0, 0.1)
     f = 1.0 / np.cosh(t - 2.0437) ** 2
     k = int(np.argmax(f))

@@ -4,10 +4,10 @@ import numpy as np
 import pytest
 
 from sphbench.cases import get_case
-from sphbench.features import Features
-from sphbench.ladder import ladder_orders
-from sphbench.runner import simulate
-from sphbench.scoring import richardson
+from sphbench.core.features import Features
+from sphbench.evaluation.ladder import ladder_orders
+from sphbench.run.runner import simulate
+from sphbench.evaluation.scoring import richardson
 
 
 def test_soliton_scene_uses_a_moving_wall_and_no_viscosity():
@@ -125,7 +125,7 @@ def test_crest_scores_are_read_where_the_wall_reflection_leaves_them_alone():
     move to the 1.5 m gauge, where the reflection moves them by under a quarter of each bar, and the theory
     written as a run passes every bar there; at the thesis's a/h = 0.25 the 2 m gauge is still the one scored."""
     from sphbench.cases.soliton import _reflection_effect, _scored_gauges, _x_ref, first_order_accuracy
-    from sphbench.falsify import MIN_NULLS, coverage, falsify
+    from sphbench.evaluation.falsify import MIN_NULLS, coverage, falsify
     case = get_case("soliton")
     assert {"dx": 0.1 / 6, "amplitude_ratio": 0.1} in case.falsification_parameters()
     params = case.resolve({"dx": 0.1 / 6, "amplitude_ratio": 0.1})

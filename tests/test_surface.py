@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from sphbench.surface import distance_to_polyline, surface_particles
+from sphbench.evaluation.surface import distance_to_polyline, surface_particles
 
 
 def _block(n=20, dx=0.1):

@@ -7,11 +7,11 @@ import pytest
 
 from sphbench.cases import get_case
 from sphbench.cases.base import CaseError
-from sphbench.report import build_report
-from sphbench.stability import largest_stable_cfl, load_limits, save_limit
-from sphbench.store import ResultStore, config_key
-from sphbench import sweep
-from sphbench.sweep import parse_param, parse_scheme, plan, run_sweep
+from sphbench.campaign.report import build_report
+from sphbench.campaign.stability import largest_stable_cfl, load_limits, save_limit
+from sphbench.campaign.store import ResultStore, config_key
+from sphbench.campaign import sweep
+from sphbench.campaign.sweep import parse_param, parse_scheme, plan, run_sweep
 
 QUICK = ["t_end=0.05"]   # hydrostatic runs of a few dozen steps
 

@@ -11,7 +11,7 @@ SCRIPT = """
 import sys
 import numpy as np
 from sphbench.cases import get_case
-from sphbench.runner import simulate
+from sphbench.run.runner import simulate
 case = get_case(sys.argv[1])
 params = case.resolve(dict(kv.split("=", 1) for kv in sys.argv[3:]))
 result = simulate(case.build(params), case=case.name, parameters=params, progress=False)

@@ -10,7 +10,7 @@ from references.hydrostatic import HydrostaticStack
 from sphbench.cases import CaseError, get_case
 from sphbench.cases.bubble import _mirror_distance, bubble_particles
 from sphbench.cases.twophase import AIR, WATER
-from sphbench.runner import simulate
+from sphbench.run.runner import simulate
 
 
 def _run(case, overrides):

@@ -10,8 +10,8 @@ import pytest
 
 from sphbench.cases import get_case
 from sphbench.cli import EXIT_BAD_INPUT, main
-from sphbench.result import RunResult
-from sphbench.user_probes import ProbeSpecError, parse_probe
+from sphbench.run.result import RunResult
+from sphbench.run.user_probes import ProbeSpecError, parse_probe
 
 # a coarse, short dam break in another tank with other instruments: everything below reads this one run
 OTHER_TANK = ["--dx", "0.1", "--t-end", "0.3", "--set", "tank_length=4", "--set", "tank_height=1.2",

@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from sphbench.cases.base import Case, MetricDeclarationError, MetricSpec, Parameter
-from sphbench.falsify import NullPrediction, coverage, falsify, synthetic_result, time_series_nulls
-from sphbench.ladder import judge_order, ladder_orders
-from sphbench.result import Series
+from sphbench.evaluation.falsify import NullPrediction, coverage, falsify, synthetic_result, time_series_nulls
+from sphbench.evaluation.ladder import judge_order, ladder_orders
+from sphbench.run.result import Series
 
 
 class _Toy(Case):
@@ -48,7 +48,7 @@ def test_declared_metrics_carry_their_bar_and_source():
 
 
 def test_evaluate_refuses_undeclared_missing_or_hand_barred_metrics():
-    from sphbench.scoring import Metric
+    from sphbench.evaluation.scoring import Metric
     res = TOY.reference_prediction(TOY.resolve()).result
 
     class Missing(_Toy):

@@ -1,4 +1,4 @@
-"""Ghost particles of planar slip walls (sphbench.walls.generate_ghosts), corners and wall crossing."""
+"""Ghost particles of planar slip walls (sphbench.core.walls.generate_ghosts), corners and wall crossing."""
 
 import math
 
@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 from scipy.integrate import quad, solve_ivp
 
-from sphbench.eos import EquationOfState
-from sphbench.phases import Phase, eos_table
-from sphbench.walls import (ConstantVelocity, ConvexCorner, Fixed, PrescribedMotion, Wall, WallSet, box_walls,
+from sphbench.core.eos import EquationOfState
+from sphbench.core.phases import Phase, eos_table
+from sphbench.core.walls import (ConstantVelocity, ConvexCorner, Fixed, PrescribedMotion, Wall, WallSet, box_walls,
                             convex_zone_tags, find_convex_corners, first_wall_crossing, generate_ghosts,
                             reflect_shallow_crossings)
 

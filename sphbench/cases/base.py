@@ -6,10 +6,10 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-from ..eos import EquationOfState
-from ..kernels import KERNELS
-from ..scene import DIFFUSIONS, Scheme
-from ..scoring import Metric
+from sphbench.core.eos import EquationOfState
+from sphbench.core.kernels import KERNELS
+from sphbench.core.scene import DIFFUSIONS, Scheme
+from sphbench.evaluation.scoring import Metric
 
 
 REPORTED = None   # the tolerance of a value reported without a pass/fail bar (its spec says why)
@@ -208,7 +208,7 @@ INPUT_KINDS = ("probe", "diagnostic", "final_state", "snapshots")
 @dataclass(frozen=True)
 class InputSpec:
     """What a case's ``score()`` reads from a run, declared once (``Case.inputs``): another code's user reads
-    it to know what to write (``sphbench describe CASE --inputs``) and ``sphbench.external`` reads a folder of
+    it to know what to write (``sphbench describe CASE --inputs``) and ``sphbench.evaluation.external`` reads a folder of
     CSV files by it.
 
     ``kind`` is a probe or diagnostic time series (``name`` is its key), the final particle state or the
@@ -308,7 +308,7 @@ class Case:
 
     def inputs(self, params) -> tuple:
         """What :meth:`score` reads from a run at the resolved ``params``: :class:`InputSpec` records (override
-        in a case; ``sphbench describe CASE --inputs``, ``sphbench.external``)."""
+        in a case; ``sphbench describe CASE --inputs``, ``sphbench.evaluation.external``)."""
         raise NotImplementedError(f"case {self.name!r} declares no inputs")
 
     def spec(self, name) -> MetricSpec:
@@ -354,12 +354,12 @@ class Case:
         return metrics
 
     def falsification_parameters(self) -> list[dict]:
-        """Parameter overrides at which the bars are proved to discriminate (``sphbench.falsify``): the ci
+        """Parameter overrides at which the bars are proved to discriminate (``sphbench.evaluation.falsify``): the ci
         ladder's coarsest rung by default; a case adds the variants whose bars differ."""
         return [self.ladder("ci")[0]] if "ci" in self.ladders else [{}]
 
     def null_predictions(self, params) -> list:
-        """Synthetic results that know nothing of the physics (``sphbench.falsify.NullPrediction``), each
+        """Synthetic results that know nothing of the physics (``sphbench.evaluation.falsify.NullPrediction``), each
         naming the barred metrics it must fail."""
         raise NotImplementedError(f"case {self.name!r} has no null predictions")
 

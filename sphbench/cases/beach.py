@@ -12,12 +12,12 @@ miniature transducer, a parameter); the wave gauge at x = 2.8 m; the run-up on t
 on the wall; the crest (the highest water particle) and the largest water speed within 0.5 m of the wall.
 Particle snapshots every ``shape_interval`` from ``shape_from`` give the wave's shape for the impact type.
 
-Impact clock: the onset is found from P10 by ``sphbench.impact.impact_onset`` (the first peak above 20 mbar,
+Impact clock: the onset is found from P10 by ``sphbench.evaluation.impact.impact_onset`` (the first peak above 20 mbar,
 the foot of its rise at a tenth of it), and every score is taken on the relative time t - onset, as the thesis
 does with its t_sim = 8.88 s (single phase) and 8.953 s (two phase). Scores: each value of
 ``references.kimmoun.EXPERIMENT`` within its band (error = the distance outside the band / the value), the
 spurious single-phase peaks near 0.025 and 0.035 s (counted; in two phase there must be none), and the impact
-type from the wave's shape at the onset (``sphbench.impact.classify_impact`` on the chain of free-surface
+type from the wave's shape at the onset (``sphbench.evaluation.impact.classify_impact`` on the chain of free-surface
 particles within 1 m of the wall, back-steps shorter than dx dropped as disorder; the experiment's is "air
 pocket"). The coarse ``ci`` rung tests the machinery (tens of particles per wave height would be needed to
 approach the experiment: the thesis used 0.0015 to 0.0025 m, millions of particles and thousands of
@@ -34,11 +34,11 @@ import numpy as np
 
 from references import kimmoun
 
-from ..impact import classify_impact, impact_onset, spurious_peaks, window_statistic
-from ..probes import Probe, RunUp, WallForce, WallSensor, WaveGauge
-from ..scene import Particles, Scene
-from ..surface import surface_particles
-from ..walls import PrescribedMotion, Wall
+from sphbench.evaluation.impact import classify_impact, impact_onset, spurious_peaks, window_statistic
+from sphbench.run.probes import Probe, RunUp, WallForce, WallSensor, WaveGauge
+from sphbench.core.scene import Particles, Scene
+from sphbench.evaluation.surface import surface_particles
+from sphbench.core.walls import PrescribedMotion, Wall
 from .base import (G, Case, CaseError, Column, MetricSpec, Parameter, particles_input, probe_input, scheme_from,
                    scheme_parameters, water)
 from .twophase import (AIR, WATER, air_water_phases, describe_sound_speeds, lattice, rest_densities,
@@ -117,7 +117,7 @@ def _beach_case():
                       expected_order=None, order_source=NO_ORDER),
            MetricSpec("impact_type", "", "0 slosh, 1 flip-through, 2 air pocket, 3 aerated (experiment: 2)",
                       source="the type comes from this suite's heuristic classification of a particle "
-                             "surface chain (sphbench.impact.classify_impact), never checked against the "
+                             "surface chain (sphbench.evaluation.impact.classify_impact), never checked against the "
                              "experiment's images at any resolution; an ordinal code has no error scale",
                       expected_order=None, order_source=NO_ORDER),
            MetricSpec("onset", "s", "simulated time of the impact onset (thesis 8.88 / 8.953 s)",
@@ -335,7 +335,7 @@ class BeachCase(Case):
         125 mbar (P11's a little lower), the plateaus 87.5, 70 and 100 mbar, the run-up 4.38 a and the crest
         speed 2.5 m/s peaking at the onset. ``scale`` multiplies the pressures (and the run-up's rise and the
         speed); ``delay_side`` delays P9 and P11 against P10, which sets the clock."""
-        from ..result import Series
+        from sphbench.run.result import Series
         t = np.arange(onset - 0.9, onset + 0.1, 2e-4)
         tau = t - onset
 
@@ -358,12 +358,12 @@ class BeachCase(Case):
         return probes
 
     def _result(self, params, probes):
-        from ..falsify import synthetic_result
+        from sphbench.evaluation.falsify import synthetic_result
         return synthetic_result(self, params, probes=probes)
 
     def null_predictions(self, params):
-        from ..falsify import NullPrediction, time_series_nulls
-        from ..result import Series
+        from sphbench.evaluation.falsify import NullPrediction, time_series_nulls
+        from sphbench.run.result import Series
         barred = {m.name for m in self.metrics if m.bar(params) is not None}
         pressures = {r.name for r in kimmoun.EXPERIMENT if r.sensor} & barred
         ref = self.experiment_record(params)
@@ -405,7 +405,7 @@ class BeachCase(Case):
         return out
 
     def reference_prediction(self, params):
-        from ..falsify import NullPrediction
+        from sphbench.evaluation.falsify import NullPrediction
         barred = tuple(m.name for m in self.metrics if m.bar(params) is not None)
         return NullPrediction("Kimmoun's reported values as a record", self._result(
             params, self.experiment_record(params)), barred, expect="pass")

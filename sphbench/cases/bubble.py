@@ -30,11 +30,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..falsify import NullPrediction, synthetic_result
-from ..probes import Probe
-from ..result import Series
-from ..scene import Particles, Scene
-from ..walls import box_walls
+from sphbench.evaluation.falsify import NullPrediction, synthetic_result
+from sphbench.run.probes import Probe
+from sphbench.run.result import Series
+from sphbench.core.scene import Particles, Scene
+from sphbench.core.walls import box_walls
 from .base import G, Case, CaseError, Column, MetricSpec, Parameter, particles_input, probe_input, snapshot_times
 from .twophase import (AIR, WATER, GAMMA_AIR, GAMMA_WATER, air_water_phases, describe_sound_speeds, lattice,
                        rest_densities, shared_scheme_parameters, two_phase_parameters, two_phase_scheme)
@@ -113,7 +113,7 @@ def bubble_particles(x, y, phase, dx):
     from scipy.sparse import coo_matrix
     from scipy.sparse.csgraph import connected_components
 
-    from ..neighbours import CellList
+    from sphbench.core.neighbours import CellList
 
     air = np.nonzero(phase == AIR)[0]
     if air.size == 0:

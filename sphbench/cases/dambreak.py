@@ -27,12 +27,12 @@ import math
 import numpy as np
 from scipy.optimize import minimize_scalar
 
-from ..falsify import NullPrediction, synthetic_result, time_series_nulls
-from ..probes import FrontPosition, WallSensor, WaveGauge, WireGauge
-from ..result import Series
-from ..scene import Particles, Scene
-from ..scoring import align_by_threshold, series_errors
-from ..walls import box_walls
+from sphbench.evaluation.falsify import NullPrediction, synthetic_result, time_series_nulls
+from sphbench.run.probes import FrontPosition, WallSensor, WaveGauge, WireGauge
+from sphbench.run.result import Series
+from sphbench.core.scene import Particles, Scene
+from sphbench.evaluation.scoring import align_by_threshold, series_errors
+from sphbench.core.walls import box_walls
 from .base import (G, Case, snapshot_times, CaseError, MetricSpec, Parameter, probe_input, scheme_from,
                    scheme_parameters, water)
 

@@ -21,10 +21,10 @@ import math
 
 import numpy as np
 
-from ..scene import Particles, Scene
-from ..falsify import NullPrediction
-from ..result import Series
-from ..walls import box_walls
+from sphbench.core.scene import Particles, Scene
+from sphbench.evaluation.falsify import NullPrediction
+from sphbench.run.result import Series
+from sphbench.core.walls import box_walls
 from .base import G, CaseError, Column, InputSpec, MetricSpec, Parameter, snapshot_times
 from .dambreak import DAMBREAK, T_END, DamBreakCase, gauge_probes, tank_metadata, tank_parameters
 from .twophase import (AIR, WATER, air_water_phases, describe_sound_speeds, lattice, rest_densities,

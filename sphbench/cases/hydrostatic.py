@@ -30,11 +30,11 @@ import numpy as np
 
 from references.hydrostatic import HydrostaticColumn
 
-from ..falsify import NullPrediction, synthetic_result
-from ..probes import WallForce, WaveGauge
-from ..result import Series
-from ..scene import Particles, Scene
-from ..walls import box_walls
+from sphbench.evaluation.falsify import NullPrediction, synthetic_result
+from sphbench.run.probes import WallForce, WaveGauge
+from sphbench.run.result import Series
+from sphbench.core.scene import Particles, Scene
+from sphbench.core.walls import box_walls
 from .base import (G, Case, Column, MetricSpec, Parameter, particles_input, probe_input, scheme_from, scheme_parameters,
                    snapshot_times, water)
 

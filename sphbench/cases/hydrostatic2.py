@@ -53,11 +53,11 @@ import numpy as np
 
 from references.hydrostatic import HydrostaticStack, Layer
 
-from ..falsify import NullPrediction, synthetic_result
-from ..probes import InterphaseForce
-from ..result import Series
-from ..scene import Particles, Scene
-from ..walls import box_walls
+from sphbench.evaluation.falsify import NullPrediction, synthetic_result
+from sphbench.run.probes import InterphaseForce
+from sphbench.run.result import Series
+from sphbench.core.scene import Particles, Scene
+from sphbench.core.walls import box_walls
 from .base import G, Case, CaseError, Column, MetricSpec, Parameter, particles_input, probe_input, snapshot_times
 from .hydrostatic import pressure_bound, speed_bound
 from .twophase import (AIR, WATER, air_water_phases, check_whole_spacings, describe_sound_speeds, lattice,

@@ -23,9 +23,9 @@ import math
 
 import numpy as np
 
-from ..probes import PointPressure, WallForce
-from ..scene import Particles, Scene
-from ..walls import ConstantVelocity, Wall
+from sphbench.run.probes import PointPressure, WallForce
+from sphbench.core.scene import Particles, Scene
+from sphbench.core.walls import ConstantVelocity, Wall
 from .base import (Case, CaseError, Column, InputSpec, MetricSpec, Parameter, particles_input, probe_input,
                    scheme_from, scheme_parameters, snapshot_times, water)
 
@@ -187,7 +187,7 @@ def _jet_case():
                        "like the profile's O(eps) error"),
             MetricSpec("free_surface_distance", "", "mean distance of the free-surface particles to Wu's surface, / S",
                        _bar_free_surface,
-                       source="derivation: the particles flagged as surface (sphbench.surface) are the outer row, "
+                       source="derivation: the particles flagged as surface (sphbench.evaluation.surface) are the outer row, "
                               "dx/2 inside the surface they represent, and the next, 3 dx/2 inside; a surface "
                               "whose flagged particles lie on average deeper than the second row's 1.5 dx is "
                               "displaced from Wu's (whose own kinematic residual is 4e-6 to 1.3e-4)",
@@ -398,7 +398,7 @@ class JetCase(Case):
     @staticmethod
     def similarity_particles(result):
         """Particles at the end of the run in x/S, y/S, and which of them are on the free surface."""
-        from ..surface import surface_particles
+        from sphbench.evaluation.surface import surface_particles
         params = result.parameters
         fin = result.final_state
         S = params["u0"] * result.t_reached
@@ -418,7 +418,7 @@ class JetCase(Case):
 
         SPH surface particles sit about dx/2 inside the surface they represent, so the distance cannot fall
         below about dx / (2 S); it converges with dx like the surface itself."""
-        from ..surface import distance_to_polyline
+        from sphbench.evaluation.surface import distance_to_polyline
         if not len(result.final_state.get("x", ())):
             return math.nan
         xs, ys, surface = self.similarity_particles(result)
@@ -554,7 +554,7 @@ class JetCase(Case):
     def _synthetic(self, params, profile, surface):
         """A run whose wall probe reads P = rho u0^2 profile(y/S) at the run's output times and whose final
         particles fill ``surface`` (a polygon in x/S, y/S; None: no particles) on the run's lattice."""
-        from ..result import Series
+        from sphbench.run.result import Series
         S_end = params["u0"] * params["t_end"]
         times = np.linspace(0.0, params["t_end"], 201)[1:]
         points = self.wall_points(params)
@@ -569,7 +569,7 @@ class JetCase(Case):
             gx, gy = gx.ravel(), gy.ravel()
             keep = Path(np.column_stack(surface)).contains_points(np.column_stack((gx, gy)) / S_end)
             final = {"x": gx[keep], "y": gy[keep]}
-        from ..falsify import synthetic_result
+        from sphbench.evaluation.falsify import synthetic_result
         return synthetic_result(self, params, t_reached=params["t_end"],
                                 probes={"wall_pressure": Series("wall_pressure", times, values, unit="Pa")},
                                 scene={"probes": [{"points": [list(p) for p in points]}]},
@@ -590,7 +590,7 @@ class JetCase(Case):
         return px, py
 
     def null_predictions(self, params):
-        from ..falsify import NullPrediction
+        from sphbench.evaluation.falsify import NullPrediction
         wu = self.wu_solution(params)
         extent = self.wetted_extent(wu)
         eta = np.linspace(0.0, extent, 2001)
@@ -631,7 +631,7 @@ class JetCase(Case):
         ]
 
     def reference_prediction(self, params):
-        from ..falsify import NullPrediction
+        from sphbench.evaluation.falsify import NullPrediction
         wu = self.wu_solution(params)
         return NullPrediction("Wu's profile and surface", self._synthetic(params, wu.wall_pressure,
                                                                              self._liquid(wu, params)),

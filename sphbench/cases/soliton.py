@@ -33,10 +33,10 @@ from functools import lru_cache
 
 import numpy as np
 
-from ..probes import PointPressure, RunUp, WallForce, WaveGauge
-from ..scene import Particles, Scene
-from ..scoring import refined_peak
-from ..walls import PrescribedMotion, Wall
+from sphbench.run.probes import PointPressure, RunUp, WallForce, WaveGauge
+from sphbench.core.scene import Particles, Scene
+from sphbench.evaluation.scoring import refined_peak
+from sphbench.core.walls import PrescribedMotion, Wall
 from .base import (G, Case, CaseError, Column, InputSpec, MetricSpec, Parameter, probe_input, scheme_from,
                    scheme_parameters, snapshot_times, water)
 
@@ -536,8 +536,8 @@ class SolitonCase(Case):
                 "speed": np.full(t.size, c * a / (h + a)), "t_wall": t_wall, "width": 1.0 / (k * c)}
 
     def _as_result(self, params, gauges, runup, pressure, speed):
-        from ..falsify import synthetic_result
-        from ..result import Series
+        from sphbench.evaluation.falsify import synthetic_result
+        from sphbench.run.result import Series
         h = params["depth"]
         t = self._clock(params)
         probes = {f"gauge_{x:g}": Series(f"gauge_{x:g}", t, (h + eta)[:, None], unit="m")
@@ -548,7 +548,7 @@ class SolitonCase(Case):
                                 diagnostics={"max_speed": Series("max_speed", t, speed[:, None], unit="m/s")})
 
     def null_predictions(self, params):
-        from ..falsify import NullPrediction, time_series_nulls
+        from sphbench.evaluation.falsify import NullPrediction, time_series_nulls
         ref = self._theory_record(params)
         t, width = ref["t"], ref["width"]
         wave = self.wave(params)
@@ -604,7 +604,7 @@ class SolitonCase(Case):
         return [{"dx": 0.1 / 6}, {"dx": 0.1 / 6, "amplitude_ratio": 0.1}]
 
     def reference_prediction(self, params):
-        from ..falsify import NullPrediction
+        from sphbench.evaluation.falsify import NullPrediction
         ref = self._theory_record(params)
         result = self._as_result(params, ref["gauges"], ref["runup"], ref["pressure"], ref["speed"])
         barred = tuple(m.name for m in self.metrics if m.bar(params) is not None)

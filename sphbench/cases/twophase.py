@@ -6,7 +6,7 @@ time step (the CFL number is taken with c_air).
 
 Interface treatments (``interface``, thesis 5.2.2):
 - ``none``: the thesis's model, Rusanov density diffusion between particles of one phase;
-- ``cohesion``: the same plus the cohesion term on the air (Nugent & Posch, eqs. 5.8-5.9, ``sphbench.phases``),
+- ``cohesion``: the same plus the cohesion term on the air (Nugent & Posch, eqs. 5.8-5.9, ``sphbench.core.phases``),
   strength ``cohesion`` = a rho_air^2 / P0;
 - ``chen``: Chen et al. (2015): plain pressure gradient (eq. 5.10), artificial viscosity alpha = 0.02 (unless a
   larger one is asked), density re-initialisation every ``reinit_every`` steps (eqs. 5.11-5.12), the EOS
@@ -17,9 +17,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..eos import EquationOfState
-from ..phases import Phase, densities, eos_table, sound_speed_for_background
-from ..scene import Scheme
+from sphbench.core.eos import EquationOfState
+from sphbench.core.phases import Phase, densities, eos_table, sound_speed_for_background
+from sphbench.core.scene import Scheme
 from .base import Parameter, scheme_parameters
 
 WATER, AIR = 0, 1

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .result import ResultFileError, RunResult, atomic_target
+from sphbench.run.result import ResultFileError, RunResult, atomic_target
 
 ATTRIBUTES = ("u", "v", "rho", "p", "mass", "id", "phase")
 

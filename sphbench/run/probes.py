@@ -16,9 +16,9 @@ from dataclasses import dataclass
 import numba as nb
 import numpy as np
 
-from .kernels import kernel_f, kernel_w
-from .neighbours import neighbour_rows
-from .phases import phase_internal_energy, phase_of
+from sphbench.core.kernels import kernel_f, kernel_w
+from sphbench.core.neighbours import neighbour_rows
+from sphbench.core.phases import phase_internal_energy, phase_of
 
 
 @nb.njit(cache=True, parallel=True)

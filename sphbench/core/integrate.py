@@ -12,8 +12,8 @@ import math
 import numba as nb
 import numpy as np
 
-from .phases import eos_table, phase_of
-from .walls import first_wall_crossing, reflect_shallow_crossings
+from sphbench.core.phases import eos_table, phase_of
+from sphbench.core.walls import first_wall_crossing, reflect_shallow_crossings
 
 
 def rk4_step(derivatives, t, state, dt):

@@ -9,7 +9,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from .walls import WallSet
+from sphbench.core.walls import WallSet
 
 
 @dataclass(frozen=True)

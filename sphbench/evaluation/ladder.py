@@ -6,7 +6,7 @@ shape the command line prints with ``--json``.
 
 from __future__ import annotations
 
-from .scoring import grid_convergence_index, observed_order, richardson
+from sphbench.evaluation.scoring import grid_convergence_index, observed_order, richardson
 
 
 def rung_tag(rung: dict) -> str:

@@ -7,8 +7,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .plotting import particle_pressure, plt
-from .result import atomic_target
+from sphbench.campaign.plotting import particle_pressure, plt
+from sphbench.run.result import atomic_target
 
 COLOURS = ("pressure", "phase", "speed")
 

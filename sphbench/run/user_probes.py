@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .probes import Probe, WallSensor, WireGauge
+from sphbench.run.probes import Probe, WallSensor, WireGauge
 
 # kind -> (required coordinates, optional keys)
 KINDS = {

@@ -12,11 +12,11 @@ from dataclasses import dataclass
 import numba as nb
 import numpy as np
 
-from .features import Features
-from .neighbours import build_cell_list, grid_bounds
-from .phases import eos_table, phase_pressure, sound_speeds
-from .physics import DeltaSPH, Multiphase, Visibility, pair_rhs, reinitialised_density, renormalised_density_gradient
-from .walls import WallSet, convex_zone_tags, generate_ghosts
+from sphbench.core.features import Features
+from sphbench.core.neighbours import build_cell_list, grid_bounds
+from sphbench.core.phases import eos_table, phase_pressure, sound_speeds
+from sphbench.core.physics import DeltaSPH, Multiphase, Visibility, pair_rhs, reinitialised_density, renormalised_density_gradient
+from sphbench.core.walls import WallSet, convex_zone_tags, generate_ghosts
 
 # state rows
 X, Y, U, V, RHO = range(5)

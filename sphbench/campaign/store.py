@@ -14,7 +14,7 @@ import json
 import math
 from pathlib import Path
 
-from .result import ResultFileError, RunResult
+from sphbench.run.result import ResultFileError, RunResult
 
 
 def _canonical(value):

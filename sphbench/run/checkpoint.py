@@ -19,8 +19,8 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from .loop_state import LoopState
-from .result import Snapshot, atomic_target
+from sphbench.run.loop_state import LoopState
+from sphbench.run.result import Snapshot, atomic_target
 
 FORMAT = 2    # 1 was a pickle, refused (it could run code)
 _NONE = "none"
@@ -32,7 +32,7 @@ class CheckpointError(ValueError):
 
 def scene_fingerprint(scene) -> str:
     """SHA-256 of the scene's description, its scheme and the package version: what must match to resume."""
-    from . import __version__
+    from sphbench import __version__
     text = json.dumps({"scene": scene.describe(), "scheme": scene.scheme.describe(), "version": __version__},
                       sort_keys=True, default=str)
     return hashlib.sha256(text.encode()).hexdigest()

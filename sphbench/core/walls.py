@@ -30,8 +30,8 @@ from typing import Callable
 import numba as nb
 import numpy as np
 
-from .eos import hydrostatic_density, sound_speed
-from .phases import eos_row, phase_of
+from sphbench.core.eos import hydrostatic_density, sound_speed
+from sphbench.core.phases import eos_row, phase_of
 
 
 # --------------------------------------------------------------------------------------------- motions

@@ -1,7 +1,7 @@
 """Sweeps: the cross product of a ladder's resolutions, scheme variants and case parameters, run into a store.
 
 Every run is a job ``(case name, overrides)``; its result file's name is the hash of its resolved parameters
-(:mod:`sphbench.store`), so a job already in the store is skipped and an interrupted sweep resumes. Jobs go
+(:mod:`sphbench.campaign.store`), so a job already in the store is skipped and an interrupted sweep resumes. Jobs go
 through the ``concurrent.futures`` interface: inline for one job at a time, a local process pool for
 ``jobs > 1``, or a Dask distributed cluster's executor when a scheduler address is given.
 
@@ -21,12 +21,12 @@ from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
 
-from .cases.base import CaseError
-from .cases.twophase import INTERFACES
-from .kernels import KERNELS
-from .scoring import metric_verdict
-from .scene import DIFFUSIONS
-from .store import ResultStore
+from sphbench.cases.base import CaseError
+from sphbench.cases.twophase import INTERFACES
+from sphbench.core.kernels import KERNELS
+from sphbench.evaluation.scoring import metric_verdict
+from sphbench.core.scene import DIFFUSIONS
+from sphbench.campaign.store import ResultStore
 
 DEFAULT_VISCOSITY = 0.02
 
@@ -118,8 +118,8 @@ def plan(case, store: ResultStore, ladder="ci", schemes=(), params=(), fixed=Non
 
 def run_job(case_name: str, overrides: dict, path: str) -> dict:
     """Run, score and write one job (a top-level function: it travels to worker processes and Dask)."""
-    from .cases import get_case
-    from .runner import run_scored
+    from sphbench.cases import get_case
+    from sphbench.run.runner import run_scored
     case = get_case(case_name)
     result, scoring_error = run_scored(case, case.resolve(overrides), path, progress=False)
     return {"path": str(path), "stable": result.stable, "wall_time_s": result.wall_time_s,
@@ -178,7 +178,7 @@ def run_sweep(jobs: list[Job], *, workers: int = 1, scheduler: str | None = None
                "skipped": len(jobs) - len(todo), "started": time.strftime("%Y-%m-%dT%H:%M:%S", time.localtime(start)),
                "wall_time_s": time.time() - start, "workers": workers, "scheduler": scheduler}
     if jobs:
-        from .result import machine_info
+        from sphbench.run.result import machine_info
         log_path = jobs[0].path.parent.parent / "sweeps.jsonl"
         with open(log_path, "a") as fh:   # one line per sweep: appending cannot corrupt earlier lines
             fh.write(json.dumps({**summary, "machine": machine_info()}) + "\n")

@@ -12,10 +12,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .eos import EquationOfState
-from .kernels import KERNELS, Kernel
-from .phases import Phase
-from .walls import Wall
+from sphbench.core.eos import EquationOfState
+from sphbench.core.kernels import KERNELS, Kernel
+from sphbench.core.phases import Phase
+from sphbench.core.walls import Wall
 
 DIFFUSIONS = ("none", "rusanov", "delta")
 PRESSURE_GRADIENTS = ("symmetric", "plain")

@@ -1,5 +1,5 @@
 """What the time loop carries from one step to the next, in one record: the loop reads and updates it, and a
-checkpoint is this record written to disk (``sphbench.checkpoint``), so nothing is listed twice.
+checkpoint is this record written to disk (``sphbench.run.checkpoint``), so nothing is listed twice.
 
 The particle masses and phases are not in it: the loop re-sorts the particles, but their masses and phases
 in the current order are always the scene's taken at ``ids``, so a resumed solver re-sorts itself by ``ids``.
@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .result import Snapshot
+from sphbench.run.result import Snapshot
 
 
 @dataclass(eq=False)

@@ -64,8 +64,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .config import parameter_table
-from .result import RunResult, Series, Snapshot, safe_file_name, atomic_target
+from sphbench.run.config import parameter_table
+from sphbench.run.result import RunResult, Series, Snapshot, safe_file_name, atomic_target
 
 MANIFEST = "manifest.toml"
 FINAL_STATE = "final_state.csv"
@@ -457,7 +457,7 @@ class ExternalRun:
     metrics: list = field(default_factory=list)
 
     def summary(self) -> dict:
-        """The shape of ``sphbench run --json``'s summary (feeds ``sphbench.ladder.ladder_orders``)."""
+        """The shape of ``sphbench run --json``'s summary (feeds ``sphbench.evaluation.ladder.ladder_orders``)."""
         r = self.result
         return {"case": r.case, "parameters": r.parameters, "particles": r.particles, "steps": r.steps,
                 "setup_time_s": r.setup_time_s, "loop_time_s": r.loop_time_s, "wall_time_s": r.wall_time_s,
@@ -468,8 +468,8 @@ class ExternalRun:
 def read_external(folder, case=None) -> ExternalRun:
     """Read an external run's folder into the result its case scores. ``case``: the case it must be run for
     (a Case or a name; by default the manifest's)."""
-    from .cases import get_case
-    from .cases.base import CaseError
+    from sphbench.cases import get_case
+    from sphbench.cases.base import CaseError
     folder = Path(folder)
     manifest = read_manifest(folder)
     try:
@@ -585,7 +585,7 @@ def evaluate_omitting(case, result, omitted=()) -> list:
 def score_external(folder, case=None) -> ExternalRun:
     """Read and score an external run (:func:`read_external`); its ``metrics`` are the case's."""
     run = read_external(folder, case)
-    from .cases import get_case
+    from sphbench.cases import get_case
     case = get_case(run.result.case)
     try:
         run.metrics = evaluate_omitting(case, run.result, run.omitted)
@@ -621,7 +621,7 @@ def _toml_value(value) -> str:
 def manifest_text(case, parameters, code, version, dx, particles, wall_time_s, hardware, cores=None, gpus=None,
                   t_reached=None, omit=(), code_extra=None) -> str:
     """The text of a ``manifest.toml``."""
-    lines = ["# an external run for sphbench score CASE --external DIR (sphbench.external)",
+    lines = ["# an external run for sphbench score CASE --external DIR (sphbench.evaluation.external)",
              f"case = {_toml_value(case)}"]
     if omit:
         lines.append(f"omit = {_toml_value(list(omit))}")
@@ -678,13 +678,13 @@ def export_external(result: RunResult, folder, code="sphbench", version=None, ha
     """Write ``result`` as an external run's folder (the interchange format above): the inputs its case
     reads (``Case.inputs``), each column in the unit the case declares, and a ``manifest.toml`` naming the
     code (sphbench by default, its version and this machine). Returns the paths written."""
-    from . import __version__
-    from .cases import get_case
+    from sphbench import __version__
+    from sphbench.cases import get_case
     case = get_case(result.case)
     params = {**{p.name: p.default for p in case.parameters}, **result.parameters}
     folder = Path(folder)
     written = []
-    head = [f"{code} run of {case.name}, written by sphbench {__version__} (sphbench.external)"]
+    head = [f"{code} run of {case.name}, written by sphbench {__version__} (sphbench.evaluation.external)"]
     for spec in case.inputs(params):
         if spec.kind in ("probe", "diagnostic"):
             table = result.probes if spec.kind == "probe" else result.diagnostics

@@ -1,8 +1,8 @@
 """A run described in a TOML file (``sphbench run --config FILE.toml``)::
 
     case = "dambreak"
-    scheme = "delta+visc"            # optional: a sweep's scheme variant (sphbench.sweep.parse_scheme)
-    probes = ["gauge:x=2.5", "pressure:x=4,y=0.2,size=0.05"]   # optional: sphbench.user_probes
+    scheme = "delta+visc"            # optional: a sweep's scheme variant (sphbench.campaign.sweep.parse_scheme)
+    probes = ["gauge:x=2.5", "pressure:x=4,y=0.2,size=0.05"]   # optional: sphbench.run.user_probes
     out = "results/long_tank.h5"     # optional: the result file
 
     [parameters]                     # any of the case's parameters (sphbench describe CASE)
@@ -64,7 +64,7 @@ def load_run_config(path) -> RunConfig:
     if "scheme" in data:
         if not isinstance(data["scheme"], str):
             raise ConfigError(f"--config {path}: 'scheme' must be a string such as \"delta+visc\"")
-        from .sweep import parse_scheme
+        from sphbench.campaign.sweep import parse_scheme
         params = {**parse_scheme(data["scheme"]), **params}
     probes = data.get("probes", [])
     if not isinstance(probes, list) or not all(isinstance(p, str) for p in probes):

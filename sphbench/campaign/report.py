@@ -5,7 +5,7 @@ own plots, stability limits, and an index page.
 ``out/<case>.md`` per case with a table per metric (resolution, particles, steps, wall time, error, observed
 order beside the expected one, Richardson extrapolation, grid convergence index), and the figures under
 ``out/<case>/``. Runs are grouped into convergence series (same parameters but dx and dt,
-:func:`sphbench.ladder.ladder_series`); each series is one line in the plots, labelled by what tells it apart.
+:func:`sphbench.evaluation.ladder.ladder_series`); each series is one line in the plots, labelled by what tells it apart.
 """
 
 from __future__ import annotations
@@ -18,12 +18,12 @@ from pathlib import Path
 
 import numpy as np
 
-from .cases import get_case
-from .ladder import judge_order, ladder_series, metric_statistics
-from .result import atomic_target
-from .scoring import metric_verdict, observed_order
-from .stability import load_limits
-from .store import ResultStore
+from sphbench.cases import get_case
+from sphbench.evaluation.ladder import judge_order, ladder_series, metric_statistics
+from sphbench.run.result import atomic_target
+from sphbench.evaluation.scoring import metric_verdict, observed_order
+from sphbench.campaign.stability import load_limits
+from sphbench.campaign.store import ResultStore
 
 
 def _write_text(path: Path, text: str) -> Path:
@@ -103,14 +103,14 @@ def _plot_lines(groups, name, x_of, path: Path, xlabel: str, title: str, fit=Fal
     ax.set_title(title, fontsize=9)
     ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize=7)
-    from .plotting import save_figure
+    from sphbench.campaign.plotting import save_figure
     return save_figure(fig, path)
 
 
 def external_groups(folders) -> dict:
-    """External runs (``sphbench.external``) scored and grouped for the report: {case: [(code and hardware,
+    """External runs (``sphbench.evaluation.external``) scored and grouped for the report: {case: [(code and hardware,
     summaries)]}, one group per code, version and hardware named by the manifests."""
-    from .external import score_external
+    from sphbench.evaluation.external import score_external
     out = {}
     for folder in folders:
         run = score_external(folder)
@@ -181,8 +181,8 @@ def _case_page(case, store: ResultStore, out: Path, external=()) -> tuple[str, d
 def _case_plots(case, groups, figures: Path) -> list[str]:
     """The case's own plots (probes against the reference, extra figures) for the finest run of each series,
     and for the hydrostatic tanks the spurious speed against time."""
-    from .plotting import plot_result
-    from .result import RunResult
+    from sphbench.campaign.plotting import plot_result
+    from sphbench.run.result import RunResult
     lines = ["## Case plots (finest run of each series)", ""]
     speed_curves = []
     for k, (label, runs) in enumerate(groups):
@@ -198,7 +198,7 @@ def _case_plots(case, groups, figures: Path) -> list[str]:
             speed_curves.append((label, result.diagnostics["max_speed"]))
     if case.at_rest and speed_curves:
         import matplotlib.pyplot as plt
-        from .plotting import save_figure
+        from sphbench.campaign.plotting import save_figure
         fig, ax = plt.subplots(figsize=(5.5, 4))
         for label, series in speed_curves:
             ax.semilogy(series.time, np.maximum(series.values[:, 0], 1e-12), label=label)
@@ -215,7 +215,7 @@ def _case_plots(case, groups, figures: Path) -> list[str]:
 def _summary_section(store: ResultStore, names) -> list[str]:
     """One row per case and series: the finest run's verdicts (barred metrics by name), its cost, and the
     series' judged convergence orders (``ladder.ladder_orders``)."""
-    from .ladder import ladder_orders
+    from sphbench.evaluation.ladder import ladder_orders
     lines = ["## Summary (finest run of each series)", "",
              "| case | series | dx | particles | steps | loop time (s) | passed | failed | reported | orders |",
              "|---|---|---|---|---|---|---|---|---|---|"]
@@ -263,18 +263,18 @@ def _stability_section(limits) -> list[str]:
 def _versions() -> dict:
     import numba
     import scipy
-    from . import __version__
+    from sphbench import __version__
     return {"sphbench": __version__, "python": platform.python_version(), "numpy": np.__version__,
             "numba": numba.__version__, "scipy": scipy.__version__}
 
 
 def build_report(store_root, out, cases=None, note: str = "", external=()) -> Path:
-    """``external``: folders of other codes' runs (``sphbench.external``) shown beside the store's."""
+    """``external``: folders of other codes' runs (``sphbench.evaluation.external``) shown beside the store's."""
     store = ResultStore(store_root)
     out = Path(out)
     outside = external_groups(external)
     names = cases or sorted(set(store.cases()) | set(outside))
-    from .result import machine_info
+    from sphbench.run.result import machine_info
     machine = machine_info()
     lines = ["# sphbench results", "", f"Generated {time.strftime('%Y-%m-%d %H:%M')} from a results store "
              f"({sum(len(store.summaries(n)) for n in names)} runs).", "",

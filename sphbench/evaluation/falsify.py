@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .result import RunResult
+from sphbench.run.result import RunResult
 
 MIN_NULLS = 3   # null predictions each barred metric must fail, at least
 

@@ -11,7 +11,7 @@ n_ij = (x_j - x_i)/r, so n_ij . grad_i W_ij = -r F > 0 (eq. 2.23):
                difference between the two positions, from the EOS (zero without gravity)       (eq. 2.24)
     delta-SPH: psi_ij = delta c0 eps (2 (rho_j - rho_i)/r - (<grad rho>_i + <grad rho>_j) . n_ij)  (eq. 2.25)
 
-Several phases (``sphbench.phases``): each particle's EOS is its phase's row of a table; the diffusion acts only
+Several phases (``sphbench.core.phases``): each particle's EOS is its phase's row of a table; the diffusion acts only
 between particles of one phase; the cohesion term a / rho_i sum_{j same phase} (rho_i^2 + rho_j^2) grad W V_j
 acts on a cohesive phase; Chen et al.'s variant replaces P_i + P_j by P_j.
 
@@ -28,10 +28,10 @@ from collections import namedtuple
 import numba as nb
 import numpy as np
 
-from .eos import density, hydrostatic_jump
-from .kernels import kernel_f, kernel_w
-from .neighbours import neighbour_rows
-from .phases import eos_row
+from sphbench.core.eos import density, hydrostatic_jump
+from sphbench.core.kernels import kernel_f, kernel_w
+from sphbench.core.neighbours import neighbour_rows
+from sphbench.core.phases import eos_row
 
 
 # The optional inputs of the compiled kernels, as named records (numba compiles namedtuples like tuples):

@@ -13,7 +13,7 @@ import math
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
-from .store import config_key
+from sphbench.campaign.store import config_key
 
 
 @dataclass
@@ -43,7 +43,7 @@ class StabilityLimit:
 
 
 def _run(case, overrides, cfl):
-    from .runner import simulate
+    from sphbench.run.runner import simulate
     params = case.resolve({**overrides, "cfl": cfl, "dt": 0.0})
     result = simulate(case.build(params), case=case.name, parameters=params, progress=False)
     return StabilityProbe(cfl, bool(result.stable), int(result.steps),
@@ -84,7 +84,7 @@ def stability_path(root, case_name: str, overrides: dict) -> Path:
 
 
 def save_limit(root, limit: StabilityLimit) -> Path:
-    from .result import atomic_target
+    from sphbench.run.result import atomic_target
     path = stability_path(root, limit.case, limit.overrides)
     with atomic_target(path) as tmp:
         tmp.write_text(json.dumps(limit.to_dict(), indent=1), encoding="utf-8")

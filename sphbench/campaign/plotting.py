@@ -11,8 +11,8 @@ import numpy as np
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from .eos import EquationOfState  # noqa: E402
-from .result import atomic_target  # noqa: E402
+from sphbench.core.eos import EquationOfState  # noqa: E402
+from sphbench.run.result import atomic_target  # noqa: E402
 
 
 def save_figure(fig, path: Path) -> Path:
@@ -25,7 +25,7 @@ def save_figure(fig, path: Path) -> Path:
 
 
 def plot_result(result, outdir) -> list[Path]:
-    from .cases import get_case
+    from sphbench.cases import get_case
 
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)

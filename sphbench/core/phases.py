@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import numba as nb
 import numpy as np
 
-from .eos import EquationOfState, density, internal_energy, pressure, sound_speed
+from sphbench.core.eos import EquationOfState, density, internal_energy, pressure, sound_speed
 
 RHO0, C0, GAMMA, LINEAR, COHESION = range(5)
 

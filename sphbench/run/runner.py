@@ -15,16 +15,16 @@ from pathlib import Path
 
 import numpy as np
 
-from . import checkpoint as checkpoints
-from .cases.base import MetricDeclarationError
-from .integrate import InstabilityError, StabilityMonitor, rk4_step
-from .loop_state import LoopState
-from .neighbours import spatial_order
-from .phases import pressures
-from .probes import BUDGET_COLUMNS, DIAGNOSTIC_COLUMNS, ProbeContext, diagnostics
-from .result import RunResult, Series, machine_info
-from .solver import Solver
-from .user_probes import add_user_probes
+from sphbench.run import checkpoint as checkpoints
+from sphbench.cases.base import MetricDeclarationError
+from sphbench.core.integrate import InstabilityError, StabilityMonitor, rk4_step
+from sphbench.run.loop_state import LoopState
+from sphbench.core.neighbours import spatial_order
+from sphbench.core.phases import pressures
+from sphbench.run.probes import BUDGET_COLUMNS, DIAGNOSTIC_COLUMNS, ProbeContext, diagnostics
+from sphbench.run.result import RunResult, Series, machine_info
+from sphbench.core.solver import Solver
+from sphbench.run.user_probes import add_user_probes
 
 
 class _Recorder:
@@ -264,7 +264,7 @@ def simulate(scene, *, case="", parameters=None, progress=None, checkpoint=None,
 def run_scored(case, params, path, progress=None, user_probes=()) -> tuple[RunResult, str]:
     """Build the case's scene, simulate it, score a stable run and write the result file (atomically).
 
-    ``user_probes``: probe texts (``sphbench.user_probes``) added to the scene: recorded, not scored.
+    ``user_probes``: probe texts (``sphbench.run.user_probes``) added to the scene: recorded, not scored.
 
     Returns the result and why it could not be scored ("" when scored, or unstable): a run whose scoring
     fails (e.g. its data set is missing) is still written, to be scored later with ``sphbench score``.
