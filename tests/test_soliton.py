@@ -1,4 +1,4 @@
-"""Self-tests of the solitary-wave reference (references.soliton, references.soliton_exact).
+"""Self-tests of the solitary-wave reference (references.soliton, references.soliton.exact).
 
 Independent of SPH. Depths h = 0.1 m (the flume of CASES.md section 3) and h = 0.7185 m are used
 on purpose: with h = 1 m the kappa vs kappa/h scaling mistakes are invisible.
@@ -12,8 +12,8 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from references import soliton_collision as col
-from references import soliton_exact as ex
+from references.soliton import collision as col
+from references.soliton import exact as ex
 from references.soliton import (
     AMPLITUDE_LIMITS,
     CELERITY_MODELS,

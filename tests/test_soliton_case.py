@@ -111,7 +111,7 @@ def test_fully_nonlinear_foot_pressure_lies_under_the_hydrostatic_run_up():
     """The collision's foot pressure (the wall pressure's reference) starts hydrostatic, and at its maximum
     lies below rho g (h + R), the fluid at the wall decelerating downwards as the run-up peaks (a/h = 0.1:
     1.188 against 1.206 rho g h; 1.409 against 1.540 at 0.25)."""
-    from references.soliton_collision import head_on_collision
+    from references.soliton.collision import head_on_collision
     r = head_on_collision(0.1)
     assert r.foot_pressure[0] == pytest.approx(1.0, abs=1e-9)
     assert 1.0 + 0.9 * r.runup < r.foot_pressure_max < 1.0 + r.runup

@@ -1,4 +1,4 @@
-"""Self-tests of Wu's self-similar liquid-wedge reference (references.wu_jet), independent of SPH.
+"""Self-tests of Wu's self-similar liquid-wedge reference (references.wu.jet), independent of SPH.
 
 Every solution here is computed from scratch into a private cache directory, so the tests prove
 the solver rather than a stored file. Tests marked ``slow`` (80 and 85 deg, resolution ladders up
@@ -12,8 +12,10 @@ import os
 import numpy as np
 import pytest
 
-from references import wu_bem, wu_solver
-from references.wu_jet import ALPHA_RANGE, Jet, Peak, WuJet, WuJetSolution, cache_dir, clear_cache
+from references.wu import bem as wu_bem
+
+from references.wu import solver as wu_solver
+from references.wu.jet import ALPHA_RANGE, Jet, Peak, WuJet, WuJetSolution, cache_dir, clear_cache
 
 slow = pytest.mark.skipif(not os.environ.get("SPHBENCH_RUN_SLOW"), reason="slow (minutes): set SPHBENCH_RUN_SLOW=1")
 
@@ -374,7 +376,7 @@ def test_disk_cache_roundtrip_is_exact_and_atomic(monkeypatch):
     assert path.is_file() and path.parent == cache_dir()
     assert not list(path.parent.glob("*.tmp"))
     clear_cache()  # memory only: the next solve must come from the file, never from the solver
-    from references import wu_solver
+    from references.wu import solver as wu_solver
 
     def no_solve(*args, **kwargs):
         raise AssertionError("the solver ran although the solution was cached on disk")

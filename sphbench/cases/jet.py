@@ -49,13 +49,13 @@ PEAK_LEVEL = 0.9       # the peak's position: centroid of the profile's excess o
 # degrees and 1.66 x at 50; at 60 and 80 degrees it is refused and the thesis's domains (Table 3.1) hold 3.3
 # and 2.2 x.
 DOMAIN_MARGIN = 1.5
-ALPHA_RANGE = (3.0, 85.0)   # references.wu_jet's validated range
+ALPHA_RANGE = (3.0, 85.0)   # references.wu.jet's validated range
 
 # Discretisation allowance of the barred wall-pressure metrics, DERIVED from the ci ladder (45 degrees, 6 m
 # wedge, dx = 0.1, 0.075, 0.05 m at t_end = 0.2 s, i.e. dx/S = 0.1, 0.075, 0.05): each metric's errors e are
 # fitted by e = C (dx/S)^p (least squares in log-log, p the ladder's observed order), and the allowance at a
 # run's resolution is (1 + s) C (dx/S)^p with s = 0.2, the scatter of a rung's error that is not
-# discretisation (base.ORDER_BAND_SOURCE). The bar adds Wu's own error estimate (references.wu_jet's
+# discretisation (base.ORDER_BAND_SOURCE). The bar adds Wu's own error estimate (references.wu.jet's
 # error_estimate). A run passes when its error is within the scatter of the error law the ci ladder measured,
 # extrapolated to its dx: a run that stops converging fails at fine dx, however good the coarse rungs (on the
 # default ladder, 10 m at dx = 0.03 m, the law gives 7.5 % on the peak, against the measured 4.6 %). Other
@@ -79,7 +79,7 @@ def error_law(name):
 
 
 def _wu(params):
-    from references.wu_jet import WuJet
+    from references.wu.jet import WuJet
     return WuJet(params["alpha"]).solve()
 
 
@@ -151,7 +151,7 @@ def _jet_case():
     return JetCase(
         name="jet",
         summary="triangular jet impact on a wall, against Wu's self-similar solution",
-        reference="Wu (2007) self-similar incompressible solution (references.wu_jet)",
+        reference="Wu (2007) self-similar incompressible solution (references.wu.jet)",
         parameters=params,
         ladders={"ci": [{"dx": 0.1}, {"dx": 0.075}, {"dx": 0.05}],
                  "default": [{"dx": 0.05, "Lx": 10.0, "Ly": 10.0}, {"dx": 0.03, "Lx": 10.0, "Ly": 10.0},
@@ -160,7 +160,7 @@ def _jet_case():
         metrics=(
             MetricSpec("wall_pressure_l2", "", "RMS of P/(rho u0^2) minus Wu's over the wetted wall, / Wu's peak",
                        _bar_wall_pressure_l2,
-                       source="Wu's own error estimate (references.wu_jet, the wall profile's max error, 5e-4 of "
+                       source="Wu's own error estimate (references.wu.jet, the wall profile's max error, 5e-4 of "
                               "the peak at 45 deg) + the discretisation allowance 1.2 C (dx/S)^p of the ci "
                               "ladder's error law (C = 1.40, p = 0.97: JetCase CI_ERRORS; dx in jet-root "
                               "thicknesses at other angles)",
@@ -173,13 +173,13 @@ def _jet_case():
                                     "fixed c0 do not vanish with dx"),
             MetricSpec("peak_pressure", "", "peak P/(rho u0^2) of the window-mean profile against Wu's "
                        "(relative error)", _bar_peak_pressure,
-                       source="Wu's own error estimate of the peak (references.wu_jet, 8e-5 relative at 45 deg) + "
+                       source="Wu's own error estimate of the peak (references.wu.jet, 8e-5 relative at 45 deg) + "
                               "the discretisation allowance 1.2 C (dx/S)^p of the ci ladder's error law "
                               "(C = 4.44, p = 1.22: JetCase CI_ERRORS; dx in jet-root thicknesses at other angles)",
                        expected_order=1.0, order_source=FIRST_ORDER),
             MetricSpec("peak_position", "", "centroid y/S of the mean profile's excess over 90 % of its maximum, "
                        "against Wu's, / Wu's jet-root height", _bar_peak_position,
-                       source="derivation: Wu's own error estimate of the peak's height (references.wu_jet) + "
+                       source="derivation: Wu's own error estimate of the peak's height (references.wu.jet) + "
                               "the kernel's reach 2 eps = 2 kappa dx, over which a wall probe averages (truncated "
                               "by the corner and the jet), / Wu's jet-root height; not from the ladder, whose "
                               "errors grow with refinement (0.029, 0.049, 0.065 at dx = 0.1, 0.075, 0.05 m)",
@@ -226,8 +226,8 @@ class JetCase(Case):
     @staticmethod
     def scored_radius(alpha_deg):
         """Radius (in S) of the scored similarity region: SURFACE_RADIUS x the jet root's height, from
-        references.wu_solver's fit of converged solutions (within 2 % of the solved heights, 30 to 80 deg)."""
-        from references.wu_solver import estimates
+        references.wu.solver's fit of converged solutions (within 2 % of the solved heights, 30 to 80 deg)."""
+        from references.wu.solver import estimates
         return SURFACE_RADIUS * estimates(math.radians(alpha_deg))[1]
 
     def check_similarity_region(self, params):
@@ -369,7 +369,7 @@ class JetCase(Case):
     @staticmethod
     def wu_solution(params):
         """Wu's self-similar solution at the case's angle (solved once, then cached on disk)."""
-        from references.wu_jet import WuJet
+        from references.wu.jet import WuJet
         return WuJet(params["alpha"]).solve()
 
     @staticmethod
@@ -439,7 +439,7 @@ class JetCase(Case):
             ax.plot(e, cp, lw=0.8, alpha=0.6, label=f"SPH, t = {t:.3g} s")
         ax.plot(eta, self.mean_wall_profile(result, eta), "C3", lw=2,
                 label=f"SPH, mean over [{MEAN_WINDOW:g}, 1] t_end")
-        ax.plot(eta, wu.wall_pressure(eta), "k--", lw=1.5, label="Wu, self-similar (references.wu_jet)")
+        ax.plot(eta, wu.wall_pressure(eta), "k--", lw=1.5, label="Wu, self-similar (references.wu.jet)")
         ax.set_xlim(0.0, eta[-1])
         ax.set_xlabel("y / S")
         ax.set_ylabel("P / (rho u0^2)")

@@ -1,4 +1,4 @@
-r"""Boundary-element kernels for the self-similar wedge-impact solver (:mod:`references.wu_jet`).
+r"""Boundary-element kernels for the self-similar wedge-impact solver (:mod:`references.wu.jet`).
 
 Laplace's equation in the quarter plane ``xi < 0, eta > 0`` of the similarity variables, with
 mirror conditions ``dPhi/dxi = 0`` on the wall ``xi = 0`` and ``dPhi/deta = 0`` on the symmetry

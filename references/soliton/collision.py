@@ -61,7 +61,7 @@ import numpy as np
 from scipy.interpolate import CubicHermiteSpline, make_interp_spline
 from scipy.optimize import brentq
 
-from references import soliton_exact as _exact
+from . import exact as _exact
 
 __all__ = ["CollisionRunup", "head_on_collision", "COLLISION_MAX_AMPLITUDE"]
 

@@ -1,10 +1,10 @@
-r"""Numerical core of :mod:`references.wu_jet`: the self-similar liquid-wedge impact on a wall.
+r"""Numerical core of :mod:`references.wu.jet`: the self-similar liquid-wedge impact on a wall.
 
 Formulation (similarity plane ``z = xi + i eta = (x + i y)/(u0 t)``, liquid in ``xi < 0``,
 upper half ``eta > 0``, wall ``xi = 0``; ``beta`` is the wedge half-angle, the thesis's alpha):
 
 * ``Phi`` harmonic, mirror conditions on the wall and the symmetry line (four-image BEM of
-  :mod:`references.wu_bem`: straight panels, linear ``Phi``, constant flux, exact integrals);
+  :mod:`references.wu.bem`: straight panels, linear ``Phi``, constant flux, exact integrals);
 * the free surface is fixed in the similarity plane. It is parameterised by its tangent angle
   ``theta(s)``, a clamped cubic spline against the arc length ``s`` from the jet cut, and
   integrated from the cut point ``J = (-h_c, eta_c)`` to the far point ``F`` where the
@@ -24,7 +24,7 @@ upper half ``eta > 0``, wall ``xi = 0``; ``beta`` is the wedge half-angle, the t
   free-surface panel midpoint, weighted by the square root of the panel length, and the
   closure ``z(s_F) = F``. Levenberg-Marquardt (MINPACK through scipy) with the exact Jacobian
   of the discrete equations: the derivatives of every influence coefficient with respect to the
-  panel ends and the collocation points are in closed form (:func:`wu_bem.influence_gradients`),
+  panel ends and the collocation points are in closed form (:func:`references.wu.bem.influence_gradients`),
   so one Jacobian costs a few residual evaluations and carries no finite-difference noise (a
   difference quotient would be swamped by round-off on the smallest panels at high angles).
 """
@@ -40,7 +40,7 @@ from scipy.interpolate import CubicSpline
 from scipy.linalg import lu_factor, lu_solve
 from scipy.optimize import brentq, least_squares, minimize_scalar
 
-from .wu_bem import evaluate, influence, influence_gradients, panel_geometry
+from .bem import evaluate, influence, influence_gradients, panel_geometry
 
 GL_X, GL_W = np.polynomial.legendre.leggauss(6)
 

@@ -19,7 +19,7 @@ Formulation (``phi = u0^2 t Phi(xi, eta)``, liquid in ``xi < 0``, ``r = (xi, eta
   Dirichlet data ``Phi = (|z|^2 + 1 - q^2)/2``, and the kinematic condition is the equation
   that determines the surface.
 
-Method (:mod:`references.wu_solver`, :mod:`references.wu_bem`)
+Method (:mod:`references.wu.solver`, :mod:`references.wu.bem`)
 -------------------------------------------------------------
 Boundary elements with the four-image Green's function (wall and symmetry line need no panels;
 the wall pressure comes from interior values of the doubled domain), straight panels with linear
@@ -97,8 +97,8 @@ from typing import ClassVar
 
 import numpy as np
 
-from . import wu_solver
-from .wu_bem import evaluate
+from . import solver as wu_solver
+from .bem import evaluate
 
 __all__ = [
     "WuJet",
