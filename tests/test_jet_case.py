@@ -96,7 +96,7 @@ def test_mean_wall_profile_averages_over_the_window_in_similarity_variables():
     shape = lambda eta: np.exp(-eta ** 2)  # noqa: E731
     values = np.array([1000.0 * 25.0 * (shape(y / (5.0 * t)) + 0.3 * np.sin(2 * np.pi * t / 0.005))
                        for t in times])
-    result = SimpleNamespace(parameters=params, scene={"probes": [{"points": [[0.0, v] for v in y]}]},
+    result = SimpleNamespace(parameters=params, scene={"probes": [{"name": "wall_pressure", "points": [[0.0, v] for v in y]}]},
                              probes={"wall_pressure": Series("wall_pressure", times, values)})
     eta = np.linspace(0.0, 2.0, 21)
     assert case.mean_wall_profile(result, eta) == pytest.approx(shape(eta), abs=0.02)

@@ -231,7 +231,7 @@ def test_interphase_force_of_a_flat_interface_is_minus_p_times_width():
     p = scene.particles
     state = np.stack((p.x, p.y, p.u, p.v, p.rho))
     solver = Solver(scene)
-    ctx = ProbeContext(0.0, state, solver.neighbourhood(0.0, state), solver)
+    ctx = ProbeContext.of(0.0, state, solver.neighbourhood(0.0, state), solver)
     fx, fy = InterphaseForce("f", on_phase=0, by_phase=1).evaluate(ctx)
     assert fy == pytest.approx(-pressure * width, rel=1e-3)
     assert abs(fx) < 1e-9 * pressure * width
@@ -245,7 +245,7 @@ def test_interphase_force_needs_phases():
     state = np.stack((p.x, p.y, p.u, p.v, p.rho))
     solver = Solver(single)
     with pytest.raises(ValueError, match="several phases"):
-        InterphaseForce("f", 0, 1).evaluate(ProbeContext(0.0, state, solver.neighbourhood(0.0, state), solver))
+        InterphaseForce("f", 0, 1).evaluate(ProbeContext.of(0.0, state, solver.neighbourhood(0.0, state), solver))
 
 
 def test_single_phase_scene_is_unchanged_by_an_identical_second_phase():

@@ -143,7 +143,7 @@ class CrestProbe(Probe):
 
     def evaluate(self, ctx):
         x, y, u, v, _ = ctx.state
-        water_ = np.ones(x.size, bool) if ctx.solver.phase is None else ctx.solver.phase == WATER
+        water_ = np.ones(x.size, bool) if ctx.phase is None else ctx.phase == WATER
         k = np.nonzero(water_)[0][np.argmax(y[water_])]
         near = water_ & (x > self.x_wall - 0.5)
         speed = float(np.hypot(u[near], v[near]).max()) if near.any() else 0.0

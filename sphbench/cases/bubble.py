@@ -141,8 +141,8 @@ class BubbleProbe(Probe):
 
     def evaluate(self, ctx):
         x, y, u, v, rho = ctx.state
-        phase = ctx.solver.phase
-        mass = ctx.solver.mass
+        phase = ctx.phase
+        mass = ctx.mass
         inside = bubble_particles(x, y, phase, self.dx)
         m = mass[inside]
         total = m.sum()

@@ -342,7 +342,7 @@ class DamBreakCase(Case):
 
     def score(self, result):
         params = result.parameters
-        H, L = params["column_height"], params["column_width"]
+        H = params["column_height"]
         metrics = []
         shift, errors, windows = self.clock(result)
         tops = ("H1_top_error", "H2_top_error")

@@ -357,8 +357,7 @@ class JetCase(Case):
         """P/(rho u0^2) against y/S at the output times nearest the given ones."""
         params = result.parameters
         probe = result.probes["wall_pressure"]
-        pts = np.asarray(result.scene["probes"][0]["points"])
-        y = pts[:, 1]
+        y = _wall_probe_heights(result)
         out = []
         for t in times:
             k = int(np.argmin(abs(probe.time - t)))
@@ -389,7 +388,7 @@ class JetCase(Case):
         profile should not change filters them without smoothing the profile in y/S."""
         params = result.parameters
         probe = result.probes["wall_pressure"]
-        y = np.asarray(result.scene["probes"][0]["points"])[:, 1]
+        y = _wall_probe_heights(result)
         window = probe.time >= MEAN_WINDOW * params["t_end"] * (1.0 - 1e-9)
         curves = [np.interp(eta, y / (params["u0"] * t), p / (1000.0 * params["u0"] ** 2))
                   for t, p in zip(probe.time[window], probe.values[window])]
@@ -572,7 +571,7 @@ class JetCase(Case):
         from sphbench.evaluation.falsify import synthetic_result
         return synthetic_result(self, params, t_reached=params["t_end"],
                                 probes={"wall_pressure": Series("wall_pressure", times, values, unit="Pa")},
-                                scene={"probes": [{"points": [list(p) for p in points]}]},
+                                scene={"probes": [{"name": "wall_pressure", "points": [list(p) for p in points]}]},
                                 final_state=final)
 
     def _liquid(self, wu, params, transform=None):
@@ -596,7 +595,6 @@ class JetCase(Case):
         eta = np.linspace(0.0, extent, 2001)
         mean = float(np.mean(wu.wall_pressure(eta)))
         cp = wu.wall_pressure
-        liquid = self._liquid(wu, params)
         t = math.tan(math.radians(params["alpha"]))
         far = 10.0 * (params["Lx"] + params["Ly"]) / (params["u0"] * params["t_end"])
         free_flight = (np.array([0.0, 0.0, far, far]), np.array([0.0, t, (far + 1.0) * t, 0.0]))
@@ -640,3 +638,11 @@ class JetCase(Case):
 
 
 JET = _jet_case()
+
+
+def _wall_probe_heights(result):
+    """Heights y (m) of the wall-pressure probe's points, found by the probe's name in the scene description."""
+    for probe in result.scene["probes"]:
+        if probe["name"] == "wall_pressure":
+            return np.asarray(probe["points"])[:, 1]
+    raise KeyError("the result's scene has no probe named 'wall_pressure'")

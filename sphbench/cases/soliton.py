@@ -72,7 +72,7 @@ def _reflection_effect(depth, eps, theory, wall_distance):
     alone: (|d crest| / a, |d crest time| k c, RMS of the image / a over +-2/(k c) about the crest)."""
     from references.soliton import SolitaryWave
     wave = SolitaryWave(eps * depth, depth, g=G, theory=theory)
-    c, k, a = wave.celerity, wave.k, wave.a
+    k, a = wave.k, wave.a
     tau = np.linspace(-2.0, 2.0, 801)                       # time from the crest at the gauge, in 1/(k c)
     incident = wave.elevation(tau / k, 0.0)
     image = wave.elevation(tau / k - 2.0 * wall_distance, 0.0)

@@ -66,20 +66,32 @@ class Probe:
 
 @dataclass
 class ProbeContext:
-    """What a probe may read at one output time."""
+    """What a probe may read at one output time: the state, the neighbourhood the right-hand side saw, and the
+    few constants of the solver that a probe needs (not the solver itself)."""
 
     t: float
-    state: np.ndarray
-    neighbourhood: object
-    solver: object
+    state: np.ndarray           # rows x, y, u, v, rho of the fluid particles, in the solver's current order
+    neighbourhood: object       # solver.Neighbourhood: fluid and ghosts sorted by cell
+    mass: np.ndarray            # of the fluid particles, same order as ``state``
+    phase: np.ndarray | None    # of the fluid particles (None: one phase)
+    eos_table: np.ndarray       # phases.eos_table
+    gravity: tuple              # (gx, gy), m/s^2
+    eps: float                  # smoothing length (m)
+    kind: int                   # kernels.GAUSSIAN or WENDLAND
+    radius: float               # the kernel's support (m)
+    walls: object               # walls.WallSet
+
+    @classmethod
+    def of(cls, t, state, neighbourhood, solver):
+        return cls(t, state, neighbourhood, solver.mass, solver.phase, solver.eos_table,
+                   tuple(solver.scene.gravity), solver.eps, solver.kind, solver.radius, solver.walls)
 
     def sample(self, px, py, field="p"):
         """(Shepard-interpolated field, colour) at points; ``field`` names a neighbourhood array or is one."""
         nbh = self.neighbourhood
-        s = self.solver
         values = getattr(nbh, field) if isinstance(field, str) else field
         return interpolate(np.asarray(px, float), np.asarray(py, float), nbh.x, nbh.y, nbh.vol,
-                           values, nbh.start, *nbh.grid, s.eps, s.kind, s.radius)
+                           values, nbh.start, *nbh.grid, self.eps, self.kind, self.radius)
 
     def liquid_colour(self, px, py):
         """About 1 in the liquid, 1/2 on its surface, 0 outside: the colour in one phase, else the
@@ -97,7 +109,7 @@ class ProbeContext:
 
     def wall(self, name):
         """(origin, tangent, normal, length) of the named wall at this time."""
-        walls = self.solver.walls
+        walls = self.walls
         for k, w in enumerate(walls.walls):
             if w.name == name:
                 origin, _, _ = walls.state(self.t)
@@ -263,7 +275,7 @@ class FrontPosition(Probe):
     unit: str = "m"
 
     def evaluate(self, ctx):
-        x = ctx.state[0] if ctx.solver.phase is None else ctx.state[0][ctx.solver.phase == 0]
+        x = ctx.state[0] if ctx.phase is None else ctx.state[0][ctx.phase == 0]
         return np.array([float(x.max()) + 0.5 * self.dx])
 
 
@@ -311,11 +323,10 @@ class InterphaseForce(Probe):
 
     def evaluate(self, ctx):
         nbh = ctx.neighbourhood
-        s = ctx.solver
         if nbh.phase is None:
             raise ValueError(f"probe {self.name!r}: an interphase force needs a scene with several phases")
         return np.array(interphase_force(nbh.n_fluid, nbh.rank, nbh.x, nbh.y, nbh.p, nbh.vol, nbh.phase,
-                                         nbh.start, *nbh.grid, s.eps, s.kind, s.radius, self.on_phase,
+                                         nbh.start, *nbh.grid, ctx.eps, ctx.kind, ctx.radius, self.on_phase,
                                          self.by_phase))
 
     def describe(self):
@@ -348,9 +359,8 @@ BUDGET_COLUMNS = (["wall_work", "viscous_work", "diffusion_work", "reflection_wo
 def diagnostics(ctx: ProbeContext) -> dict:
     """The diagnostics every run records: energy budget, max speed, density range, ghost count."""
     x, y, u, v, rho = ctx.state
-    s = ctx.solver
-    g = s.scene.gravity
-    kin, pot, internal = energy_terms(x, y, u, v, rho, s.mass, g[0], g[1], s.eos_table, s.phase)
+    g = ctx.gravity
+    kin, pot, internal = energy_terms(x, y, u, v, rho, ctx.mass, g[0], g[1], ctx.eos_table, ctx.phase)
     return {
         "energy": np.array([kin, pot, internal, kin + pot + internal]),
         "max_speed": np.array([float(np.sqrt(u * u + v * v).max())]),

@@ -162,7 +162,7 @@ def simulate(scene, *, case="", parameters=None, progress=None, checkpoint=None,
     def output():
         nbh = solver.neighbourhood(loop.t, loop.state)
         work = None if budget is None else np.append(loop.budget_work, loop.reflection_energy)
-        recorder.record(ProbeContext(loop.t, loop.state, nbh, solver), work)
+        recorder.record(ProbeContext.of(loop.t, loop.state, nbh, solver), work)
         loop.ghosts_total += nbh.n_ghosts
         loop.outputs += 1
 
