@@ -87,6 +87,19 @@ def _assemble(x, y, u, v, rho, vol, gx, gy, gu, gv, grho, gvol, radius, table, p
     return start, (xmin, ymin, size, ncx, ncy), order, rank, xs, ys, us, vs, rhos, ps, vols, phs
 
 
+@nb.njit(cache=True, parallel=True)
+def _stack_rows(a, b, c, d, e):
+    """np.stack((a, b, c, d, e)) in one parallel pass (the serial copy cost 1 ms of 12 at 20 000 particles)."""
+    out = np.empty((5, a.size))
+    for i in nb.prange(a.size):
+        out[0, i] = a[i]
+        out[1, i] = b[i]
+        out[2, i] = c[i]
+        out[3, i] = d[i]
+        out[4, i] = e[i]
+    return out
+
+
 @dataclass
 class Neighbourhood:
     """Fluid particles and their ghosts at one instant, sorted by cell, with the cell list."""
@@ -220,7 +233,7 @@ class Solver:
         self.workspace_bytes = nb_.nbytes() + sum(a.nbytes for a in (rusanov, drho, du, dv) if a is not None)
         if delta is not None:
             self.workspace_bytes += delta.grad_x.nbytes + delta.grad_y.nbytes + gx.nbytes + gy.nbytes
-        return np.stack((state[U], state[V], du, dv, drho)), nb_
+        return _stack_rows(state[U], state[V], du, dv, drho), nb_
 
     def reinitialised_density(self, t, state) -> np.ndarray:
         """The fluid densities after Chen et al.'s re-initialisation (eqs. 5.11-5.12) of ``state``."""
