@@ -28,7 +28,10 @@ VARIANTS = {
     "delta": {"diffusion": "delta"},
     "wendland_viscous": {"kernel": "wendland", "viscosity": 0.05},
 }
-EXTRA = {"beach": {"two_phase": {"model": "two_phase"}}}
+EXTRA = {"beach": {"two_phase": {"model": "two_phase"}},
+         "bubble": {"chen": {"interface": "chen"}, "cohesion": {"interface": "cohesion"}},
+         "dambreak2": {"chen": {"interface": "chen"}, "cohesion": {"interface": "cohesion"}},
+         "hydrostatic2": {"chen": {"interface": "chen"}}}
 
 
 def fingerprint(case, overrides) -> str:

@@ -22,7 +22,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from sphbench.cases.base import CaseError
-from sphbench.cases.twophase import INTERFACES
+from sphbench.core.scene import INTERFACES
 from sphbench.core.kernels import KERNELS
 from sphbench.evaluation.scoring import metric_verdict
 from sphbench.core.scene import DIFFUSIONS

@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 
 from sphbench.core.eos import EquationOfState
 from sphbench.core.kernels import KERNELS
-from sphbench.core.scene import DIFFUSIONS, Scheme
+from sphbench.core.scene import DIFFUSIONS
 from sphbench.evaluation.scoring import Metric
 
 
@@ -127,12 +127,6 @@ def snapshot_times(params) -> tuple:
     n = params["snapshots"]
     # the last one exactly at t_end: t_end * n / n can round above it
     return tuple(min(params["t_end"] * (k + 1) / n, params["t_end"]) for k in range(n))
-
-
-def scheme_from(params) -> Scheme:
-    return Scheme(kernel=params["kernel"], kappa=params["kappa"], diffusion=params["diffusion"],
-                  delta=params["delta"], viscosity=params["viscosity"], cfl=params["cfl"],
-                  dt=params["dt"] or None)
 
 
 def water(c0: float, params) -> EquationOfState:

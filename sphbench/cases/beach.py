@@ -36,13 +36,13 @@ from references import kimmoun
 
 from sphbench.evaluation.impact import classify_impact, impact_onset, spurious_peaks, window_statistic
 from sphbench.run.probes import Probe, RunUp, WallForce, WallSensor, WaveGauge
-from sphbench.core.scene import Particles, Scene
+from sphbench.core.scene import Particles, Scene, Scheme
 from sphbench.evaluation.surface import surface_particles
 from sphbench.core.walls import PrescribedMotion, Wall
-from .base import (G, Case, CaseError, Column, MetricSpec, Parameter, particles_input, probe_input, scheme_from,
+from .base import (G, Case, CaseError, Column, MetricSpec, Parameter, particles_input, probe_input,
                    scheme_parameters, water)
 from .twophase import (AIR, WATER, air_water_phases, describe_sound_speeds, lattice, rest_densities,
-                       two_phase_parameters, two_phase_scheme)
+                       two_phase_parameters)
 
 LENGTH = kimmoun.GEOMETRY["flume_length"]
 SLOPE = kimmoun.GEOMETRY["slope"]
@@ -221,7 +221,7 @@ class BeachCase(Case):
             CrestProbe("crest", LENGTH),
         ]
         shots = tuple(np.arange(params["shape_from"], params["t_end"] + 1e-12, params["shape_interval"]))
-        scheme = two_phase_scheme(params) if two else scheme_from(params)
+        scheme = Scheme.from_parameters(params if two else {**params, "interface": "none"})  # air only in two phase
         return Scene(name=self.name, particles=self.particles(params, phases or None), eos=eos, dx=dx,
                      t_end=params["t_end"], domain=(-1.5, LENGTH + 0.5, -0.5, TOP + 0.5), walls=self.walls(params),
                      gravity=(0.0, -G), scheme=scheme, probes=probes, output_interval=params["output_interval"],

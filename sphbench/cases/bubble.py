@@ -33,11 +33,11 @@ import numpy as np
 from sphbench.evaluation.falsify import NullPrediction, synthetic_result
 from sphbench.run.probes import Probe
 from sphbench.run.result import Series
-from sphbench.core.scene import Particles, Scene
+from sphbench.core.scene import Particles, Scene, Scheme
 from sphbench.core.walls import box_walls
 from .base import G, Case, CaseError, Column, MetricSpec, Parameter, particles_input, probe_input, snapshot_times
 from .twophase import (AIR, WATER, GAMMA_AIR, GAMMA_WATER, air_water_phases, describe_sound_speeds, lattice,
-                       rest_densities, shared_scheme_parameters, two_phase_parameters, two_phase_scheme)
+                       rest_densities, shared_scheme_parameters, two_phase_parameters)
 
 WIDTH, HEIGHT, CENTRE_HEIGHT = 6.0, 10.0, 2.0      # in R
 SHAPE_TIMES = (1.0, 2.0, 3.0, 4.0)   # t sqrt(g/R) of the shape plots (the thesis's six instants are not printed)
@@ -183,7 +183,7 @@ class BubbleCase(Case):
         shots = tuple(sorted(set(shots + snapshot_times(params))))
         return Scene(name=self.name, particles=particles, eos=phases[0].eos, dx=dx, t_end=params["t_end"],
                      domain=(-R, (WIDTH + 1.0) * R, -R, 2.5 * HEIGHT * R), walls=walls, gravity=(0.0, -G),
-                     scheme=two_phase_scheme(params), probes=[BubbleProbe("bubble", dx)],
+                     scheme=Scheme.from_parameters(params), probes=[BubbleProbe("bubble", dx)],
                      snapshot_times=shots, output_interval=0.02 * t_scale, phases=phases,
                      metadata={"case": self.name, **describe_sound_speeds(phases),
                                "bubble_centre": [cx, cy], "time_scale": t_scale})

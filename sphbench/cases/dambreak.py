@@ -30,10 +30,10 @@ from scipy.optimize import minimize_scalar
 from sphbench.evaluation.falsify import NullPrediction, synthetic_result, time_series_nulls
 from sphbench.run.probes import FrontPosition, WallSensor, WaveGauge, WireGauge
 from sphbench.run.result import Series
-from sphbench.core.scene import Particles, Scene
+from sphbench.core.scene import Particles, Scene, Scheme
 from sphbench.evaluation.scoring import align_by_threshold, series_errors
 from sphbench.core.walls import box_walls
-from .base import (G, Case, snapshot_times, CaseError, MetricSpec, Parameter, probe_input, scheme_from,
+from .base import (G, Case, snapshot_times, CaseError, MetricSpec, Parameter, probe_input,
                    scheme_parameters, water)
 
 RHO = 1000.0
@@ -299,7 +299,7 @@ class DamBreakCase(Case):
         walls = box_walls(0.0, tank_x, 0.0, tank_y)
         return Scene(name=self.name, particles=particles, eos=eos, dx=dx, t_end=params["t_end"],
                      domain=(-0.2, tank_x + 0.2, -0.2, 3.0 * tank_y), walls=walls, gravity=(0.0, -G),
-                     scheme=scheme_from(params), probes=gauge_probes(params), snapshot_times=snapshot_times(params),
+                     scheme=Scheme.from_parameters(params), probes=gauge_probes(params), snapshot_times=snapshot_times(params),
                      output_interval=0.005, metadata=tank_metadata(params))
 
     # ------------------------------------------------------------------------------------------- scoring

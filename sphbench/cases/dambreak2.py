@@ -21,14 +21,14 @@ import math
 
 import numpy as np
 
-from sphbench.core.scene import Particles, Scene
+from sphbench.core.scene import Particles, Scene, Scheme
 from sphbench.evaluation.falsify import NullPrediction
 from sphbench.run.result import Series
 from sphbench.core.walls import box_walls
 from .base import G, CaseError, Column, InputSpec, MetricSpec, Parameter, snapshot_times
 from .dambreak import DAMBREAK, T_END, DamBreakCase, gauge_probes, tank_metadata, tank_parameters
 from .twophase import (AIR, WATER, air_water_phases, describe_sound_speeds, lattice, rest_densities,
-                       shared_scheme_parameters, two_phase_parameters, two_phase_scheme)
+                       shared_scheme_parameters, two_phase_parameters)
 
 INTERFACE_TIMES = (1.65, 4.8, 7.36)   # t sqrt(g/H) of the thesis's interface figures
 
@@ -126,7 +126,7 @@ class DamBreak2Case(DamBreakCase):
         shots = tuple(sorted(set(shots + snapshot_times(params))))
         return Scene(name=self.name, particles=particles, eos=phases[0].eos, dx=dx, t_end=params["t_end"],
                      domain=(-0.2, tank_x + 0.2, -0.2, 3.0 * tank_y), walls=walls, gravity=(0.0, -G),
-                     scheme=two_phase_scheme(params), probes=gauge_probes(params), snapshot_times=shots,
+                     scheme=Scheme.from_parameters(params), probes=gauge_probes(params), snapshot_times=shots,
                      output_interval=0.005, phases=phases,
                      metadata={"case": self.name, **describe_sound_speeds(phases), **tank_metadata(params)})
 

@@ -33,9 +33,9 @@ from references.hydrostatic import HydrostaticColumn
 from sphbench.evaluation.falsify import NullPrediction, synthetic_result
 from sphbench.run.probes import WallForce, WaveGauge
 from sphbench.run.result import Series
-from sphbench.core.scene import Particles, Scene
+from sphbench.core.scene import Particles, Scene, Scheme
 from sphbench.core.walls import box_walls
-from .base import (G, Case, Column, MetricSpec, Parameter, particles_input, probe_input, scheme_from, scheme_parameters,
+from .base import (G, Case, Column, MetricSpec, Parameter, particles_input, probe_input, scheme_parameters,
                    snapshot_times, water)
 
 
@@ -139,7 +139,7 @@ class HydrostaticCase(Case):
         probes = [WallForce("left_wall_force", "left", 0.25 * dx), WaveGauge("surface", 0.5 * W, 0.0, 2.0 * H, 0.1 * dx)]
         return Scene(name=self.name, particles=particles, eos=water(self.sound_speed(params), params), dx=dx,
                      t_end=params["t_end"], domain=(-0.5 * W, 1.5 * W, -0.5 * H, 3.0 * H), walls=walls,
-                     gravity=(0.0, -G), scheme=scheme_from(params), probes=probes, snapshot_times=snapshot_times(params),
+                     gravity=(0.0, -G), scheme=Scheme.from_parameters(params), probes=probes, snapshot_times=snapshot_times(params),
                      output_interval=params["t_end"] / 100.0, metadata={"case": self.name})
 
     def exact_wall_force(self, params):

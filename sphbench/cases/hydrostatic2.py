@@ -56,12 +56,12 @@ from references.hydrostatic import HydrostaticStack, Layer
 from sphbench.evaluation.falsify import NullPrediction, synthetic_result
 from sphbench.run.probes import InterphaseForce
 from sphbench.run.result import Series
-from sphbench.core.scene import Particles, Scene
+from sphbench.core.scene import Particles, Scene, Scheme
 from sphbench.core.walls import box_walls
 from .base import G, Case, CaseError, Column, MetricSpec, Parameter, particles_input, probe_input, snapshot_times
 from .hydrostatic import pressure_bound, speed_bound
 from .twophase import (AIR, WATER, air_water_phases, check_whole_spacings, describe_sound_speeds, lattice,
-                       rest_densities, shared_scheme_parameters, two_phase_parameters, two_phase_scheme)
+                       rest_densities, shared_scheme_parameters, two_phase_parameters)
 
 
 
@@ -164,7 +164,7 @@ class Hydrostatic2Case(Case):
         probes = [InterphaseForce("air_on_water", on_phase=WATER, by_phase=AIR)]
         return Scene(name=self.name, particles=particles, eos=phases[0].eos, dx=dx, t_end=params["t_end"],
                      domain=(-0.5 * L, 1.5 * L, -0.5 * Hw, 3.0 * (Hw + Ha)), walls=walls, gravity=(0.0, -G),
-                     scheme=two_phase_scheme(params), probes=probes, snapshot_times=snapshot_times(params),
+                     scheme=Scheme.from_parameters(params), probes=probes, snapshot_times=snapshot_times(params),
                      output_interval=params["t_end"] / 200.0, phases=phases,
                      metadata={"case": self.name, **describe_sound_speeds(phases),
                                "exact_interface_force": self.exact_force(params)})

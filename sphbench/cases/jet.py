@@ -24,10 +24,9 @@ import math
 import numpy as np
 
 from sphbench.run.probes import PointPressure, WallForce
-from sphbench.core.scene import Particles, Scene
+from sphbench.core.scene import Particles, Scene, Scheme
 from sphbench.core.walls import ConstantVelocity, Wall
-from .base import (Case, CaseError, Column, InputSpec, MetricSpec, Parameter, particles_input, probe_input,
-                   scheme_from, scheme_parameters, snapshot_times, water)
+from .base import (Case, CaseError, Column, InputSpec, MetricSpec, Parameter, particles_input, probe_input, scheme_parameters, snapshot_times, water)
 
 # thesis Table 3.1 (domain in m, c0 in m/s, dx in m, dt in s; the 80-degree 5e-4 is a misprint for 5e-5)
 THESIS = {
@@ -294,7 +293,7 @@ class JetCase(Case):
         eos = water(params["c0"], params)
         return Scene(name=self.name, particles=particles, eos=eos, dx=dx, t_end=params["t_end"],
                      domain=(-0.5, Lx + 1.0, -0.5, top + 1.0), walls=walls, gravity=(0.0, 0.0),
-                     scheme=scheme_from(params), probes=probes, output_interval=params["t_end"] / 200.0,
+                     scheme=Scheme.from_parameters(params), probes=probes, output_interval=params["t_end"] / 200.0,
                      snapshot_times=tuple(sorted(set(snapshot_times(params)) | {params["t_end"]})),
                      metadata={"volume_error": self.volume_error(params, particles.count)}, energy_budget=True)
 
@@ -324,7 +323,7 @@ class JetCase(Case):
         height = min(Ly, 0.5 * Lx * math.tan(alpha)) + 10.0 * u0 * params["t_end"] + 1.0
         return Scene(name=self.name, particles=particles, eos=water(params["c0"], params), dx=dx,
                      t_end=params["t_end"], domain=(-Lx - 1.0, Lx + 1.0, -height, height), walls=[],
-                     gravity=(0.0, 0.0), scheme=scheme_from(params), probes=probes,
+                     gravity=(0.0, 0.0), scheme=Scheme.from_parameters(params), probes=probes,
                      output_interval=params["t_end"] / 200.0,
                      snapshot_times=tuple(sorted(set(snapshot_times(params)) | {params["t_end"]})),
                      metadata={"volume_error": self.volume_error(params, particles.count)}, energy_budget=True)

@@ -34,10 +34,10 @@ from functools import lru_cache
 import numpy as np
 
 from sphbench.run.probes import PointPressure, RunUp, WallForce, WaveGauge
-from sphbench.core.scene import Particles, Scene
+from sphbench.core.scene import Particles, Scene, Scheme
 from sphbench.evaluation.scoring import refined_peak
 from sphbench.core.walls import PrescribedMotion, Wall
-from .base import (G, Case, CaseError, Column, InputSpec, MetricSpec, Parameter, probe_input, scheme_from,
+from .base import (G, Case, CaseError, Column, InputSpec, MetricSpec, Parameter, probe_input,
                    scheme_parameters, snapshot_times, water)
 
 RUNUP_SU_MIRIE_GAP = (0.928 - 0.92372236) / 0.92372236   # Su & Mirie vs the fully nonlinear run-up at a/h = 0.4
@@ -357,7 +357,7 @@ class SolitonCase(Case):
                    WallForce("wall_force", "end_wall", 0.5 * dx)]
         return Scene(name=self.name, particles=particles, eos=water(c0, params), dx=dx, t_end=params["t_end"],
                      domain=(-1.0, L + 0.5, -0.5 * h, top), walls=walls, gravity=(0.0, -G),
-                     scheme=scheme_from(params), probes=probes, output_interval=0.01,
+                     scheme=Scheme.from_parameters(params), probes=probes, output_interval=0.01,
                      snapshot_times=snapshot_times(params),
                      metadata={"stroke": piston.stroke, "k_lambda": piston.k_lambda,
                                "wave": {"a": piston.wave.a, "h": h, "c": piston.wave.celerity, "k": piston.wave.k}})

@@ -19,14 +19,12 @@ import numpy as np
 
 from sphbench.core.eos import EquationOfState
 from sphbench.core.phases import Phase, densities, eos_table, sound_speed_for_background
-from sphbench.core.scene import Scheme
+from sphbench.core.scene import INTERFACES
 from .base import Parameter, scheme_parameters
 
 WATER, AIR = 0, 1
 GAMMA_WATER = 7.0
 GAMMA_AIR = 1.4
-INTERFACES = ("none", "cohesion", "chen")
-CHEN_VISCOSITY = 0.02
 
 
 def shared_scheme_parameters(**kwargs):
@@ -60,18 +58,6 @@ def air_water_phases(c_water: float, params) -> tuple[Phase, Phase]:
     air = EquationOfState(rho0=rho_air, c0=sound_speed_for_background(p0, rho_air, GAMMA_AIR), gamma=GAMMA_AIR)
     cohesion = params["cohesion"] if params["interface"] == "cohesion" else 0.0
     return Phase("water", water), Phase("air", air, cohesion=cohesion)
-
-
-def two_phase_scheme(params) -> Scheme:
-    """The scheme of ``scheme_from`` with the interface treatment applied."""
-    chen = params["interface"] == "chen"
-    return Scheme(kernel=params["kernel"], kappa=params["kappa"],
-                  diffusion="none" if chen else params["diffusion"], delta=params["delta"],
-                  viscosity=max(params["viscosity"], CHEN_VISCOSITY) if chen else params["viscosity"],
-                  cfl=params["cfl"], dt=params["dt"] or None,
-                  pressure_gradient="plain" if chen else "symmetric",
-                  density_reinit_every=params["reinit_every"] if chen else 0,
-                  density_floor=1.0 if chen else 0.0)
 
 
 def rest_densities(pressure: np.ndarray, phase: np.ndarray, phases) -> np.ndarray:

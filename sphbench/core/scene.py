@@ -19,6 +19,8 @@ from sphbench.core.walls import Wall
 
 DIFFUSIONS = ("none", "rusanov", "delta")
 PRESSURE_GRADIENTS = ("symmetric", "plain")
+INTERFACES = ("none", "cohesion", "chen")   # two-phase interface treatments (thesis 5.2)
+CHEN_VISCOSITY = 0.02                        # the least artificial viscosity of Chen et al.'s variant
 
 
 class SceneError(ValueError):
@@ -81,6 +83,22 @@ class Scheme:
                 f"density_reinit_every must be an integer >= 0 (0 = never), got {self.density_reinit_every!r}")
         require(math.isfinite(self.density_floor) and 0.0 <= self.density_floor <= 1.0,
                 f"density_floor must be in [0, 1] (a fraction of rho0; 0 = none), got {self.density_floor!r}")
+
+    @classmethod
+    def from_parameters(cls, params) -> "Scheme":
+        """The scheme a case's resolved parameters choose: the one place where parameters become a scheme.
+
+        ``interface`` (two-phase cases) = "chen" applies Chen et al.'s variant (thesis 5.2.2): no density
+        diffusion, an artificial viscosity of at least CHEN_VISCOSITY, the plain pressure gradient, the
+        densities re-initialised every ``reinit_every`` steps and the EOS floored at rho0."""
+        chen = params.get("interface", "none") == "chen"
+        return cls(kernel=params["kernel"], kappa=params["kappa"],
+                   diffusion="none" if chen else params["diffusion"], delta=params["delta"],
+                   viscosity=max(params["viscosity"], CHEN_VISCOSITY) if chen else params["viscosity"],
+                   cfl=params["cfl"], dt=params["dt"] or None,
+                   pressure_gradient="plain" if chen else "symmetric",
+                   density_reinit_every=params["reinit_every"] if chen else 0,
+                   density_floor=1.0 if chen else 0.0)
 
     @property
     def kernel_obj(self) -> Kernel:
