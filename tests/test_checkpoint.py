@@ -33,6 +33,17 @@ def _interrupting_step(after):
     return step
 
 
+def _interrupted_run(tmp_path, monkeypatch, scene, steps=30):
+    """The checkpoint a run of ``scene`` interrupted after ``steps`` steps leaves behind."""
+    path = tmp_path / "run.checkpoint"
+    with monkeypatch.context() as m:
+        m.setattr(runner, "rk4_step", _interrupting_step(steps))
+        with pytest.raises(_Interrupt):
+            runner.simulate(scene, progress=False, checkpoint=path, checkpoint_interval=0.01)
+    assert path.exists()
+    return path
+
+
 @pytest.mark.parametrize("case_name", ["hydrostatic", "hydrostatic2", "beach"])
 def test_resumed_run_equals_the_uninterrupted_run(tmp_path, monkeypatch, case_name):
     case, params, scene = _scene(case_name)
@@ -63,11 +74,7 @@ def test_resumed_run_equals_the_uninterrupted_run(tmp_path, monkeypatch, case_na
 
 def test_checkpoint_of_another_scene_is_refused(tmp_path, monkeypatch):
     case, params, scene = _scene()
-    path = tmp_path / "run.checkpoint"
-    with monkeypatch.context() as m:
-        m.setattr(runner, "rk4_step", _interrupting_step(30))
-        with pytest.raises(_Interrupt):
-            runner.simulate(scene, progress=False, checkpoint=path, checkpoint_interval=0.01)
+    path = _interrupted_run(tmp_path, monkeypatch, scene)
     _, _, other = _scene(cfl=0.5)
     with pytest.raises(CheckpointError, match="another scene"):
         runner.simulate(other, progress=False, checkpoint=path)
@@ -118,11 +125,7 @@ def test_a_checkpoint_is_plain_hdf5_with_the_loop_state(tmp_path, monkeypatch):
 
     from sphbench.run.loop_state import LoopState
     case, params, scene = _scene()
-    path = tmp_path / "run.checkpoint"
-    with monkeypatch.context() as m:
-        m.setattr(runner, "rk4_step", _interrupting_step(30))
-        with pytest.raises(_Interrupt):
-            runner.simulate(scene, progress=False, checkpoint=path, checkpoint_interval=0.01)
+    path = _interrupted_run(tmp_path, monkeypatch, scene)
     with h5py.File(path, "r") as f:
         stored = set(f.attrs) | set(f)
         assert f["state"].shape == (5, scene.particles.count)
@@ -133,11 +136,7 @@ def test_a_checkpoint_is_plain_hdf5_with_the_loop_state(tmp_path, monkeypatch):
 def test_a_checkpoint_of_another_version_is_refused(tmp_path, monkeypatch):
     import sphbench
     case, params, scene = _scene()
-    path = tmp_path / "run.checkpoint"
-    with monkeypatch.context() as m:
-        m.setattr(runner, "rk4_step", _interrupting_step(30))
-        with pytest.raises(_Interrupt):
-            runner.simulate(scene, progress=False, checkpoint=path, checkpoint_interval=0.01)
+    path = _interrupted_run(tmp_path, monkeypatch, scene)
     monkeypatch.setattr(sphbench, "__version__", "999.0")
     with pytest.raises(CheckpointError, match="another scene or version"):
         runner.simulate(case.build(params), progress=False, checkpoint=path)

@@ -310,7 +310,7 @@ def test_the_inputs_declare_what_each_metric_reads(name, references):
         if spec.kind == "probe":
             spoilt.probes[spec.name] = stand_in
             if spec.points:
-                spoilt.scene = {"probes": [{"points": [[0.0, 0.0]]}]}
+                spoilt.scene = {"probes": [{"name": spec.name, "points": [[0.0, 0.0]]}]}
         elif spec.kind == "diagnostic":
             spoilt.diagnostics[spec.name] = stand_in
         elif spec.kind == "final_state":
