@@ -129,6 +129,23 @@ def _snapshot_arrays(state, ids, solver):
     return out
 
 
+def _compile_step_kernels(solver, monitor, state, dt):
+    """One evaluation, one RK4 step and the monitor's checks on a throw-away copy, so that compiling every
+    kernel (or loading it from numba's cache) is set-up time: on a cold cache it is tens of seconds, which
+    would otherwise be counted in the loop's time and its steps per second.
+
+    Everything is evaluated at t = 0: a moving wall's law may keep a warm start between calls (Goring's
+    piston does, for its Newton iteration), and a call at another time would change the run's last bits."""
+    trial = rk4_step(lambda _t, s: solver.derivatives(0.0, s), 0.0, state, dt)
+    if np.isfinite(trial).all():
+        monitor.reflect(trial, 0.0, state, 0.0, solver.mass)
+    try:
+        monitor.check(trial, 1, 0.0, state, 0.0, solver.phase)
+    except InstabilityError:
+        pass   # reported by the loop's own check of the real step
+    solver.rhs_evaluations = 0
+
+
 def simulate(scene, *, case="", parameters=None, progress=None, checkpoint=None,
              checkpoint_interval=None) -> RunResult:
     """Run ``scene`` to its t_end and return the result (not yet written to disk).
@@ -149,8 +166,7 @@ def simulate(scene, *, case="", parameters=None, progress=None, checkpoint=None,
                      pending_snapshots=sorted(scene.snapshot_times),
                      budget_work=None if budget is None else np.zeros(3))
 
-    # the first evaluation compiles (or loads from numba's cache) every kernel: set-up time
-    solver.derivatives(0.0, loop.state)
+    _compile_step_kernels(solver, monitor, loop.state, dt)
     saved = checkpoints.load(checkpoint, scene) if checkpoint else None
     resumed_at = None
     if saved is not None:
@@ -195,7 +211,8 @@ def simulate(scene, *, case="", parameters=None, progress=None, checkpoint=None,
             t = loop.t
             if loop.step % scene.scheme.reorder_every == 0:
                 perm = spatial_order(loop.state[0], loop.state[1], scene.support)
-                loop.state = loop.state[:, perm]
+                # state[:, perm] would be Fortran-ordered: strided rows, and every kernel compiled a second time
+                loop.state = np.ascontiguousarray(loop.state[:, perm])
                 loop.ids = loop.ids[perm]
                 solver.reorder(perm)
             state = loop.state
