@@ -257,3 +257,22 @@ def test_diagnosis_names_the_scene_particle(hydrostatic_cfl2):
     diag = hydrostatic_cfl2.diagnosis
     k = diag["particle"]
     assert math.hypot(scene.particles.x[k] - diag["position"][0], scene.particles.y[k] - diag["position"][1]) < 0.1
+
+
+def test_every_step_sees_c_contiguous_state(monkeypatch):
+    """The loop re-sorts the particles (state[:, perm] is Fortran-ordered): every RK4 step must still get
+    C-contiguous rows, else every kernel runs on strided memory and is compiled a second time in the loop."""
+    import sphbench.run.runner as runner
+    layouts = []
+
+    def step(derivatives, t, state, dt):
+        layouts.append(state.flags.c_contiguous)
+        return rk4_step(derivatives, t, state, dt)
+
+    monkeypatch.setattr(runner, "rk4_step", step)
+    case = get_case("hydrostatic")
+    params = case.resolve({"dx": 0.1, "t_end": 0.1})
+    scene = case.build(params)
+    result = runner.simulate(scene, progress=False)
+    assert result.steps > scene.scheme.reorder_every   # at least two re-sorts
+    assert layouts and all(layouts)
