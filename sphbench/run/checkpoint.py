@@ -38,13 +38,50 @@ def scene_fingerprint(scene) -> str:
     return hashlib.sha256(text.encode()).hexdigest()
 
 
-def _write_rows(group, rows: dict) -> None:
-    for name, table in rows.items():
-        group.create_dataset(name, data=np.vstack(table) if table else np.empty((0, 0)))
+def _write_field(f, name, value) -> None:
+    """One LoopState field: numbers and None as attributes, everything else as a dataset or group that says
+    what it holds (``kind``), so that reading needs no list of the record's fields."""
+    if value is None:
+        f.attrs[name] = _NONE
+    elif isinstance(value, (bool, int, float, np.integer, np.floating)):
+        f.attrs[name] = value
+    elif isinstance(value, np.ndarray):
+        f.create_dataset(name, data=value).attrs["kind"] = "array"
+    elif isinstance(value, dict):   # name -> one row per sampling time
+        group = f.create_group(name)
+        group.attrs["kind"] = "rows"
+        for key, table in value.items():
+            group.create_dataset(key, data=np.vstack(table) if table else np.empty((0, 0)))
+    elif value and isinstance(value[0], Snapshot):
+        group = f.create_group(name)
+        group.attrs["kind"] = "snapshots"
+        for k, snap in enumerate(value):
+            g = group.create_group(f"{k:06d}")
+            g.attrs["time"] = snap.time
+            for key, arr in snap.arrays.items():
+                g.create_dataset(key, data=arr)
+    else:   # a list of numbers (an empty list of snapshots reads back as the same empty list)
+        f.create_dataset(name, data=np.asarray(value, dtype=np.float64)).attrs["kind"] = "numbers"
 
 
-def _read_rows(group) -> dict:
-    return {name: list(np.asarray(ds[()])) for name, ds in group.items()}
+def _read_field(f, name):
+    if name in f.attrs:
+        value = f.attrs[name]
+        if isinstance(value, str) and value == _NONE:
+            return None
+        return value.item() if isinstance(value, np.generic) else value
+    obj = f[name]
+    kind = obj.attrs["kind"]
+    if kind == "array":
+        return np.asarray(obj[()])
+    if kind == "numbers":
+        return [float(v) for v in obj[()]]
+    if kind == "rows":
+        return {key: list(np.asarray(ds[()])) for key, ds in obj.items()}
+    if kind == "snapshots":
+        return [Snapshot(float(g.attrs["time"]), {k: np.asarray(ds[()]) for k, ds in g.items()})
+                for _, g in sorted(obj.items())]
+    raise ValueError(f"field {name!r} of unknown kind {kind!r}")
 
 
 def save(path, scene, loop: LoopState) -> Path:
@@ -54,45 +91,12 @@ def save(path, scene, loop: LoopState) -> Path:
             f.attrs["format"] = FORMAT
             f.attrs["fingerprint"] = scene_fingerprint(scene)
             for fld in dataclasses.fields(LoopState):
-                name, value = fld.name, getattr(loop, fld.name)
-                if value is None:
-                    f.attrs[name] = _NONE
-                elif isinstance(value, (bool, int, float, np.integer, np.floating)):
-                    f.attrs[name] = value
-                elif isinstance(value, np.ndarray):
-                    f.create_dataset(name, data=value)
-                elif name in ("probe_rows", "diagnostic_rows"):
-                    _write_rows(f.create_group(name), value)
-                elif name == "snapshots":
-                    group = f.create_group(name)
-                    for k, snap in enumerate(value):
-                        g = group.create_group(f"{k:06d}")
-                        g.attrs["time"] = snap.time
-                        for key, arr in snap.arrays.items():
-                            g.create_dataset(key, data=arr)
-                else:   # a list of numbers
-                    f.create_dataset(name, data=np.asarray(value, dtype=np.float64))
+                _write_field(f, fld.name, getattr(loop, fld.name))
     return Path(path)
 
 
 def _read(f) -> LoopState:
-    values = {}
-    for fld in dataclasses.fields(LoopState):
-        name = fld.name
-        if name in f.attrs:
-            value = f.attrs[name]
-            value = None if isinstance(value, str) and value == _NONE else value
-            values[name] = value.item() if isinstance(value, np.generic) else value
-        elif name in ("probe_rows", "diagnostic_rows"):
-            values[name] = _read_rows(f[name])
-        elif name == "snapshots":
-            values[name] = [Snapshot(float(g.attrs["time"]), {k: np.asarray(ds[()]) for k, ds in g.items()})
-                            for _, g in sorted(f[name].items())]
-        elif name in ("state", "ids", "budget_work"):
-            values[name] = np.asarray(f[name][()])
-        else:
-            values[name] = [float(v) for v in f[name][()]]
-    return LoopState(**values)
+    return LoopState(**{fld.name: _read_field(f, fld.name) for fld in dataclasses.fields(LoopState)})
 
 
 def load(path, scene) -> LoopState | None:
