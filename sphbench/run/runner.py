@@ -143,7 +143,6 @@ def _compile_step_kernels(solver, monitor, state, dt):
         monitor.check(trial, 1, 0.0, state, 0.0, solver.phase)
     except InstabilityError:
         pass   # reported by the loop's own check of the real step
-    solver.rhs_evaluations = 0
 
 
 def simulate(scene, *, case="", parameters=None, progress=None, checkpoint=None,
