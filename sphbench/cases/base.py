@@ -6,7 +6,6 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-from sphbench.core.eos import EquationOfState
 from sphbench.core.kernels import KERNELS
 from sphbench.core.scene import DIFFUSIONS
 from sphbench.evaluation.scoring import Metric
@@ -127,10 +126,6 @@ def snapshot_times(params) -> tuple:
     n = params["snapshots"]
     # the last one exactly at t_end: t_end * n / n can round above it
     return tuple(min(params["t_end"] * (k + 1) / n, params["t_end"]) for k in range(n))
-
-
-def water(c0: float, params) -> EquationOfState:
-    return EquationOfState(rho0=1000.0, c0=c0, gamma=7.0, linear=params["linear_eos"])
 
 
 class MetricDeclarationError(RuntimeError):

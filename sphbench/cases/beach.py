@@ -38,11 +38,11 @@ from sphbench.evaluation.impact import classify_impact, impact_onset, spurious_p
 from sphbench.run.probes import Probe, RunUp, WallForce, WallSensor, WaveGauge
 from sphbench.core.scene import Particles, Scene, Scheme
 from sphbench.evaluation.surface import surface_particles
-from sphbench.core.walls import PrescribedMotion, Wall
+from sphbench.core.walls import Wall
 from .base import (G, Case, CaseError, Column, MetricSpec, Parameter, particles_input, probe_input,
-                   scheme_parameters, water)
-from .twophase import (AIR, WATER, air_water_phases, describe_sound_speeds, lattice, rest_densities,
-                       two_phase_parameters)
+                   scheme_parameters)
+from .blocks import goring_piston_wall, lattice, water, water_at_rest
+from .twophase import AIR, WATER, air_water_phases, describe_sound_speeds, rest_densities, two_phase_parameters
 
 LENGTH = kimmoun.GEOMETRY["flume_length"]
 SLOPE = kimmoun.GEOMETRY["slope"]
@@ -173,10 +173,8 @@ class BeachCase(Case):
             raise CaseError(f"parameter 'depth' must exceed the slope's rise {RISE:g} m (water at the wall)")
 
     def walls(self, params):
-        piston = self.piston(params)
-        motion = PrescribedMotion((1.0, 0.0), piston.position, piston.speed, piston.accel, label="Goring piston")
         walls = [
-            Wall((0.0, TOP), (0.0, 0.0), motion=motion, name="piston"),
+            goring_piston_wall(self.piston(params), TOP),
             Wall((-1.0, 0.0), (TOE, 0.0), name="bottom"),
             Wall((TOE, 0.0), (LENGTH, RISE), name="slope"),
             Wall((LENGTH, RISE), (LENGTH, TOP), name="wall"),
@@ -194,11 +192,9 @@ class BeachCase(Case):
         keep = (y - bottom(x)) * cos >= 0.5 * dx - 1e-9
         x, y = x[keep], y[keep]
         if phases is None:
-            from references.hydrostatic import HydrostaticColumn
             wet = y < h
             x, y = x[wet], y[wet]
-            column = HydrostaticColumn(depth=h, rho0=1000.0, c0=self.sound_speed(params), gamma=7.0, g=G)
-            rho = column.density(y)
+            rho = water_at_rest(h, self.sound_speed(params), params).density(y)
             return Particles(x, y, np.zeros(x.size), np.zeros(x.size), rho, rho * dx * dx)
         phase = np.where(y < h, WATER, AIR)
         rho_air = params["air_density"]

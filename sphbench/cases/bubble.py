@@ -36,8 +36,9 @@ from sphbench.run.result import Series
 from sphbench.core.scene import Particles, Scene, Scheme
 from sphbench.core.walls import box_walls
 from .base import G, Case, CaseError, Column, MetricSpec, Parameter, particles_input, probe_input, snapshot_times
-from .twophase import (AIR, WATER, GAMMA_AIR, GAMMA_WATER, air_water_phases, describe_sound_speeds, lattice,
-                       rest_densities, shared_scheme_parameters, two_phase_parameters)
+from .blocks import lattice
+from .twophase import (AIR, WATER, GAMMA_AIR, GAMMA_WATER, air_water_phases, describe_sound_speeds, rest_densities,
+                       shared_scheme_parameters, two_phase_parameters)
 
 WIDTH, HEIGHT, CENTRE_HEIGHT = 6.0, 10.0, 2.0      # in R
 SHAPE_TIMES = (1.0, 2.0, 3.0, 4.0)   # t sqrt(g/R) of the shape plots (the thesis's six instants are not printed)

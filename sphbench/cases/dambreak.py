@@ -30,11 +30,12 @@ from scipy.optimize import minimize_scalar
 from sphbench.evaluation.falsify import NullPrediction, synthetic_result, time_series_nulls
 from sphbench.run.probes import FrontPosition, WallSensor, WaveGauge, WireGauge
 from sphbench.run.result import Series
-from sphbench.core.scene import Particles, Scene, Scheme
+from sphbench.core.scene import Scene, Scheme
 from sphbench.evaluation.scoring import align_by_threshold, series_errors
 from sphbench.core.walls import box_walls
 from .base import (G, Case, snapshot_times, CaseError, MetricSpec, Parameter, probe_input,
-                   scheme_parameters, water)
+                   scheme_parameters)
+from .blocks import water, water_at_rest, water_column
 
 RHO = 1000.0
 TANK_LENGTH = 3.22
@@ -290,11 +291,7 @@ class DamBreakCase(Case):
         H, L, dx = params["column_height"], params["column_width"], params["dx"]
         c0 = self.sound_speed(params)
         eos = water(c0, params)
-        from references.hydrostatic import HydrostaticColumn
-        column = HydrostaticColumn(depth=H, rho0=1000.0, c0=c0, gamma=7.0,
-                                   eos="linear" if params["linear_eos"] else "tait", g=G)
-        particles = Particles.lattice(np.arange(0.5 * dx, L, dx), np.arange(0.5 * dx, H, dx), dx,
-                                      lambda x, y: column.density(y))
+        particles = water_column(L, H, dx, water_at_rest(H, c0, params))
         tank_x, tank_y = params["tank_length"], params["tank_height"]
         walls = box_walls(0.0, tank_x, 0.0, tank_y)
         return Scene(name=self.name, particles=particles, eos=eos, dx=dx, t_end=params["t_end"],

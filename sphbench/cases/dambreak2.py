@@ -27,8 +27,9 @@ from sphbench.run.result import Series
 from sphbench.core.walls import box_walls
 from .base import G, CaseError, Column, InputSpec, MetricSpec, Parameter, snapshot_times
 from .dambreak import DAMBREAK, T_END, DamBreakCase, gauge_probes, tank_metadata, tank_parameters
-from .twophase import (AIR, WATER, air_water_phases, describe_sound_speeds, lattice, rest_densities,
-                       shared_scheme_parameters, two_phase_parameters)
+from .blocks import lattice
+from .twophase import (AIR, WATER, air_water_phases, describe_sound_speeds, rest_densities, shared_scheme_parameters,
+                       two_phase_parameters)
 
 INTERFACE_TIMES = (1.65, 4.8, 7.36)   # t sqrt(g/H) of the thesis's interface figures
 

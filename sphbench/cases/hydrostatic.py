@@ -28,15 +28,15 @@ import math
 
 import numpy as np
 
-from references.hydrostatic import HydrostaticColumn
 
 from sphbench.evaluation.falsify import NullPrediction, synthetic_result
 from sphbench.run.probes import WallForce, WaveGauge
 from sphbench.run.result import Series
-from sphbench.core.scene import Particles, Scene, Scheme
+from sphbench.core.scene import Scene, Scheme
 from sphbench.core.walls import box_walls
 from .base import (G, Case, Column, MetricSpec, Parameter, particles_input, probe_input, scheme_parameters,
-                   snapshot_times, water)
+                   snapshot_times)
+from .blocks import water, water_at_rest, water_column
 
 
 
@@ -115,9 +115,7 @@ class HydrostaticCase(Case):
     at_rest = True
 
     def reference_for(self, params):
-        c0 = self.sound_speed(params)
-        return HydrostaticColumn(depth=params["depth"], rho0=1000.0, c0=c0, gamma=7.0,
-                                 eos="linear" if params["linear_eos"] else "tait", g=G)
+        return water_at_rest(params["depth"], self.sound_speed(params), params)
 
     @staticmethod
     def sound_speed(params):
@@ -132,9 +130,7 @@ class HydrostaticCase(Case):
     def build(self, params):
         H, W, dx = params["depth"], params["width"], params["dx"]
         ref = self.reference_for(params)
-        xs = np.arange(0.5 * dx, W, dx)
-        ys = np.arange(0.5 * dx, H, dx)
-        particles = Particles.lattice(xs, ys, dx, lambda x, y: ref.density(y))
+        particles = water_column(W, H, dx, ref)
         walls = box_walls(0.0, W, 0.0, 2.0 * H)
         probes = [WallForce("left_wall_force", "left", 0.25 * dx), WaveGauge("surface", 0.5 * W, 0.0, 2.0 * H, 0.1 * dx)]
         return Scene(name=self.name, particles=particles, eos=water(self.sound_speed(params), params), dx=dx,

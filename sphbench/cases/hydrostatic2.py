@@ -60,8 +60,9 @@ from sphbench.core.scene import Particles, Scene, Scheme
 from sphbench.core.walls import box_walls
 from .base import G, Case, CaseError, Column, MetricSpec, Parameter, particles_input, probe_input, snapshot_times
 from .hydrostatic import pressure_bound, speed_bound
-from .twophase import (AIR, WATER, air_water_phases, check_whole_spacings, describe_sound_speeds, lattice,
-                       rest_densities, shared_scheme_parameters, two_phase_parameters)
+from .blocks import lattice
+from .twophase import (AIR, WATER, air_water_phases, check_whole_spacings, describe_sound_speeds, rest_densities,
+                       shared_scheme_parameters, two_phase_parameters)
 
 
 

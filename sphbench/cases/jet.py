@@ -26,7 +26,9 @@ import numpy as np
 from sphbench.run.probes import PointPressure, WallForce
 from sphbench.core.scene import Particles, Scene, Scheme
 from sphbench.core.walls import ConstantVelocity, Wall
-from .base import (Case, CaseError, Column, InputSpec, MetricSpec, Parameter, particles_input, probe_input, scheme_parameters, snapshot_times, water)
+from .base import (Case, CaseError, Column, InputSpec, MetricSpec, Parameter, particles_input, probe_input,
+                   scheme_parameters, snapshot_times)
+from .blocks import water
 
 # thesis Table 3.1 (domain in m, c0 in m/s, dx in m, dt in s; the 80-degree 5e-4 is a misprint for 5e-5)
 THESIS = {

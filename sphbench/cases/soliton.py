@@ -34,11 +34,12 @@ from functools import lru_cache
 import numpy as np
 
 from sphbench.run.probes import PointPressure, RunUp, WallForce, WaveGauge
-from sphbench.core.scene import Particles, Scene, Scheme
+from sphbench.core.scene import Scene, Scheme
 from sphbench.evaluation.scoring import refined_peak
-from sphbench.core.walls import PrescribedMotion, Wall
+from sphbench.core.walls import Wall
 from .base import (G, Case, CaseError, Column, InputSpec, MetricSpec, Parameter, probe_input,
-                   scheme_parameters, snapshot_times, water)
+                   scheme_parameters, snapshot_times)
+from .blocks import goring_piston_wall, water, water_at_rest, water_column
 
 RUNUP_SU_MIRIE_GAP = (0.928 - 0.92372236) / 0.92372236   # Su & Mirie vs the fully nonlinear run-up at a/h = 0.4
 BROKE_FREE = 0.70        # a/h up to which the wave must not break (the ``broke`` metric's bar)
@@ -340,15 +341,10 @@ class SolitonCase(Case):
         h, dx, L = params["depth"], params["dx"], params["flume_length"]
         c0 = self.sound_speed(params)
         piston = self.piston(params)
-        from references.hydrostatic import HydrostaticColumn
-        column = HydrostaticColumn(depth=h, rho0=1000.0, c0=c0, gamma=7.0,
-                                   eos="linear" if params["linear_eos"] else "tait", g=G)
-        particles = Particles.lattice(np.arange(0.5 * dx, L, dx), np.arange(0.5 * dx, h, dx), dx,
-                                      lambda x, y: column.density(y))
+        particles = water_column(L, h, dx, water_at_rest(h, c0, params))
         top = 20.0 * h
-        motion = PrescribedMotion((1.0, 0.0), piston.position, piston.speed, piston.accel, label="Goring piston")
         walls = [
-            Wall((0.0, top), (0.0, 0.0), motion=motion, name="piston"),
+            goring_piston_wall(piston, top),
             Wall((-1.0, 0.0), (L, 0.0), name="bottom"),
             Wall((L, 0.0), (L, top), name="end_wall"),
         ]

@@ -72,15 +72,6 @@ def describe_sound_speeds(phases) -> dict:
             "density_ratio": water.eos.rho0 / air.eos.rho0}
 
 
-def lattice(x0, x1, y0, y1, dx):
-    """Centres of the whole dx-cells that fit in [x0, x1] x [y0, y1], from (x0, y0) (a remainder under one
-    spacing is left empty at the far sides)."""
-    nx = int((x1 - x0) / dx + 1e-9)
-    ny = int((y1 - y0) / dx + 1e-9)
-    gx, gy = np.meshgrid(x0 + (np.arange(nx) + 0.5) * dx, y0 + (np.arange(ny) + 0.5) * dx, indexing="xy")
-    return gx.ravel(), gy.ravel()
-
-
 def check_whole_spacings(name, length, dx):
     """CaseError unless ``length`` holds a whole number of spacings (to 1e-6)."""
     from .base import CaseError
