@@ -27,10 +27,11 @@ def test_every_case_starts_at_hydrostatic_rest_in_its_own_eos(name, linear):
     column = column[np.argsort(p.y[column])]
     y, rho = p.y[column], p.rho[column]
     pressure = scene.eos.pressure(rho)
-    # hydrostatic balance dp/dy = -rho g between neighbours (the trapezoidal rule's error is below 1e-9
-    # relative here) and p = rho g (h - y) over the top half spacing; a Tait column read with the linear
-    # EOS, or the reverse, is off by about 3 (rho - rho0) / rho0, 1e-3 to 1e-2
+    # hydrostatic balance dp/dy = -rho g between neighbours and from the top particle to the free surface
+    # (rho0 there), by the trapezoidal rule (its error is below 1e-8 relative here); a Tait column read with
+    # the linear EOS, or the reverse, is off by about 3 (rho - rho0) / rho0, 1e-3 to 1e-2
     dp = -np.diff(pressure) / np.diff(y)
     weight = G * 0.5 * (rho[1:] + rho[:-1])
     assert np.max(np.abs(dp / weight - 1.0)) < 1e-6
-    assert pressure[-1] == pytest.approx(rho[-1] * G * (params[depth_name] - y[-1]), rel=1e-5)
+    surface = G * 0.5 * (rho[-1] + scene.eos.rho0) * (params[depth_name] - y[-1])
+    assert pressure[-1] == pytest.approx(surface, rel=1e-6)
