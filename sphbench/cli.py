@@ -635,13 +635,13 @@ def cmd_sweep(args):
 def cmd_stability(args):
     from sphbench.cases import get_case
     from sphbench.campaign.stability import largest_stable_cfl, save_limit
-    from sphbench.campaign.sweep import parse_scheme
+    from sphbench.core.scheme import Scheme
     case = get_case(args.case)
     base = _overrides(args)
     if not args.low < args.high:
         raise UsageError(f"--low must be below --high, got {args.low:g} >= {args.high:g}")
     for variant in args.schemes:
-        overrides = {**base, **(parse_scheme(variant) if variant else {})}
+        overrides = {**base, **(Scheme.variant_overrides(variant) if variant else {})}
         case.resolve(overrides)   # bad input fails before the first run
         print(f"{case.name} {overrides}:")
         limit = largest_stable_cfl(case, overrides, low=args.low, high=args.high, tolerance=args.tolerance,

@@ -9,7 +9,8 @@ from sphbench.cases import get_case
 from sphbench.core.eos import EquationOfState
 from sphbench.core.integrate import InstabilityError, StabilityMonitor, rk4_step
 from sphbench.run.runner import simulate
-from sphbench.core.scene import Particles, Scene, Scheme
+from sphbench.core.scene import Particles, Scene
+from sphbench.core.scheme import Scheme
 from sphbench.core.walls import WallSet, box_walls
 
 N = 7  # particles in the toy (5, n) states

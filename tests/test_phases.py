@@ -12,7 +12,8 @@ from sphbench.core.features import Features
 from sphbench.core.phases import (Phase, densities, eos_table, phase_density, phase_internal_energy,
                              phase_thermodynamic_pressure, sound_speed_for_background)
 from sphbench.run.probes import ProbeContext, InterphaseForce
-from sphbench.core.scene import Particles, Scene, SceneError, Scheme
+from sphbench.core.scene import Particles, Scene, SceneError
+from sphbench.core.scheme import Scheme
 from sphbench.core.solver import Solver
 from sphbench.core.walls import box_walls
 

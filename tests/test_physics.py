@@ -11,7 +11,8 @@ from sphbench.core.eos import EquationOfState
 from sphbench.core.features import Features
 from sphbench.core.physics import renormalised_density_gradient
 from sphbench.run.runner import simulate
-from sphbench.core.scene import Particles, Scene, Scheme
+from sphbench.core.scene import Particles, Scene
+from sphbench.core.scheme import Scheme
 from sphbench.core.solver import Solver
 from sphbench.core.walls import ConstantVelocity, Wall, box_walls
 
@@ -320,7 +321,9 @@ def test_features_bare_scene():
     assert f == Features(gravity=False, diffusion="none", hydrostatic_correction=False, viscosity=False,
                          walls=False, moving_walls=False, concave_corners=False, convex_corners=False)
     solver = Solver(make_scene(*_small_particles(), diffusion="none"))
-    assert solver.gravity is None and solver.viscosity is None and solver.delta_coef is None
+    c = solver.coefficients
+    assert solver.gravity is None and c.viscosity is None and c.delta is None and c.multiphase is None
+    assert c.plain_gradient is None and c.density_floor == 0.0
 
 
 def test_features_box_gravity_rusanov():
@@ -338,8 +341,8 @@ def test_features_delta_viscosity():
     assert f == Features(gravity=True, diffusion="delta", hydrostatic_correction=False, viscosity=True,
                          walls=False, moving_walls=False, concave_corners=False, convex_corners=False)
     solver = Solver(scene)
-    assert solver.viscosity == pytest.approx(0.05 * scene.eps * EOS.c0 * EOS.rho0)
-    assert solver.delta_coef == pytest.approx(0.1 * EOS.c0 * scene.eps)
+    assert solver.coefficients.viscosity == pytest.approx(0.05 * scene.eps * EOS.c0 * EOS.rho0)
+    assert solver.coefficients.delta == pytest.approx(0.1 * EOS.c0 * scene.eps)
 
 
 def test_features_step_convex_corner():

@@ -11,17 +11,12 @@ from sphbench.campaign.report import build_report
 from sphbench.campaign.stability import largest_stable_cfl, load_limits, save_limit
 from sphbench.campaign.store import ResultStore, config_key
 from sphbench.campaign import sweep
-from sphbench.campaign.sweep import parse_param, parse_scheme, plan, run_sweep
+from sphbench.campaign.sweep import parse_param, plan, run_sweep
 
 QUICK = ["t_end=0.05"]   # hydrostatic runs of a few dozen steps
 
 
-def test_scheme_variants_parse_to_overrides():
-    assert parse_scheme("delta+visc") == {"diffusion": "delta", "viscosity": 0.02}
-    assert parse_scheme("wendland+rusanov+visc=0.05+linear") == {
-        "kernel": "wendland", "diffusion": "rusanov", "viscosity": 0.05, "linear_eos": True}
-    with pytest.raises(CaseError, match="unknown token 'xsph'"):
-        parse_scheme("rusanov+xsph")
+def test_sweep_parameters_parse_to_values():
     assert parse_param("t_end=0.1, 0.2") == ("t_end", ["0.1", "0.2"])
     with pytest.raises(CaseError, match="KEY=V1,V2"):
         parse_param("t_end")

@@ -5,9 +5,8 @@ Every run is a job ``(case name, overrides)``; its result file's name is the has
 through the ``concurrent.futures`` interface: inline for one job at a time, a local process pool for
 ``jobs > 1``, or a Dask distributed cluster's executor when a scheduler address is given.
 
-Scheme variants are written as ``+``-joined tokens: a diffusion (``none``, ``rusanov``, ``delta``), a kernel
-(``gaussian``, ``wendland``), ``visc`` (artificial viscosity 0.02) or ``visc=ALPHA``, ``linear`` (linear EOS);
-e.g. ``rusanov``, ``delta+visc``, ``wendland+rusanov+visc=0.05``. What a variant does not name keeps the
+Scheme variants are written as ``+``-joined tokens (``sphbench.core.scheme``), e.g. ``rusanov``, ``delta+visc``,
+``wendland+rusanov+visc=0.05``. What a variant does not name keeps the
 case's default; what a ladder rung sets itself (the jet's paper ladder carries its own variants) wins over
 both a variant and ``--param``.
 """
@@ -22,42 +21,9 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from sphbench.cases.base import CaseError
-from sphbench.core.scene import INTERFACES
-from sphbench.core.kernels import KERNELS
-from sphbench.evaluation.scoring import metric_verdict
-from sphbench.core.scene import DIFFUSIONS
 from sphbench.campaign.store import ResultStore
-
-DEFAULT_VISCOSITY = 0.02
-
-
-def parse_scheme(text: str) -> dict:
-    """Overrides of one scheme variant (module docstring); CaseError naming the bad token."""
-    overrides = {}
-    for token in filter(None, (t.strip() for t in text.split("+"))):
-        if token in DIFFUSIONS:
-            overrides["diffusion"] = token
-        elif token in KERNELS:
-            overrides["kernel"] = token
-        elif token == "visc":
-            overrides["viscosity"] = DEFAULT_VISCOSITY
-        elif token.startswith("visc="):
-            try:
-                overrides["viscosity"] = float(token[5:])
-            except ValueError:
-                raise CaseError(f"scheme {text!r}: cannot read the viscosity in {token!r}") from None
-        elif token == "linear":
-            overrides["linear_eos"] = True
-        elif token in INTERFACES:
-            overrides["interface"] = token
-        else:
-            raise CaseError(f"scheme {text!r}: unknown token {token!r}; allowed: {', '.join(DIFFUSIONS)}, "
-                            f"{', '.join(KERNELS)}, visc, visc=ALPHA, linear, and for two-phase cases "
-                            f"{', '.join(INTERFACES)}")
-    if not overrides:
-        raise CaseError(f"scheme {text!r}: names no variant")
-    return overrides
-
+from sphbench.core.scheme import Scheme
+from sphbench.evaluation.scoring import metric_verdict
 
 def parse_param(text: str) -> tuple[str, list[str]]:
     """``key=v1,v2,...`` -> (key, [values as text])."""
@@ -65,18 +31,6 @@ def parse_param(text: str) -> tuple[str, list[str]]:
     if not sep or not key.strip() or not values.strip():
         raise CaseError(f"--param {text!r}: expected KEY=V1,V2,...")
     return key.strip(), [v.strip() for v in values.split(",") if v.strip()]
-
-
-def scheme_label(params: dict) -> str:
-    """A run's scheme variant in the sweep's notation (for tables and plot legends)."""
-    parts = [params.get("kernel", "gaussian"), params.get("diffusion", "rusanov")]
-    if params.get("viscosity"):
-        parts.append(f"visc={params['viscosity']:g}")
-    if params.get("linear_eos"):
-        parts.append("linear")
-    if params.get("interface", "none") != "none":
-        parts.append(params["interface"])
-    return "+".join(parts)
 
 
 @dataclass(frozen=True)
@@ -99,7 +53,7 @@ def plan(case, store: ResultStore, ladder="ci", schemes=(), params=(), fixed=Non
                             f"{ladder!r} ladder, got {rungs}")
         ladder_rungs = ladder_rungs[:rungs]
     fixed = dict(fixed or {})
-    variants = [parse_scheme(s) for s in schemes] or [{}]
+    variants = [Scheme.variant_overrides(s) for s in schemes] or [{}]
     axes = [parse_param(p) for p in params]
     for key, _ in axes:
         case.parameter(key)

@@ -7,7 +7,7 @@ import math
 from dataclasses import dataclass, field
 
 from sphbench.core.kernels import KERNELS
-from sphbench.core.scene import DIFFUSIONS
+from sphbench.core.scheme import DIFFUSIONS
 from sphbench.evaluation.scoring import Metric
 
 

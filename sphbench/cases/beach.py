@@ -36,7 +36,8 @@ from references import kimmoun
 
 from sphbench.evaluation.impact import classify_impact, impact_onset, spurious_peaks, window_statistic
 from sphbench.run.probes import Probe, RunUp, WallForce, WallSensor, WaveGauge
-from sphbench.core.scene import Particles, Scene, Scheme
+from sphbench.core.scene import Particles, Scene
+from sphbench.core.scheme import Scheme
 from sphbench.evaluation.surface import surface_particles
 from sphbench.core.walls import Wall
 from .base import (G, Case, CaseError, Column, MetricSpec, Parameter, particles_input, probe_input,

@@ -33,7 +33,8 @@ import numpy as np
 from sphbench.evaluation.falsify import NullPrediction, synthetic_result
 from sphbench.run.probes import Probe
 from sphbench.run.result import Series
-from sphbench.core.scene import Particles, Scene, Scheme
+from sphbench.core.scene import Particles, Scene
+from sphbench.core.scheme import Scheme
 from sphbench.core.walls import box_walls
 from .base import G, Case, CaseError, Column, MetricSpec, Parameter, particles_input, probe_input, snapshot_times
 from .blocks import lattice

@@ -30,7 +30,8 @@ from scipy.optimize import minimize_scalar
 from sphbench.evaluation.falsify import NullPrediction, synthetic_result, time_series_nulls
 from sphbench.run.probes import FrontPosition, WallSensor, WaveGauge, WireGauge
 from sphbench.run.result import Series
-from sphbench.core.scene import Scene, Scheme
+from sphbench.core.scene import Scene
+from sphbench.core.scheme import Scheme
 from sphbench.evaluation.scoring import align_by_threshold, series_errors
 from sphbench.core.walls import box_walls
 from .base import (G, Case, snapshot_times, CaseError, MetricSpec, Parameter, probe_input,

@@ -21,7 +21,8 @@ import math
 
 import numpy as np
 
-from sphbench.core.scene import Particles, Scene, Scheme
+from sphbench.core.scene import Particles, Scene
+from sphbench.core.scheme import Scheme
 from sphbench.evaluation.falsify import NullPrediction
 from sphbench.run.result import Series
 from sphbench.core.walls import box_walls

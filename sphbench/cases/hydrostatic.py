@@ -32,7 +32,8 @@ import numpy as np
 from sphbench.evaluation.falsify import NullPrediction, synthetic_result
 from sphbench.run.probes import WallForce, WaveGauge
 from sphbench.run.result import Series
-from sphbench.core.scene import Scene, Scheme
+from sphbench.core.scene import Scene
+from sphbench.core.scheme import Scheme
 from sphbench.core.walls import box_walls
 from .base import (G, Case, Column, MetricSpec, Parameter, particles_input, probe_input, scheme_parameters,
                    snapshot_times)

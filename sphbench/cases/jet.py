@@ -24,7 +24,8 @@ import math
 import numpy as np
 
 from sphbench.run.probes import PointPressure, WallForce
-from sphbench.core.scene import Particles, Scene, Scheme
+from sphbench.core.scene import Particles, Scene
+from sphbench.core.scheme import Scheme
 from sphbench.core.walls import ConstantVelocity, Wall
 from .base import (Case, CaseError, Column, InputSpec, MetricSpec, Parameter, particles_input, probe_input,
                    scheme_parameters, snapshot_times)

@@ -34,7 +34,8 @@ from functools import lru_cache
 import numpy as np
 
 from sphbench.run.probes import PointPressure, RunUp, WallForce, WaveGauge
-from sphbench.core.scene import Scene, Scheme
+from sphbench.core.scene import Scene
+from sphbench.core.scheme import Scheme
 from sphbench.evaluation.scoring import refined_peak
 from sphbench.core.walls import Wall
 from .base import (G, Case, CaseError, Column, InputSpec, MetricSpec, Parameter, probe_input,

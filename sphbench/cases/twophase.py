@@ -19,7 +19,7 @@ import numpy as np
 
 from sphbench.core.eos import EquationOfState
 from sphbench.core.phases import Phase, densities, eos_table, sound_speed_for_background
-from sphbench.core.scene import INTERFACES
+from sphbench.core.scheme import INTERFACES
 from .base import Parameter, scheme_parameters
 
 WATER, AIR = 0, 1

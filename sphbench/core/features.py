@@ -1,6 +1,7 @@
 """The feature set of a scene: which optional physics its right-hand side is compiled with.
 
-Derived from the scene alone, never set by hand, so that a scene pays for nothing it does not use.
+Derived from the scene alone (its scheme's terms, its walls, gravity and phases), never set by hand, so that a
+scene pays for nothing it does not use.
 """
 
 from __future__ import annotations
@@ -32,12 +33,12 @@ class Features:
     @classmethod
     def from_scene(cls, scene) -> "Features":
         wallset = WallSet(scene.walls)
-        diffusion = scene.scheme.diffusion
+        scheme = scene.scheme
         return cls(
             gravity=scene.has_gravity,
-            diffusion=diffusion,
-            hydrostatic_correction=diffusion == "rusanov" and scene.has_gravity,
-            viscosity=scene.scheme.viscosity > 0.0,
+            diffusion=scheme.diffusion,
+            hydrostatic_correction=scheme.diffusion == "rusanov" and scene.has_gravity,
+            viscosity=scheme.has_viscosity,
             walls=bool(scene.walls),
             moving_walls=wallset.moving,
             concave_corners=_has_concave_corner(wallset, scene.support),
@@ -45,9 +46,9 @@ class Features:
             energy_budget=scene.energy_budget,
             multiphase=scene.multiphase,
             cohesion=scene.multiphase and any(ph.cohesion > 0.0 for ph in scene.phases),
-            plain_gradient=scene.scheme.pressure_gradient == "plain",
-            density_reinit=scene.scheme.density_reinit_every > 0,
-            density_floor=scene.scheme.density_floor > 0.0,
+            plain_gradient=scheme.plain_gradient,
+            density_reinit=scheme.reinitialises_density,
+            density_floor=scheme.floors_density,
         )
 
     def as_dict(self) -> dict:

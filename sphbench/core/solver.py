@@ -146,32 +146,12 @@ class Solver:
         self.phases = scene.phase_list
         self.eos_table = eos_table(self.phases)
         self.phase = scene.particles.phase.copy() if f.multiphase else None
-        self.density_floor = float(scene.scheme.density_floor)
-        rho0, c0, _, _ = scene.eos.args
-        alpha = scene.scheme.viscosity
         self.gravity = tuple(float(g) for g in scene.gravity) if f.gravity else None
-        self.viscosity = alpha * self.eps * c0 * rho0 if f.viscosity else None
-        self.delta_coef = scene.scheme.delta * c0 * self.eps if f.diffusion == "delta" else None
-        self.multiphase_constants = self._multiphase_constants(scene) if f.multiphase else None
+        self.coefficients = scene.scheme.coefficients(self.eps, self.eos_table, f.multiphase)
         self.mass = scene.particles.mass.copy()
         self.rhs_evaluations = 0
         self.workspace_bytes = 0  # arrays allocated by the last evaluation (what a feature costs in memory)
         self.power = None         # (walls, viscosity, diffusion) power into the fluid's energy, when budgeted
-
-    def _multiphase_constants(self, scene):
-        """Per-phase cohesion a, per-pair-of-phases viscosity and per-phase delta-SPH coefficients.
-
-        Viscosity between phases k and l: alpha eps c_kl rho_kl with the mean sound speed and the harmonic
-        mean density, symmetric (momentum is conserved) and equal to alpha eps c0 rho0 within one phase; the
-        harmonic mean keeps a water neighbour from imposing the water's coefficient on an air particle.
-        """
-        t = self.eos_table
-        rho0, c0 = t[:, 0], t[:, 1]
-        c_pair = 0.5 * (c0[:, None] + c0[None, :])
-        rho_pair = 2.0 * rho0[:, None] * rho0[None, :] / (rho0[:, None] + rho0[None, :])
-        visc = scene.scheme.viscosity * self.eps * c_pair * rho_pair
-        delta = scene.scheme.delta * self.eps * c0
-        return t[:, 4].copy(), np.ascontiguousarray(visc), np.ascontiguousarray(delta)
 
     def reorder(self, perm):
         """Follow a permutation of the particles (the runner re-sorts them by cell)."""
@@ -194,7 +174,7 @@ class Solver:
         combined_phase = None if self.phase is None else np.concatenate((self.phase, self.phase[gsrc]))
         start, grid, order, rank, xs, ys, us, vs, rhos, ps, vols, phs = _assemble(
             x, y, u, v, rho, vol, gxs, gys, gus, gvs, grho, gvol, self.radius, self.eos_table, combined_phase,
-            self.density_floor)
+            self.coefficients.density_floor)
         phase = None if self.phase is None else phs
         tags = fluid_tags = None
         if f.convex_corners:
@@ -217,16 +197,16 @@ class Solver:
             gx, gy = renormalised_density_gradient(nb_.n_fluid, nb_.rank, nb_.x, nb_.y, nb_.rho, nb_.vol, *cells,
                                                    self.eps, self.kind, self.radius, nb_.visibility, nb_.phase)
             ggx, ggy = _map_ghost_gradients(gx, gy, nb_.ghost_source, nb_.ghost_map)
-            delta = DeltaSPH(self.delta_coef, np.concatenate((gx, ggx))[nb_.order],
+            delta = DeltaSPH(self.coefficients.delta, np.concatenate((gx, ggx))[nb_.order],
                              np.concatenate((gy, ggy))[nb_.order])
         budget = nb_.order if f.energy_budget else None
         multiphase = None
         if f.multiphase:
-            multiphase = Multiphase(nb_.phase, *self.multiphase_constants)
+            multiphase = Multiphase(nb_.phase, *self.coefficients.multiphase)
         drho, du, dv, p_wall, p_visc, p_diff = pair_rhs(
             nb_.n_fluid, nb_.rank, nb_.x, nb_.y, nb_.u, nb_.v, nb_.rho, nb_.p, nb_.vol, *cells, self.eps, self.kind,
-            self.radius, self.gravity, rusanov, delta, self.viscosity, nb_.visibility, budget, self.eos_table,
-            multiphase, True if f.plain_gradient else None)
+            self.radius, self.gravity, rusanov, delta, self.coefficients.viscosity, nb_.visibility, budget,
+            self.eos_table, multiphase, self.coefficients.plain_gradient)
         if budget is not None:
             self.power = np.array([p_wall.sum(), p_visc.sum(), p_diff.sum()])
         self.rhs_evaluations += 1

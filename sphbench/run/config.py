@@ -1,7 +1,7 @@
 """A run described in a TOML file (``sphbench run --config FILE.toml``)::
 
     case = "dambreak"
-    scheme = "delta+visc"            # optional: a sweep's scheme variant (sphbench.campaign.sweep.parse_scheme)
+    scheme = "delta+visc"            # optional: a sweep's scheme variant (sphbench.core.scheme)
     probes = ["gauge:x=2.5", "pressure:x=4,y=0.2,size=0.05"]   # optional: sphbench.run.user_probes
     out = "results/long_tank.h5"     # optional: the result file
 
@@ -64,8 +64,8 @@ def load_run_config(path) -> RunConfig:
     if "scheme" in data:
         if not isinstance(data["scheme"], str):
             raise ConfigError(f"--config {path}: 'scheme' must be a string such as \"delta+visc\"")
-        from sphbench.campaign.sweep import parse_scheme
-        params = {**parse_scheme(data["scheme"]), **params}
+        from sphbench.core.scheme import Scheme
+        params = {**Scheme.variant_overrides(data["scheme"]), **params}
     probes = data.get("probes", [])
     if not isinstance(probes, list) or not all(isinstance(p, str) for p in probes):
         raise ConfigError(f"--config {path}: 'probes' must be a list of strings such as [\"gauge:x=2.5\"]")
