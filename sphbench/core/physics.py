@@ -45,6 +45,13 @@ Visibility.__doc__ = ("Guilcher's convex-corner rule: the zone tag of every flui
                       "sorted particle (-1: seen by all); a tagged ghost is seen only from its own zone.")
 
 
+@nb.njit(cache=True, inline="always")
+def hidden(visibility, i, s):
+    """Guilcher's convex-corner rule (``Visibility``): is sorted particle s hidden from fluid particle i?"""
+    tag = visibility.tags[s]
+    return tag >= 0 and tag != visibility.fluid_tags[i]
+
+
 @nb.njit(cache=True, parallel=True)
 def pair_rhs(n_fluid, rank, xs, ys, us, vs, rhos, ps, vols, start, xmin, ymin, size, ncx, ncy, eps, kind,
              radius, gravity, rusanov, delta, viscosity, visibility, budget, table, multiphase, plain):
@@ -120,10 +127,8 @@ def pair_rhs(n_fluid, rank, xs, ys, us, vs, rhos, ps, vols, start, xmin, ymin, s
                 r2 = dx * dx + dy * dy
                 if r2 >= r2max or r2 == 0.0:
                     continue
-                if visibility is not None:
-                    tag = visibility.tags[s]
-                    if tag >= 0 and tag != visibility.fluid_tags[i]:
-                        continue
+                if visibility is not None and hidden(visibility, i, s):
+                    continue
                 kj = ki
                 if multiphase is not None:
                     kj = multiphase.phase[s]
@@ -223,10 +228,8 @@ def renormalised_density_gradient(n_fluid, rank, xs, ys, rhos, vols, start, xmin
                 r2 = dx * dx + dy * dy
                 if r2 >= r2max or r2 == 0.0:
                     continue
-                if visibility is not None:
-                    tag = visibility.tags[s]
-                    if tag >= 0 and tag != visibility.fluid_tags[i]:
-                        continue
+                if visibility is not None and hidden(visibility, i, s):
+                    continue
                 if phase is not None and phase[s] != phase[si]:
                     continue
                 fv = kernel_f(math.sqrt(r2), eps, kind) * vols[s]
@@ -274,10 +277,8 @@ def reinitialised_density(n_fluid, rank, xs, ys, rhos, ps, vols, start, xmin, ym
                 r2 = dx * dx + dy * dy
                 if r2 >= r2max:
                     continue
-                if visibility is not None:
-                    tag = visibility.tags[s]
-                    if tag >= 0 and tag != visibility.fluid_tags[i]:
-                        continue
+                if visibility is not None and hidden(visibility, i, s):
+                    continue
                 same = phase is None or phase[s] == ki
                 rho_t = rhos[s] if same else density(ps[s], rho0, c0, gamma, linear)
                 if not math.isfinite(rho_t):  # below the EOS's tension limit: leave the neighbour out
