@@ -15,6 +15,8 @@ import os
 import sys
 from pathlib import Path
 
+from sphbench.core.limits import RUN_CFL_LIMIT, STABILITY_CFL_LIMIT
+
 EXIT_BAD_INPUT = 2
 EXIT_UNSTABLE = 3
 EXIT_FAILED = 4
@@ -38,8 +40,15 @@ def _positive_float(name):
 
 def _cfl(text):
     value = _positive_float("--cfl")(text)
-    if value > 2.0:
-        raise argparse.ArgumentTypeError(f"--cfl must be in (0, 2], got {text!r}")
+    if value > RUN_CFL_LIMIT:
+        raise argparse.ArgumentTypeError(f"--cfl must be in (0, {RUN_CFL_LIMIT:g}], got {text!r}")
+    return value
+
+
+def _stability_high(text):
+    value = _positive_float("--high")(text)
+    if value > STABILITY_CFL_LIMIT:
+        raise argparse.ArgumentTypeError(f"--high must be in (0, {STABILITY_CFL_LIMIT:g}], got {text!r}")
     return value
 
 
@@ -157,7 +166,9 @@ def build_parser():
     t.set_defaults(cfl=None)
     t.add_argument("--schemes", nargs="+", default=[""], metavar="VARIANT")
     t.add_argument("--low", type=_positive_float("--low"), default=0.25)
-    t.add_argument("--high", type=_cfl, default=2.0)
+    t.add_argument("--high", type=_stability_high, default=STABILITY_CFL_LIMIT,
+                   help=f"the bracket's top (default and at most {STABILITY_CFL_LIMIT:g}, past RK4's 2 sqrt(2); "
+                        f"runs other than stability runs stop at CFL {RUN_CFL_LIMIT:g})")
     t.add_argument("--tolerance", type=_positive_float("--tolerance"), default=0.05)
     t.add_argument("--results", default="results/store")
     o = sub.add_parser("report", help="tables, convergence and work-precision plots of a results store")

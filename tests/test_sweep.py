@@ -12,6 +12,8 @@ from sphbench.campaign.stability import largest_stable_cfl, load_limits, save_li
 from sphbench.campaign.store import ResultStore, config_key
 from sphbench.campaign import sweep
 from sphbench.campaign.sweep import parse_param, plan, run_sweep
+from sphbench.core.errors import SceneError
+from sphbench.core.scheme import Scheme
 
 QUICK = ["t_end=0.05"]   # hydrostatic runs of a few dozen steps
 
@@ -99,6 +101,27 @@ def test_stability_bisection_brackets_the_limit_of_a_case_pushed_unstable():
     # a bracket that starts unstable says so instead of inventing a limit
     hopeless = largest_stable_cfl(case, {"dx": 0.1, "t_end": 0.3}, low=1.9, high=2.0, tolerance=0.05)
     assert hopeless.high == 1.9 and hopeless.low != hopeless.low   # NaN: nothing stable found
+
+
+def test_stability_runs_alone_go_past_cfl_2_up_to_2_9(monkeypatch):
+    """Runs and ``--cfl`` stop at CFL 2; a bisection probes up to 2.9, past RK4's 2 sqrt(2), and its probe
+    really runs at that CFL: the scene it simulates has dt = CFL eps / c0."""
+    case = get_case("hydrostatic")
+    with pytest.raises(CaseError, match="'cfl'"):
+        case.resolve({"cfl": 2.5})
+    with pytest.raises(SceneError, match=r"cfl must be in \(0, 2.9\]"):
+        Scheme(cfl=3.0)
+    with pytest.raises(ValueError, match="high <= 2.9"):
+        largest_stable_cfl(case, {"dx": 0.1}, low=1.0, high=3.0)
+    import types
+    from sphbench.run import runner
+    seen = []
+    def fake_simulate(scene, **_):
+        seen.append(scene.time_step() * scene.eos.c0 / scene.eps)
+        return types.SimpleNamespace(stable=True, steps=1)
+    monkeypatch.setattr(runner, "simulate", fake_simulate)
+    limit = largest_stable_cfl(case, {"dx": 0.1}, low=1.0, high=2.9)
+    assert seen == pytest.approx([1.0, 2.9]) and limit.low == 2.9   # stable at the top: a bound, not a limit
 
 
 def test_report_of_a_tiny_store(tmp_path):

@@ -24,6 +24,7 @@ from sphbench.run.result import atomic_target
 from sphbench.evaluation.scoring import metric_verdict, observed_order
 from sphbench.campaign.stability import load_limits
 from sphbench.campaign.store import ResultStore
+from sphbench.core.limits import RUN_CFL_LIMIT, STABILITY_CFL_LIMIT
 
 
 def _write_text(path: Path, text: str) -> Path:
@@ -242,10 +243,15 @@ def _stability_section(limits) -> list[str]:
     if not limits:
         return []
     lines = ["## Stability map", "", "Largest stable CFL (dt c0 / eps) found by bisection with the solver's "
-             "instability detection, within the bracket [0.25, 2] (2 is the largest CFL the cases accept).", "",
-             "| case | configuration | largest stable CFL | first unstable CFL | "
-             "runs | first failure |", "|---|---|---|---|---|---|"]
+             "instability detection, within each row's bracket (its lowest and highest probes). Stability runs "
+             f"may go up to CFL {STABILITY_CFL_LIMIT:g}, past classical RK4's limit on the imaginary axis "
+             f"(2 sqrt(2) = 2.83) and past the {RUN_CFL_LIMIT:g} that other runs accept; \">=\" marks a "
+             "configuration still stable at the top of its bracket.", "",
+             "| case | configuration | bracket | largest stable CFL | first unstable CFL | "
+             "runs | first failure |", "|---|---|---|---|---|---|---|"]
     for lim in limits:
+        cfls = [p["cfl"] for p in lim["probes"]]
+        bracket = f"[{_fmt(min(cfls), 3)}, {_fmt(max(cfls), 3)}]" if cfls else "-"
         unstable = sorted((p for p in lim["probes"] if not p["stable"]), key=lambda p: p["cfl"])
         failure = unstable[0]["message"] if unstable else ""   # at the smallest unstable CFL
         low, high = lim["low"], lim["high"]
@@ -255,7 +261,7 @@ def _stability_section(limits) -> list[str]:
             stable, unstable_at = f"< {_fmt(high, 3)}", _fmt(high, 3)
         else:
             stable, unstable_at = _fmt(low, 3), _fmt(high, 3)
-        lines.append(f"| {lim['case']} | {_label(lim['overrides'])} | {stable} | {unstable_at} | "
+        lines.append(f"| {lim['case']} | {_label(lim['overrides'])} | {bracket} | {stable} | {unstable_at} | "
                      f"{len(lim['probes'])} | {failure} |")
     return lines + [""]
 

@@ -3,7 +3,9 @@
 A run is stable when it reaches ``t_end`` without the stability monitor stopping it (NaN, density out of its
 band, Mach number above 0.5, a particle through a wall). The bracket [low, high] is first checked at both
 ends; each bisection halves it, so ``ceil(log2((high - low) / tolerance))`` more runs find the limit. A short
-``t_end`` keeps the probes cheap: instabilities of a too-large time step grow within tens of steps.
+``t_end`` keeps the probes cheap: instabilities of a too-large time step grow within tens of steps. The bracket
+reaches STABILITY_CFL_LIMIT = 2.9, past the cases' own CFL range (2) and past classical RK4's limit on the
+imaginary axis (2 sqrt(2) = 2.83), so a scheme stable up to RK4's limit shows a finite bound.
 """
 
 from __future__ import annotations
@@ -14,6 +16,7 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 from sphbench.campaign.store import config_key
+from sphbench.core.limits import RUN_CFL_LIMIT, STABILITY_CFL_LIMIT
 
 
 @dataclass
@@ -43,16 +46,20 @@ class StabilityLimit:
 
 
 def _run(case, overrides, cfl):
+    """One probe. A CFL above the cases' RUN_CFL_LIMIT (up to the scheme's STABILITY_CFL_LIMIT) passes the
+    case's parameter check at that limit and is then set: stability runs alone may go beyond it."""
     from sphbench.run.runner import simulate
-    params = case.resolve({**overrides, "cfl": cfl, "dt": 0.0})
+    params = case.resolve({**overrides, "cfl": min(cfl, RUN_CFL_LIMIT), "dt": 0.0})
+    params["cfl"] = cfl
     result = simulate(case.build(params), case=case.name, parameters=params, progress=False)
     return StabilityProbe(cfl, bool(result.stable), int(result.steps),
                           "" if result.stable else result.diagnosis["message"])
 
 
-def largest_stable_cfl(case, overrides=None, *, low=0.25, high=2.0, tolerance=0.05, log=None) -> StabilityLimit:
-    if not 0.0 < low < high:
-        raise ValueError(f"low, high: must satisfy 0 < low < high, got {low!r}, {high!r}")
+def largest_stable_cfl(case, overrides=None, *, low=0.25, high=STABILITY_CFL_LIMIT, tolerance=0.05,
+                       log=None) -> StabilityLimit:
+    if not 0.0 < low < high <= STABILITY_CFL_LIMIT:
+        raise ValueError(f"low, high: must satisfy 0 < low < high <= {STABILITY_CFL_LIMIT:g}, got {low!r}, {high!r}")
     if not tolerance > 0.0:
         raise ValueError(f"tolerance: must be positive, got {tolerance!r}")
     overrides = dict(overrides or {})

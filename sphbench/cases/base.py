@@ -7,6 +7,7 @@ import math
 from dataclasses import dataclass, field
 
 from sphbench.core.kernels import KERNELS
+from sphbench.core.limits import RUN_CFL_LIMIT
 from sphbench.core.scheme import DIFFUSIONS
 from sphbench.evaluation.scoring import Metric
 
@@ -105,7 +106,7 @@ def scheme_parameters(dx: float, cfl: float, t_end: float, diffusion="rusanov", 
     """Parameters every case shares: resolution, time step, duration and scheme."""
     return (
         Parameter("dx", dx, "m", "initial particle spacing", low=0.0),
-        Parameter("cfl", cfl, "", "CFL number dt c0 / eps (thesis eq. 3.1)", low=0.0, high=2.0),
+        Parameter("cfl", cfl, "", "CFL number dt c0 / eps (thesis eq. 3.1)", low=0.0, high=RUN_CFL_LIMIT),
         Parameter("dt", 0.0, "s", "given time step; 0 = from the CFL number", low=0.0, low_inclusive=True),
         Parameter("t_end", t_end, "s", "simulated duration", low=0.0),
         Parameter("kernel", "gaussian", "", "smoothing kernel", choices=tuple(KERNELS)),

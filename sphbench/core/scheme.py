@@ -21,6 +21,7 @@ import numpy as np
 
 from sphbench.core.errors import SceneError, require, require_finite_positive
 from sphbench.core.kernels import KERNELS, Kernel
+from sphbench.core.limits import RUN_CFL_LIMIT, STABILITY_CFL_LIMIT
 
 DIFFUSIONS = ("none", "rusanov", "delta")
 PRESSURE_GRADIENTS = ("symmetric", "plain")
@@ -70,7 +71,9 @@ class Scheme:
         require(math.isfinite(self.delta) and 0.0 <= self.delta <= 1.0, f"delta must be in [0, 1], got {self.delta!r}")
         require(math.isfinite(self.viscosity) and 0.0 <= self.viscosity <= 10.0,
                 f"viscosity (alpha) must be in [0, 10], got {self.viscosity!r}")
-        require(math.isfinite(self.cfl) and 0.0 < self.cfl <= 2.0, f"cfl must be in (0, 2], got {self.cfl!r}")
+        require(math.isfinite(self.cfl) and 0.0 < self.cfl <= STABILITY_CFL_LIMIT,
+                f"cfl must be in (0, {STABILITY_CFL_LIMIT:g}] (above {RUN_CFL_LIMIT:g}: stability runs only), "
+                f"got {self.cfl!r}")
         if self.dt is not None:
             require_finite_positive("dt", self.dt)
         lo, hi = self.density_band
