@@ -141,7 +141,8 @@ def build_parser():
     p.add_argument("--fps", type=_positive_float("--fps"), default=10.0, help="animation frames per second")
     w = sub.add_parser("sweep", help="runs of ladder x scheme variants x parameters into a results store")
     w.add_argument("case")
-    w.add_argument("--ladder", default="ci", help="ci, default or paper (default: ci)")
+    w.add_argument("--ladder", default="ci", help="ci, default or paper (default: ci); none: no ladder, "
+                                                  "--param dx=... gives the resolutions")
     w.add_argument("--schemes", nargs="+", default=[], metavar="VARIANT",
                    help="scheme variants, e.g. rusanov delta+visc wendland+rusanov (see sphbench.campaign.sweep)")
     w.add_argument("--param", dest="params", action="append", default=[], metavar="KEY=V1,V2",

@@ -89,6 +89,16 @@ def test_dask_local_cluster_runs_the_jobs(tmp_path):
     assert sorted(s["parameters"]["dx"] for s in stored) == [0.05, 0.1]
 
 
+def test_without_a_ladder_the_parameters_choose_the_resolutions(tmp_path):
+    case = get_case("beach")
+    store = ResultStore(tmp_path)
+    jobs = plan(case, store, "none", params=["dx=0.05,0.025"], fixed={"model": "two_phase"})
+    assert [j.parameters["dx"] for j in jobs] == [0.05, 0.025]
+    assert all(j.parameters["model"] == "two_phase" for j in jobs)
+    # with a ladder, the rung's own dx wins over --param (the ladder is the resolution axis)
+    assert {j.parameters["dx"] for j in plan(case, store, "ci", params=["dx=0.025"])} == {0.05}
+
+
 def test_stability_bisection_brackets_the_limit_of_a_case_pushed_unstable():
     """The tank at rest blows up above CFL ~1.5 (the thesis's jets: above about 1.5): the bisection must end
     with a stable low end, an unstable high end, at most tolerance apart, every probe consistent with it."""

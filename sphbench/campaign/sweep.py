@@ -33,6 +33,9 @@ def parse_param(text: str) -> tuple[str, list[str]]:
     return key.strip(), [v.strip() for v in values.split(",") if v.strip()]
 
 
+NO_LADDER = "none"
+
+
 @dataclass(frozen=True)
 class Job:
     case: str
@@ -45,8 +48,10 @@ def plan(case, store: ResultStore, ladder="ci", schemes=(), params=(), fixed=Non
     """Every job of the sweep (validated before anything runs), rungs x schemes x parameter values.
 
     ``fixed`` holds parameters every run shares (``--set``); ``rungs`` keeps the ladder's first rungs only.
+    ``ladder="none"``: no ladder, one rung that sets nothing, so that ``params`` (``--param dx=...``) choose
+    the resolutions (a case whose ladder skips the resolution this machine can afford).
     """
-    ladder_rungs = case.ladder(ladder)
+    ladder_rungs = [{}] if ladder == NO_LADDER else case.ladder(ladder)
     if rungs is not None:
         if not 1 <= rungs <= len(ladder_rungs):
             raise CaseError(f"--rungs must be an integer in [1, {len(ladder_rungs)}] for {case.name}'s "
