@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Regenerate the published report (docs/results) from a results store: the stability map of the stiff cases,
 # the default ladders of the cases that a 2-core workstation runs in about an hour, the ci ladders of the
-# two-phase cases, then the report. Runs already in the store are skipped, so this script resumes where it
+# two-phase cases, the beach at the resolutions it affords, then the report. Runs already in the store are skipped, so this script resumes where it
 # was stopped; each part's wall time goes into the index.
 #   benchmarks/publish_report.sh [STORE]        (default results/store)
 # SPHBENCH_JOBS: worker processes per sweep (default 1); SPHBENCH_REPORT_NOTE: a paragraph for the index.
@@ -21,13 +21,20 @@ part() {   # part LABEL COMMAND...: run one piece, record its wall time
     costs="${costs}${costs:+; }${label} $((took / 60)) min $((took % 60)) s"
 }
 
-# stability map: largest stable CFL, short runs (a too-large step blows up within tens of steps)
-part "stability jet 80 deg" sphbench stability jet --set alpha=80 --set c0=800 --dx 0.1 --t-end 0.05 \
-    --results "$store" --schemes rusanov rusanov+visc delta delta+visc
+# stability map: largest stable CFL up to 2.9 (past RK4's 2 sqrt(2)), short runs (a too-large step blows up
+# within tens of steps) except the beach, whose stiffest moment is its impact at the end of the run
+visc_variants="rusanov rusanov+visc delta delta+visc"
+part "stability jet 80 deg" sphbench stability jet --set alpha=80 --set c0=900 --dx 0.1 --t-end 0.05 \
+    --results "$store" --schemes $visc_variants
 part "stability soliton a/h 0.75" sphbench stability soliton --set amplitude_ratio=0.75 --dx 0.0125 \
-    --t-end 0.5 --results "$store" --schemes rusanov delta
+    --t-end 0.5 --results "$store" --schemes $visc_variants
 part "stability hydrostatic" sphbench stability hydrostatic --dx 0.05 --t-end 0.3 --results "$store" \
-    --schemes rusanov delta
+    --schemes $visc_variants
+part "stability hydrostatic2 at density ratio 1000" sphbench stability hydrostatic2 --dx 0.1 --t-end 0.3 \
+    --set air_density=1.0 --results "$store" --schemes rusanov cohesion chen
+part "stability dambreak2 at density ratio 1000" sphbench stability dambreak2 --dx 0.06 --t-end 0.3 \
+    --results "$store" --schemes rusanov cohesion chen
+part "stability beach impact" sphbench stability beach --dx 0.05 --results "$store" --schemes rusanov delta
 
 # default ladders (the soliton's default ladder, 20 000 to 80 000 particles over 7 s, takes days: ci here;
 # the jet's finest default rung, 125 000 particles, about two hours: left out)
@@ -39,6 +46,16 @@ part "jet default (2 of 3 rungs)" sphbench sweep jet --ladder default --rungs 2 
 # the two-phase cases' ci ladders
 part "hydrostatic2 ci" sphbench sweep hydrostatic2 --ladder ci --jobs "$jobs" --results "$store"
 part "bubble ci" sphbench sweep bubble --ladder ci --jobs "$jobs" --results "$store"
+# dambreak2: its ci rung and the first default rung (dx 0.03 m; the second, 0.02 m, takes hours here)
+part "dambreak2 ci" sphbench sweep dambreak2 --ladder ci --jobs "$jobs" --results "$store"
+part "dambreak2 default (1 of 2 rungs)" sphbench sweep dambreak2 --ladder default --rungs 1 --jobs "$jobs" \
+    --results "$store"
+# the beach: its ladders start at dx 0.01 m (about fifteen hours here); single phase at dx 0.05 and 0.025 m
+# (10 000 particles), two phase at dx 0.1 m with the thesis's two-phase depth
+part "beach single phase" sphbench sweep beach --ladder none --param dx=0.05,0.025 --jobs "$jobs" \
+    --results "$store"
+part "beach two phase" sphbench sweep beach --ladder none --param dx=0.1 --set model=two_phase \
+    --set depth=0.7185 --jobs "$jobs" --results "$store"
 
 note="${SPHBENCH_REPORT_NOTE:-}${SPHBENCH_REPORT_NOTE:+ }Wall time of each part of benchmarks/publish_report.sh \
 (runs already in the store are not rerun): ${costs}."

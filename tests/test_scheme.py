@@ -47,7 +47,8 @@ def test_coefficients_are_the_thesis_ones_and_symmetric_between_phases():
     rho_w, c_w = table[0, 0], table[0, 1]
     assert one.viscosity == pytest.approx(0.05 * eps * c_w * rho_w) and one.delta == pytest.approx(0.1 * c_w * eps)
     assert one.multiphase is None and one.plain_gradient is None
-    cohesion, visc, delta = scheme.coefficients(eps, table, multiphase=True).multiphase
+    phases = scheme.coefficients(eps, table, multiphase=True).multiphase
+    cohesion, visc, delta = phases.cohesion, phases.viscosity, phases.delta
     assert np.array_equal(visc, visc.T)                      # momentum conserved across the interface
     assert np.allclose(np.diag(visc), 0.05 * eps * table[:, 1] * table[:, 0])   # alpha eps c0 rho0 in a phase
     # between phases: the mean sound speed and the harmonic mean density, below the water's own coefficient

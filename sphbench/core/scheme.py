@@ -31,12 +31,22 @@ VARIANT_VISCOSITY = 0.02                     # the alpha of a variant's bare ``v
 
 
 @dataclass(frozen=True)
+class PhaseCoefficients:
+    """What several phases add: per phase the cohesion a and delta c0 eps, per pair of phases the
+    viscosity alpha eps c_kl rho_kl."""
+
+    cohesion: np.ndarray     # (phases,)
+    viscosity: np.ndarray    # (phases, phases), symmetric
+    delta: np.ndarray        # (phases,)
+
+
+@dataclass(frozen=True)
 class Coefficients:
     """The dimensional coefficients the compiled kernels receive; None where the scheme has no such term."""
 
     viscosity: float | None        # alpha eps c0 rho0 (one phase)
     delta: float | None            # delta c0 eps (one phase)
-    multiphase: tuple | None       # per phase cohesion a, per pair of phases viscosity, per phase delta c0 eps
+    multiphase: PhaseCoefficients | None   # several phases only
     plain_gradient: bool | None    # True: Chen et al.'s -1/rho_i sum_j P_j grad W V_j
     density_floor: float           # EOS evaluated at max(rho, floor rho0); 0 = no floor
 
@@ -186,7 +196,7 @@ class Scheme:
             rho_pair = 2.0 * rho0s[:, None] * rho0s[None, :] / (rho0s[:, None] + rho0s[None, :])
             visc = self.viscosity * eps * c_pair * rho_pair
             delta = self.delta * eps * c0s
-            per_phase = (table[:, 4].copy(), np.ascontiguousarray(visc), np.ascontiguousarray(delta))
+            per_phase = PhaseCoefficients(table[:, 4].copy(), np.ascontiguousarray(visc), np.ascontiguousarray(delta))
         return Coefficients(
             viscosity=self.viscosity * eps * c0 * rho0 if self.has_viscosity else None,
             delta=self.delta * c0 * eps if self.diffusion == "delta" else None,

@@ -202,7 +202,8 @@ class Solver:
         budget = nb_.order if f.energy_budget else None
         multiphase = None
         if f.multiphase:
-            multiphase = Multiphase(nb_.phase, *self.coefficients.multiphase)
+            phases = self.coefficients.multiphase
+            multiphase = Multiphase(nb_.phase, phases.cohesion, phases.viscosity, phases.delta)
         drho, du, dv, p_wall, p_visc, p_diff = pair_rhs(
             nb_.n_fluid, nb_.rank, nb_.x, nb_.y, nb_.u, nb_.v, nb_.rho, nb_.p, nb_.vol, *cells, self.eps, self.kind,
             self.radius, self.gravity, rusanov, delta, self.coefficients.viscosity, nb_.visibility, budget,
