@@ -5,7 +5,16 @@ import math
 import numpy as np
 import pytest
 
-from sphbench.core.neighbours import CellList, brute_force_pairs, build_cell_list, grid_bounds, spatial_order
+from sphbench.core.neighbours import CellList, build_cell_list, grid_bounds, spatial_order
+
+
+def brute_force_pairs(x, y, radius):
+    """The reference: every pair closer than ``radius``, O(n^2)."""
+    x = np.asarray(x, dtype=np.float64)
+    y = np.asarray(y, dtype=np.float64)
+    d2 = (x[:, None] - x[None, :]) ** 2 + (y[:, None] - y[None, :]) ** 2
+    i, j = np.nonzero(np.triu(d2 < radius * radius, k=1))
+    return np.column_stack([i, j])
 
 
 def uniform(seed, n=300, size=1.0):

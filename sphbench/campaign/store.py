@@ -43,9 +43,6 @@ class ResultStore:
     def path(self, case: str, parameters: dict) -> Path:
         return self.root / case / f"{config_key(case, parameters)}.h5"
 
-    def has(self, case: str, parameters: dict) -> bool:
-        return self.path(case, parameters).is_file()
-
     def cases(self) -> list[str]:
         if not self.root.is_dir():
             return []

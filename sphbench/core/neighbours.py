@@ -136,15 +136,6 @@ def _pairs(x, y, start, order, xmin, ymin, size, ncx, ncy, radius):
     return out
 
 
-def brute_force_pairs(x, y, radius):
-    """Reference for the tests: every pair closer than ``radius``, O(n^2)."""
-    x = np.asarray(x, dtype=np.float64)
-    y = np.asarray(y, dtype=np.float64)
-    d2 = (x[:, None] - x[None, :]) ** 2 + (y[:, None] - y[None, :]) ** 2
-    i, j = np.nonzero(np.triu(d2 < radius * radius, k=1))
-    return np.column_stack([i, j])
-
-
 def spatial_order(x, y, cell_size):
     """Permutation that sorts particles by cell (row-major), used to keep the fluid arrays cache-friendly."""
     return CellList(x, y, cell_size).order

@@ -1,10 +1,10 @@
 """The numerical scheme: which terms the right-hand side has, their coefficients, and what the kernels receive.
 
 This module is the one place where a scheme is chosen. ``Scheme.from_parameters`` builds it from a case's
-resolved parameters. ``Scheme.variant_overrides`` reads a sweep's variant string (``delta+visc``) into those
-parameters, and ``Scheme.variant_label`` writes them back. ``Scheme.coefficients`` turns the dimensionless
-choices into the dimensional coefficients handed to the compiled kernels. Adding a term means adding a
-field here (with its check), its coefficient in ``coefficients``, and its branch in ``physics``.
+resolved parameters, and ``Scheme.variant_overrides`` reads a sweep's variant string (``delta+visc``) into
+those parameters. ``Scheme.coefficients`` turns the dimensionless choices into the dimensional coefficients
+handed to the compiled kernels. Adding a term means adding a field here (with its check), its coefficient in
+``coefficients``, its feature flag in ``features`` and its branch in ``physics``.
 
 Variant strings are ``+``-joined tokens: a diffusion (``none``, ``rusanov``, ``delta``), a kernel
 (``gaussian``, ``wendland``), ``visc`` (artificial viscosity VARIANT_VISCOSITY) or ``visc=ALPHA``, ``linear``
@@ -145,18 +145,6 @@ class Scheme:
         if not overrides:
             raise SceneError(f"scheme {text!r}: names no variant")
         return overrides
-
-    @staticmethod
-    def variant_label(params: dict) -> str:
-        """A run's scheme in the variant notation (for tables and plot legends)."""
-        parts = [params.get("kernel", "gaussian"), params.get("diffusion", "rusanov")]
-        if params.get("viscosity"):
-            parts.append(f"visc={params['viscosity']:g}")
-        if params.get("linear_eos"):
-            parts.append("linear")
-        if params.get("interface", "none") != "none":
-            parts.append(params["interface"])
-        return "+".join(parts)
 
     # ------------------------------------------------------------------------------ its terms
 
