@@ -22,6 +22,7 @@ from sphbench.cases import get_case
 from sphbench.evaluation.ladder import judge_order, ladder_series, metric_statistics
 from sphbench.run.result import atomic_target
 from sphbench.evaluation.scoring import metric_verdict, observed_order
+from sphbench.campaign.drift import drift_section
 from sphbench.campaign.stability import load_limits
 from sphbench.campaign.store import ResultStore
 from sphbench.core.limits import RUN_CFL_LIMIT, STABILITY_CFL_LIMIT
@@ -173,6 +174,7 @@ def _case_page(case, store: ResultStore, out: Path, external=()) -> tuple[str, d
                 lines += [f"![{name}: {what}]({case.name}/{fig.name})", ""]
                 plots.append(fig)
     lines += _case_plots(case, groups, figures)
+    lines += drift_section(case, stable, figures)
     verdicts = [metric_verdict(m) for s in stable for m in s["metrics"]]
     counts = {v: verdicts.count(v) for v in ("pass", "fail", "reported")}
     return "\n".join(lines) + "\n", {"runs": len(summaries), "unstable": len(unstable), "plots": len(plots),

@@ -255,8 +255,10 @@ def particles_input(kind, arrays, metrics, sampling="", doc="", optional_arrays=
 class Case:
     """Base class of the benchmark cases."""
 
-    # a tank at rest: the report plots its spurious speed against time (long-time stability)
+    # a tank at rest: the report plots its spurious speed against time (long-time stability), and the long
+    # runs' drift against t sqrt(g / H), H the parameter ``rest_depth`` names
     at_rest = False
+    rest_depth = "depth"
 
     name: str = ""
     summary: str = ""

@@ -132,6 +132,7 @@ def _hydrostatic2_case():
 
 class Hydrostatic2Case(Case):
     at_rest = True
+    rest_depth = "water_depth"
 
     def phases(self, params):
         return air_water_phases(params["c_water"], params)

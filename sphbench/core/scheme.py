@@ -146,6 +146,20 @@ class Scheme:
             raise SceneError(f"scheme {text!r}: names no variant")
         return overrides
 
+    @staticmethod
+    def variant_label(params: dict) -> str:
+        """A run's scheme in the variant notation, from its resolved parameters (report legends)."""
+        parts = [params.get("diffusion", "rusanov")]
+        if params.get("kernel", "gaussian") != "gaussian":
+            parts.insert(0, params["kernel"])
+        if params.get("viscosity"):
+            parts.append("visc" if params["viscosity"] == VARIANT_VISCOSITY else f"visc={params['viscosity']:g}")
+        if params.get("linear_eos"):
+            parts.append("linear")
+        if params.get("interface", "none") != "none":
+            parts.append(params["interface"])
+        return "+".join(parts)
+
     # ------------------------------------------------------------------------------ its terms
 
     @property
