@@ -56,6 +56,12 @@ part "beach single phase" sphbench sweep beach --ladder none --param dx=0.05,0.0
     --results "$store"
 part "beach two phase" sphbench sweep beach --ladder none --param dx=0.1 --set model=two_phase \
     --set depth=0.7185 --jobs "$jobs" --results "$store"
+# long-time drift: the tanks at rest to t sqrt(g/H) = 200 (H = 1 m: 63.86 s), 20 snapshots each; the
+# two-phase tank at dx 0.1 m with the thesis's model only (its air's sound speed makes 14 min a run here)
+part "hydrostatic drift" sphbench sweep hydrostatic --ladder none --param dx=0.05 --set t_end=63.86 \
+    --set snapshots=20 --schemes $visc_variants --jobs "$jobs" --results "$store"
+part "hydrostatic2 drift" sphbench sweep hydrostatic2 --ladder none --param dx=0.1 --set t_end=63.86 \
+    --set snapshots=20 --jobs "$jobs" --results "$store"
 
 note="${SPHBENCH_REPORT_NOTE:-}${SPHBENCH_REPORT_NOTE:+ }Wall time of each part of benchmarks/publish_report.sh \
 (runs already in the store are not rerun): ${costs}."
