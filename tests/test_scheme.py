@@ -22,6 +22,14 @@ def test_variant_strings_become_case_parameters():
             Scheme.variant_overrides(bad)
 
 
+def test_a_variant_label_reads_back_as_the_same_parameters():
+    params = {"kernel": "wendland", "diffusion": "delta", "viscosity": 0.05, "linear_eos": True}
+    assert Scheme.variant_label(params) == "wendland+delta+visc=0.05+linear"
+    assert Scheme.variant_overrides(Scheme.variant_label(params)) == params
+    assert Scheme.variant_label({"diffusion": "rusanov", "viscosity": 0.02}) == "rusanov+visc"
+    assert Scheme.variant_label({"diffusion": "rusanov", "interface": "chen"}) == "chen"   # no diffusion
+
+
 def test_case_parameters_become_the_scheme_chen_included():
     case = get_case("dambreak2")
     plain = Scheme.from_parameters(case.resolve({"viscosity": 0.01}))

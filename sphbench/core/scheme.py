@@ -148,8 +148,10 @@ class Scheme:
 
     @staticmethod
     def variant_label(params: dict) -> str:
-        """A run's scheme in the variant notation, from its resolved parameters (report legends)."""
-        parts = [params.get("diffusion", "rusanov")]
+        """A run's scheme in the variant notation, from its resolved parameters (report legends). Chen et al.'s
+        interface treatment has no density diffusion, so its label names none."""
+        chen = params.get("interface", "none") == "chen"
+        parts = [] if chen else [params.get("diffusion", "rusanov")]
         if params.get("kernel", "gaussian") != "gaussian":
             parts.insert(0, params["kernel"])
         if params.get("viscosity"):
