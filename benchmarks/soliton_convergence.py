@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from sphbench.cases import get_case
-from sphbench.campaign.plotting import _save
+from sphbench.campaign.plotting import save_figure
 from sphbench.evaluation.scoring import OscillatoryConvergenceError, observed_order, richardson
 from _store import run_or_load
 
@@ -76,7 +76,7 @@ def main(argv=None):
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7)
     fig.tight_layout()
-    print(_save(fig, out / "soliton_convergence.png"))
+    print(save_figure(fig, out / "soliton_convergence.png"))
     return 0
 
 

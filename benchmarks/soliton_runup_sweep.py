@@ -22,7 +22,7 @@ import numpy as np
 
 from references.soliton import runup
 from sphbench.cases import get_case
-from sphbench.campaign.plotting import _save
+from sphbench.campaign.plotting import save_figure
 from _store import run_or_load
 
 
@@ -62,7 +62,7 @@ def main(argv=None):
     ax.set_ylabel("maximum run-up / h")
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
-    print(_save(fig, out / "runup_sweep.png"))
+    print(save_figure(fig, out / "runup_sweep.png"))
 
 
 if __name__ == "__main__":
