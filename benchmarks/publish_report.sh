@@ -63,6 +63,33 @@ part "hydrostatic drift" sphbench sweep hydrostatic --ladder none --param dx=0.0
 part "hydrostatic2 drift" sphbench sweep hydrostatic2 --ladder none --param dx=0.1 --set t_end=63.86 \
     --set snapshots=20 --jobs "$jobs" --results "$store"
 
+# the soliton's run-up against a/h (ci flume) and its breaking threshold (5 m flume), both at dx 0.0125 m:
+# docs/results/soliton_studies.md, linked from the index
+soliton_studies() {
+    local runup="$store/soliton_runup_sweep" breaking="$store/soliton_breaking_sweep"
+    mkdir -p "$runup" "$breaking" docs/results/soliton_studies
+    python benchmarks/soliton_runup_sweep.py --out "$runup" > "$runup/table.txt"
+    python benchmarks/soliton_breaking_sweep.py --out "$breaking" > "$breaking/table.txt"
+    cp "$runup/runup_sweep.png" docs/results/soliton_studies/
+    {
+        echo "# soliton: run-up against a/h, and the breaking threshold"
+        echo
+        echo "Made by benchmarks/publish_report.sh (benchmarks/soliton_runup_sweep.py and"
+        echo "benchmarks/soliton_breaking_sweep.py, their defaults: dx = 0.0125 m, 8 particles per depth)."
+        echo
+        echo "## Maximum run-up on the wall against a/h (2.5 m flume)"
+        echo
+        echo "![run-up against a/h](soliton_studies/runup_sweep.png)"
+        echo
+        sed 's/^/    /' "$runup/table.txt"
+        echo
+        echo "## Breaking threshold, bisection on a/h (5 m flume; the thesis: 0.70 < a/h <= 0.75 at dx = 2.5 mm)"
+        echo
+        sed 's/^/    /' "$breaking/table.txt"
+    } > docs/results/soliton_studies.md
+}
+part "soliton studies" soliton_studies
+
 note="${SPHBENCH_REPORT_NOTE:-}${SPHBENCH_REPORT_NOTE:+ }Wall time of each part of benchmarks/publish_report.sh \
 (runs already in the store are not rerun): ${costs}."
 sphbench report --results "$store" --out docs/results --note "$note"
