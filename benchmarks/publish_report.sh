@@ -34,7 +34,9 @@ part "stability hydrostatic2 at density ratio 1000" sphbench stability hydrostat
     --set air_density=1.0 --results "$store" --schemes rusanov cohesion chen
 part "stability dambreak2 at density ratio 1000" sphbench stability dambreak2 --dx 0.06 --t-end 0.3 \
     --results "$store" --schemes rusanov cohesion chen
-part "stability beach impact" sphbench stability beach --dx 0.05 --results "$store" --schemes rusanov delta
+# the beach's bracket starts at 0.5: a probe at 0.25 runs 16 000 steps to the impact (12 min here)
+part "stability beach impact" sphbench stability beach --dx 0.05 --low 0.5 --results "$store" \
+    --schemes rusanov delta
 
 # default ladders (the soliton's default ladder, 20 000 to 80 000 particles over 7 s, takes days: ci here;
 # the jet's finest default rung, 125 000 particles, about two hours: left out)
@@ -46,10 +48,9 @@ part "jet default (2 of 3 rungs)" sphbench sweep jet --ladder default --rungs 2 
 # the two-phase cases' ci ladders
 part "hydrostatic2 ci" sphbench sweep hydrostatic2 --ladder ci --jobs "$jobs" --results "$store"
 part "bubble ci" sphbench sweep bubble --ladder ci --jobs "$jobs" --results "$store"
-# dambreak2: its ci rung and the first default rung (dx 0.03 m; the second, 0.02 m, takes hours here)
+# dambreak2: its ci rung (8 min on one thread); its default rungs, dx 0.03 and 0.02 m, would take about one
+# and three hours here (the air's sound speed, 485 m/s, sets the step)
 part "dambreak2 ci" sphbench sweep dambreak2 --ladder ci --jobs "$jobs" --results "$store"
-part "dambreak2 default (1 of 2 rungs)" sphbench sweep dambreak2 --ladder default --rungs 1 --jobs "$jobs" \
-    --results "$store"
 # the beach: its ladders start at dx 0.01 m (about fifteen hours here); single phase at dx 0.05 and 0.025 m
 # (10 000 particles), two phase at dx 0.1 m with the thesis's two-phase depth
 part "beach single phase" sphbench sweep beach --ladder none --param dx=0.05,0.025 --jobs "$jobs" \
