@@ -23,14 +23,16 @@ def test_disorder_is_zero_on_a_lattice_and_grows_with_jitter():
 
 
 def test_exact_density_band_of_tait_and_linear_water():
+    """Over heights dx/2 to H - dx/2: Tait r = (1 + (gamma - 1) g (H - y) / c0^2)^(1/(gamma - 1)),
+    linear r = exp(g (H - y) / c0^2) (dp/dy = -rho g integrated in closed form)."""
     class Result:
-        scene = {"eos": {"c0": 44.3, "gamma": 7.0, "linear": False}}
-    head = 9.81 * 1.0 / 44.3 ** 2
-    tait = drift.exact_density_band(Result, 1.0)
-    Result.scene = {"eos": {"c0": 44.3, "gamma": 7.0, "linear": True}}
-    assert drift.exact_density_band(Result, 1.0) == pytest.approx(head)
-    # Tait: (1 + 7 head)^(1/7) - 1 = head - 3 head^2 + ...
-    assert tait == pytest.approx(head - 3.0 * head ** 2, rel=1e-4) and tait < head
+        scene = {"eos": {"rho0": 1000.0, "c0": 44.3, "gamma": 7.0, "linear": False}}
+    H, dx, c2 = 1.0, 0.1, 44.3 ** 2
+    tait = (1 + 6 * 9.81 * (H - dx / 2) / c2) ** (1 / 6) - (1 + 6 * 9.81 * (dx / 2) / c2) ** (1 / 6)
+    assert drift.exact_density_band(Result, H, dx) == pytest.approx(tait, rel=1e-6)
+    Result.scene = {"eos": {"rho0": 1000.0, "c0": 44.3, "gamma": 7.0, "linear": True}}
+    linear = math.exp(9.81 * (H - dx / 2) / c2) - math.exp(9.81 * (dx / 2) / c2)
+    assert drift.exact_density_band(Result, H, dx) == pytest.approx(linear, rel=1e-6)
 
 
 def test_drift_runs_are_the_long_ones_finest_per_scheme():

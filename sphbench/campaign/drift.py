@@ -5,7 +5,7 @@ sqrt(H / g), H the still-water depth (the parameter ``Case.rest_depth`` names). 
 line per scheme variant (the finest drift run of each), the report draws:
 - the spurious speed, max |u| / sqrt(g H), from the run's diagnostics;
 - the water's density band, (rho_max - rho_min) / rho0, from the snapshots, beside the exact hydrostatic
-  band of the water's EOS (Tait: (1 + gamma g H / c0^2)^(1/gamma) - 1; linear: g H / c0^2);
+  band over the same heights (``references.hydrostatic``);
 - the energy drift, (E(t) - E(0)) / E_pot(0), from the diagnostics' total energy;
 - the particle disorder, the coefficient of variation of every particle's nearest-neighbour distance, from
   the snapshots: 0 on the initial lattice.
@@ -49,13 +49,16 @@ def nearest_neighbour_disorder(xy: np.ndarray) -> float:
     return float(nearest.std() / nearest.mean())
 
 
-def exact_density_band(result, depth: float) -> float:
-    """(rho(bottom) - rho0) / rho0 of a column of the run's water at rest (EOS from the result's scene)."""
+def exact_density_band(result, depth: float, dx: float) -> float:
+    """(rho_max - rho_min) / rho0 of the run's water at rest over its particles' heights, dx/2 to depth - dx/2
+    (``references.hydrostatic.HydrostaticColumn``, the EOS from the result's scene; an air layer's weight on
+    the water, under 1e-3 of it, left out)."""
+    from references.hydrostatic import HydrostaticColumn
     eos = result.scene["eos"]
-    head = G * depth / eos["c0"] ** 2
-    if eos["linear"]:
-        return head
-    return (1.0 + eos["gamma"] * head) ** (1.0 / eos["gamma"]) - 1.0
+    column = HydrostaticColumn(depth=depth, rho0=eos["rho0"], c0=eos["c0"], gamma=eos["gamma"],
+                               eos="linear" if eos["linear"] else "tait", g=G)
+    bottom, top = column.density(np.array([0.5 * dx, depth - 0.5 * dx]))
+    return float((bottom - top) / eos["rho0"])
 
 
 def drift_curves(result, depth: float) -> dict:
@@ -82,7 +85,7 @@ def drift_curves(result, depth: float) -> dict:
     return curves
 
 
-PANELS = (("speed", "max |u| / sqrt(g H)", True), ("density_band", "water (rho_max - rho_min) / rho0", False),
+PANELS = (("speed", "max |u| / sqrt(g H)", True), ("density_band", "water density band / rho0", False),
           ("energy", "(E - E(0)) / E_pot(0)", False), ("disorder", "nearest-neighbour distance std / mean", False))
 
 
@@ -109,7 +112,7 @@ def drift_section(case, summaries, figures: Path) -> list[str]:
             t, values = curves[name]
             (ax.semilogy if log else ax.plot)(t, np.maximum(values, 1e-12) if log else values, label=label)
             ax.set_ylabel(ylabel, fontsize=8)
-        exact = exact_density_band(result, depth)
+        exact = exact_density_band(result, depth, summary["parameters"]["dx"])
         if not band_drawn:
             axes.flat[1].axhline(exact, color="k", ls="--", lw=0.8, label="exact hydrostatic band")
             band_drawn = True
