@@ -31,7 +31,7 @@ part "stability soliton a/h 0.75" sphbench stability soliton --set amplitude_rat
 part "stability hydrostatic" sphbench stability hydrostatic --dx 0.05 --t-end 0.3 --results "$store" \
     --schemes $visc_variants
 part "stability hydrostatic2 at density ratio 1000" sphbench stability hydrostatic2 --dx 0.1 --t-end 0.3 \
-    --set air_density=1.0 --results "$store" --schemes rusanov cohesion chen
+    --set air_density=1.0 --results "$store" --schemes rusanov chen   # the tank refuses cohesion
 part "stability dambreak2 at density ratio 1000" sphbench stability dambreak2 --dx 0.06 --t-end 0.3 \
     --results "$store" --schemes rusanov cohesion chen
 # the beach's bracket starts at 0.5: a probe at 0.25 runs 16 000 steps to the impact (12 min here)
