@@ -67,7 +67,8 @@ part "hydrostatic2 drift" sphbench sweep hydrostatic2 --ladder none --param dx=0
 # the soliton's run-up against a/h (ci flume) and its breaking threshold (5 m flume), both at dx 0.0125 m:
 # docs/results/soliton_studies.md, linked from the index
 soliton_studies() {
-    local runup="$store/soliton_runup_sweep" breaking="$store/soliton_breaking_sweep"
+    # beside the store, not in it: the report reads every folder of the store as a case's runs
+    local runup="${store%/}.studies/soliton_runup_sweep" breaking="${store%/}.studies/soliton_breaking_sweep"
     mkdir -p "$runup" "$breaking" docs/results/soliton_studies
     python benchmarks/soliton_runup_sweep.py --out "$runup" > "$runup/table.txt"
     python benchmarks/soliton_breaking_sweep.py --out "$breaking" > "$breaking/table.txt"
