@@ -144,7 +144,7 @@ def build_parser():
     w.add_argument("--ladder", default="ci", help="ci, default or paper (default: ci); none: no ladder, "
                                                   "--param dx=... gives the resolutions")
     w.add_argument("--schemes", nargs="+", default=[], metavar="VARIANT",
-                   help="scheme variants, e.g. rusanov delta+visc wendland+rusanov (see sphbench.campaign.sweep)")
+                   help="scheme variants, e.g. rusanov delta+visc wendland+rusanov (see sphbench.core.scheme)")
     w.add_argument("--param", dest="params", action="append", default=[], metavar="KEY=V1,V2",
                    help="a case parameter's values (repeatable; the cross product is run)")
     w.add_argument("--set", dest="sets", action="append", default=[], metavar="KEY=VALUE",
