@@ -20,10 +20,10 @@ from pathlib import Path
 import numpy as np
 
 from sphbench.cases.base import G
+from sphbench.cases.twophase import WATER
 from sphbench.core.scheme import Scheme
 
 LONG_RUN = 100.0   # t sqrt(g / H) from which a run of a tank at rest is a drift run (the goal: 200)
-WATER = 0          # the water's phase index in the two-phase cases
 
 
 def drift_runs(case, summaries) -> dict:
