@@ -303,6 +303,51 @@ def pair_rhs(n_fluid, rank, order, xs, ys, us, vs, rhos, ps, vols, start, ncx, n
     return rates, p_wall, p_visc, p_diff
 
 
+@nb.njit(cache=True, inline="always")
+def density_gradient_at(i, si, xs, ys, rhos, vols, cells, geometry, visibility, phase):
+    """<grad rho>^L of fluid particle i (sorted at ``si``); ``cells`` = (start, xmin, ymin, size, ncx, ncy),
+    ``geometry`` = (eps, kernel kind, support radius). One particle's share of
+    ``renormalised_density_gradient``, inlined there and in the CUDA backend's kernel."""
+    start, xmin, ymin, size, ncx, ncy = cells
+    eps, kind, radius = geometry
+    r2max = radius * radius
+    xi = xs[si]
+    yi = ys[si]
+    l00 = 0.0
+    l01 = 0.0
+    l10 = 0.0
+    l11 = 0.0
+    sx = 0.0
+    sy = 0.0
+    row_lo, row_hi, col_lo, col_hi = neighbour_rows(xi, yi, xmin, ymin, size, ncx, ncy)
+    for row in range(row_lo, row_hi):
+        for s in range(start[row * ncx + col_lo], start[row * ncx + col_hi]):
+            if s == si:
+                continue
+            dx = xi - xs[s]
+            dy = yi - ys[s]
+            r2 = dx * dx + dy * dy
+            if r2 >= r2max or r2 == 0.0:
+                continue
+            if visibility is not None and hidden(visibility, i, s):
+                continue
+            if phase is not None and phase[s] != phase[si]:
+                continue
+            fv = kernel_f(math.sqrt(r2), eps, kind) * vols[s]
+            # grad W = f (dx, dy); x_ji = -(dx, dy)
+            l00 -= fv * dx * dx
+            l01 -= fv * dx * dy
+            l10 -= fv * dy * dx
+            l11 -= fv * dy * dy
+            drho = rhos[s] - rhos[si]
+            sx += drho * fv * dx
+            sy += drho * fv * dy
+    det = l00 * l11 - l01 * l10
+    if abs(det) > 1e-3:
+        return (l11 * sx - l01 * sy) / det, (-l10 * sx + l00 * sy) / det
+    return sx, sy
+
+
 @nb.njit(cache=True, parallel=True)
 def renormalised_density_gradient(n_fluid, rank, xs, ys, rhos, vols, start, xmin, ymin, size, ncx, ncy, eps,
                                   kind, radius, visibility, phase):
@@ -313,47 +358,10 @@ def renormalised_density_gradient(n_fluid, rank, xs, ys, rhos, vols, start, xmin
     """
     gx = np.empty(n_fluid)
     gy = np.empty(n_fluid)
-    r2max = radius * radius
+    cells = (start, xmin, ymin, size, ncx, ncy)
+    geometry = (eps, kind, radius)
     for i in nb.prange(n_fluid):
-        si = rank[i]
-        xi = xs[si]
-        yi = ys[si]
-        l00 = 0.0
-        l01 = 0.0
-        l10 = 0.0
-        l11 = 0.0
-        sx = 0.0
-        sy = 0.0
-        row_lo, row_hi, col_lo, col_hi = neighbour_rows(xi, yi, xmin, ymin, size, ncx, ncy)
-        for row in range(row_lo, row_hi):
-            for s in range(start[row * ncx + col_lo], start[row * ncx + col_hi]):
-                if s == si:
-                    continue
-                dx = xi - xs[s]
-                dy = yi - ys[s]
-                r2 = dx * dx + dy * dy
-                if r2 >= r2max or r2 == 0.0:
-                    continue
-                if visibility is not None and hidden(visibility, i, s):
-                    continue
-                if phase is not None and phase[s] != phase[si]:
-                    continue
-                fv = kernel_f(math.sqrt(r2), eps, kind) * vols[s]
-                # grad W = f (dx, dy); x_ji = -(dx, dy)
-                l00 -= fv * dx * dx
-                l01 -= fv * dx * dy
-                l10 -= fv * dy * dx
-                l11 -= fv * dy * dy
-                drho = rhos[s] - rhos[si]
-                sx += drho * fv * dx
-                sy += drho * fv * dy
-        det = l00 * l11 - l01 * l10
-        if abs(det) > 1e-3:
-            gx[i] = (l11 * sx - l01 * sy) / det
-            gy[i] = (-l10 * sx + l00 * sy) / det
-        else:
-            gx[i] = sx
-            gy[i] = sy
+        gx[i], gy[i] = density_gradient_at(i, rank[i], xs, ys, rhos, vols, cells, geometry, visibility, phase)
     return gx, gy
 
 

@@ -442,26 +442,31 @@ def generate_ghosts(x, y, u, v, rho, vol, origin, tang, nrm, length, wvel, wacc,
     return ox, oy, ou, ov, orho, ovol, osrc, otag, omap
 
 
+@nb.njit(cache=True, inline="always")
+def zone_tag(xi, yi, origin, tang, length, cc_point, cc_walls, radius):
+    """Zone of a fluid particle near a convex corner (corner*3 + 0|1|2), -1 elsewhere (visibility rule)."""
+    reach2 = 9.0 * radius * radius  # ghosts tagged within 2 radii of the corner reach fluid within 3
+    for k in range(cc_walls.shape[0]):
+        dx = xi - cc_point[k, 0]
+        dy = yi - cc_point[k, 1]
+        if dx * dx + dy * dy >= reach2:
+            continue
+        wa = cc_walls[k, 0]
+        wb = cc_walls[k, 1]
+        if _on_segment(xi, yi, origin[wa, 0], origin[wa, 1], tang[wa, 0], tang[wa, 1], length[wa]):
+            return 3 * k
+        if _on_segment(xi, yi, origin[wb, 0], origin[wb, 1], tang[wb, 0], tang[wb, 1], length[wb]):
+            return 3 * k + 1
+        return 3 * k + 2
+    return -1
+
+
 @nb.njit(cache=True)
 def convex_zone_tags(x, y, origin, tang, length, cc_point, cc_walls, radius):
-    """Zone of each fluid particle near a convex corner (corner*3 + 0|1|2), -1 elsewhere (visibility rule)."""
-    tags = np.full(x.size, -1, np.int64)
-    reach2 = 9.0 * radius * radius  # ghosts tagged within 2 radii of the corner reach fluid within 3
+    """``zone_tag`` of every fluid particle."""
+    tags = np.empty(x.size, np.int64)
     for i in range(x.size):
-        for k in range(cc_walls.shape[0]):
-            dx = x[i] - cc_point[k, 0]
-            dy = y[i] - cc_point[k, 1]
-            if dx * dx + dy * dy >= reach2:
-                continue
-            wa = cc_walls[k, 0]
-            wb = cc_walls[k, 1]
-            if _on_segment(x[i], y[i], origin[wa, 0], origin[wa, 1], tang[wa, 0], tang[wa, 1], length[wa]):
-                tags[i] = 3 * k
-            elif _on_segment(x[i], y[i], origin[wb, 0], origin[wb, 1], tang[wb, 0], tang[wb, 1], length[wb]):
-                tags[i] = 3 * k + 1
-            else:
-                tags[i] = 3 * k + 2
-            break
+        tags[i] = zone_tag(x[i], y[i], origin, tang, length, cc_point, cc_walls, radius)
     return tags
 
 
