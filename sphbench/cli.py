@@ -16,6 +16,7 @@ import sys
 from pathlib import Path
 
 from sphbench.core.limits import RUN_CFL_LIMIT, STABILITY_CFL_LIMIT
+from sphbench.gpu.backend import DEVICES, DeviceUnavailable, cuda_module
 
 EXIT_BAD_INPUT = 2
 EXIT_UNSTABLE = 3
@@ -24,6 +25,11 @@ EXIT_FAILED = 4
 
 class UsageError(Exception):
     pass
+
+
+def _device_option(parser):
+    parser.add_argument("--device", choices=DEVICES, default="cpu",
+                        help="cpu (default), or cuda: the state resident on a GPU (pip install -e '.[cuda]')")
 
 
 def _positive_float(name):
@@ -90,6 +96,7 @@ def build_parser():
     r.add_argument("--no-progress", action="store_true")
     r.add_argument("--strict", action="store_true",
                    help="exit with status 4 when a barred metric or a judged convergence order fails")
+    _device_option(r)
     q = sub.add_parser("rerun", help="repeat a run from the parameters and probes stored in its result file")
     q.add_argument("file")
     q.add_argument("--out", help="result file (default: results/, named by the run's non-default parameters, "
@@ -158,6 +165,7 @@ def build_parser():
     w.add_argument("--scheduler", help="address of a Dask distributed scheduler (tcp://host:8786)")
     w.add_argument("--results", default="results/store", help="results store (default results/store)")
     w.add_argument("--dry-run", action="store_true", help="list the runs and which are done, run nothing")
+    _device_option(w)
     t = sub.add_parser("stability", help="largest stable CFL of a case and scheme, by bisection")
     t.add_argument("case")
     t.add_argument("--dx", type=_positive_float("--dx"))
@@ -172,6 +180,7 @@ def build_parser():
                         f"runs other than stability runs stop at CFL {RUN_CFL_LIMIT:g})")
     t.add_argument("--tolerance", type=_positive_float("--tolerance"), default=0.05)
     t.add_argument("--results", default="results/store")
+    _device_option(t)
     o = sub.add_parser("report", help="tables, convergence and work-precision plots of a results store")
     o.add_argument("--results", default="results/store")
     o.add_argument("--out", default="docs/results")
@@ -288,7 +297,8 @@ def _run_one(case, overrides, out, args):
     _check_writable(path)
     result, scoring_error = run_scored(case, params, path,
                                        progress=False if (args.no_progress or args.json) else None,
-                                       user_probes=getattr(args, "probes", ()))
+                                       user_probes=getattr(args, "probes", ()),
+                                       device=getattr(args, "device", "cpu"))
     if scoring_error:
         print(f"sphbench: scoring skipped: {scoring_error}", file=sys.stderr)
     status = "stable" if result.stable else f"UNSTABLE: {result.diagnosis['message']}"
@@ -639,7 +649,9 @@ def cmd_sweep(args):
         for job in jobs:
             print(f"{'done' if job.path.is_file() else 'todo'}  {job.path}  {job.overrides}")
         return 0
-    summary = run_sweep(jobs, workers=args.jobs, scheduler=args.scheduler)
+    if args.device == "cuda":
+        cuda_module()   # no device: say so before the first run
+    summary = run_sweep(jobs, workers=args.jobs, scheduler=args.scheduler, device=args.device)
     print(f"{summary['ran']} runs in {summary['wall_time_s'] / 60:.1f} min; store: {args.results}")
     return 0
 
@@ -652,12 +664,14 @@ def cmd_stability(args):
     base = _overrides(args)
     if not args.low < args.high:
         raise UsageError(f"--low must be below --high, got {args.low:g} >= {args.high:g}")
+    if args.device == "cuda":
+        cuda_module()   # no device: say so before the first run
     for variant in args.schemes:
         overrides = {**base, **(Scheme.variant_overrides(variant) if variant else {})}
         case.resolve(overrides)   # bad input fails before the first run
         print(f"{case.name} {overrides}:")
         limit = largest_stable_cfl(case, overrides, low=args.low, high=args.high, tolerance=args.tolerance,
-                                   log=print)
+                                   device=args.device, log=print)
         path = save_limit(args.results, limit)
         print(f"  largest stable CFL {limit.low:.4g}, first unstable {limit.high:.4g}  ({path})")
     return 0
@@ -689,7 +703,7 @@ def main(argv=None):
     from sphbench.run.user_probes import ProbeSpecError
     try:
         return COMMANDS[args.command](args)
-    except (UsageError, CaseError, SceneError, CheckpointError, ProbeSpecError) as err:
+    except (UsageError, CaseError, SceneError, CheckpointError, ProbeSpecError, DeviceUnavailable) as err:
         print(f"sphbench: error: {err}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:

@@ -45,19 +45,19 @@ class StabilityLimit:
                 "probes": [asdict(p) for p in self.probes]}
 
 
-def _run(case, overrides, cfl):
+def _run(case, overrides, cfl, device="cpu"):
     """One probe. A CFL above the cases' RUN_CFL_LIMIT (up to the scheme's STABILITY_CFL_LIMIT) passes the
     case's parameter check at that limit and is then set: stability runs alone may go beyond it."""
     from sphbench.run.runner import simulate
     params = case.resolve({**overrides, "cfl": min(cfl, RUN_CFL_LIMIT), "dt": 0.0})
     params["cfl"] = cfl
-    result = simulate(case.build(params), case=case.name, parameters=params, progress=False)
+    result = simulate(case.build(params), case=case.name, parameters=params, progress=False, device=device)
     return StabilityProbe(cfl, bool(result.stable), int(result.steps),
                           "" if result.stable else result.diagnosis["message"])
 
 
 def largest_stable_cfl(case, overrides=None, *, low=0.25, high=STABILITY_CFL_LIMIT, tolerance=0.05,
-                       log=None) -> StabilityLimit:
+                       log=None, device="cpu") -> StabilityLimit:
     if not 0.0 < low < high <= STABILITY_CFL_LIMIT:
         raise ValueError(f"low, high: must satisfy 0 < low < high <= {STABILITY_CFL_LIMIT:g}, got {low!r}, {high!r}")
     if not tolerance > 0.0:
@@ -66,7 +66,7 @@ def largest_stable_cfl(case, overrides=None, *, low=0.25, high=STABILITY_CFL_LIM
     out = StabilityLimit(case.name, overrides, math.nan, math.nan)
 
     def probe(cfl):
-        p = _run(case, overrides, cfl)
+        p = _run(case, overrides, cfl, device)
         out.probes.append(p)
         if log:
             log(f"  CFL {cfl:.4g}: {'stable' if p.stable else 'unstable (' + p.message + ')'}, {p.steps} steps")

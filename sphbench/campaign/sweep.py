@@ -75,12 +75,12 @@ def plan(case, store: ResultStore, ladder="ci", schemes=(), params=(), fixed=Non
 
 
 
-def run_job(case_name: str, overrides: dict, path: str) -> dict:
+def run_job(case_name: str, overrides: dict, path: str, device: str = "cpu") -> dict:
     """Run, score and write one job (a top-level function: it travels to worker processes and Dask)."""
     from sphbench.cases import get_case
     from sphbench.run.runner import run_scored
     case = get_case(case_name)
-    result, scoring_error = run_scored(case, case.resolve(overrides), path, progress=False)
+    result, scoring_error = run_scored(case, case.resolve(overrides), path, progress=False, device=device)
     return {"path": str(path), "stable": result.stable, "wall_time_s": result.wall_time_s,
             "particles": result.particles, "steps": result.steps, "scoring_error": scoring_error,
             "failed": [m["name"] for m in result.metrics if metric_verdict(m) == "fail"],
@@ -102,7 +102,7 @@ def _executor(jobs: int, scheduler: str | None) -> tuple[Executor | None, object
 
 
 def run_sweep(jobs: list[Job], *, workers: int = 1, scheduler: str | None = None, executor: Executor | None = None,
-              log=print) -> dict:
+              log=print, device: str = "cpu") -> dict:
     """Run the jobs not yet in the store; returns counts and timing, and appends them to the store's log."""
     todo = [j for j in jobs if not j.path.is_file()]
     start = time.time()
@@ -112,9 +112,9 @@ def run_sweep(jobs: list[Job], *, workers: int = 1, scheduler: str | None = None
     done = 0
     try:
         if pool is None:
-            outcomes = ((job, run_job(job.case, job.overrides, str(job.path))) for job in todo)
+            outcomes = ((job, run_job(job.case, job.overrides, str(job.path), device)) for job in todo)
         else:
-            futures = {pool.submit(run_job, job.case, job.overrides, str(job.path)): job for job in todo}
+            futures = {pool.submit(run_job, job.case, job.overrides, str(job.path), device): job for job in todo}
             outcomes = ((futures[f], f.result()) for f in as_completed(futures))
         for job, outcome in outcomes:
             done += 1

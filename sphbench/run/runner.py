@@ -25,6 +25,8 @@ from sphbench.run.probes import BUDGET_COLUMNS, DIAGNOSTIC_COLUMNS, ProbeContext
 from sphbench.run.result import RunResult, Series, machine_info
 from sphbench.core.solver import Solver
 from sphbench.run.user_probes import add_user_probes
+from sphbench.gpu.backend import check_device, cuda_module
+from sphbench.gpu.report import report_flags
 
 
 class _Recorder:
@@ -145,17 +147,45 @@ def _compile_step_kernels(solver, monitor, state, dt):
         pass   # reported by the loop's own check of the real step
 
 
+def _device_step(gpu, monitor, loop, t, h, phase):
+    """One step on the GPU: RK4, reflections and checks there; the host reads the step's report. A problem
+    is named by the CPU monitor on the copied state (the same words as a CPU run), and the state before the
+    step is kept as the last good one."""
+    walls = bool(monitor.walls.walls)
+    report, power = gpu.step(t, h, reflect=walls, check_walls=walls)
+    problem, count, energy = report_flags(report)
+    if problem:
+        previous = gpu.previous.copy_to_host()
+        try:
+            monitor.check(gpu.host_state(), loop.step + 1, t + h, previous, t, phase)
+        except InstabilityError:
+            loop.state = previous
+            raise
+    loop.reflections += count
+    loop.reflection_energy += energy
+    if power is not None:
+        p1, p2, p3, p4 = power
+        loop.budget_work += h / 6.0 * (p1 + 2.0 * p2 + 2.0 * p3 + p4)
+
+
 def simulate(scene, *, case="", parameters=None, progress=None, checkpoint=None,
-             checkpoint_interval=None) -> RunResult:
+             checkpoint_interval=None, device="cpu") -> RunResult:
     """Run ``scene`` to its t_end and return the result (not yet written to disk).
+
+    ``device``: "cpu", or "cuda" for the state resident on a GPU (``sphbench.gpu``; DeviceUnavailable when
+    there is none). The probes, snapshots and checkpoints are the same: at their times the state is copied
+    back and the CPU solver's neighbourhood serves the probes.
 
     ``checkpoint``: a file path. The loop state (``LoopState``) is saved there every ``checkpoint_interval``
     simulated seconds (default t_end / 20), and a run that finds a checkpoint of the same scene there resumes
     from it, repeating exactly the steps the interrupted run would have taken. The caller removes the file
     once the result is safe (``run_scored`` does).
     """
+    check_device(device)
     wall0 = time.perf_counter()
     solver = Solver(scene)
+    if device == "cuda":
+        cuda_module()   # no device: stop before any work
     monitor = StabilityMonitor(scene, solver.walls)
     p = scene.particles
     dt = scene.time_step()
@@ -172,6 +202,19 @@ def simulate(scene, *, case="", parameters=None, progress=None, checkpoint=None,
         loop = saved
         solver.reorder(loop.ids)   # masses and phases follow the particles' order (see LoopState)
         resumed_at = loop.t
+    gpu = None
+    if device == "cuda":   # after a resume's re-sort: the device takes the masses and phases in this order
+        from sphbench.gpu.solver import CudaSolver
+        gpu = CudaSolver(scene, solver)
+        gpu.load(loop.state)
+        gpu.step(0.0, dt, bool(solver.walls.walls), bool(solver.walls.walls))   # compiles, as on the CPU
+        gpu.load(loop.state)
+        gpu.evaluations = 0
+
+    def sync():
+        """The host's copy of the state, up to date (the device holds it between outputs)."""
+        if gpu is not None:
+            loop.state = gpu.host_state()
     recorder = _Recorder(scene.probes, budget is not None, loop)
 
     def output():
@@ -200,15 +243,19 @@ def simulate(scene, *, case="", parameters=None, progress=None, checkpoint=None,
     earlier_loop_time = loop.loop_time
 
     def save_checkpoint():
-        loop.rhs_evaluations = solver.rhs_evaluations
+        sync()
+        loop.rhs_evaluations = evaluations()
         loop.loop_time = earlier_loop_time + time.perf_counter() - loop0
         checkpoints.save(checkpoint, scene, loop)
+
+    def evaluations():
+        return solver.rhs_evaluations + (gpu.evaluations if gpu is not None else 0)
 
     try:
         monitor.check(loop.state, loop.step, loop.t, phase=solver.phase)  # a bad initial (or resumed) state too
         while loop.t < scene.t_end - tiny:
             t = loop.t
-            if loop.step % scene.scheme.reorder_every == 0:
+            if gpu is None and loop.step % scene.scheme.reorder_every == 0:
                 perm = spatial_order(loop.state[0], loop.state[1], scene.support)
                 # state[:, perm] would be Fortran-ordered: strided rows, and every kernel compiled a second time
                 loop.state = np.ascontiguousarray(loop.state[:, perm])
@@ -218,22 +265,31 @@ def simulate(scene, *, case="", parameters=None, progress=None, checkpoint=None,
             h = min(dt, scene.t_end - t)
             if loop.pending_snapshots and loop.pending_snapshots[0] - t > tiny:
                 h = min(h, loop.pending_snapshots[0] - t)  # land exactly on a requested snapshot time
-            if budget is None:
-                new_state = rk4_step(solver.derivatives, t, state, h)
+            if gpu is not None:
+                _device_step(gpu, monitor, loop, t, h, solver.phase)
             else:
-                new_state = budget.step(t, state, h)
-            if np.isfinite(new_state).all():
-                count, energy = monitor.reflect(new_state, t + h, state, t, solver.mass)
-                loop.reflections += count
-                loop.reflection_energy += energy
-            monitor.check(new_state, loop.step + 1, t + h, state, t, solver.phase)
-            loop.state = new_state
-            if budget is not None:
-                budget.accept(loop.budget_work)
+                if budget is None:
+                    new_state = rk4_step(solver.derivatives, t, state, h)
+                else:
+                    new_state = budget.step(t, state, h)
+                if np.isfinite(new_state).all():
+                    count, energy = monitor.reflect(new_state, t + h, state, t, solver.mass)
+                    loop.reflections += count
+                    loop.reflection_energy += energy
+                monitor.check(new_state, loop.step + 1, t + h, state, t, solver.phase)
+                loop.state = new_state
+                if budget is not None:
+                    budget.accept(loop.budget_work)
             loop.t = t + h
             loop.step += 1
             if reinit_every and loop.step % reinit_every == 0:
+                sync()   # the re-initialisation runs on the host (a device kernel is not written yet)
                 loop.state[4] = solver.reinitialised_density(loop.t, loop.state)
+                if gpu is not None:
+                    gpu.load(loop.state)
+            due_snapshot = loop.pending_snapshots and loop.pending_snapshots[0] <= loop.t + tiny
+            if loop.t >= loop.next_output - tiny or due_snapshot:
+                sync()
             if loop.t >= loop.next_output - tiny:
                 output()
                 # the next multiple of the interval (a step longer than the interval skips the ones inside it)
@@ -247,6 +303,8 @@ def simulate(scene, *, case="", parameters=None, progress=None, checkpoint=None,
         diagnosis = err.renumbered(loop.ids).to_dict()
     finally:
         bar.close(loop.t)
+    if gpu is not None and diagnosis is None:
+        sync()
     loop_time = earlier_loop_time + time.perf_counter() - loop0
 
     probes, diags = recorder.series()
@@ -256,7 +314,7 @@ def simulate(scene, *, case="", parameters=None, progress=None, checkpoint=None,
         case=case or scene.name,
         parameters=dict(parameters or {}),
         scene=scene.describe(),
-        solver={**scene.scheme.describe(), "dt": dt, "cfl_effective": dt * scene.max_sound_speed / scene.eps,
+        solver={**scene.scheme.describe(), "dt": dt, "device": device, "cfl_effective": dt * scene.max_sound_speed / scene.eps,
                 "features": solver.features.as_dict(), "wall_reflections": loop.reflections,
                 "resumed_at": resumed_at},
         wall_time_s=earlier_loop_time + time.perf_counter() - wall0,   # a resumed run: all its pieces' loops
@@ -265,7 +323,7 @@ def simulate(scene, *, case="", parameters=None, progress=None, checkpoint=None,
         particles=p.count,
         ghosts_mean=loop.ghosts_total / max(loop.outputs, 1),
         steps=loop.step,
-        rhs_evaluations=solver.rhs_evaluations,
+        rhs_evaluations=evaluations(),
         t_reached=loop.t,
         stable=diagnosis is None,
         diagnosis=diagnosis,
@@ -277,7 +335,7 @@ def simulate(scene, *, case="", parameters=None, progress=None, checkpoint=None,
     )
 
 
-def run_scored(case, params, path, progress=None, user_probes=()) -> tuple[RunResult, str]:
+def run_scored(case, params, path, progress=None, user_probes=(), device="cpu") -> tuple[RunResult, str]:
     """Build the case's scene, simulate it, score a stable run and write the result file (atomically).
 
     ``user_probes``: probe texts (``sphbench.run.user_probes``) added to the scene: recorded, not scored.
@@ -288,7 +346,8 @@ def run_scored(case, params, path, progress=None, user_probes=()) -> tuple[RunRe
     checkpoint = Path(path).with_name(Path(path).name + ".checkpoint")
     scene = case.build(params)
     add_user_probes(scene, user_probes)
-    result = simulate(scene, case=case.name, parameters=params, progress=progress, checkpoint=checkpoint)
+    result = simulate(scene, case=case.name, parameters=params, progress=progress, checkpoint=checkpoint,
+                      device=device)
     scoring_error = ""
     if result.stable:
         try:

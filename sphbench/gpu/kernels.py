@@ -1,0 +1,391 @@
+"""The CUDA kernels of one scene, as Python sources for numba-cuda: one thread per particle, slot or cell.
+
+``kernel_sources(flags)`` returns plain functions; ``sphbench.gpu.solver`` compiles them with ``cuda.jit``
+(and tests/test_gpu.py compiles them to PTX for an H100 without one). The scene's features are closure
+constants: numba prunes the branches of a term the scene does not use before it types the kernel, so an
+unused term is not compiled (the CPU path gets the same from passing None).
+
+The physics is the CPU solver's own: ghosts from ``walls._emit``, the pair sums from
+``gather.particle_rates``, the density gradient from ``physics.density_gradient_at``, the EOS from
+``phases``. Only the order of the additions differs from the CPU's symmetric loop (round-off).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from numba import cuda, types
+
+from sphbench.core.gather import particle_rates
+from sphbench.core.neighbours import cell_coords
+from sphbench.core.phases import phase_pressure as _phase_pressure, phase_sound_speed as _phase_sound_speed
+from sphbench.core.physics import density_gradient_at
+from sphbench.core.walls import _crossed, _emit, _within_reach, zone_tag as _zone_tag
+from sphbench.gpu.backend import device_function, simulated
+from sphbench.gpu.report import FIRST_CROSSING, FIRST_NAN, FIRST_PROBLEM, GHOSTS_NEEDED, REFLECTED, REFLECTION_ENERGY
+
+# threads of one block of the prefix sum (a power of two); fewer on the simulator, which runs each as a thread
+SCAN_BLOCK = 64 if simulated() else 256
+
+emit = device_function(_emit)
+rates_of = device_function(particle_rates)
+gradient_of = device_function(density_gradient_at)
+phase_pressure = device_function(_phase_pressure)
+zone_tag = device_function(_zone_tag)
+phase_sound_speed = device_function(_phase_sound_speed)
+
+
+@dataclass(frozen=True)
+class Flags:
+    """What the scene uses: the kernels' compile-time constants."""
+
+    multiphase: bool
+    gravity: bool
+    rusanov: bool
+    delta: bool
+    viscosity: bool
+    visibility: bool
+    budget: bool
+    plain: bool
+    concave: bool
+    floor: bool
+
+    @classmethod
+    def of(cls, features, coefficients) -> "Flags":
+        return cls(multiphase=features.multiphase, gravity=features.gravity,
+                   rusanov=features.diffusion == "rusanov", delta=features.diffusion == "delta",
+                   viscosity=features.viscosity, visibility=features.convex_corners, budget=features.energy_budget,
+                   plain=bool(coefficients.plain_gradient), concave=features.concave_corners,
+                   floor=coefficients.density_floor > 0.0)
+
+
+def kernel_sources(flags: Flags) -> dict:
+    """The kernels for a scene with these ``flags``, by name (uncompiled Python functions)."""
+    MULTI = flags.multiphase
+    GRAVITY = flags.gravity
+    RUSANOV = flags.rusanov
+    DELTA = flags.delta
+    VISCOSITY = flags.viscosity
+    VISIBILITY = flags.visibility
+    BUDGET = flags.budget
+    PLAIN = flags.plain
+    CONCAVE = flags.concave
+    FLOOR = flags.floor
+
+    def count_ghosts(fluid, mass, walls, radius, g, table, phase, no_ghosts, counts):
+        """Volumes (V = m / rho), and how many ghosts each fluid particle has."""
+        i = cuda.grid(1)
+        x, y, u, v, rho, vol = fluid
+        if i >= x.size:
+            return
+        vol[i] = mass[i] / rho[i]
+        origin = walls[0]
+        nrm = walls[2]
+        cc_point = walls[6]
+        near = False   # most particles are in the bulk: a cheap necessary test spares them the emission
+        for w in range(origin.shape[0]):
+            near = near or _within_reach(x[i], y[i], origin[w, 0], origin[w, 1], nrm[w, 0], nrm[w, 1], radius)
+        for k in range(cc_point.shape[0]):
+            near = near or (x[i] - cc_point[k, 0]) ** 2 + (y[i] - cc_point[k, 1]) ** 2 < radius * radius
+        counts[i] = 0
+        if near:
+            ph = phase if MULTI else None
+            counts[i] = emit(i, False, 0, fluid, walls, radius, g[0], g[1], table, ph, CONCAVE, no_ghosts, False)
+
+    def emit_ghosts(fluid, walls, radius, g, table, phase, offsets, capacity, out):
+        """Each fluid particle's ghosts from its offset on (those beyond the capacity are left out; the host
+        sees the total needed in the step's report and repeats the step with more room)."""
+        i = cuda.grid(1)
+        x = fluid[0]
+        if i >= x.size or offsets[i + 1] == offsets[i] or offsets[i + 1] > capacity:
+            return
+        ph = phase if MULTI else None
+        emit(i, True, offsets[i], fluid, walls, radius, g[0], g[1], table, ph, CONCAVE, out, DELTA)
+
+    def scan_blocks(values, sums, block_totals):
+        """Inclusive prefix sum within each block of SCAN_BLOCK values (Hillis-Steele), and each block's total."""
+        buffer = cuda.shared.array(SCAN_BLOCK, dtype=types.int64)
+        k = cuda.grid(1)
+        t = cuda.threadIdx.x
+        buffer[t] = values[k] if k < values.size else 0
+        cuda.syncthreads()
+        step = 1
+        while step < SCAN_BLOCK:
+            add = buffer[t - step] if t >= step else 0
+            cuda.syncthreads()
+            buffer[t] += add
+            cuda.syncthreads()
+            step *= 2
+        if k < values.size:
+            sums[k + 1] = buffer[t]
+        if t == SCAN_BLOCK - 1:
+            block_totals[cuda.blockIdx.x] = buffer[t]
+
+    def scan_totals(block_totals):
+        """Exclusive prefix sum of the block totals, in place, by one block walking them SCAN_BLOCK at a time."""
+        buffer = cuda.shared.array(SCAN_BLOCK, dtype=types.int64)
+        t = cuda.threadIdx.x
+        carry = 0
+        for base in range(0, block_totals.size, SCAN_BLOCK):
+            k = base + t
+            here = block_totals[k] if k < block_totals.size else 0
+            buffer[t] = here
+            cuda.syncthreads()
+            step = 1
+            while step < SCAN_BLOCK:
+                add = buffer[t - step] if t >= step else 0
+                cuda.syncthreads()
+                buffer[t] += add
+                cuda.syncthreads()
+                step *= 2
+            if k < block_totals.size:
+                block_totals[k] = carry + buffer[t] - here
+            carry += buffer[SCAN_BLOCK - 1]
+            cuda.syncthreads()   # every thread has read the chunk's total before the next chunk overwrites it
+
+    def add_block_offsets(sums, block_totals):
+        k = cuda.grid(1)
+        if k == 0:
+            sums[0] = 0
+        if k < sums.size - 1:
+            sums[k + 1] += block_totals[k // SCAN_BLOCK]
+
+    def count_total(offsets, capacity, totals, report):
+        """Fluid particles plus the ghosts that fit (``totals[0]``), and the ghosts needed (the report)."""
+        if cuda.grid(1) == 0:
+            needed = offsets[offsets.size - 1]
+            totals[0] = offsets.size - 1 + min(needed, capacity)
+            report[GHOSTS_NEEDED] = max(report[GHOSTS_NEEDED], float(needed))
+
+    def fill(values, value):
+        k = cuda.grid(1)
+        if k < values.size:
+            values[k] = value
+
+    def bin_particles(fx, fy, gxs, gys, totals, grid, cell, cell_count):
+        """The cell of every fluid particle then every ghost, counted per cell."""
+        k = cuda.grid(1)
+        n = fx.size
+        if k >= totals[0]:
+            return
+        px = fx[k] if k < n else gxs[k - n]
+        py = fy[k] if k < n else gys[k - n]
+        cx, cy = cell_coords(px, py, grid[0], grid[1], grid[2], grid[3], grid[4])
+        c = cy * grid[3] + cx
+        cell[k] = c
+        cuda.atomic.add(cell_count, c, 1)
+
+    def scatter(cell, start, cursor, order, totals):
+        k = cuda.grid(1)
+        if k < totals[0]:
+            c = cell[k]
+            order[start[c] + cuda.atomic.add(cursor, c, 1)] = k
+
+    def sort_cells(start, order):
+        """Each cell's particles in increasing index (insertion sort of a few): the CPU's counting-sort order,
+        whatever order the atomics filled the cell in."""
+        c = cuda.grid(1)
+        if c >= start.size - 1:
+            return
+        for a in range(start[c] + 1, start[c + 1]):
+            key = order[a]
+            b = a - 1
+            while b >= start[c] and order[b] > key:
+                order[b + 1] = order[b]
+                b -= 1
+            order[b + 1] = key
+
+    def assemble(fluid, ghosts, order, totals, table, phase, ghost_source, floor, rank, sorted_, phs, cs):
+        """Fluid then ghosts gathered in cell order, with pressure (and sound speed for the Rusanov flux)."""
+        s = cuda.grid(1)
+        if s >= totals[0]:
+            return
+        x, y, u, v, rho, vol = fluid
+        n = x.size
+        k = order[s]
+        xs, ys, us, vs, rhos, ps, vols = sorted_
+        ph = 0
+        if k < n:
+            rank[k] = s
+            xs[s] = x[k]
+            ys[s] = y[k]
+            us[s] = u[k]
+            vs[s] = v[k]
+            rhos[s] = rho[k]
+            vols[s] = vol[k]
+            if MULTI:
+                ph = phase[k]
+        else:
+            g = k - n
+            xs[s] = ghosts[0][g]
+            ys[s] = ghosts[1][g]
+            us[s] = ghosts[2][g]
+            vs[s] = ghosts[3][g]
+            rhos[s] = ghosts[4][g]
+            vols[s] = ghosts[5][g]
+            if MULTI:
+                ph = phase[ghost_source[g]]
+        if MULTI:
+            phs[s] = ph
+        r = rhos[s]
+        if RUSANOV:
+            cs[s] = phase_sound_speed(r, table, ph)
+        if FLOOR:
+            r = max(r, floor * table[ph, 0])
+        ps[s] = phase_pressure(r, table, ph)
+
+    def tag_zones(x, y, walls, radius, fluid_tags):
+        """The convex-corner zone of every fluid particle (``walls.zone_tag``)."""
+        i = cuda.grid(1)
+        if i < x.size:
+            fluid_tags[i] = zone_tag(x[i], y[i], walls[0], walls[1], walls[3], walls[6], walls[7], radius)
+
+    def tag_sorted(order, n, ghost_tags, totals, tags):
+        """Visibility tags of the sorted particles (-1: fluid, seen by all)."""
+        s = cuda.grid(1)
+        if s < totals[0]:
+            k = order[s]
+            tags[s] = -1 if k < n else ghost_tags[k - n]
+
+    def density_gradients(rank, sorted_, cells, geometry, visibility, phs, grad):
+        """delta-SPH's renormalised density gradient of every fluid particle (fluid order)."""
+        i = cuda.grid(1)
+        if i >= rank.size:
+            return
+        xs, ys, us, vs, rhos, ps, vols = sorted_
+        vis = visibility if VISIBILITY else None
+        ph = phs if MULTI else None
+        grad[0, i], grad[1, i] = gradient_of(i, rank[i], xs, ys, rhos, vols, cells, geometry, vis, ph)
+
+    def sort_gradients(order, n, grad, source, gmap, totals, grad_sorted):
+        """The gradients of the sorted particles: a ghost's from its source's (grad_g = M grad_src + b)."""
+        s = cuda.grid(1)
+        if s >= totals[0]:
+            return
+        k = order[s]
+        if k < n:
+            grad_sorted[0, s] = grad[0, k]
+            grad_sorted[1, s] = grad[1, k]
+        else:
+            g = k - n
+            ax = grad[0, source[g]]
+            ay = grad[1, source[g]]
+            grad_sorted[0, s] = gmap[g, 0] * ax + gmap[g, 1] * ay + gmap[g, 4]
+            grad_sorted[1, s] = gmap[g, 2] * ax + gmap[g, 3] * ay + gmap[g, 5]
+
+    def rhs(rank, order, sorted_, cells, geometry, g, cs, delta_sph, viscosity, visibility, table, multiphase,
+            rates, power, stage):
+        """d(x, y, u, v, rho)/dt of every fluid particle (fluid order); with the energy budget the powers of
+        walls, viscosity and diffusion summed into ``power[stage]``."""
+        i = cuda.grid(1)
+        n = rank.size
+        if i >= n:
+            return
+        si = rank[i]
+        gravity = g if GRAVITY else None
+        rusanov = cs if RUSANOV else None
+        delta = delta_sph if DELTA else None
+        visc = viscosity if VISCOSITY else None   # several phases: 1, their pair coefficients are in multiphase
+        vis = visibility if VISIBILITY else None
+        ghosts = (order, n) if BUDGET else None
+        mp = multiphase if MULTI else None
+        plain = True if PLAIN else None
+        drho, du, dv, p_wall, p_visc, p_diff = rates_of(i, si, sorted_, cells, geometry, gravity, rusanov, delta,
+                                                        visc, vis, ghosts, table, mp, plain)
+        rates[0, i] = sorted_[2][si]
+        rates[1, i] = sorted_[3][si]
+        rates[2, i] = du
+        rates[3, i] = dv
+        rates[4, i] = drho
+        if BUDGET:
+            cuda.atomic.add(power, (stage, 0), p_wall)
+            cuda.atomic.add(power, (stage, 1), p_visc)
+            cuda.atomic.add(power, (stage, 2), p_diff)
+
+    def stage_state(state, h, k, out):
+        """out = state + h k (the RK4 stages), the CPU's operations in its order."""
+        i = cuda.grid(1)
+        if i < state.shape[1]:
+            for r in range(state.shape[0]):
+                out[r, i] = state[r, i] + h * k[r, i]
+
+    def combine(state, w, k1, k2, k3, k4, out):
+        i = cuda.grid(1)
+        if i < state.shape[1]:
+            for r in range(state.shape[0]):
+                out[r, i] = state[r, i] + w * (((k1[r, i] + 2.0 * k2[r, i]) + 2.0 * k3[r, i]) + k4[r, i])
+
+    def reflect(previous, state, origin0, origin, tang, nrm, length, wvel, depth, mass, g, report):
+        """``walls.reflect_shallow_crossings`` per particle; count and energy added to the report."""
+        i = cuda.grid(1)
+        if i >= state.shape[1]:
+            return
+        x0 = previous[0, i]
+        y0 = previous[1, i]
+        for w in range(origin.shape[0]):
+            d = _crossed(x0, y0, state[0, i], state[1, i], origin0[w, 0], origin0[w, 1], origin[w, 0],
+                         origin[w, 1], tang[w, 0], tang[w, 1], nrm[w, 0], nrm[w, 1], length[w])
+            if -depth < d < 0.0:
+                x = state[0, i]
+                y = state[1, i]
+                u = state[2, i]
+                v = state[3, i]
+                before = 0.5 * (u * u + v * v) - (g[0] * x + g[1] * y)
+                x -= 2.0 * d * nrm[w, 0]
+                y -= 2.0 * d * nrm[w, 1]
+                un = (u - wvel[w, 0]) * nrm[w, 0] + (v - wvel[w, 1]) * nrm[w, 1]
+                if un < 0.0:
+                    u -= 2.0 * un * nrm[w, 0]
+                    v -= 2.0 * un * nrm[w, 1]
+                state[0, i] = x
+                state[1, i] = y
+                state[2, i] = u
+                state[3, i] = v
+                cuda.atomic.add(report, REFLECTED, 1.0)
+                cuda.atomic.add(report, REFLECTION_ENERGY,
+                                mass[i] * (0.5 * (u * u + v * v) - (g[0] * x + g[1] * y) - before))
+
+    def monitor(state, table, phase, limits, report):
+        """``integrate._scan`` per particle: the first non-finite particle and the first with any problem
+        (atomic minima of the index, so the host finds the same particle as the CPU's serial pick)."""
+        i = cuda.grid(1)
+        if i >= state.shape[1]:
+            return
+        x = state[0, i]
+        y = state[1, i]
+        u = state[2, i]
+        v = state[3, i]
+        rho = state[4, i]
+        if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(u) and math.isfinite(v)
+                and math.isfinite(rho)):
+            cuda.atomic.min(report, FIRST_NAN, float(i))
+            cuda.atomic.min(report, FIRST_PROBLEM, float(i))
+            return
+        ph = phase[i] if MULTI else 0
+        ratio = rho / table[ph, 0]
+        c0 = table[ph, 1]
+        bad = ratio < limits[0] or ratio > limits[1] or u * u + v * v > (limits[2] * c0) ** 2
+        bad = bad or x < limits[3] or x > limits[4] or y < limits[5] or y > limits[6]
+        if bad:
+            cuda.atomic.min(report, FIRST_PROBLEM, float(i))
+
+    def crossings(previous, state, origin0, origin, tang, nrm, length, tolerance, report):
+        """The first particle that went from in front of a wall to more than ``tolerance`` behind it."""
+        i = cuda.grid(1)
+        if i >= state.shape[1]:
+            return
+        for w in range(origin.shape[0]):
+            d = _crossed(previous[0, i], previous[1, i], state[0, i], state[1, i], origin0[w, 0], origin0[w, 1],
+                         origin[w, 0], origin[w, 1], tang[w, 0], tang[w, 1], nrm[w, 0], nrm[w, 1], length[w])
+            if d < -tolerance:
+                cuda.atomic.min(report, FIRST_CROSSING, float(i))
+                return
+
+    sources = dict(count_ghosts=count_ghosts, emit_ghosts=emit_ghosts, scan_blocks=scan_blocks,
+                   scan_totals=scan_totals, add_block_offsets=add_block_offsets, count_total=count_total, fill=fill, bin_particles=bin_particles,
+                   scatter=scatter, sort_cells=sort_cells, assemble=assemble, tag_zones=tag_zones, tag_sorted=tag_sorted,
+                   density_gradients=density_gradients, sort_gradients=sort_gradients, rhs=rhs,
+                   stage_state=stage_state, combine=combine, reflect=reflect, monitor=monitor, crossings=crossings)
+    return sources
+

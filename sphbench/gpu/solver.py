@@ -1,0 +1,265 @@
+"""The scene's RK4 step with its state resident on one GPU.
+
+``CudaSolver`` holds the particles, ghosts, cell list and RK4 stages in device memory for a whole run. One
+evaluation is a fixed sequence of kernels (``sphbench.gpu.kernels``): ghosts counted, prefix-summed and
+emitted; fluid and ghosts binned into cells by atomic counts, a prefix sum and a scatter, each cell then put in
+index order (the CPU's order); the sorted fields gathered with their pressures; delta-SPH's gradients; the
+pair sums, one thread per fluid particle. A step ends with the reflections and the monitor's checks on the
+device; the host reads one small report per step (the monitor's verdict, the reflections, the ghosts needed,
+the energy budget's powers) and the state only when an output, snapshot or checkpoint asks for it.
+
+The grid is fixed for the run: the scene's domain (leaving it is an instability) widened by one support for
+the ghosts, so no reduction is needed to size it. Ghost storage has headroom; a step that needs more is
+repeated with more room.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from sphbench.core.neighbours import _MAX_CELLS_PER_PARTICLE
+from sphbench.core.physics import DeltaSPH, Multiphase, Visibility
+from sphbench.core.solver import Solver
+from sphbench.gpu.backend import cuda_module
+from sphbench.gpu.kernels import SCAN_BLOCK, Flags, kernel_sources
+from sphbench.gpu.report import GHOSTS_NEEDED, empty_report
+
+THREADS = 128            # threads per block of the per-particle kernels
+_COMPILED = {}           # (Flags, cuda) -> compiled kernels (a second solver of the kind compiles nothing)
+
+
+def _blocks(n):
+    return max(1, (n + THREADS - 1) // THREADS)
+
+
+def fixed_grid(domain, radius, n_particles):
+    """(xmin, ymin, size, ncx, ncy) covering the domain and one support around it (where ghosts lie)."""
+    xmin, xmax, ymin, ymax = domain
+    xmin -= radius
+    ymin -= radius
+    size = radius * (1.0 + 1e-12)
+    limit = _MAX_CELLS_PER_PARTICLE * n_particles + 1024
+    while True:
+        ncx = int((xmax + radius - xmin) / size) + 1
+        ncy = int((ymax + radius - ymin) / size) + 1
+        if ncx * ncy <= limit:
+            return float(xmin), float(ymin), float(size), ncx, ncy
+        size *= 2.0
+
+
+class CudaSolver:
+    """RK4 steps of one scene on the GPU; ``cpu`` is the scene's CPU solver (its coefficients and walls)."""
+
+    def __init__(self, scene, cpu: Solver | None = None, ghost_capacity: int | None = None, cuda=None):
+        """``cuda``: numba.cuda by default; the tests pass a stand-in that compiles each launch to PTX."""
+        self.cuda = cuda or cuda_module()
+        self.scene = scene
+        self.cpu = cpu or Solver(scene)
+        cpu = self.cpu
+        self.flags = Flags.of(cpu.features, cpu.coefficients)
+        key = (self.flags, id(self.cuda))
+        if key not in _COMPILED:
+            _COMPILED[key] = {name: self.cuda.jit(fn) for name, fn in kernel_sources(self.flags).items()}
+        self.k = _COMPILED[key]
+        self.n = n = scene.particles.count
+        self.grid = fixed_grid(scene.domain, cpu.radius, n)
+        self.ncells = self.grid[3] * self.grid[4]
+        up = self.cuda.to_device
+        self.mass = up(cpu.mass)
+        self.phase = up(cpu.phase if cpu.phase is not None else np.zeros(1, np.int64))
+        self.table = up(cpu.eos_table)
+        w = cpu.walls
+        self.tangent, self.normal, self.length = up(w.tangent), up(w.normal), up(w.length)
+        self.cc_point, self.cc_walls = up(w.cc_point), up(w.cc_walls)
+        self.gravity = cpu.gravity or (0.0, 0.0)
+        c = cpu.coefficients
+        self.viscosity = 0.0 if c.viscosity is None else float(c.viscosity)
+        if cpu.features.multiphase:
+            self.viscosity = 1.0   # the pair coefficients are in the multiphase inputs
+            mp = c.multiphase
+            self.multiphase_coefficients = (up(mp.cohesion), up(mp.viscosity), up(mp.delta))
+        self.delta_coefficient = 0.0 if c.delta is None else float(c.delta)
+        sc = scene.scheme
+        self.limits = up(np.array([*sc.density_band, sc.max_mach, *scene.domain], dtype=np.float64))
+        self.depth = sc.wall_tolerance * scene.dx
+        self.tolerance = sc.wall_tolerance * scene.dx
+        empty = np.empty(0)
+        self.no_ghosts = tuple(up(a) for a in (empty,) * 6) + (up(np.empty(0, np.int64)),) * 2 + (
+            up(np.empty((0, 6))),)
+        self.state = self.cuda.device_array((5, n))
+        self.previous = self.cuda.device_array((5, n))
+        self._stage = self.cuda.device_array((5, n))
+        self._k = [self.cuda.device_array((5, n)) for _ in range(4)]
+        self.vol = self.cuda.device_array(n)
+        self.counts = self.cuda.device_array(n, np.int64)
+        self.offsets = self.cuda.device_array(n + 1, np.int64)
+        self.count_blocks = self.cuda.device_array(_blocks_of_scan(n), np.int64)
+        self.cell_count = self.cuda.device_array(self.ncells, np.int64)
+        self.start = self.cuda.device_array(self.ncells + 1, np.int64)
+        self.cell_blocks = self.cuda.device_array(_blocks_of_scan(self.ncells), np.int64)
+        self.cursor = self.cuda.device_array(self.ncells, np.int64)
+        self.totals = self.cuda.device_array(1, np.int64)
+        self.rank = self.cuda.device_array(n, np.int64)
+        self.fluid_tags = self.cuda.device_array(n if self.flags.visibility else 1, np.int64)
+        self.grad = self.cuda.device_array((2, n if self.flags.delta else 1))
+        self.power = self.cuda.device_array((4, 3))
+        self.report = self.cuda.device_array(6)
+        if ghost_capacity is None:   # the ghosts of the initial state, with room to grow
+            ghosts = cpu.neighbourhood(0.0, np.stack((scene.particles.x, scene.particles.y, scene.particles.u,
+                                                      scene.particles.v, scene.particles.rho))).n_ghosts
+            ghost_capacity = 2 * ghosts + n // 8 + 64
+        self._allocate_ghosts(ghost_capacity)
+        self.evaluations = 0
+
+    # ------------------------------------------------------------------------------------------ storage
+    def _allocate_ghosts(self, capacity):
+        """Arrays sized by fluid + ghosts."""
+        self.capacity = int(capacity)
+        m = self.n + self.capacity
+        arr = self.cuda.device_array
+        self.ghosts = tuple(arr(self.capacity) for _ in range(6)) + (
+            arr(self.capacity, np.int64), arr(self.capacity, np.int64),
+            arr((self.capacity if self.flags.delta else 0, 6)))
+        self.cell = arr(m, np.int64)
+        self.order = arr(m, np.int64)
+        self.sorted = tuple(arr(m) for _ in range(7))
+        self.sorted_phase = arr(m if self.flags.multiphase else 1, np.int64)
+        self.sound = arr(m if self.flags.rusanov else 1)
+        self.tags = arr(m if self.flags.visibility else 1, np.int64)
+        self.grad_sorted = arr((2, m if self.flags.delta else 1))
+
+    def load(self, state):
+        """Copy a host state (5, n) to the device."""
+        self.state = self.cuda.to_device(np.ascontiguousarray(state, dtype=np.float64))
+
+    def host_state(self) -> np.ndarray:
+        return self.state.copy_to_host()
+
+    def device_bytes(self) -> int:
+        """Device memory held by the run's arrays."""
+        return sum(int(a.nbytes) for a in vars(self).values() if hasattr(a, "copy_to_host")) + sum(
+            int(a.nbytes) for group in (self.ghosts, self.sorted, self._k) for a in group)
+
+    # -------------------------------------------------------------------------------------- evaluation
+    def _walls(self, t):
+        origin, wvel, wacc = self.cpu.walls.state(t)
+        up = self.cuda.to_device
+        return (up(origin), self.tangent, self.normal, self.length, up(wvel), up(wacc), self.cc_point,
+                self.cc_walls)
+
+    def _scan(self, values, sums, blocks):
+        k = self.k
+        size = values.size
+        k["scan_blocks"][_blocks_of_scan(size), SCAN_BLOCK](values, sums, blocks)
+        k["scan_totals"][1, SCAN_BLOCK](blocks)
+        k["add_block_offsets"][_blocks(size), THREADS](sums, blocks)
+
+    def _evaluate(self, t, state, rates, stage):
+        """rates = d(state)/dt at time t; the budget's powers into power[stage]."""
+        k = self.k
+        n = self.n
+        m = n + self.capacity
+        radius = self.cpu.radius
+        walls = self._walls(t)
+        fluid = (state[0], state[1], state[2], state[3], state[4], self.vol)
+        k["count_ghosts"][_blocks(n), THREADS](fluid, self.mass, walls, radius, self.gravity, self.table,
+                                                self.phase, self.no_ghosts, self.counts)
+        self._scan(self.counts, self.offsets, self.count_blocks)
+        k["count_total"][1, 1](self.offsets, self.capacity, self.totals, self.report)
+        k["emit_ghosts"][_blocks(n), THREADS](fluid, walls, radius, self.gravity, self.table, self.phase,
+                                               self.offsets, self.capacity, self.ghosts)
+        k["fill"][_blocks(self.ncells), THREADS](self.cell_count, 0)
+        k["bin_particles"][_blocks(m), THREADS](state[0], state[1], self.ghosts[0], self.ghosts[1], self.totals,
+                                                 self.grid, self.cell, self.cell_count)
+        self._scan(self.cell_count, self.start, self.cell_blocks)
+        k["fill"][_blocks(self.ncells), THREADS](self.cursor, 0)
+        k["scatter"][_blocks(m), THREADS](self.cell, self.start, self.cursor, self.order, self.totals)
+        k["sort_cells"][_blocks(self.ncells), THREADS](self.start, self.order)
+        k["assemble"][_blocks(m), THREADS](fluid, self.ghosts, self.order, self.totals, self.table, self.phase,
+                                            self.ghosts[6], self.cpu.coefficients.density_floor, self.rank,
+                                            self.sorted, self.sorted_phase, self.sound)
+        visibility = Visibility(self.fluid_tags, self.tags)
+        if self.flags.visibility:
+            k["tag_zones"][_blocks(n), THREADS](state[0], state[1], walls, radius, self.fluid_tags)
+            k["tag_sorted"][_blocks(m), THREADS](self.order, n, self.ghosts[7], self.totals, self.tags)
+        cells = (self.start, *self.grid)
+        geometry = (self.cpu.eps, self.cpu.kind, radius)
+        if self.flags.delta:
+            k["density_gradients"][_blocks(n), THREADS](self.rank, self.sorted, cells, geometry, visibility,
+                                                         self.sorted_phase, self.grad)
+            k["sort_gradients"][_blocks(m), THREADS](self.order, n, self.grad, self.ghosts[6], self.ghosts[8],
+                                                      self.totals, self.grad_sorted)
+        delta = DeltaSPH(self.delta_coefficient, self.grad_sorted[0], self.grad_sorted[1])
+        if self.flags.multiphase:
+            multiphase = Multiphase(self.sorted_phase, *self.multiphase_coefficients)
+        else:   # not read (the kernel prunes it), but a kernel argument must have a type
+            multiphase = Multiphase(self.sorted_phase, self.table[0], self.table, self.table[0])
+        k["rhs"][_blocks(n), THREADS](self.rank, self.order, self.sorted, cells, geometry, self.gravity,
+                                       self.sound, delta, self.viscosity, visibility, self.table, multiphase,
+                                       rates, self.power, stage)
+        self.evaluations += 1
+
+    def derivatives(self, t, state) -> tuple[np.ndarray, np.ndarray | None]:
+        """d(state)/dt of a host state (5, n), and the budget's powers (None without the budget): for tests."""
+        self.load(state)
+        self._reset_report()
+        self._evaluate(t, self.state, self._k[0], 0)
+        if self.report.copy_to_host()[GHOSTS_NEEDED] > self.capacity:
+            self._allocate_ghosts(2 * int(self.report.copy_to_host()[GHOSTS_NEEDED]))
+            return self.derivatives(t, state)
+        power = self.power.copy_to_host()[0] if self.flags.budget else None
+        return self._k[0].copy_to_host(), power
+
+    def _reset_report(self):
+        self.report.copy_to_device(np.array(empty_report()))
+        self.power.copy_to_device(np.zeros((4, 3)))
+
+    # ------------------------------------------------------------------------------------------- steps
+    def step(self, t, h, reflect: bool, check_walls: bool):
+        """One RK4 step of length h from t, then the reflections and the checks; returns the step's report
+        (``kernels`` FIRST_NAN ...) and the budget's four stage powers. The state before the step stays in
+        ``previous`` until the next step (the last good state when this one failed)."""
+        k = self.k
+        n = self.n
+        self.previous, self.state = self.state, self.previous
+        s0 = self.previous
+        k1, k2, k3, k4 = self._k
+        while True:
+            self._reset_report()
+            self._evaluate(t, s0, k1, 0)
+            k["stage_state"][_blocks(n), THREADS](s0, 0.5 * h, k1, self._stage)
+            self._evaluate(t + 0.5 * h, self._stage, k2, 1)
+            k["stage_state"][_blocks(n), THREADS](s0, 0.5 * h, k2, self._stage)
+            self._evaluate(t + 0.5 * h, self._stage, k3, 2)
+            k["stage_state"][_blocks(n), THREADS](s0, h, k3, self._stage)
+            self._evaluate(t + h, self._stage, k4, 3)
+            k["combine"][_blocks(n), THREADS](s0, h / 6.0, k1, k2, k3, k4, self.state)
+            walls = self.cpu.walls
+            if reflect or check_walls:
+                origin0 = self.cuda.to_device(walls.state(t)[0])
+                origin, wvel, _ = (self.cuda.to_device(a) for a in walls.state(t + h))
+            if reflect:
+                k["reflect"][_blocks(n), THREADS](s0, self.state, origin0, origin, self.tangent, self.normal,
+                                                   self.length, wvel, self.depth, self.mass, self.gravity,
+                                                   self.report)
+            k["monitor"][_blocks(n), THREADS](self.state, self.table, self.phase, self.limits, self.report)
+            if check_walls:
+                k["crossings"][_blocks(n), THREADS](s0, self.state, origin0, origin, self.tangent, self.normal,
+                                                     self.length, self.tolerance, self.report)
+            report = self.report.copy_to_host()
+            if report[GHOSTS_NEEDED] <= self.capacity:
+                break
+            self._allocate_ghosts(int(1.5 * report[GHOSTS_NEEDED]) + 1024)   # repeat the step with more room
+        power = self.power.copy_to_host() if self.flags.budget else None
+        return report, power
+
+    def restore(self):
+        """Back to the state before the last step (it failed)."""
+        self.previous, self.state = self.state, self.previous
+
+
+def _blocks_of_scan(size):
+    return max(1, math.ceil(size / SCAN_BLOCK))
+
