@@ -50,6 +50,24 @@ SCENES = {
 CHOSEN = {label: 0 for label in SCENES}
 CHOSEN["hydrostatic, delta-SPH (ghost gradient maps)"] = 2
 CHOSEN["tank, oscillating piston (Rusanov, hydrostatic correction)"] = 3
+# Chen et al.'s density re-initialisation compared too (two phases: the other phase's density from its
+# pressure; the convex corner: the visibility rule)
+REINITIALISED = ("two-phase tank, delta-SPH per phase and phase-pair viscosity", "step, convex corner")
+
+
+def scan_check():
+    """The device prefix sum against numpy's, at sizes around one and two blocks (two levels)."""
+    from numba import cuda
+    from sphbench.gpu.kernels import SCAN_BLOCK
+    solver = CudaSolver(SCENES["hydrostatic, delta-SPH (ghost gradient maps)"]())
+    rng = np.random.default_rng(0)
+    right = {}
+    for size in (1, 5, SCAN_BLOCK, SCAN_BLOCK + 1, 2 * SCAN_BLOCK + 3):
+        values = rng.integers(0, 5, size)
+        sums = cuda.device_array(size + 1, np.int64)
+        solver._scan(cuda.to_device(values), sums)
+        right[size] = bool(np.array_equal(sums.copy_to_host(), np.concatenate(([0], np.cumsum(values)))))
+    return right
 
 
 def _rows(a, b, scale):
@@ -67,6 +85,12 @@ def compare(label, steps):
            "rates": _rows(got, expected, np.maximum(np.max(np.abs(expected), axis=1), 1e-300))}
     if power is not None:
         out["power"] = float(np.max(np.abs(power - power_expected)) / np.max(np.abs(power_expected)))
+    if label in REINITIALISED:
+        gpu = CudaSolver(scene, cpu)
+        gpu.load(state)
+        gpu.reinitialise_density(0.01)
+        rho = cpu.reinitialised_density(0.01, state)
+        out["reinitialised"] = float(np.max(np.abs(gpu.host_state()[4] - rho)) / np.max(np.abs(rho)))
     if steps:
         scene.t_end = steps * scene.time_step()
         scene.output_interval = scene.t_end
@@ -87,4 +111,6 @@ def compare(label, steps):
 
 if __name__ == "__main__":
     labels = sys.argv[1:] or list(CHOSEN)
-    print(json.dumps({label: compare(label, CHOSEN[label]) for label in labels}))
+    out = {label: compare(label, CHOSEN[label]) for label in labels}
+    out["prefix sums"] = scan_check()
+    print(json.dumps(out))

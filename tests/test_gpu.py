@@ -51,6 +51,12 @@ def test_simulated_gpu_rates_agree_with_the_cpu(simulated, label):
     assert max(got["rates"]) < RATES, got
     if "power" in got:
         assert got["power"] < POWER, got
+    if "reinitialised" in got:   # a weighted mean of ~30 densities: reassociated, a few ulp
+        assert got["reinitialised"] < RATES, got
+
+
+def test_simulated_prefix_sums_are_exact(simulated):
+    assert all(simulated["prefix sums"].values()), simulated["prefix sums"]
 
 
 @pytest.mark.parametrize("label", [s for s in _scenes() if "piston" in s or s.startswith("hydrostatic")])
@@ -58,17 +64,19 @@ def test_simulated_gpu_steps_agree_with_the_cpu(simulated, label):
     got = simulated[label]
     assert got["stable"] == [True, True]
     assert max(got["state"]) < STATE, got
-    assert max(got["probes"].values()) < STATE, got
+    assert max(got["probes"].values(), default=0.0) < STATE, got
+
+
+def _without_a_device():
+    """The environment of a subprocess that sees no CUDA device (skips where there is one)."""
+    from numba import cuda
+    if cuda.is_available():
+        pytest.skip("a CUDA device is present")
+    return {k: v for k, v in os.environ.items() if k != "NUMBA_ENABLE_CUDASIM"}
 
 
 def test_cuda_without_a_device_exits_2_with_one_line(tmp_path):
-    try:
-        from numba import cuda
-        if cuda.is_available():
-            pytest.skip("a CUDA device is present")
-    except Exception:
-        pass
-    env = {k: v for k, v in os.environ.items() if k != "NUMBA_ENABLE_CUDASIM"}
+    env = _without_a_device()
     done = subprocess.run([sys.executable, "-m", "sphbench.cli", "run", "hydrostatic", "--device", "cuda",
                            "--out", str(tmp_path / "r.h5")], env=env, capture_output=True, text=True, timeout=600)
     assert done.returncode == 2
@@ -158,7 +166,18 @@ def test_every_kernel_compiles_to_ptx_for_an_h100(label):
     p = scene.particles
     solver.load(np.stack((p.x, p.y, p.u, p.v, p.rho)))
     solver.step(0.0, scene.time_step(), reflect=True, check_walls=True)
+    solver.reinitialise_density(0.0)
+    values = np.zeros(2 * 256 + 1, np.int64)   # a scan of more than one block, whatever the scene's size
+    solver._scan(ptx.to_device(values), ptx.device_array(values.size + 1, np.int64))
     names = {k for k, _ in ptx.compiled}
-    assert names >= {"count_ghosts", "emit_ghosts", "bin_particles", "scatter", "sort_cells", "assemble", "rhs",
-                     "stage_state", "combine", "monitor", "reflect", "crossings"}, names
+    assert names >= {"count_ghosts", "emit_ghosts", "scan_blocks", "add_block_offsets", "bin_particles", "scatter",
+                     "sort_cells", "assemble", "rhs", "stage_state", "combine", "monitor", "reflect", "crossings",
+                     "reinitialise"}, names
     assert all(size > 0 for size in ptx.compiled.values())
+
+
+def test_gpu_benchmark_without_a_device_exits_2():
+    env = _without_a_device()
+    done = subprocess.run([sys.executable, str(HERE.parent / "benchmarks" / "gpu_throughput.py")], env=env,
+                          capture_output=True, text=True, timeout=600)
+    assert done.returncode == 2 and "no CUDA device was found" in done.stderr, done.stderr

@@ -365,6 +365,38 @@ def renormalised_density_gradient(n_fluid, rank, xs, ys, rhos, vols, start, xmin
     return gx, gy
 
 
+@nb.njit(cache=True, inline="always")
+def reinitialised_density_at(i, si, fields, cells, geometry, visibility, table, phase):
+    """One fluid particle's ``reinitialised_density`` (sorted at ``si``); ``fields`` = sorted (x, y, rho, p,
+    vol), ``cells`` and ``geometry`` as in ``density_gradient_at``. Inlined there and in the CUDA kernel."""
+    xs, ys, rhos, ps, vols = fields
+    start, xmin, ymin, size, ncx, ncy = cells
+    eps, kind, radius = geometry
+    r2max = radius * radius
+    ki = 0 if phase is None else phase[si]
+    rho0, c0, gamma, linear = eos_row(table, ki)
+    num = 0.0
+    den = 0.0
+    row_lo, row_hi, col_lo, col_hi = neighbour_rows(xs[si], ys[si], xmin, ymin, size, ncx, ncy)
+    for row in range(row_lo, row_hi):
+        for s in range(start[row * ncx + col_lo], start[row * ncx + col_hi]):
+            dx = xs[si] - xs[s]
+            dy = ys[si] - ys[s]
+            r2 = dx * dx + dy * dy
+            if r2 >= r2max:
+                continue
+            if visibility is not None and hidden(visibility, i, s):
+                continue
+            same = phase is None or phase[s] == ki
+            rho_t = rhos[s] if same else density(ps[s], rho0, c0, gamma, linear)
+            if not math.isfinite(rho_t):  # below the EOS's tension limit: leave the neighbour out
+                continue
+            wv = kernel_w(math.sqrt(r2), eps, kind) * vols[s]
+            num += rho_t * wv
+            den += wv
+    return num / den
+
+
 @nb.njit(cache=True, parallel=True)
 def reinitialised_density(n_fluid, rank, xs, ys, rhos, ps, vols, start, xmin, ymin, size, ncx, ncy, eps, kind,
                           radius, visibility, table, phase):
@@ -376,31 +408,11 @@ def reinitialised_density(n_fluid, rank, xs, ys, rhos, ps, vols, start, xmin, ym
     phase counts with the density i's phase would have at its pressure (the density jump does not leak).
     """
     out = np.empty(n_fluid)
-    r2max = radius * radius
+    fields = (xs, ys, rhos, ps, vols)
+    cells = (start, xmin, ymin, size, ncx, ncy)
+    geometry = (eps, kind, radius)
     for i in nb.prange(n_fluid):
-        si = rank[i]
-        ki = 0 if phase is None else phase[si]
-        rho0, c0, gamma, linear = eos_row(table, ki)
-        num = 0.0
-        den = 0.0
-        row_lo, row_hi, col_lo, col_hi = neighbour_rows(xs[si], ys[si], xmin, ymin, size, ncx, ncy)
-        for row in range(row_lo, row_hi):
-            for s in range(start[row * ncx + col_lo], start[row * ncx + col_hi]):
-                dx = xs[si] - xs[s]
-                dy = ys[si] - ys[s]
-                r2 = dx * dx + dy * dy
-                if r2 >= r2max:
-                    continue
-                if visibility is not None and hidden(visibility, i, s):
-                    continue
-                same = phase is None or phase[s] == ki
-                rho_t = rhos[s] if same else density(ps[s], rho0, c0, gamma, linear)
-                if not math.isfinite(rho_t):  # below the EOS's tension limit: leave the neighbour out
-                    continue
-                wv = kernel_w(math.sqrt(r2), eps, kind) * vols[s]
-                num += rho_t * wv
-                den += wv
-        out[i] = num / den
+        out[i] = reinitialised_density_at(i, rank[i], fields, cells, geometry, visibility, table, phase)
     return out
 
 

@@ -17,7 +17,7 @@ from sphbench.core.neighbours import build_cell_list, grid_bounds
 from sphbench.core.phases import eos_table, phase_pressure, phase_sound_speed
 from sphbench.core.physics import (DeltaSPH, Multiphase, Visibility, pair_rhs, reinitialised_density,
                                    renormalised_density_gradient)
-from sphbench.core.walls import WallSet, convex_zone_tags, generate_ghosts
+from sphbench.core.walls import WallSet, convex_zone_tags, generate_ghosts, mapped_gradient
 
 @nb.njit(cache=True, parallel=True)
 def _map_ghost_gradients(gx, gy, src, gmap):
@@ -25,10 +25,7 @@ def _map_ghost_gradients(gx, gy, src, gmap):
     out_x = np.empty(src.size)
     out_y = np.empty(src.size)
     for k in nb.prange(src.size):
-        ax = gx[src[k]]
-        ay = gy[src[k]]
-        out_x[k] = gmap[k, 0] * ax + gmap[k, 1] * ay + gmap[k, 4]
-        out_y[k] = gmap[k, 2] * ax + gmap[k, 3] * ay + gmap[k, 5]
+        out_x[k], out_y[k] = mapped_gradient(gmap, k, gx[src[k]], gy[src[k]])
     return out_x, out_y
 
 

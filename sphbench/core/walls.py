@@ -372,6 +372,12 @@ def _emit(i, fill, out_at, fluid, walls, radius, gx, gy, table, phase, concave, 
 
 
 @nb.njit(cache=True, inline="always")
+def mapped_gradient(gmap, k, ax, ay):
+    """The density gradient of ghost k from its source's (ax, ay) through its gradient map: M grad + b."""
+    return gmap[k, 0] * ax + gmap[k, 1] * ay + gmap[k, 4], gmap[k, 2] * ax + gmap[k, 3] * ay + gmap[k, 5]
+
+
+@nb.njit(cache=True, inline="always")
 def _compose_maps(omap, k, nax, nay, nbx, nby, rho_i, rho_a, fax, fay, fbx, fby, rho0, c0, gamma, linear):
     """Gradient map of a double mirror: grad_g = R_b (R_a grad_i + b_a) + b_b."""
     ca = sound_speed(rho_i, rho0, c0, gamma, linear)

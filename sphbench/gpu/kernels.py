@@ -20,19 +20,22 @@ from numba import cuda, types
 from sphbench.core.gather import particle_rates
 from sphbench.core.neighbours import cell_coords
 from sphbench.core.phases import phase_pressure as _phase_pressure, phase_sound_speed as _phase_sound_speed
-from sphbench.core.physics import density_gradient_at
-from sphbench.core.walls import _crossed, _emit, _within_reach, zone_tag as _zone_tag
+from sphbench.core.physics import density_gradient_at, reinitialised_density_at
+from sphbench.core.walls import _crossed, _emit, _within_reach, mapped_gradient, zone_tag as _zone_tag
 from sphbench.gpu.backend import device_function, simulated
 from sphbench.gpu.report import FIRST_CROSSING, FIRST_NAN, FIRST_PROBLEM, GHOSTS_NEEDED, REFLECTED, REFLECTION_ENERGY
 
 # threads of one block of the prefix sum (a power of two); fewer on the simulator, which runs each as a thread
 SCAN_BLOCK = 64 if simulated() else 256
 
+# the CPU solver's functions that take arrays, as the kernels call them (``backend.device_function``)
 emit = device_function(_emit)
 rates_of = device_function(particle_rates)
 gradient_of = device_function(density_gradient_at)
-phase_pressure = device_function(_phase_pressure)
+reinitialised_of = device_function(reinitialised_density_at)
+ghost_gradient = device_function(mapped_gradient)
 zone_tag = device_function(_zone_tag)
+phase_pressure = device_function(_phase_pressure)
 phase_sound_speed = device_function(_phase_sound_speed)
 
 
@@ -104,7 +107,9 @@ def kernel_sources(flags: Flags) -> dict:
         emit(i, True, offsets[i], fluid, walls, radius, g[0], g[1], table, ph, CONCAVE, out, DELTA)
 
     def scan_blocks(values, sums, block_totals):
-        """Inclusive prefix sum within each block of SCAN_BLOCK values (Hillis-Steele), and each block's total."""
+        """Inclusive prefix sum within each block of SCAN_BLOCK values (Hillis-Steele) into ``sums[k + 1]``,
+        ``sums[0] = 0``, and each block's total; ``add_block_offsets`` then adds the blocks before it (the
+        totals' own prefix sum, by these two kernels again: ``solver.CudaSolver._scan``)."""
         buffer = cuda.shared.array(SCAN_BLOCK, dtype=types.int64)
         k = cuda.grid(1)
         t = cuda.threadIdx.x
@@ -117,39 +122,18 @@ def kernel_sources(flags: Flags) -> dict:
             buffer[t] += add
             cuda.syncthreads()
             step *= 2
+        if k == 0:
+            sums[0] = 0
         if k < values.size:
             sums[k + 1] = buffer[t]
         if t == SCAN_BLOCK - 1:
             block_totals[cuda.blockIdx.x] = buffer[t]
 
-    def scan_totals(block_totals):
-        """Exclusive prefix sum of the block totals, in place, by one block walking them SCAN_BLOCK at a time."""
-        buffer = cuda.shared.array(SCAN_BLOCK, dtype=types.int64)
-        t = cuda.threadIdx.x
-        carry = 0
-        for base in range(0, block_totals.size, SCAN_BLOCK):
-            k = base + t
-            here = block_totals[k] if k < block_totals.size else 0
-            buffer[t] = here
-            cuda.syncthreads()
-            step = 1
-            while step < SCAN_BLOCK:
-                add = buffer[t - step] if t >= step else 0
-                cuda.syncthreads()
-                buffer[t] += add
-                cuda.syncthreads()
-                step *= 2
-            if k < block_totals.size:
-                block_totals[k] = carry + buffer[t] - here
-            carry += buffer[SCAN_BLOCK - 1]
-            cuda.syncthreads()   # every thread has read the chunk's total before the next chunk overwrites it
-
-    def add_block_offsets(sums, block_totals):
+    def add_block_offsets(sums, block_sums):
+        """sums[k + 1] += the total of the blocks before k's (``block_sums``: their prefix sum, from 0)."""
         k = cuda.grid(1)
-        if k == 0:
-            sums[0] = 0
         if k < sums.size - 1:
-            sums[k + 1] += block_totals[k // SCAN_BLOCK]
+            sums[k + 1] += block_sums[k // SCAN_BLOCK]
 
     def count_total(offsets, capacity, totals, report):
         """Fluid particles plus the ghosts that fit (``totals[0]``), and the ghosts needed (the report)."""
@@ -269,10 +253,7 @@ def kernel_sources(flags: Flags) -> dict:
             grad_sorted[1, s] = grad[1, k]
         else:
             g = k - n
-            ax = grad[0, source[g]]
-            ay = grad[1, source[g]]
-            grad_sorted[0, s] = gmap[g, 0] * ax + gmap[g, 1] * ay + gmap[g, 4]
-            grad_sorted[1, s] = gmap[g, 2] * ax + gmap[g, 3] * ay + gmap[g, 5]
+            grad_sorted[0, s], grad_sorted[1, s] = ghost_gradient(gmap, g, grad[0, source[g]], grad[1, source[g]])
 
     def rhs(rank, order, sorted_, cells, geometry, g, cs, delta_sph, viscosity, visibility, table, multiphase,
             rates, power, stage):
@@ -302,6 +283,16 @@ def kernel_sources(flags: Flags) -> dict:
             cuda.atomic.add(power, (stage, 0), p_wall)
             cuda.atomic.add(power, (stage, 1), p_visc)
             cuda.atomic.add(power, (stage, 2), p_diff)
+
+    def reinitialise(rank, sorted_, cells, geometry, visibility, table, phs, state):
+        """Chen et al.'s density re-initialisation of every fluid particle, into the state's density row."""
+        i = cuda.grid(1)
+        if i >= rank.size:
+            return
+        xs, ys, us, vs, rhos, ps, vols = sorted_
+        vis = visibility if VISIBILITY else None
+        ph = phs if MULTI else None
+        state[4, i] = reinitialised_of(i, rank[i], (xs, ys, rhos, ps, vols), cells, geometry, vis, table, ph)
 
     def stage_state(state, h, k, out):
         """out = state + h k (the RK4 stages), the CPU's operations in its order."""
@@ -383,9 +374,11 @@ def kernel_sources(flags: Flags) -> dict:
                 return
 
     sources = dict(count_ghosts=count_ghosts, emit_ghosts=emit_ghosts, scan_blocks=scan_blocks,
-                   scan_totals=scan_totals, add_block_offsets=add_block_offsets, count_total=count_total, fill=fill, bin_particles=bin_particles,
+                   add_block_offsets=add_block_offsets, count_total=count_total, fill=fill,
+                   bin_particles=bin_particles,
                    scatter=scatter, sort_cells=sort_cells, assemble=assemble, tag_zones=tag_zones, tag_sorted=tag_sorted,
                    density_gradients=density_gradients, sort_gradients=sort_gradients, rhs=rhs,
+                   reinitialise=reinitialise,
                    stage_state=stage_state, combine=combine, reflect=reflect, monitor=monitor, crossings=crossings)
     return sources
 

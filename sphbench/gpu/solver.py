@@ -95,12 +95,11 @@ class CudaSolver:
         self.vol = self.cuda.device_array(n)
         self.counts = self.cuda.device_array(n, np.int64)
         self.offsets = self.cuda.device_array(n + 1, np.int64)
-        self.count_blocks = self.cuda.device_array(_blocks_of_scan(n), np.int64)
         self.cell_count = self.cuda.device_array(self.ncells, np.int64)
         self.start = self.cuda.device_array(self.ncells + 1, np.int64)
-        self.cell_blocks = self.cuda.device_array(_blocks_of_scan(self.ncells), np.int64)
         self.cursor = self.cuda.device_array(self.ncells, np.int64)
         self.totals = self.cuda.device_array(1, np.int64)
+        self._levels = {}
         self.rank = self.cuda.device_array(n, np.int64)
         self.fluid_tags = self.cuda.device_array(n if self.flags.visibility else 1, np.int64)
         self.grad = self.cuda.device_array((2, n if self.flags.delta else 1))
@@ -149,15 +148,27 @@ class CudaSolver:
         return (up(origin), self.tangent, self.normal, self.length, up(wvel), up(wacc), self.cc_point,
                 self.cc_walls)
 
-    def _scan(self, values, sums, blocks):
+    def _scan(self, values, sums):
+        """sums[0] = 0, sums[k + 1] = values[0] + ... + values[k]: block by block, then the blocks' totals
+        scanned the same way (a level per factor SCAN_BLOCK: three levels for a million cells)."""
         k = self.k
-        size = values.size
-        k["scan_blocks"][_blocks_of_scan(size), SCAN_BLOCK](values, sums, blocks)
-        k["scan_totals"][1, SCAN_BLOCK](blocks)
-        k["add_block_offsets"][_blocks(size), THREADS](sums, blocks)
+        blocks = _blocks_of_scan(values.size)
+        totals, block_sums = self._scan_levels(values.size)
+        k["scan_blocks"][blocks, SCAN_BLOCK](values, sums, totals)
+        if blocks > 1:
+            self._scan(totals, block_sums)
+            k["add_block_offsets"][_blocks(values.size), THREADS](sums, block_sums)
 
-    def _evaluate(self, t, state, rates, stage):
-        """rates = d(state)/dt at time t; the budget's powers into power[stage]."""
+    def _scan_levels(self, size):
+        """The block totals of a scan of ``size`` values and their prefix sums (allocated once per size)."""
+        if size not in self._levels:
+            blocks = _blocks_of_scan(size)
+            self._levels[size] = (self.cuda.device_array(blocks, np.int64),
+                                  self.cuda.device_array(blocks + 1, np.int64))
+        return self._levels[size]
+
+    def _neighbourhood(self, t, state):
+        """Ghosts, cell list and sorted fields of ``state`` at time t (``solver.Solver.neighbourhood``'s)."""
         k = self.k
         n = self.n
         m = n + self.capacity
@@ -166,26 +177,33 @@ class CudaSolver:
         fluid = (state[0], state[1], state[2], state[3], state[4], self.vol)
         k["count_ghosts"][_blocks(n), THREADS](fluid, self.mass, walls, radius, self.gravity, self.table,
                                                 self.phase, self.no_ghosts, self.counts)
-        self._scan(self.counts, self.offsets, self.count_blocks)
+        self._scan(self.counts, self.offsets)
         k["count_total"][1, 1](self.offsets, self.capacity, self.totals, self.report)
         k["emit_ghosts"][_blocks(n), THREADS](fluid, walls, radius, self.gravity, self.table, self.phase,
                                                self.offsets, self.capacity, self.ghosts)
         k["fill"][_blocks(self.ncells), THREADS](self.cell_count, 0)
         k["bin_particles"][_blocks(m), THREADS](state[0], state[1], self.ghosts[0], self.ghosts[1], self.totals,
                                                  self.grid, self.cell, self.cell_count)
-        self._scan(self.cell_count, self.start, self.cell_blocks)
+        self._scan(self.cell_count, self.start)
         k["fill"][_blocks(self.ncells), THREADS](self.cursor, 0)
         k["scatter"][_blocks(m), THREADS](self.cell, self.start, self.cursor, self.order, self.totals)
         k["sort_cells"][_blocks(self.ncells), THREADS](self.start, self.order)
         k["assemble"][_blocks(m), THREADS](fluid, self.ghosts, self.order, self.totals, self.table, self.phase,
                                             self.ghosts[6], self.cpu.coefficients.density_floor, self.rank,
                                             self.sorted, self.sorted_phase, self.sound)
-        visibility = Visibility(self.fluid_tags, self.tags)
         if self.flags.visibility:
             k["tag_zones"][_blocks(n), THREADS](state[0], state[1], walls, radius, self.fluid_tags)
             k["tag_sorted"][_blocks(m), THREADS](self.order, n, self.ghosts[7], self.totals, self.tags)
+
+    def _evaluate(self, t, state, rates, stage):
+        """rates = d(state)/dt at time t; the budget's powers into power[stage]."""
+        k = self.k
+        n = self.n
+        m = n + self.capacity
+        self._neighbourhood(t, state)
+        visibility = Visibility(self.fluid_tags, self.tags)
         cells = (self.start, *self.grid)
-        geometry = (self.cpu.eps, self.cpu.kind, radius)
+        geometry = (self.cpu.eps, self.cpu.kind, self.cpu.radius)
         if self.flags.delta:
             k["density_gradients"][_blocks(n), THREADS](self.rank, self.sorted, cells, geometry, visibility,
                                                          self.sorted_phase, self.grad)
@@ -211,6 +229,18 @@ class CudaSolver:
             return self.derivatives(t, state)
         power = self.power.copy_to_host()[0] if self.flags.budget else None
         return self._k[0].copy_to_host(), power
+
+    def reinitialise_density(self, t):
+        """Chen et al.'s density re-initialisation of the resident state at time t, on the device."""
+        while True:
+            self._reset_report()
+            self._neighbourhood(t, self.state)
+            if self.report.copy_to_host()[GHOSTS_NEEDED] <= self.capacity:
+                break
+            self._allocate_ghosts(int(1.5 * self.report.copy_to_host()[GHOSTS_NEEDED]) + 1024)
+        self.k["reinitialise"][_blocks(self.n), THREADS](
+            self.rank, self.sorted, (self.start, *self.grid), (self.cpu.eps, self.cpu.kind, self.cpu.radius),
+            Visibility(self.fluid_tags, self.tags), self.table, self.sorted_phase, self.state)
 
     def _reset_report(self):
         self.report.copy_to_device(np.array(empty_report()))

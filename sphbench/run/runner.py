@@ -195,7 +195,8 @@ def simulate(scene, *, case="", parameters=None, progress=None, checkpoint=None,
                      pending_snapshots=sorted(scene.snapshot_times),
                      budget_work=None if budget is None else np.zeros(3))
 
-    _compile_step_kernels(solver, monitor, loop.state, dt)
+    if device == "cpu":   # a GPU run compiles its own kernels below (the CPU's serve only its outputs)
+        _compile_step_kernels(solver, monitor, loop.state, dt)
     saved = checkpoints.load(checkpoint, scene) if checkpoint else None
     resumed_at = None
     if saved is not None:
@@ -283,10 +284,10 @@ def simulate(scene, *, case="", parameters=None, progress=None, checkpoint=None,
             loop.t = t + h
             loop.step += 1
             if reinit_every and loop.step % reinit_every == 0:
-                sync()   # the re-initialisation runs on the host (a device kernel is not written yet)
-                loop.state[4] = solver.reinitialised_density(loop.t, loop.state)
                 if gpu is not None:
-                    gpu.load(loop.state)
+                    gpu.reinitialise_density(loop.t)
+                else:
+                    loop.state[4] = solver.reinitialised_density(loop.t, loop.state)
             due_snapshot = loop.pending_snapshots and loop.pending_snapshots[0] <= loop.t + tiny
             if loop.t >= loop.next_output - tiny or due_snapshot:
                 sync()
