@@ -644,7 +644,7 @@ def cmd_sweep(args):
         raise UsageError(f"--jobs must be an integer >= 1, got {args.jobs}")
     case = get_case(args.case)
     jobs = plan(case, ResultStore(args.results), ladder=args.ladder, schemes=args.schemes, params=args.params,
-                fixed=_overrides(args), rungs=args.rungs)
+                fixed=_overrides(args), rungs=args.rungs, device=args.device)
     if args.dry_run:
         for job in jobs:
             print(f"{'done' if job.path.is_file() else 'todo'}  {job.path}  {job.overrides}")

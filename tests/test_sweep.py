@@ -31,6 +31,9 @@ def test_config_key_names_the_full_configuration():
     assert config_key("hydrostatic", a) == config_key("hydrostatic", dict(reversed(list(a.items()))))
     assert config_key("hydrostatic", a) != config_key("hydrostatic", b)
     assert config_key("hydrostatic", a) != config_key("dambreak", a)
+    # a GPU run is another file; a CPU run's key is the one it had before there was a device
+    assert config_key("hydrostatic", a, "cuda") != config_key("hydrostatic", a)
+    assert config_key("hydrostatic", a, "cpu") == config_key("hydrostatic", a)
 
 
 def test_plan_is_the_cross_product_and_validates_first(tmp_path):

@@ -1,7 +1,7 @@
 """A results store: one HDF5 file per run, named by a hash of the run's full configuration.
 
 ``<root>/<case>/<key>.h5`` where ``key`` is the first 16 hex digits of the SHA-256 of the canonical JSON of
-``{"case": ..., "parameters": <every resolved parameter>}``. The same configuration always lands in the same
+``{"case": ..., "parameters": <every resolved parameter>}`` (and ``"device"`` for a GPU run). The same configuration always lands in the same
 file, so a sweep that is interrupted or extended finds what is done and runs only the rest; files are written
 atomically (``RunResult.write``), so a killed run leaves no half file behind. The code version is not part of
 the key (a report shows each run's version); delete a case's folder to recompute it with new code.
@@ -29,9 +29,13 @@ def _canonical(value):
     return value
 
 
-def config_key(case: str, parameters: dict) -> str:
-    """16 hex digits naming the configuration (case and every resolved parameter)."""
-    text = json.dumps({"case": case, "parameters": _canonical(parameters)}, sort_keys=True)
+def config_key(case: str, parameters: dict, device: str = "cpu") -> str:
+    """16 hex digits naming the configuration (case, every resolved parameter, and the device when it is not
+    the CPU: a GPU run is another file, and the CPU runs' keys stay what they were)."""
+    config = {"case": case, "parameters": _canonical(parameters)}
+    if device != "cpu":
+        config["device"] = device
+    text = json.dumps(config, sort_keys=True)
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
@@ -40,8 +44,8 @@ class ResultStore:
         self.root = Path(root)
         self.skipped: list[str] = []   # files found by the last ``summaries`` that are not results
 
-    def path(self, case: str, parameters: dict) -> Path:
-        return self.root / case / f"{config_key(case, parameters)}.h5"
+    def path(self, case: str, parameters: dict, device: str = "cpu") -> Path:
+        return self.root / case / f"{config_key(case, parameters, device)}.h5"
 
     def cases(self) -> list[str]:
         if not self.root.is_dir():

@@ -44,10 +44,12 @@ class Job:
     path: Path
 
 
-def plan(case, store: ResultStore, ladder="ci", schemes=(), params=(), fixed=None, rungs=None) -> list[Job]:
+def plan(case, store: ResultStore, ladder="ci", schemes=(), params=(), fixed=None, rungs=None,
+         device="cpu") -> list[Job]:
     """Every job of the sweep (validated before anything runs), rungs x schemes x parameter values.
 
-    ``fixed`` holds parameters every run shares (``--set``); ``rungs`` keeps the ladder's first rungs only.
+    ``fixed`` holds parameters every run shares (``--set``); ``rungs`` keeps the ladder's first rungs only;
+    ``device`` (cpu or cuda) is part of a GPU run's store key.
     ``ladder="none"``: no ladder, one rung that sets nothing, so that ``params`` (``--param dx=...``) choose
     the resolutions (a case whose ladder skips the resolution this machine can afford).
     """
@@ -66,7 +68,7 @@ def plan(case, store: ResultStore, ladder="ci", schemes=(), params=(), fixed=Non
     for rung, variant, *values in itertools.product(ladder_rungs, variants, *[v for _, v in axes]):
         overrides = {**fixed, **variant, **{k: v for (k, _), v in zip(axes, values)}, **rung}
         resolved = case.resolve(overrides)
-        path = store.path(case.name, resolved)
+        path = store.path(case.name, resolved, device)
         if path not in seen:   # a parameter the rung also sets gives the same job twice
             seen.add(path)
             jobs.append(Job(case.name, overrides, resolved, path))

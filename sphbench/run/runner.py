@@ -25,7 +25,7 @@ from sphbench.run.probes import BUDGET_COLUMNS, DIAGNOSTIC_COLUMNS, ProbeContext
 from sphbench.run.result import RunResult, Series, machine_info
 from sphbench.core.solver import Solver
 from sphbench.run.user_probes import add_user_probes
-from sphbench.gpu.backend import check_device, cuda_module
+from sphbench.gpu.backend import check_device, cuda_module, device_name
 from sphbench.gpu.report import report_flags
 
 
@@ -315,7 +315,8 @@ def simulate(scene, *, case="", parameters=None, progress=None, checkpoint=None,
         case=case or scene.name,
         parameters=dict(parameters or {}),
         scene=scene.describe(),
-        solver={**scene.scheme.describe(), "dt": dt, "device": device, "cfl_effective": dt * scene.max_sound_speed / scene.eps,
+        solver={**scene.scheme.describe(), "dt": dt, "device": device,
+                "card": device_name() if gpu is not None else None, "cfl_effective": dt * scene.max_sound_speed / scene.eps,
                 "features": solver.features.as_dict(), "wall_reflections": loop.reflections,
                 "resumed_at": resumed_at},
         wall_time_s=earlier_loop_time + time.perf_counter() - wall0,   # a resumed run: all its pieces' loops
