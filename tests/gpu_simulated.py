@@ -21,7 +21,7 @@ from sphbench.run.runner import simulate
 
 
 
-def _piston_scene():
+def _piston_scene(max_mach=0.5):
     """A small tank whose left wall oscillates (velocity and acceleration both nonzero): the moving wall's
     ghosts and its concave corner with the bottom, at a size the simulator runs in seconds."""
     eos = EquationOfState(rho0=1000.0, c0=20.0)
@@ -36,7 +36,18 @@ def _piston_scene():
     return Scene(name="piston", particles=Particles(x, y, np.zeros(n), np.zeros(n), np.full(n, 1000.0),
                                                     np.full(n, 1000.0 * dx * dx)),
                  eos=eos, dx=dx, t_end=1.0, domain=(-0.2, 0.8, -0.2, 0.8), walls=walls, gravity=(0.0, -9.81),
-                 scheme=Scheme(kernel="wendland", diffusion="rusanov", viscosity=0.05))
+                 scheme=Scheme(kernel="wendland", diffusion="rusanov", viscosity=0.05, max_mach=max_mach))
+
+
+def diagnosis_check():
+    """A run stopped by the monitor (a Mach limit the piston exceeds in its first steps): the diagnosis of
+    the simulated GPU run and the CPU run, and their last good states' largest difference."""
+    scene = _piston_scene(max_mach=2e-3)
+    scene.t_end = 5 * scene.time_step()
+    runs = [simulate(scene, device=d, progress=False) for d in ("cpu", "cuda")]
+    a, b = (r.final_state["x"][np.argsort(r.final_state["id"])] for r in runs)
+    return {"stable": [r.stable for r in runs], "diagnosis": [r.diagnosis for r in runs],
+            "last_good_x": float(np.max(np.abs(a - b)))}
 
 
 SCENES = {
@@ -113,4 +124,5 @@ if __name__ == "__main__":
     labels = sys.argv[1:] or list(CHOSEN)
     out = {label: compare(label, CHOSEN[label]) for label in labels}
     out["prefix sums"] = scan_check()
+    out["diagnosis"] = diagnosis_check()
     print(json.dumps(out))

@@ -55,6 +55,14 @@ def test_simulated_gpu_rates_agree_with_the_cpu(simulated, label):
         assert got["reinitialised"] < RATES, got
 
 
+def test_simulated_gpu_run_stops_with_the_cpu_runs_diagnosis(simulated):
+    got = simulated["diagnosis"]
+    assert got["stable"] == [False, False], got
+    cpu, gpu = got["diagnosis"]
+    assert gpu["message"] == cpu["message"] and gpu["step"] == cpu["step"] and gpu["particle"] == cpu["particle"]
+    assert got["last_good_x"] < STATE   # the state before the failed step, kept on both
+
+
 def test_simulated_prefix_sums_are_exact(simulated):
     assert all(simulated["prefix sums"].values()), simulated["prefix sums"]
 
