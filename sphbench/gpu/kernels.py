@@ -96,11 +96,16 @@ def kernel_sources(flags: Flags) -> dict:
             ph = phase if MULTI else None
             counts[i] = emit(i, False, 0, fluid, walls, radius, g[0], g[1], table, ph, CONCAVE, no_ghosts, False)
 
-    def emit_ghosts(fluid, walls, radius, g, table, phase, offsets, capacity, out):
-        """Each fluid particle's ghosts from its offset on (those beyond the capacity are left out; the host
-        sees the total needed in the step's report and repeats the step with more room)."""
+    def emit_ghosts(fluid, walls, radius, g, table, phase, offsets, capacity, out, totals, report):
+        """Each fluid particle's ghosts from its offset on; those beyond the capacity are left out, and the
+        host sees the total needed in the step's report and repeats the step with more room. Thread 0 also
+        writes the fluid particles plus the ghosts that fit (``totals[0]``, what the later kernels span)."""
         i = cuda.grid(1)
         x = fluid[0]
+        if i == 0:
+            needed = offsets[x.size]
+            totals[0] = x.size + min(needed, capacity)
+            report[GHOSTS_NEEDED] = max(report[GHOSTS_NEEDED], float(needed))
         if i >= x.size or offsets[i + 1] == offsets[i] or offsets[i + 1] > capacity:
             return
         ph = phase if MULTI else None
@@ -135,20 +140,9 @@ def kernel_sources(flags: Flags) -> dict:
         if k < sums.size - 1:
             sums[k + 1] += block_sums[k // SCAN_BLOCK]
 
-    def count_total(offsets, capacity, totals, report):
-        """Fluid particles plus the ghosts that fit (``totals[0]``), and the ghosts needed (the report)."""
-        if cuda.grid(1) == 0:
-            needed = offsets[offsets.size - 1]
-            totals[0] = offsets.size - 1 + min(needed, capacity)
-            report[GHOSTS_NEEDED] = max(report[GHOSTS_NEEDED], float(needed))
-
-    def fill(values, value):
-        k = cuda.grid(1)
-        if k < values.size:
-            values[k] = value
-
     def bin_particles(fx, fy, gxs, gys, totals, grid, cell, cell_count):
-        """The cell of every fluid particle then every ghost, counted per cell."""
+        """The cell of every fluid particle then every ghost, counted per cell (``cell_count`` is all zero
+        before: ``scatter`` counts it back down)."""
         k = cuda.grid(1)
         n = fx.size
         if k >= totals[0]:
@@ -160,11 +154,13 @@ def kernel_sources(flags: Flags) -> dict:
         cell[k] = c
         cuda.atomic.add(cell_count, c, 1)
 
-    def scatter(cell, start, cursor, order, totals):
+    def scatter(cell, start, cell_count, order, totals):
+        """Every particle into a slot of its cell, counting ``cell_count`` back down to zero (ready for the
+        next evaluation's binning, with no pass to clear it)."""
         k = cuda.grid(1)
         if k < totals[0]:
             c = cell[k]
-            order[start[c] + cuda.atomic.add(cursor, c, 1)] = k
+            order[start[c] + cuda.atomic.sub(cell_count, c, 1) - 1] = k
 
     def sort_cells(start, order):
         """Each cell's particles in increasing index (insertion sort of a few): the CPU's counting-sort order,
@@ -374,7 +370,7 @@ def kernel_sources(flags: Flags) -> dict:
                 return
 
     sources = dict(count_ghosts=count_ghosts, emit_ghosts=emit_ghosts, scan_blocks=scan_blocks,
-                   add_block_offsets=add_block_offsets, count_total=count_total, fill=fill,
+                   add_block_offsets=add_block_offsets,
                    bin_particles=bin_particles,
                    scatter=scatter, sort_cells=sort_cells, assemble=assemble, tag_zones=tag_zones, tag_sorted=tag_sorted,
                    density_gradients=density_gradients, sort_gradients=sort_gradients, rhs=rhs,

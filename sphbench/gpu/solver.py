@@ -95,9 +95,8 @@ class CudaSolver:
         self.vol = self.cuda.device_array(n)
         self.counts = self.cuda.device_array(n, np.int64)
         self.offsets = self.cuda.device_array(n + 1, np.int64)
-        self.cell_count = self.cuda.device_array(self.ncells, np.int64)
+        self.cell_count = self.cuda.to_device(np.zeros(self.ncells, np.int64))   # zero between evaluations
         self.start = self.cuda.device_array(self.ncells + 1, np.int64)
-        self.cursor = self.cuda.device_array(self.ncells, np.int64)
         self.totals = self.cuda.device_array(1, np.int64)
         self._levels = {}
         self.rank = self.cuda.device_array(n, np.int64)
@@ -178,15 +177,12 @@ class CudaSolver:
         k["count_ghosts"][_blocks(n), THREADS](fluid, self.mass, walls, radius, self.gravity, self.table,
                                                 self.phase, self.no_ghosts, self.counts)
         self._scan(self.counts, self.offsets)
-        k["count_total"][1, 1](self.offsets, self.capacity, self.totals, self.report)
         k["emit_ghosts"][_blocks(n), THREADS](fluid, walls, radius, self.gravity, self.table, self.phase,
-                                               self.offsets, self.capacity, self.ghosts)
-        k["fill"][_blocks(self.ncells), THREADS](self.cell_count, 0)
+                                               self.offsets, self.capacity, self.ghosts, self.totals, self.report)
         k["bin_particles"][_blocks(m), THREADS](state[0], state[1], self.ghosts[0], self.ghosts[1], self.totals,
                                                  self.grid, self.cell, self.cell_count)
         self._scan(self.cell_count, self.start)
-        k["fill"][_blocks(self.ncells), THREADS](self.cursor, 0)
-        k["scatter"][_blocks(m), THREADS](self.cell, self.start, self.cursor, self.order, self.totals)
+        k["scatter"][_blocks(m), THREADS](self.cell, self.start, self.cell_count, self.order, self.totals)
         k["sort_cells"][_blocks(self.ncells), THREADS](self.start, self.order)
         k["assemble"][_blocks(m), THREADS](fluid, self.ghosts, self.order, self.totals, self.table, self.phase,
                                             self.ghosts[6], self.cpu.coefficients.density_floor, self.rank,
