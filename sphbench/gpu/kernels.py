@@ -369,12 +369,8 @@ def kernel_sources(flags: Flags) -> dict:
                 cuda.atomic.min(report, FIRST_CROSSING, float(i))
                 return
 
-    sources = dict(count_ghosts=count_ghosts, emit_ghosts=emit_ghosts, scan_blocks=scan_blocks,
-                   add_block_offsets=add_block_offsets,
-                   bin_particles=bin_particles,
-                   scatter=scatter, sort_cells=sort_cells, assemble=assemble, tag_zones=tag_zones, tag_sorted=tag_sorted,
-                   density_gradients=density_gradients, sort_gradients=sort_gradients, rhs=rhs,
-                   reinitialise=reinitialise,
-                   stage_state=stage_state, combine=combine, reflect=reflect, monitor=monitor, crossings=crossings)
-    return sources
+    kernels = (count_ghosts, emit_ghosts, scan_blocks, add_block_offsets, bin_particles, scatter, sort_cells,
+               assemble, tag_zones, tag_sorted, density_gradients, sort_gradients, rhs, reinitialise, stage_state,
+               combine, reflect, monitor, crossings)
+    return {fn.__name__: fn for fn in kernels}
 

@@ -83,8 +83,7 @@ class CudaSolver:
         self.delta_coefficient = 0.0 if c.delta is None else float(c.delta)
         sc = scene.scheme
         self.limits = up(np.array([*sc.density_band, sc.max_mach, *scene.domain], dtype=np.float64))
-        self.depth = sc.wall_tolerance * scene.dx
-        self.tolerance = sc.wall_tolerance * scene.dx
+        self.wall_tolerance = sc.wall_tolerance * scene.dx   # reflected within it, fatal beyond (as on the CPU)
         empty = np.empty(0)
         self.no_ghosts = tuple(up(a) for a in (empty,) * 6) + (up(np.empty(0, np.int64)),) * 2 + (
             up(np.empty((0, 6))),)
@@ -137,8 +136,9 @@ class CudaSolver:
 
     def device_bytes(self) -> int:
         """Device memory held by the run's arrays."""
+        groups = (self.ghosts, self.sorted, self._k, *self._levels.values())
         return sum(int(a.nbytes) for a in vars(self).values() if hasattr(a, "copy_to_host")) + sum(
-            int(a.nbytes) for group in (self.ghosts, self.sorted, self._k) for a in group)
+            int(a.nbytes) for group in groups for a in group)
 
     # -------------------------------------------------------------------------------------- evaluation
     def _walls(self, t):
@@ -268,12 +268,12 @@ class CudaSolver:
                 origin, wvel, _ = (self.cuda.to_device(a) for a in walls.state(t + h))
             if reflect:
                 k["reflect"][_blocks(n), THREADS](s0, self.state, origin0, origin, self.tangent, self.normal,
-                                                   self.length, wvel, self.depth, self.mass, self.gravity,
+                                                   self.length, wvel, self.wall_tolerance, self.mass, self.gravity,
                                                    self.report)
             k["monitor"][_blocks(n), THREADS](self.state, self.table, self.phase, self.limits, self.report)
             if check_walls:
                 k["crossings"][_blocks(n), THREADS](s0, self.state, origin0, origin, self.tangent, self.normal,
-                                                     self.length, self.tolerance, self.report)
+                                                     self.length, self.wall_tolerance, self.report)
             report = self.report.copy_to_host()
             if report[GHOSTS_NEEDED] <= self.capacity:
                 break
