@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 import sphbench.run.runner as runner
+import sphbench.run.steppers as steppers
 from sphbench.cases import get_case
 from sphbench.run.checkpoint import CheckpointError
 from sphbench.core.integrate import rk4_step
@@ -37,7 +38,7 @@ def _interrupted_run(tmp_path, monkeypatch, scene, steps=30):
     """The checkpoint a run of ``scene`` interrupted after ``steps`` steps leaves behind."""
     path = tmp_path / "run.checkpoint"
     with monkeypatch.context() as m:
-        m.setattr(runner, "rk4_step", _interrupting_step(steps))
+        m.setattr(steppers, "rk4_step", _interrupting_step(steps))
         with pytest.raises(_Interrupt):
             runner.simulate(scene, progress=False, checkpoint=path, checkpoint_interval=0.01)
     assert path.exists()
@@ -51,7 +52,7 @@ def test_resumed_run_equals_the_uninterrupted_run(tmp_path, monkeypatch, case_na
     path = tmp_path / "run.checkpoint"
     steps = whole.steps
     with monkeypatch.context() as m:
-        m.setattr(runner, "rk4_step", _interrupting_step(int(0.6 * steps)))
+        m.setattr(steppers, "rk4_step", _interrupting_step(int(0.6 * steps)))
         with pytest.raises(_Interrupt):
             runner.simulate(case.build(params), case=case.name, parameters=params, progress=False,
                             checkpoint=path, checkpoint_interval=0.02)

@@ -264,13 +264,14 @@ def test_every_step_sees_c_contiguous_state(monkeypatch):
     """The loop re-sorts the particles (state[:, perm] is Fortran-ordered): every RK4 step must still get
     C-contiguous rows, else every kernel runs on strided memory and is compiled a second time in the loop."""
     import sphbench.run.runner as runner
+    import sphbench.run.steppers as steppers
     layouts = []
 
     def step(derivatives, t, state, dt):
         layouts.append(state.flags.c_contiguous)
         return rk4_step(derivatives, t, state, dt)
 
-    monkeypatch.setattr(runner, "rk4_step", step)
+    monkeypatch.setattr(steppers, "rk4_step", step)
     case = get_case("hydrostatic")
     params = case.resolve({"dx": 0.1, "t_end": 0.1})
     scene = case.build(params)

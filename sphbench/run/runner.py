@@ -17,16 +17,15 @@ import numpy as np
 
 from sphbench.run import checkpoint as checkpoints
 from sphbench.cases.base import MetricDeclarationError
-from sphbench.core.integrate import InstabilityError, StabilityMonitor, rk4_step
+from sphbench.core.integrate import InstabilityError, StabilityMonitor
 from sphbench.run.loop_state import LoopState
-from sphbench.core.neighbours import spatial_order
 from sphbench.core.phases import pressures
 from sphbench.run.probes import BUDGET_COLUMNS, DIAGNOSTIC_COLUMNS, ProbeContext, diagnostics
 from sphbench.run.result import RunResult, Series, machine_info
 from sphbench.core.solver import Solver
 from sphbench.run.user_probes import add_user_probes
 from sphbench.gpu.backend import check_device, cuda_module, device_name
-from sphbench.gpu.report import report_flags
+from sphbench.run.steppers import DeviceSteps, HostSteps
 
 
 class _Recorder:
@@ -58,30 +57,6 @@ class _Recorder:
         diags = {k: Series(k, t, np.vstack(rows), self.columns[k][0], self.columns[k][1])
                  for k, rows in self.loop.diagnostic_rows.items()}
         return probes, diags
-
-
-class _BudgetedStep:
-    """RK4 step that also integrates the energy budget's powers with the same weights (fourth order)."""
-
-    def __init__(self, solver):
-        self.solver = solver
-        self._stages = []
-
-    def derivatives(self, t, state):
-        out = self.solver.derivatives(t, state)
-        self._stages.append(self.solver.power)
-        return out
-
-    def step(self, t, state, dt):
-        self._stages = []
-        new = rk4_step(self.derivatives, t, state, dt)
-        p1, p2, p3, p4 = self._stages
-        self._pending = dt / 6.0 * (p1 + 2.0 * p2 + 2.0 * p3 + p4)
-        return new
-
-    def accept(self, work):
-        """Add the accepted step's work to ``work`` (walls, viscosity, diffusion; J/m), in place."""
-        work += self._pending
 
 
 class _Progress:
@@ -131,43 +106,6 @@ def _snapshot_arrays(state, ids, solver):
     return out
 
 
-def _compile_step_kernels(solver, monitor, state, dt):
-    """One evaluation, one RK4 step and the monitor's checks on a throw-away copy, so that compiling every
-    kernel (or loading it from numba's cache) is set-up time: on a cold cache it is tens of seconds, which
-    would otherwise be counted in the loop's time and its steps per second.
-
-    Everything is evaluated at t = 0: a moving wall's law may keep a warm start between calls (Goring's
-    piston does, for its Newton iteration), and a call at another time would change the run's last bits."""
-    trial = rk4_step(lambda _t, s: solver.derivatives(0.0, s), 0.0, state, dt)
-    if np.isfinite(trial).all():
-        monitor.reflect(trial, 0.0, state, 0.0, solver.mass)
-    try:
-        monitor.check(trial, 1, 0.0, state, 0.0, solver.phase)
-    except InstabilityError:
-        pass   # reported by the loop's own check of the real step
-
-
-def _device_step(gpu, monitor, loop, t, h, phase):
-    """One step on the GPU: RK4, reflections and checks there; the host reads the step's report. A problem
-    is named by the CPU monitor on the copied state (the same words as a CPU run), and the state before the
-    step is kept as the last good one."""
-    walls = bool(monitor.walls.walls)
-    report, power = gpu.step(t, h, reflect=walls, check_walls=walls)
-    problem, count, energy = report_flags(report)
-    if problem:
-        previous = gpu.previous.copy_to_host()
-        try:
-            monitor.check(gpu.host_state(), loop.step + 1, t + h, previous, t, phase)
-        except InstabilityError:
-            loop.state = previous
-            raise
-    loop.reflections += count
-    loop.reflection_energy += energy
-    if power is not None:
-        p1, p2, p3, p4 = power
-        loop.budget_work += h / 6.0 * (p1 + 2.0 * p2 + 2.0 * p3 + p4)
-
-
 def simulate(scene, *, case="", parameters=None, progress=None, checkpoint=None,
              checkpoint_interval=None, device="cpu") -> RunResult:
     """Run ``scene`` to its t_end and return the result (not yet written to disk).
@@ -189,38 +127,25 @@ def simulate(scene, *, case="", parameters=None, progress=None, checkpoint=None,
     monitor = StabilityMonitor(scene, solver.walls)
     p = scene.particles
     dt = scene.time_step()
-    budget = _BudgetedStep(solver) if solver.features.energy_budget else None
+    budget = solver.features.energy_budget
     loop = LoopState(t=0.0, step=0, state=np.stack((p.x, p.y, p.u, p.v, p.rho)).astype(np.float64),
                      ids=np.arange(p.count), next_output=scene.output_interval,
                      pending_snapshots=sorted(scene.snapshot_times),
-                     budget_work=None if budget is None else np.zeros(3))
-
-    if device == "cpu":   # a GPU run compiles its own kernels below (the CPU's serve only its outputs)
-        _compile_step_kernels(solver, monitor, loop.state, dt)
+                     budget_work=np.zeros(3) if budget else None)
     saved = checkpoints.load(checkpoint, scene) if checkpoint else None
     resumed_at = None
     if saved is not None:
         loop = saved
         solver.reorder(loop.ids)   # masses and phases follow the particles' order (see LoopState)
         resumed_at = loop.t
-    gpu = None
-    if device == "cuda":   # after a resume's re-sort: the device takes the masses and phases in this order
-        from sphbench.gpu.solver import CudaSolver
-        gpu = CudaSolver(scene, solver)
-        gpu.load(loop.state)
-        gpu.step(0.0, dt, bool(solver.walls.walls), bool(solver.walls.walls))   # compiles, as on the CPU
-        gpu.load(loop.state)
-        gpu.evaluations = 0
-
-    def sync():
-        """The host's copy of the state, up to date (the device holds it between outputs)."""
-        if gpu is not None:
-            loop.state = gpu.host_state()
-    recorder = _Recorder(scene.probes, budget is not None, loop)
+    # after a resume's re-sort: a device takes the masses and phases in this order
+    steps = (DeviceSteps if device == "cuda" else HostSteps)(solver, monitor, scene)
+    steps.compile(loop, dt)
+    recorder = _Recorder(scene.probes, budget, loop)
 
     def output():
         nbh = solver.neighbourhood(loop.t, loop.state)
-        work = None if budget is None else np.append(loop.budget_work, loop.reflection_energy)
+        work = np.append(loop.budget_work, loop.reflection_energy) if budget else None
         recorder.record(ProbeContext.of(loop.t, loop.state, nbh, solver), work)
         loop.ghosts_total += nbh.n_ghosts
         loop.outputs += 1
@@ -233,7 +158,7 @@ def simulate(scene, *, case="", parameters=None, progress=None, checkpoint=None,
     if saved is None:
         output()
         take_due_snapshots(0.0)
-    solver.rhs_evaluations = loop.rhs_evaluations
+    steps.evaluations = loop.rhs_evaluations
     setup_time = time.perf_counter() - wall0
     diagnosis = None
     reinit_every = scene.scheme.density_reinit_every
@@ -244,53 +169,26 @@ def simulate(scene, *, case="", parameters=None, progress=None, checkpoint=None,
     earlier_loop_time = loop.loop_time
 
     def save_checkpoint():
-        sync()
-        loop.rhs_evaluations = evaluations()
+        steps.sync(loop)
+        loop.rhs_evaluations = steps.evaluations
         loop.loop_time = earlier_loop_time + time.perf_counter() - loop0
         checkpoints.save(checkpoint, scene, loop)
-
-    def evaluations():
-        return solver.rhs_evaluations + (gpu.evaluations if gpu is not None else 0)
 
     try:
         monitor.check(loop.state, loop.step, loop.t, phase=solver.phase)  # a bad initial (or resumed) state too
         while loop.t < scene.t_end - tiny:
             t = loop.t
-            if gpu is None and loop.step % scene.scheme.reorder_every == 0:
-                perm = spatial_order(loop.state[0], loop.state[1], scene.support)
-                # state[:, perm] would be Fortran-ordered: strided rows, and every kernel compiled a second time
-                loop.state = np.ascontiguousarray(loop.state[:, perm])
-                loop.ids = loop.ids[perm]
-                solver.reorder(perm)
-            state = loop.state
             h = min(dt, scene.t_end - t)
             if loop.pending_snapshots and loop.pending_snapshots[0] - t > tiny:
                 h = min(h, loop.pending_snapshots[0] - t)  # land exactly on a requested snapshot time
-            if gpu is not None:
-                _device_step(gpu, monitor, loop, t, h, solver.phase)
-            else:
-                if budget is None:
-                    new_state = rk4_step(solver.derivatives, t, state, h)
-                else:
-                    new_state = budget.step(t, state, h)
-                if np.isfinite(new_state).all():
-                    count, energy = monitor.reflect(new_state, t + h, state, t, solver.mass)
-                    loop.reflections += count
-                    loop.reflection_energy += energy
-                monitor.check(new_state, loop.step + 1, t + h, state, t, solver.phase)
-                loop.state = new_state
-                if budget is not None:
-                    budget.accept(loop.budget_work)
+            steps.advance(loop, t, h)
             loop.t = t + h
             loop.step += 1
             if reinit_every and loop.step % reinit_every == 0:
-                if gpu is not None:
-                    gpu.reinitialise_density(loop.t)
-                else:
-                    loop.state[4] = solver.reinitialised_density(loop.t, loop.state)
+                steps.reinitialise_density(loop)
             due_snapshot = loop.pending_snapshots and loop.pending_snapshots[0] <= loop.t + tiny
             if loop.t >= loop.next_output - tiny or due_snapshot:
-                sync()
+                steps.sync(loop)
             if loop.t >= loop.next_output - tiny:
                 output()
                 # the next multiple of the interval (a step longer than the interval skips the ones inside it)
@@ -304,8 +202,8 @@ def simulate(scene, *, case="", parameters=None, progress=None, checkpoint=None,
         diagnosis = err.renumbered(loop.ids).to_dict()
     finally:
         bar.close(loop.t)
-    if gpu is not None and diagnosis is None:
-        sync()
+    if diagnosis is None:
+        steps.sync(loop)
     loop_time = earlier_loop_time + time.perf_counter() - loop0
 
     probes, diags = recorder.series()
@@ -316,7 +214,7 @@ def simulate(scene, *, case="", parameters=None, progress=None, checkpoint=None,
         parameters=dict(parameters or {}),
         scene=scene.describe(),
         solver={**scene.scheme.describe(), "dt": dt, "device": device,
-                "card": device_name() if gpu is not None else None,
+                "card": device_name() if device == "cuda" else None,
                 "cfl_effective": dt * scene.max_sound_speed / scene.eps,
                 "features": solver.features.as_dict(), "wall_reflections": loop.reflections,
                 "resumed_at": resumed_at},
@@ -326,7 +224,7 @@ def simulate(scene, *, case="", parameters=None, progress=None, checkpoint=None,
         particles=p.count,
         ghosts_mean=loop.ghosts_total / max(loop.outputs, 1),
         steps=loop.step,
-        rhs_evaluations=evaluations(),
+        rhs_evaluations=steps.evaluations,
         t_reached=loop.t,
         stable=diagnosis is None,
         diagnosis=diagnosis,
