@@ -189,3 +189,19 @@ def test_gpu_benchmark_without_a_device_exits_2():
     done = subprocess.run([sys.executable, str(HERE.parent / "benchmarks" / "gpu_throughput.py")], env=env,
                           capture_output=True, text=True, timeout=600)
     assert done.returncode == 2 and "no CUDA device was found" in done.stderr, done.stderr
+
+
+def test_the_fixed_grid_covers_the_domain_and_one_support_around_it():
+    from sphbench.core.neighbours import cell_coords
+    from sphbench.gpu.solver import fixed_grid
+    domain, radius = (-1.0, 3.0, 0.0, 1.5), 0.07
+    xmin, ymin, size, ncx, ncy = fixed_grid(domain, radius, 10_000)
+    assert size >= radius
+    for px in (domain[0] - radius, domain[1] + radius):
+        for py in (domain[2] - radius, domain[3] + radius):
+            cx, cy = int((px - xmin) / size), int((py - ymin) / size)   # unclamped
+            assert 0 <= cx < ncx and 0 <= cy < ncy
+            assert cell_coords(px, py, xmin, ymin, size, ncx, ncy) == (cx, cy)
+    # a huge domain for few particles: cells coarsened (never smaller than the support), grid bounded
+    xmin, ymin, size, ncx, ncy = fixed_grid((0.0, 1e4, 0.0, 1e4), radius, 100)
+    assert size >= radius and ncx * ncy <= 64 * 100 + 1024
