@@ -7,7 +7,7 @@ import pytest
 
 from references import kimmoun
 from sphbench.cases import CaseError, get_case
-from sphbench.cases.beach import LENGTH, RISE, TOE, bottom, drop_jitter, surface_polyline
+from sphbench.cases.beach import LENGTH, RISE, TOE, bottom, drop_jitter
 from sphbench.evaluation.falsify import synthetic_result
 from sphbench.run.result import Series
 from sphbench.run.runner import simulate
@@ -116,15 +116,6 @@ def test_spurious_peaks_are_found_on_the_relative_clock():
     assert metrics["spurious_peaks"].value == 1.0
 
 
-def test_surface_polyline_orders_points_from_offshore():
-    s = np.linspace(0.0, 1.0, 11)
-    x, y = 13.5 + s, 0.8 + 0.1 * np.sin(3 * s)
-    perm = np.random.default_rng(0).permutation(s.size)
-    ox, oy = surface_polyline(x[perm], y[perm], 0.15)
-    np.testing.assert_allclose(ox, x)
-    np.testing.assert_allclose(oy, y)
-
-
 def test_drop_jitter_keeps_an_overturning_lip():
     x = np.array([0.0, 0.10, 0.09, 0.20, 0.30, 0.10, 0.05])   # a 0.01 step back (noise), then a lip
     y = np.arange(x.size, dtype=float)
@@ -146,13 +137,15 @@ def test_beach_ci_run_end_to_end():
     for record in kimmoun.EXPERIMENT:
         assert math.isfinite(metrics[record.name].value), record.name
     assert metrics["runup_over_a"].value > 1.0
-    # the impact type is reported, never barred: a type where the surface chain at the onset classifies, else
-    # "not found". On this rung it is chaotic: the run-up reaches the wall as a film about one particle thick,
-    # which the bed filter drops, and round-off-level changes of the run (the symmetric pair loop's order of
-    # additions) turn slosh into "not found" (as at dx 0.025 and two phase in docs/results/beach.md)
+    # the impact type is reported, never barred: a type where the surface at the onset classifies, else "not
+    # found" (a lip short of the wall at the last snapshot before the onset, say)
     impact = metrics["impact_type"]
     assert impact.verdict == "reported"
     assert impact.value in (0.0, 1.0, 2.0, 3.0) or "not found" in impact.description
+    # the free surface it is read from runs from 1 m offshore to the wall (through a film on the wall or the
+    # slope, which the particle chain used before this lost)
+    sx, sy = case.impact_shape(result, metrics["onset"].value)
+    assert sx[0] == pytest.approx(LENGTH - 1.0) and sx[-1] > LENGTH - 3.0 * params["dx"]
     # the wave gauge saw the solitary wave pass at 2.8 m (a is 1.7 dx on this rung: 0.61 a measured)
     crest = np.nanmax(result.probes["gauge"].values[:, 0]) - params["depth"]
     assert 0.5 * params["amplitude"] < crest < 1.2 * params["amplitude"]

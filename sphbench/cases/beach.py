@@ -17,9 +17,9 @@ the foot of its rise at a tenth of it), and every score is taken on the relative
 does with its t_sim = 8.88 s (single phase) and 8.953 s (two phase). Scores: each value of
 ``references.kimmoun.EXPERIMENT`` within its band (error = the distance outside the band / the value), the
 spurious single-phase peaks near 0.025 and 0.035 s (counted; in two phase there must be none), and the impact
-type from the wave's shape at the onset (``sphbench.evaluation.impact.classify_impact`` on the chain of free-surface
-particles within 1 m of the wall, back-steps shorter than dx dropped as disorder; the experiment's is "air
-pocket"). The coarse ``ci`` rung tests the machinery (tens of particles per wave height would be needed to
+type from the wave's shape at the onset (``sphbench.evaluation.impact.classify_impact`` on the free surface within
+1 m of the wall, the level line of the water's colour, back-steps shorter than dx dropped as disorder; the
+experiment's is "air pocket"). The coarse ``ci`` rung tests the machinery (tens of particles per wave height would be needed to
 approach the experiment: the thesis used 0.0015 to 0.0025 m, millions of particles and thousands of
 processor-hours, ``references.kimmoun.THESIS_COST``); the particle count, steps and wall time of every run are
 in its result file.
@@ -38,7 +38,7 @@ from sphbench.evaluation.impact import classify_impact, impact_onset, spurious_p
 from sphbench.run.probes import Probe, RunUp, WallForce, WallSensor, WaveGauge
 from sphbench.core.scene import Particles, Scene
 from sphbench.core.scheme import Scheme
-from sphbench.evaluation.surface import surface_particles
+from sphbench.evaluation.surface import surface_contour
 from sphbench.core.walls import Wall
 from .base import (G, Case, CaseError, Column, MetricSpec, Parameter, particles_input, probe_input,
                    scheme_parameters)
@@ -52,7 +52,9 @@ TOE = LENGTH - SLOPE_LENGTH                     # 3.95 m
 RISE = SLOPE_LENGTH * SLOPE                     # 0.7104 m
 TOP = kimmoun.GEOMETRY["closed_top_two_phase"]  # 3 m: the closed top of the two-phase runs, the wall's height
 ONSET_THRESHOLD = 20.0 * kimmoun.MBAR           # Pa: far above the approach's hydrostatic rise at P10
-LATTICE_NEIGHBOURS = 21                         # lattice points within 2.5 dx of a point, itself included
+# the solids the impact shape's surface ends at and lies on: (a point, the unit normal into the solid)
+WALL_SOLID = (LENGTH, 0.0, 1.0, 0.0)
+SLOPE_SOLID = (TOE, 0.0, SLOPE / math.hypot(SLOPE, 1.0), -1.0 / math.hypot(SLOPE, 1.0))
 
 
 NO_ORDER = ("no order expected: an experiment against a model (single phase without air, or two phase) at "
@@ -117,8 +119,8 @@ def _beach_case():
                              "reported, the peaks are the model's known defect (the thesis's single-phase SPH has two)",
                       expected_order=None, order_source=NO_ORDER),
            MetricSpec("impact_type", "", "0 slosh, 1 flip-through, 2 air pocket, 3 aerated (experiment: 2)",
-                      source="the type comes from this suite's heuristic classification of a particle "
-                             "surface chain (sphbench.evaluation.impact.classify_impact), never checked against the "
+                      source="the type comes from this suite's heuristic classification of the "
+                             "water's free surface, a level line of its colour (sphbench.evaluation.impact.classify_impact), never checked against the "
                              "experiment's images at any resolution; an ordinal code has no error scale",
                       expected_order=None, order_source=NO_ORDER),
            MetricSpec("onset", "s", "simulated time of the impact onset (thesis 8.88 / 8.953 s)",
@@ -237,7 +239,9 @@ class BeachCase(Case):
             return math.nan
 
     def impact_shape(self, result, onset):
-        """The water's free surface near the wall at the last snapshot before the onset, as a polyline."""
+        """The water's free surface within 1 m of the wall at the last snapshot before the onset, as a
+        polyline from offshore to the wall (``evaluation.surface.surface_contour``: the level line of the
+        water's colour, with the wall and the slope as solids)."""
         before = [s for s in result.snapshots if s.time <= onset + 1e-9]
         if not before:
             return None
@@ -245,13 +249,9 @@ class BeachCase(Case):
         water_ = np.ones(a["x"].size, bool) if "phase" not in a else a["phase"] == WATER
         x, y = a["x"][water_], a["y"][water_]
         dx = result.parameters["dx"]
-        near = x > LENGTH - 1.3          # the window's cut edge shows as surface: keep the last metre only
-        x, y = x[near], y[near]
-        # the water over the upper slope is a few particles thick: count against a full lattice neighbourhood
-        surface = surface_particles(x, y, dx, mirrors=[("x", LENGTH)], interior=LATTICE_NEIGHBOURS)
-        # the bed is no free surface either (an oblique wall: dropped by its distance instead of a mirror)
-        surface &= (x > LENGTH - 1.0) & ((y - bottom(x)) > 1.5 * dx)
-        return surface_polyline(x[surface], y[surface], 2.5 * dx)
+        x0 = LENGTH - 1.0
+        window = (x0, LENGTH + 2.0 * dx, float(bottom(x0)) - 2.0 * dx, float(y.max()) + 3.0 * dx)
+        return surface_contour(x, y, dx, wall=WALL_SOLID, solids=[SLOPE_SOLID], window=window)
 
     def inputs(self, params):
         """P10 sets the impact clock (the onset), so it feeds every score on that clock."""
@@ -462,7 +462,33 @@ class BeachCase(Case):
         ax.set_title("wall pressure against the values reported for the experiment", fontsize=9)
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
-        return [save(fig, outdir / f"{self.name}_wall_pressure.png")]
+        figures = [save(fig, outdir / f"{self.name}_wall_pressure.png")]
+        shape = self.impact_shape(result, onset)
+        if shape is not None:
+            figures.append(save(self._shape_figure(result, onset, shape), outdir / f"{self.name}_impact_shape.png"))
+        return figures
+
+    def _shape_figure(self, result, onset, shape):
+        """The water near the wall at the snapshot the impact type is read from, and its free surface."""
+        import matplotlib.pyplot as plt
+        shot = [s for s in result.snapshots if s.time <= onset + 1e-9][-1]
+        a = shot.arrays
+        water_ = np.ones(a["x"].size, bool) if "phase" not in a else a["phase"] == WATER
+        near = water_ & (a["x"] > LENGTH - 1.0)
+        fig, ax = plt.subplots(figsize=(8, 3.5))
+        ax.plot(a["x"][near], a["y"][near], ".", ms=2, color="0.6", label="water particles")
+        ax.plot(*shape, "b-", lw=1.2, label="free surface (colour 1/2)")
+        bed = np.linspace(LENGTH - 1.0, LENGTH, 2)
+        ax.plot(bed, bottom(bed), "k-", lw=1)
+        ax.axvline(LENGTH, color="k", lw=1.5)
+        ax.set_aspect("equal")
+        ax.set_xlabel("x (m)")
+        ax.set_ylabel("y (m)")
+        kind = self.classify(result, onset) or "not found"
+        ax.set_title(f"t = {shot.time:.3f} s ({shot.time - onset:+.3f} s from the onset): {kind}", fontsize=9)
+        ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+        fig.tight_layout()
+        return fig
 
 
 IMPACT_CODES = {"slosh": 0, "flip-through": 1, "air pocket": 2, "aerated": 3}
@@ -478,32 +504,9 @@ def band_error(record, value) -> float:
     return max(lo - value, value - hi, 0.0) / abs(ref)
 
 
-def surface_polyline(x, y, link):
-    """Order free-surface points into a polyline from offshore (smallest x) towards the wall, each step to the
-    nearest unvisited point within ``link``; stops where no point is left within reach."""
-    x = np.asarray(x, float)
-    y = np.asarray(y, float)
-    if x.size == 0:
-        return x, y
-    left = np.ones(x.size, bool)
-    k = int(np.argmin(x))
-    order = [k]
-    left[k] = False
-    while left.any():
-        d = np.hypot(x - x[k], y - y[k])
-        d[~left] = np.inf
-        j = int(np.argmin(d))
-        if d[j] > link:
-            break
-        order.append(j)
-        left[j] = False
-        k = j
-    return x[order], y[order]
-
-
 def drop_jitter(x, y, step):
     """The polyline without the points that step back by less than ``step`` from the furthest x so far
-    (particle disorder along a surface chain); from the first larger step back on (an overturning lip),
+    (particle disorder along a surface); from the first larger step back on (an overturning lip),
     every point is kept."""
     x = np.asarray(x, float)
     y = np.asarray(y, float)
