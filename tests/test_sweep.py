@@ -8,6 +8,7 @@ import pytest
 
 from sphbench.cases import get_case
 from sphbench.cases.base import CaseError
+from sphbench.campaign.published import write_piece
 from sphbench.campaign.report import build_report
 from sphbench.campaign.stability import largest_stable_cfl, load_limits, save_limit
 from sphbench.campaign.store import ResultStore, config_key
@@ -152,7 +153,8 @@ def test_report_of_a_tiny_store(tmp_path, capsys):
     index = build_report(store.root, tmp_path / "report")
     assert "skipping" in capsys.readouterr().out and not (tmp_path / "report" / "hydrostatic_old.md").exists()
     text = index.read_text()
-    assert "[hydrostatic](hydrostatic.md)" in text and "Stability map" in text and "Versions:" in text
+    assert "[hydrostatic](hydrostatic.md)" in text and "Stability map" in text and "- hydrostatic: generated " in text
+    assert "sphbench " in text and "numba " in text      # the versions it was made with
     # the summary: one row per series, its finest run's verdicts and judged orders; no filesystem path
     assert "## Summary (finest run of each series)" in text and "| [hydrostatic](hydrostatic.md) | diffusion=" in text
     assert str(store.root) not in text and "cores" in text
@@ -165,3 +167,11 @@ def test_report_of_a_tiny_store(tmp_path, capsys):
     assert (figures / "work_precision_pressure_error.png").is_file()
     assert (figures / "spurious_speed.png").is_file()
     assert "](hydrostatic/convergence_pressure_error.png)" in page
+    # a case published from another store (another machine) keeps its rows when this store's report is redone
+    made = {"generated": "2026-01-01 00:00", "versions": {"sphbench": "0.0"}, "machine": "elsewhere", "note": "a"}
+    write_piece(tmp_path / "report", "dambreak", {"page": {"made": made, "runs": 3, "case_line": "- [dambreak](x)",
+                                                           "summary_rows": ["| [dambreak](dambreak.md) | row |"]}})
+    text = build_report(store.root, tmp_path / "report").read_text()
+    assert "| [dambreak](dambreak.md) | row |" in text and "- [dambreak](x)" in text and "(9 runs)" in text
+    assert "- dambreak: generated 2026-01-01 00:00 (sphbench 0.0; machine: elsewhere). a" in text
+    assert text.count("| [hydrostatic](hydrostatic.md) | diffusion=") == 2 and text.count("- [hydrostatic]") == 1

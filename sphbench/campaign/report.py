@@ -1,11 +1,14 @@
 """The published report of a results store: accuracy tables, work-precision and convergence plots, the cases'
 own plots, stability limits, and an index page.
 
-``build_report(store_root, out)`` writes ``out/index.md`` (machine, versions, date, the sweeps' log), one
-``out/<case>.md`` per case with a table per metric (resolution, particles, steps, wall time, error, observed
-order beside the expected one, Richardson extrapolation, grid convergence index), and the figures under
-``out/<case>/``. Runs are grouped into convergence series (same parameters but dx and dt,
-:func:`sphbench.evaluation.ladder.ladder_series`); each series is one line in the plots, labelled by what tells it apart.
+``build_report(store_root, out)`` writes one ``out/<case>.md`` per case of the store, with a table per metric
+(resolution, particles, steps, wall time, error, observed order beside the expected one, Richardson
+extrapolation, grid convergence index), its figures under ``out/<case>/`` and its piece ``out/<case>.json``;
+``out/index.md`` (how each piece was made, the sweeps' log, a summary table, the stability map) is assembled
+from every piece in ``out``, so the pages of cases this store does not hold stay as they were published
+(``sphbench.campaign.published``). Runs are grouped into convergence series (same parameters but dx and dt,
+:func:`sphbench.evaluation.ladder.ladder_series`); each series is one line in the plots, labelled by what tells it
+apart.
 """
 
 from __future__ import annotations
@@ -23,6 +26,7 @@ from sphbench.evaluation.ladder import judge_order, ladder_series, metric_statis
 from sphbench.run.result import atomic_target
 from sphbench.evaluation.scoring import metric_verdict, observed_order
 from sphbench.campaign.drift import drift_section
+from sphbench.campaign.published import assemble_index, write_piece
 from sphbench.campaign.stability import load_limits
 from sphbench.campaign.store import ResultStore
 from sphbench.core.limits import RUN_CFL_LIMIT, STABILITY_CFL_LIMIT
@@ -178,7 +182,7 @@ def _case_page(case, store: ResultStore, out: Path, external=()) -> tuple[str, d
     verdicts = [metric_verdict(m) for s in stable for m in s["metrics"]]
     counts = {v: verdicts.count(v) for v in ("pass", "fail", "reported")}
     return "\n".join(lines) + "\n", {"runs": len(summaries), "unstable": len(unstable), "plots": len(plots),
-                                     "verdicts": counts}
+                                     "verdicts": counts, "summary_rows": _summary_rows(case, summaries)}
 
 
 def _case_plots(case, groups, figures: Path) -> list[str]:
@@ -215,57 +219,59 @@ def _case_plots(case, groups, figures: Path) -> list[str]:
     return lines
 
 
-def _summary_section(store: ResultStore, names) -> list[str]:
-    """One row per case and series: the finest run's verdicts (barred metrics by name), its cost, and the
+def _summary_rows(case, summaries) -> list[str]:
+    """One row per series of a case: the finest run's verdicts (barred metrics by name), its cost, and the
     series' judged convergence orders (``ladder.ladder_orders``)."""
     from sphbench.evaluation.ladder import ladder_orders
-    lines = ["## Summary (finest run of each series)", "",
-             "| case | series | dx | particles | steps | loop time (s) | passed | failed | reported | orders |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
-    for name in names:
-        case = get_case(name)
-        stable = [s for s in store.summaries(name) if s["stable"]]
-        orders = ladder_orders(case, stable) if stable else []
-        for series, runs in ladder_series(stable):
-            finest = min(runs, key=lambda r: r["parameters"]["dx"])
-            by = {v: [m["name"] for m in finest["metrics"] if metric_verdict(m) == v] for v in ("pass", "fail",
-                                                                                             "reported")}
-            judged = [o for o in orders if o["series"] == series and o["expected_order"] is not None]
-            shown = "; ".join(f"{o['metric']} {_fmt(o['observed_order'], 2)} (expected {o['expected_order']:g}: "
-                              f"{'pass' if o['passed'] else '**fail**'})" for o in judged) or \
-                ("none expected" if len(runs) > 1 else "one run")
-            lines.append(f"| [{name}]({name}.md) | {_label(series)} | {_fmt(finest['parameters']['dx'])} | "
-                         f"{finest['particles']} | {finest['steps']} | {finest['loop_time_s']:.0f} | "
-                         f"{', '.join(by['pass']) or '-'} | {', '.join(f'**{n}**' for n in by['fail']) or '-'} | "
-                         f"{len(by['reported'])} | {shown} |")
-    return lines + [""]
+    stable = [s for s in summaries if s["stable"]]
+    orders = ladder_orders(case, stable) if stable else []
+    rows = []
+    for series, runs in ladder_series(stable):
+        finest = min(runs, key=lambda r: r["parameters"]["dx"])
+        by = {v: [m["name"] for m in finest["metrics"] if metric_verdict(m) == v] for v in ("pass", "fail",
+                                                                                         "reported")}
+        judged = [o for o in orders if o["series"] == series and o["expected_order"] is not None]
+        shown = "; ".join(f"{o['metric']} {_fmt(o['observed_order'], 2)} (expected {o['expected_order']:g}: "
+                          f"{'pass' if o['passed'] else '**fail**'})" for o in judged) or \
+            ("none expected" if len(runs) > 1 else "one run")
+        rows.append(f"| [{case.name}]({case.name}.md) | {_label(series)} | {_fmt(finest['parameters']['dx'])} | "
+                    f"{finest['particles']} | {finest['steps']} | {finest['loop_time_s']:.0f} | "
+                    f"{', '.join(by['pass']) or '-'} | {', '.join(f'**{n}**' for n in by['fail']) or '-'} | "
+                    f"{len(by['reported'])} | {shown} |")
+    return rows
 
 
-def _stability_section(limits) -> list[str]:
-    if not limits:
-        return []
-    lines = ["## Stability map", "", "Largest stable CFL (dt c0 / eps) found by bisection with the solver's "
-             "instability detection, within each row's bracket (its lowest and highest probes). Stability runs "
-             f"may go up to CFL {STABILITY_CFL_LIMIT:g}, past classical RK4's limit on the imaginary axis "
-             f"(2 sqrt(2) = 2.83) and past the {RUN_CFL_LIMIT:g} that other runs accept; \">=\" marks a "
-             "configuration still stable at the top of its bracket.", "",
-             "| case | configuration | bracket | largest stable CFL | first unstable CFL | "
-             "runs | first failure |", "|---|---|---|---|---|---|---|"]
-    for lim in limits:
-        cfls = [p["cfl"] for p in lim["probes"]]
-        bracket = f"[{_fmt(min(cfls), 3)}, {_fmt(max(cfls), 3)}]" if cfls else "-"
-        unstable = sorted((p for p in lim["probes"] if not p["stable"]), key=lambda p: p["cfl"])
-        failure = unstable[0]["message"] if unstable else ""   # at the smallest unstable CFL
-        low, high = lim["low"], lim["high"]
-        if isinstance(high, float) and math.isnan(high):       # the whole bracket was stable
-            stable, unstable_at = f">= {_fmt(low, 3)}", "none in the bracket"
-        elif isinstance(low, float) and math.isnan(low):       # even its low end blew up
-            stable, unstable_at = f"< {_fmt(high, 3)}", _fmt(high, 3)
-        else:
-            stable, unstable_at = _fmt(low, 3), _fmt(high, 3)
-        lines.append(f"| {lim['case']} | {_label(lim['overrides'])} | {bracket} | {stable} | {unstable_at} | "
-                     f"{len(lim['probes'])} | {failure} |")
-    return lines + [""]
+def _stability_header() -> list[str]:
+    return ["## Stability map", "", "Largest stable CFL (dt c0 / eps) found by bisection with the solver's "
+            "instability detection, within each row's bracket (its lowest and highest probes). Stability runs "
+            f"may go up to CFL {STABILITY_CFL_LIMIT:g}, past classical RK4's limit on the imaginary axis "
+            f"(2 sqrt(2) = 2.83) and past the {RUN_CFL_LIMIT:g} that other runs accept; \">=\" marks a "
+            "configuration still stable at the top of its bracket.", "",
+            "| case | configuration | bracket | largest stable CFL | first unstable CFL | "
+            "runs | first failure |", "|---|---|---|---|---|---|---|"]
+
+
+def _stability_row(lim) -> str:
+    cfls = [p["cfl"] for p in lim["probes"]]
+    bracket = f"[{_fmt(min(cfls), 3)}, {_fmt(max(cfls), 3)}]" if cfls else "-"
+    unstable = sorted((p for p in lim["probes"] if not p["stable"]), key=lambda p: p["cfl"])
+    failure = unstable[0]["message"] if unstable else ""   # at the smallest unstable CFL
+    low, high = lim["low"], lim["high"]
+    if isinstance(high, float) and math.isnan(high):       # the whole bracket was stable
+        stable, unstable_at = f">= {_fmt(low, 3)}", "none in the bracket"
+    elif isinstance(low, float) and math.isnan(low):       # even its low end blew up
+        stable, unstable_at = f"< {_fmt(high, 3)}", _fmt(high, 3)
+    else:
+        stable, unstable_at = _fmt(low, 3), _fmt(high, 3)
+    return (f"| {lim['case']} | {_label(lim['overrides'])} | {bracket} | {stable} | {unstable_at} | "
+            f"{len(lim['probes'])} | {failure} |")
+
+
+def _sweep_row(row) -> str:
+    machine = row.get("machine", {})
+    where = f"{machine.get('hostname', '')} ({machine.get('cpu_count', '?')} cores)"
+    return (f"| {row['case']} | {row['started']} | {row['runs']} | {row['ran']} | {row['skipped']} | "
+            f"{row['wall_time_s'] / 60:.1f} | {row.get('scheduler') or row.get('workers')} | {where} |")
 
 
 def _versions() -> dict:
@@ -277,7 +283,10 @@ def _versions() -> dict:
 
 
 def build_report(store_root, out, cases=None, note: str = "", external=()) -> Path:
-    """``external``: folders of other codes' runs (``sphbench.evaluation.external``) shown beside the store's."""
+    """Write the pages of the store's cases (or of ``cases``) and their pieces
+    (``sphbench.campaign.published``), and assemble the index from every piece in ``out``: the pages of
+    cases this store does not hold stay as they were published. ``external``: folders of other codes' runs
+    (``sphbench.evaluation.external``) shown beside the store's."""
     store = ResultStore(store_root)
     out = Path(out)
     outside = external_groups(external)
@@ -288,31 +297,23 @@ def build_report(store_root, out, cases=None, note: str = "", external=()) -> Pa
         names = [n for n in names if n in CASES]
     from sphbench.run.result import machine_info
     machine = machine_info()
-    lines = ["# sphbench results", "", f"Generated {time.strftime('%Y-%m-%d %H:%M')} from a results store "
-             f"({sum(len(store.summaries(n)) for n in names)} runs).", "",
-             "Versions: " + ", ".join(f"{k} {v}" for k, v in _versions().items()) + ".", "",
-             f"Machine: {machine['machine']}, {machine['cpu_count']} cores, {machine['platform']}.", ""]
-    if note:
-        lines += [note, ""]
+    made = {"generated": time.strftime("%Y-%m-%d %H:%M"), "versions": _versions(), "note": note,
+            "machine": f"{machine['machine']}, {machine['cpu_count']} cores, {machine['platform']}"}
     log = store.root / "sweeps.jsonl"
-    if log.is_file():
-        lines += ["## Sweeps", "", "| case | started | runs | ran | skipped | wall time (min) | workers | machine |",
-                  "|---|---|---|---|---|---|---|---|"]
-        for row in map(json.loads, filter(None, log.read_text().splitlines())):
-            machine = row.get("machine", {})
-            where = f"{machine.get('hostname', '')} ({machine.get('cpu_count', '?')} cores)"
-            lines.append(f"| {row['case']} | {row['started']} | {row['runs']} | {row['ran']} | {row['skipped']} | "
-                         f"{row['wall_time_s'] / 60:.1f} | {row.get('scheduler') or row.get('workers')} | {where} |")
-        lines.append("")
-    lines += _summary_section(store, [n for n in names if store.summaries(n)])
-    lines += ["## Cases", ""]
+    sweeps = [json.loads(line) for line in log.read_text().splitlines() if line] if log.is_file() else []
     for name in names:
         case = get_case(name)
         page, info = _case_page(case, store, out, outside.get(name, ()))
         _write_text(out / f"{name}.md", page)
         v = info["verdicts"]
-        lines.append(f"- [{name}]({name}.md): {case.summary}; {info['runs']} runs, {info['unstable']} unstable; "
-                     f"barred metrics {v['pass']} passed, {v['fail']} failed; {v['reported']} reported")
-    lines.append("")
-    lines += _stability_section(load_limits(store.root))
-    return _write_text(out / "index.md", "\n".join(lines) + "\n")
+        line = (f"- [{name}]({name}.md): {case.summary}; {info['runs']} runs, {info['unstable']} unstable; "
+                f"barred metrics {v['pass']} passed, {v['fail']} failed; {v['reported']} reported")
+        write_piece(out, name, {
+            "page": {"made": made, "runs": info["runs"], "case_line": line,
+                     "summary_rows": info["summary_rows"]},
+            "sweeps": {"made": made, "rows": [_sweep_row(r) for r in sweeps if r["case"] == name]}})
+    limits = [lim for lim in load_limits(store.root) if lim["case"] in CASES and (not cases or lim["case"] in cases)]
+    for name in sorted({lim["case"] for lim in limits}):
+        write_piece(out, name, {"stability": {"made": made, "rows": [_stability_row(lim) for lim in limits
+                                                                       if lim["case"] == name]}})
+    return assemble_index(out, _stability_header())

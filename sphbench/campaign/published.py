@@ -1,0 +1,118 @@
+"""The published report in pieces: one ``<case>.json`` beside each case's page, merged into the index.
+
+A results store need not outlive the machine it was made on, so the report is published case by case: a
+report over a store that holds some cases rewrites those cases' pages and pieces and keeps every other
+case's, and the index is assembled from all the pieces in the folder. A case's piece has up to three parts,
+each replaced only by a report that has something for it:
+
+    page       its row(s) of the summary table, its line in the case list, its run count (with its page)
+    sweeps     its rows of the sweeps' log (replaced with the page: they say how its runs were made)
+    stability  its rows of the stability map (a store with stability limits for the case)
+
+Each part says how it was made (``made``: date, versions, machine, the report's note), and the index lists
+each distinct ``made`` once, with the cases it covers.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from pathlib import Path
+
+from sphbench.cases import CASES
+from sphbench.run.result import atomic_target
+
+PARTS = ("page", "sweeps", "stability")
+FORMAT = 1
+
+
+def piece_path(out, case: str) -> Path:
+    return Path(out) / f"{case}.json"
+
+
+def write_piece(out, case: str, parts: dict) -> Path:
+    """Lay ``parts`` (a subset of PARTS) over the case's published piece, atomically."""
+    unknown = set(parts) - set(PARTS)
+    if unknown:
+        raise ValueError(f"parts: must be among {', '.join(PARTS)}, got {', '.join(sorted(unknown))}")
+    path = piece_path(out, case)
+    piece = read_piece(path) or {"format": FORMAT, "case": case}
+    piece.update(parts)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with atomic_target(path) as tmp:
+        Path(tmp).write_text(json.dumps(piece, indent=1, sort_keys=True) + "\n")
+    return path
+
+
+def read_piece(path) -> dict | None:
+    """A case's piece, or None where there is none (or it is not one: another JSON file, a newer format)."""
+    path = Path(path)
+    if not path.is_file():
+        return None
+    try:
+        piece = json.loads(path.read_text())
+    except (OSError, ValueError):
+        return None
+    if not isinstance(piece, dict) or piece.get("format") != FORMAT or piece.get("case") != path.stem:
+        return None
+    return piece
+
+
+def read_pieces(out) -> dict[str, dict]:
+    """Every case's published piece in ``out``, by case name."""
+    pieces = {}
+    for name in sorted(CASES):
+        piece = read_piece(piece_path(out, name))
+        if piece is not None:
+            pieces[name] = piece
+    return pieces
+
+
+def _made_line(made: dict, cases: list[str]) -> str:
+    versions = ", ".join(f"{k} {v}" for k, v in made["versions"].items())
+    line = f"- {', '.join(cases)}: generated {made['generated']} ({versions}; machine: {made['machine']})."
+    return line + (f" {made['note']}" if made.get("note") else "")
+
+
+def assemble_index(out, stability_header: list[str]) -> Path:
+    """``out/index.md`` from every piece in ``out``: how each piece was made, the sweeps, the summary table,
+    the case list and the stability map (``stability_header``: its heading and table head)."""
+    pieces = read_pieces(out)
+    runs = sum(p["page"]["runs"] for p in pieces.values() if "page" in p)
+    with_page = [n for n, p in pieces.items() if "page" in p]
+    lines = ["# sphbench results", "",
+             f"Assembled {time.strftime('%Y-%m-%d %H:%M')} from the published pages of {len(with_page)} cases "
+             f"({runs} runs); each was made from a results store, as listed below.", "",
+             "## How the pages were made", ""]
+    made_of: dict[str, tuple[dict, list[str]]] = {}
+    for name, piece in pieces.items():
+        page_made = piece.get("page", {}).get("made")
+        for part in PARTS:
+            if part in piece:
+                made = piece[part]["made"]
+                entry = made_of.setdefault(json.dumps(made, sort_keys=True), (made, []))
+                # a part made apart from its page (a stability study from another store) is named
+                label = name if part == "page" or made == page_made else f"{name} ({part})"
+                if label not in entry[1]:
+                    entry[1].append(label)
+    for made, cases in sorted(made_of.values(), key=lambda e: e[0]["generated"]):
+        lines.append(_made_line(made, cases))
+    lines.append("")
+    sweeps = sorted((row for p in pieces.values() for row in p.get("sweeps", {}).get("rows", [])),
+                    key=lambda r: r.split("|")[2])   # by start time
+    if sweeps:
+        lines += ["## Sweeps", "", "| case | started | runs | ran | skipped | wall time (min) | workers | machine |",
+                  "|---|---|---|---|---|---|---|---|", *sweeps, ""]
+    summary = [row for n in with_page for row in pieces[n]["page"]["summary_rows"]]
+    if summary:
+        lines += ["## Summary (finest run of each series)", "",
+                  "| case | series | dx | particles | steps | loop time (s) | passed | failed | reported | orders |",
+                  "|---|---|---|---|---|---|---|---|---|---|", *summary, ""]
+    lines += ["## Cases", "", *[pieces[n]["page"]["case_line"] for n in with_page], ""]
+    stability = [row for p in pieces.values() for row in p.get("stability", {}).get("rows", [])]
+    if stability:
+        lines += [*stability_header, *stability, ""]
+    path = Path(out) / "index.md"
+    with atomic_target(path) as tmp:
+        Path(tmp).write_text("\n".join(lines) + "\n")
+    return path

@@ -1,0 +1,48 @@
+"""The published report's pieces (sphbench.campaign.published): one per case, merged into the index."""
+
+import json
+
+import pytest
+
+from sphbench.campaign.published import assemble_index, read_pieces, write_piece
+
+MADE_A = {"generated": "2026-01-01 10:00", "versions": {"sphbench": "1"}, "machine": "m1", "note": "piece A."}
+MADE_B = {"generated": "2026-02-01 10:00", "versions": {"sphbench": "2"}, "machine": "m2", "note": ""}
+
+
+def _page(made, case, runs=2):
+    return {"made": made, "runs": runs, "case_line": f"- [{case}]({case}.md): line",
+            "summary_rows": [f"| [{case}]({case}.md) | series |"]}
+
+
+def test_a_later_piece_replaces_only_the_parts_it_has(tmp_path):
+    write_piece(tmp_path, "jet", {"page": _page(MADE_A, "jet"), "stability": {"made": MADE_A, "rows": ["| jet | 1 |"]}})
+    write_piece(tmp_path, "jet", {"page": _page(MADE_B, "jet", runs=5)})
+    piece = read_pieces(tmp_path)["jet"]
+    assert piece["page"]["runs"] == 5 and piece["stability"]["rows"] == ["| jet | 1 |"]
+    text = assemble_index(tmp_path, ["## Stability map", ""]).read_text()
+    # each distinct way of making names its cases once; a part made apart from its page says which part
+    assert "- jet (stability): generated 2026-01-01 10:00 (sphbench 1; machine: m1). piece A." in text
+    assert "- jet: generated 2026-02-01 10:00 (sphbench 2; machine: m2)." in text
+    assert "| jet | 1 |" in text and "(5 runs)" in text
+
+
+def test_cases_made_alike_share_a_line_and_the_tables_hold_every_case(tmp_path):
+    for case in ("soliton", "bubble"):
+        write_piece(tmp_path, case, {"page": _page(MADE_A, case), "sweeps": {"made": MADE_A, "rows": [
+            f"| {case} | 2026-01-0{1 if case == 'soliton' else 2}T00:00 | 1 | 1 | 0 | 1.0 | 1 | m1 (2 cores) |"]}})
+    text = assemble_index(tmp_path, []).read_text()
+    assert text.count("generated 2026-01-01 10:00") == 1 and "- bubble, soliton: generated" in text
+    sweeps = [line for line in text.splitlines() if line.startswith("| soliton | 2026") or
+              line.startswith("| bubble | 2026")]
+    assert [s.split("|")[1].strip() for s in sweeps] == ["soliton", "bubble"]   # by start time
+    assert "| [bubble](bubble.md) | series |" in text and "- [soliton](soliton.md): line" in text
+
+
+def test_files_that_are_not_pieces_are_left_alone(tmp_path):
+    (tmp_path / "jet.json").write_text(json.dumps({"format": 1, "case": "beach"}))   # names another case
+    (tmp_path / "beach.json").write_text("not json")
+    (tmp_path / "notes.json").write_text("{}")
+    assert read_pieces(tmp_path) == {}
+    with pytest.raises(ValueError, match="parts: must be among page, sweeps, stability"):
+        write_piece(tmp_path, "jet", {"pages": {}})
