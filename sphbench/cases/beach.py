@@ -17,12 +17,12 @@ the foot of its rise at a tenth of it), and every score is taken on the relative
 does with its t_sim = 8.88 s (single phase) and 8.953 s (two phase). Scores: each value of
 ``references.kimmoun.EXPERIMENT`` within its band (error = the distance outside the band / the value), the
 spurious single-phase peaks near 0.025 and 0.035 s (counted; in two phase there must be none), and the impact
-type from the wave's shape at the onset (``sphbench.evaluation.impact.classify_impact`` on the free surface within
-1 m of the wall, the level line of the water's colour, back-steps shorter than dx dropped as disorder; the
-experiment's is "air pocket"). The coarse ``ci`` rung tests the machinery (tens of particles per wave height would be needed to
-approach the experiment: the thesis used 0.0015 to 0.0025 m, millions of particles and thousands of
-processor-hours, ``references.kimmoun.THESIS_COST``); the particle count, steps and wall time of every run are
-in its result file.
+type from the wave's shape at the onset (``sphbench.evaluation.impact.classify_impact`` on the free surface
+within 1 m of the wall, the level line of the water's colour, back-steps shorter than dx dropped as disorder;
+the experiment's is "air pocket"). The coarse ``ci`` rung tests the machinery (tens of particles per wave
+height would be needed to approach the experiment: the thesis used 0.0015 to 0.0025 m, millions of particles
+and thousands of processor-hours, ``references.kimmoun.THESIS_COST``); the particle count, steps and wall time
+of every run are in its result file.
 """
 
 from __future__ import annotations
@@ -119,9 +119,10 @@ def _beach_case():
                              "reported, the peaks are the model's known defect (the thesis's single-phase SPH has two)",
                       expected_order=None, order_source=NO_ORDER),
            MetricSpec("impact_type", "", "0 slosh, 1 flip-through, 2 air pocket, 3 aerated (experiment: 2)",
-                      source="the type comes from this suite's heuristic classification of the "
-                             "water's free surface, a level line of its colour (sphbench.evaluation.impact.classify_impact), never checked against the "
-                             "experiment's images at any resolution; an ordinal code has no error scale",
+                      source="the type comes from this suite's heuristic classification of the water's free "
+                             "surface, a level line of its colour (sphbench.evaluation.impact.classify_impact), "
+                             "never checked against the experiment's images at any resolution; an ordinal code has "
+                             "no error scale",
                       expected_order=None, order_source=NO_ORDER),
            MetricSpec("onset", "s", "simulated time of the impact onset (thesis 8.88 / 8.953 s)",
                       source="8.88 s (single phase) and 8.953 s (two phase) are the thesis's own SPH "
@@ -465,7 +466,8 @@ class BeachCase(Case):
         figures = [save(fig, outdir / f"{self.name}_wall_pressure.png")]
         shape = self.impact_shape(result, onset)
         if shape is not None:
-            figures.append(save(self._shape_figure(result, onset, shape), outdir / f"{self.name}_impact_shape.png"))
+            figure = self._shape_figure(result, onset, shape)
+            figures.append(save(figure, outdir / f"{self.name}_impact_shape.png"))
         return figures
 
     def _shape_figure(self, result, onset, shape):
