@@ -4,6 +4,10 @@ A particle is on the free surface when its neighbourhood is markedly emptier tha
 than ``fill`` times the median neighbour count within ``2.5 dx`` (on a square lattice: 13 of 21 in the
 outer row, 18 in the next). Walls and symmetry planes are not free surfaces, so the caller passes them as
 mirror lines: the cloud is reflected across each before counting.
+
+Where the shape of the surface matters more than which particles lie on it (an overturning lip, a film one
+particle thick running up a wall), ``surface_contour`` gives it as a curve: the level line 1/2 of the water's
+colour (a kernel sum that is 1 inside the water and 0 outside), with the walls as solids.
 """
 
 from __future__ import annotations
