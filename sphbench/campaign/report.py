@@ -246,9 +246,30 @@ def _stability_header() -> list[str]:
             "instability detection, within each row's bracket (its lowest and highest probes). Stability runs "
             f"may go up to CFL {STABILITY_CFL_LIMIT:g}, past classical RK4's limit on the imaginary axis "
             f"(2 sqrt(2) = 2.83) and past the {RUN_CFL_LIMIT:g} that other runs accept; \">=\" marks a "
-            "configuration still stable at the top of its bracket.", "",
+            "configuration still stable at the top of its bracket.", "", _linear_prediction(), "",
             "| case | configuration | bracket | largest stable CFL | first unstable CFL | "
             "runs | first failure |", "|---|---|---|---|---|---|---|"]
+
+
+def _linear_prediction() -> str:
+    """The linear stability reference's limits (``references.linear_stability``), beside which the bisected
+    ones are read."""
+    from references.linear_stability import rk4_limit
+    limits = {(k, d): rk4_limit(k, 1.33, d) for k in ("gaussian", "wendland") for d in ("none", "rusanov", "delta")}
+
+    def row(kernel):
+        return ", ".join(f"{_fmt(limits[kernel, d].cfl_limit, 3)} {name}" for d, name in
+                         (("none", "without diffusion"), ("rusanov", "Rusanov"), ("delta", "delta-SPH")))
+    rusanov = limits["gaussian", "rusanov"]
+    return ("Linear prediction (references/linear_stability.py: the scheme linearised about rest on a lattice, "
+            f"each Fourier mode under RK4, kappa 1.33): Gaussian kernel {row('gaussian')}; Wendland "
+            f"{row('wendland')}. Rusanov's limit is set by its damping of the shortest waves (up to "
+            f"{rusanov.max_damping:.2f} c0/eps, on RK4's real axis whose limit is 2.79); delta-SPH's diffusion "
+            "cancels to fourth order in k (its renormalised gradients) and Chen et al.'s two-phase scheme has "
+            "none (its plain pressure gradient gives the same modes), so their limit is the acoustic one, "
+            "2 sqrt(2) over the fastest mode's 0.86 c0/eps with the Gaussian: above 2.9, which is why their rows "
+            "find no limit in the bracket. Walls, gravity, viscosity and the flow itself are not in the "
+            "prediction.")
 
 
 def _stability_row(lim) -> str:
