@@ -4,7 +4,7 @@ import json
 
 import pytest
 
-from sphbench.campaign.published import assemble_index, read_pieces, write_piece
+from sphbench.campaign.published import assemble_index, merge_rows, read_pieces, write_piece
 
 MADE_A = {"generated": "2026-01-01 10:00", "versions": {"sphbench": "1"}, "machine": "m1", "note": "piece A."}
 MADE_B = {"generated": "2026-02-01 10:00", "versions": {"sphbench": "2"}, "machine": "m2", "note": ""}
@@ -16,15 +16,20 @@ def _page(made, case, runs=2):
 
 
 def test_a_later_piece_replaces_only_the_parts_it_has(tmp_path):
-    write_piece(tmp_path, "jet", {"page": _page(MADE_A, "jet"), "stability": {"made": MADE_A, "rows": ["| jet | 1 |"]}})
+    rows = [{"row": "| jet | a=1 | 1 |", "made": MADE_A}]
+    write_piece(tmp_path, "jet", {"page": _page(MADE_A, "jet"), "stability": {"rows": rows}})
     write_piece(tmp_path, "jet", {"page": _page(MADE_B, "jet", runs=5)})
     piece = read_pieces(tmp_path)["jet"]
-    assert piece["page"]["runs"] == 5 and piece["stability"]["rows"] == ["| jet | 1 |"]
+    assert piece["page"]["runs"] == 5 and piece["stability"]["rows"] == rows
     text = assemble_index(tmp_path, ["## Stability map", ""]).read_text()
     # each distinct way of making names its cases once; a part made apart from its page says which part
     assert "- jet (stability): generated 2026-01-01 10:00 (sphbench 1; machine: m1). piece A." in text
     assert "- jet: generated 2026-02-01 10:00 (sphbench 2; machine: m2)." in text
-    assert "| jet | 1 |" in text and "(5 runs)" in text
+    assert "| jet | a=1 | 1 |" in text and "(5 runs)" in text
+    # a later bisection replaces the rows of its configurations only
+    later = [{"row": "| jet | a=1 | 2 |", "made": MADE_B}, {"row": "| jet | a=2 | 3 |", "made": MADE_B}]
+    assert merge_rows(rows + [{"row": "| jet | a=3 | 4 |", "made": MADE_A}], later) == \
+        [{"row": "| jet | a=3 | 4 |", "made": MADE_A}, *later]
 
 
 def test_cases_made_alike_share_a_line_and_the_tables_hold_every_case(tmp_path):

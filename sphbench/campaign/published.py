@@ -7,10 +7,11 @@ each replaced only by a report that has something for it:
 
     page       its row(s) of the summary table, its line in the case list, its run count (with its page)
     sweeps     its rows of the sweeps' log (replaced with the page: they say how its runs were made)
-    stability  its rows of the stability map (a store with stability limits for the case)
+    stability  its rows of the stability map, each with how it was made (a store with stability limits for the
+               case replaces the rows of the configurations it has and keeps the others: ``merge_rows``)
 
-Each part says how it was made (``made``: date, versions, machine, the report's note), and the index lists
-each distinct ``made`` once, with the cases it covers.
+The page and sweeps parts, and each stability row, say how they were made (``made``: date, versions,
+machine, the report's note); the index lists each distinct ``made`` once, with the cases it covers.
 """
 
 from __future__ import annotations
@@ -42,6 +43,15 @@ def write_piece(out, case: str, parts: dict) -> Path:
     with atomic_target(path) as tmp:
         Path(tmp).write_text(json.dumps(piece, indent=1, sort_keys=True) + "\n")
     return path
+
+
+def merge_rows(old: list[dict], new: list[dict]) -> list[dict]:
+    """Stability rows ({"row": markdown, "made": ...}) keyed by their first two cells (case, configuration):
+    the new rows, after the old rows whose key they do not have."""
+    def key(entry):
+        return tuple(cell.strip() for cell in entry["row"].split("|")[1:3])
+    fresh = {key(r) for r in new}
+    return [r for r in old if key(r) not in fresh] + list(new)
 
 
 def read_piece(path) -> dict | None:
@@ -87,14 +97,14 @@ def assemble_index(out, stability_header: list[str]) -> Path:
     made_of: dict[str, tuple[dict, list[str]]] = {}
     for name, piece in pieces.items():
         page_made = piece.get("page", {}).get("made")
-        for part in PARTS:
-            if part in piece:
-                made = piece[part]["made"]
-                entry = made_of.setdefault(json.dumps(made, sort_keys=True), (made, []))
-                # a part made apart from its page (a stability study from another store) is named
-                label = name if part == "page" or made == page_made else f"{name} ({part})"
-                if label not in entry[1]:
-                    entry[1].append(label)
+        made_parts = [(part, piece[part]["made"]) for part in ("page", "sweeps") if part in piece]
+        made_parts += [("stability", r["made"]) for r in piece.get("stability", {}).get("rows", [])]
+        for part, made in made_parts:
+            entry = made_of.setdefault(json.dumps(made, sort_keys=True), (made, []))
+            # a part made apart from its page (a stability study from another store) is named
+            label = name if part == "page" or made == page_made else f"{name} ({part})"
+            if label not in entry[1]:
+                entry[1].append(label)
     for made, cases in sorted(made_of.values(), key=lambda e: e[0]["generated"]):
         lines.append(_made_line(made, cases))
     lines.append("")
@@ -109,7 +119,7 @@ def assemble_index(out, stability_header: list[str]) -> Path:
                   "| case | series | dx | particles | steps | loop time (s) | passed | failed | reported | orders |",
                   "|---|---|---|---|---|---|---|---|---|---|", *summary, ""]
     lines += ["## Cases", "", *[pieces[n]["page"]["case_line"] for n in with_page], ""]
-    stability = [row for p in pieces.values() for row in p.get("stability", {}).get("rows", [])]
+    stability = [r["row"] for p in pieces.values() for r in p.get("stability", {}).get("rows", [])]
     if stability:
         lines += [*stability_header, *stability, ""]
     path = Path(out) / "index.md"

@@ -26,7 +26,7 @@ from sphbench.evaluation.ladder import judge_order, ladder_series, metric_statis
 from sphbench.run.result import atomic_target
 from sphbench.evaluation.scoring import metric_verdict, observed_order
 from sphbench.campaign.drift import drift_section
-from sphbench.campaign.published import assemble_index, write_piece
+from sphbench.campaign.published import assemble_index, merge_rows, piece_path, read_piece, write_piece
 from sphbench.campaign.stability import load_limits
 from sphbench.campaign.store import ResultStore
 from sphbench.core.limits import RUN_CFL_LIMIT, STABILITY_CFL_LIMIT
@@ -335,6 +335,8 @@ def build_report(store_root, out, cases=None, note: str = "", external=()) -> Pa
             "sweeps": {"made": made, "rows": [_sweep_row(r) for r in sweeps if r["case"] == name]}})
     limits = [lim for lim in load_limits(store.root) if lim["case"] in CASES and (not cases or lim["case"] in cases)]
     for name in sorted({lim["case"] for lim in limits}):
-        write_piece(out, name, {"stability": {"made": made, "rows": [_stability_row(lim) for lim in limits
-                                                                       if lim["case"] == name]}})
+        rows = [{"row": _stability_row(lim), "made": made} for lim in limits if lim["case"] == name]
+        earlier = (read_piece(piece_path(out, name)) or {}).get("stability", {}).get("rows", [])
+        # the configurations this store has not bisected keep their rows
+        write_piece(out, name, {"stability": {"rows": merge_rows(earlier, rows)}})
     return assemble_index(out, _stability_header())
