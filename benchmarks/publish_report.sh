@@ -30,6 +30,9 @@ part "stability soliton a/h 0.75" sphbench stability soliton --set amplitude_rat
     --t-end 0.5 --results "$store" --schemes $visc_variants
 part "stability hydrostatic" sphbench stability hydrostatic --dx 0.05 --t-end 0.3 --results "$store" \
     --schemes $visc_variants
+# the Wendland kernel's limits, beside references/linear_stability.py's (1.06 Rusanov, 2.64 delta-SPH)
+part "stability hydrostatic wendland" sphbench stability hydrostatic --dx 0.05 --t-end 0.3 --results "$store" \
+    --schemes rusanov+wendland delta+wendland
 part "stability hydrostatic2 at density ratio 1000" sphbench stability hydrostatic2 --dx 0.1 --t-end 0.3 \
     --set air_density=1.0 --results "$store" --schemes rusanov chen   # the tank refuses cohesion
 part "stability dambreak2 at density ratio 1000" sphbench stability dambreak2 --dx 0.06 --t-end 0.3 \
