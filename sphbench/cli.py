@@ -685,7 +685,7 @@ def cmd_report(args):
         raise UsageError(f"--results: no runs in {args.results}")
     try:
         print(build_report(args.results, args.out, cases=args.cases, note=args.note, external=args.external))
-    except ExternalInputError as err:
+    except (ExternalInputError, FileExistsError) as err:   # FileExistsError: a file where a piece would go
         raise UsageError(str(err)) from None
     return 0
 

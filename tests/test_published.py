@@ -49,5 +49,7 @@ def test_files_that_are_not_pieces_are_left_alone(tmp_path):
     (tmp_path / "beach.json").write_text("not json")
     (tmp_path / "notes.json").write_text("{}")
     assert read_pieces(tmp_path) == {}
+    with pytest.raises(FileExistsError, match="jet.json: exists and is not a published piece of jet"):
+        write_piece(tmp_path, "jet", {"page": _page(MADE_A, "jet")})   # never written over
     with pytest.raises(ValueError, match="parts: must be among page, sweeps, stability"):
         write_piece(tmp_path, "jet", {"pages": {}})

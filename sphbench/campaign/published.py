@@ -37,7 +37,10 @@ def write_piece(out, case: str, parts: dict) -> Path:
     if unknown:
         raise ValueError(f"parts: must be among {', '.join(PARTS)}, got {', '.join(sorted(unknown))}")
     path = piece_path(out, case)
-    piece = read_piece(path) or {"format": FORMAT, "case": case}
+    piece = read_piece(path)
+    if piece is None and path.exists():
+        raise FileExistsError(f"{path}: exists and is not a published piece of {case}; move it aside")
+    piece = piece or {"format": FORMAT, "case": case}
     piece.update(parts)
     path.parent.mkdir(parents=True, exist_ok=True)
     with atomic_target(path) as tmp:
