@@ -95,6 +95,23 @@ soliton_studies() {
 }
 part "soliton studies" soliton_studies
 
+# how reproducible the beach's impact scores are at dx 0.025 m: four members perturbed at round-off by their
+# snapshot schedule (about 10 min each on one thread): docs/results/beach_spread.md, linked from the index
+beach_spread() {
+    local spread="${store%/}.studies/beach_spread"
+    mkdir -p "$spread"
+    python benchmarks/beach_spread.py --out "$spread" > "$spread/table.txt"
+    {
+        echo "# beach: the spread of the impact scores over runs perturbed at round-off"
+        echo
+        echo "Made by benchmarks/publish_report.sh (benchmarks/beach_spread.py, its defaults: dx = 0.025 m, the"
+        echo "shape snapshots from 7.5, 7.5003, 7.5006 and 7.5009 s). Verdicts per member: P pass, F fail, r reported."
+        echo
+        sed 's/^/    /' "$spread/table.txt"
+    } > docs/results/beach_spread.md
+}
+part "beach spread" beach_spread
+
 note="${SPHBENCH_REPORT_NOTE:-}${SPHBENCH_REPORT_NOTE:+ }Wall time of each part of benchmarks/publish_report.sh \
 (runs already in the store are not rerun): ${costs}."
 sphbench report --results "$store" --out docs/results --note "$note"

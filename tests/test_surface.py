@@ -105,3 +105,7 @@ def test_surface_contour_names_bad_arguments():
         surface_contour(x, y, 0.0, wall=WALL, window=(0.0, 1.0, 0.0, 1.0))
     with pytest.raises(ValueError, match="window"):
         surface_contour(x, y, dx, wall=WALL, window=(1.0, 0.0, 0.0, 1.0))
+    with pytest.raises(ValueError, match="spacing"):
+        surface_contour(x, y, dx, wall=WALL, window=(0.0, 1.0, 0.0, 1.0), spacing=0.0)
+    with pytest.raises(ValueError, match="standoff"):
+        surface_contour(x, y, dx, wall=WALL, window=(0.0, 1.0, 0.0, 1.0), standoff=-1.0)

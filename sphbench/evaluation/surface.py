@@ -108,11 +108,16 @@ def surface_contour(x, y, dx, *, wall, solids=(), window, standoff=1.0, spacing=
     if not dx > 0:
         raise ValueError(f"dx: must be positive, got {dx!r}")
     xlo, xhi, ylo, yhi = window
-    if not (xlo < xhi and ylo < yhi):
-        raise ValueError(f"window: must be (xlo, xhi, ylo, yhi) with xlo < xhi and ylo < yhi, got {window!r}")
+    if not 0.0 < spacing <= 1.0:
+        raise ValueError(f"spacing: must be in (0, 1] (the grid's step / dx), got {spacing!r}")
+    if not standoff >= 0.0:
+        raise ValueError(f"standoff: must be >= 0 (in dx), got {standoff!r}")
+    step = spacing * dx
+    if not (xhi - xlo >= step and yhi - ylo >= step):
+        raise ValueError(f"window: must be (xlo, xhi, ylo, yhi) at least one grid step ({step:g}) wide and high, "
+                         f"got {window!r}")
     x = np.asarray(x, float)
     y = np.asarray(y, float)
-    step = spacing * dx
     gx = np.arange(xlo, xhi + 0.5 * step, step)
     gy = np.arange(ylo, yhi + 0.5 * step, step)
     colour = colour_field(x, y, dx, gx, gy)
