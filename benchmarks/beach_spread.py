@@ -24,6 +24,8 @@ import numpy as np
 
 from references import kimmoun
 from sphbench.cases import get_case
+from sphbench.evaluation.scoring import metric_verdict
+from sphbench.run.result import RunResult
 from _store import run_or_load
 
 
@@ -46,18 +48,21 @@ def main(argv=None):
     out.mkdir(parents=True, exist_ok=True)
     todo = starts if args.only is None else [starts[args.only]]
     for start in todo:
-        run_or_load(case, case.resolve({"dx": args.dx, "shape_from": start}), member_path(out, args.dx, start))
-    members = [(s, run_or_load(case, None, member_path(out, args.dx, s))) for s in starts
+        path = member_path(out, args.dx, start)
+        if not path.exists():   # a member on disk is read below, as a summary
+            run_or_load(case, case.resolve({"dx": args.dx, "shape_from": start}), path)
+    # the table needs each member's scores only: its summary, not its snapshots
+    members = [(s, RunResult.read_summary(member_path(out, args.dx, s))) for s in starts
                if member_path(out, args.dx, s).exists()]
     print(f"beach at dx = {args.dx:g} m, {len(members)} of {len(starts)} members on disk")
-    print("  " + "  ".join(f"from {s:.4f}: {r.steps} steps" for s, r in members))
+    print("  " + "  ".join(f"from {s:.4f}: {r['steps']} steps" for s, r in members))
     records = {r.name: r for r in kimmoun.EXPERIMENT}
-    names = [m["name"] for m in members[0][1].metrics] if members else []
+    names = [m["name"] for m in members[0][1]["metrics"]] if members else []
     print(f"{'metric':<16} {'min':>10} {'median':>10} {'max':>10}  verdicts   band")
     for name in names:
-        rows = [{m["name"]: m for m in r.metrics}[name] for _, r in members]
+        rows = [{m["name"]: m for m in r["metrics"]}[name] for _, r in members]
         values = np.array([m["value"] if m["value"] is not None else math.nan for m in rows], float)
-        verdicts = "".join({"pass": "P", "fail": "F"}.get(m.get("verdict"), "r") for m in rows)
+        verdicts = "".join({"pass": "P", "fail": "F"}.get(metric_verdict(m), "r") for m in rows)
         record = records.get(name)
         band = "" if record is None else f"[{record.low if record.low is not None else '-'}, " \
                                          f"{record.high if record.high is not None else '-'}]"

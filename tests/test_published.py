@@ -21,7 +21,7 @@ def test_a_later_piece_replaces_only_the_parts_it_has(tmp_path):
     write_piece(tmp_path, "jet", {"page": _page(MADE_B, "jet", runs=5)})
     piece = read_pieces(tmp_path)["jet"]
     assert piece["page"]["runs"] == 5 and piece["stability"]["rows"] == rows
-    text = assemble_index(tmp_path, ["## Stability map", ""]).read_text()
+    text = assemble_index(tmp_path, lambda: ["## Stability map", ""]).read_text()
     # each distinct way of making names its cases once; a part made apart from its page says which part
     assert "- jet (stability): generated 2026-01-01 10:00 (sphbench 1; machine: m1). piece A." in text
     assert "- jet: generated 2026-02-01 10:00 (sphbench 2; machine: m2)." in text
@@ -36,7 +36,7 @@ def test_cases_made_alike_share_a_line_and_the_tables_hold_every_case(tmp_path):
     for case in ("soliton", "bubble"):
         write_piece(tmp_path, case, {"page": _page(MADE_A, case), "sweeps": {"made": MADE_A, "rows": [
             f"| {case} | 2026-01-0{1 if case == 'soliton' else 2}T00:00 | 1 | 1 | 0 | 1.0 | 1 | m1 (2 cores) |"]}})
-    text = assemble_index(tmp_path, []).read_text()
+    text = assemble_index(tmp_path, list).read_text()
     assert text.count("generated 2026-01-01 10:00") == 1 and "- bubble, soliton: generated" in text
     sweeps = [line for line in text.splitlines() if line.startswith("| soliton | 2026") or
               line.startswith("| bubble | 2026")]

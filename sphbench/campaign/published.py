@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import json
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 from sphbench.cases import CASES
@@ -87,9 +88,10 @@ def _made_line(made: dict, cases: list[str]) -> str:
     return line + (f" {made['note']}" if made.get("note") else "")
 
 
-def assemble_index(out, stability_header: list[str]) -> Path:
+def assemble_index(out, stability_header: Callable[[], list[str]]) -> Path:
     """``out/index.md`` from every piece in ``out``: how each piece was made, the sweeps, the summary table,
-    the case list and the stability map (``stability_header``: its heading and table head)."""
+    the case list and the stability map (``stability_header()``: its heading and table head, asked for only
+    when there are rows: it computes the linear prediction)."""
     pieces = read_pieces(out)
     runs = sum(p["page"]["runs"] for p in pieces.values() if "page" in p)
     with_page = [n for n, p in pieces.items() if "page" in p]
@@ -124,7 +126,7 @@ def assemble_index(out, stability_header: list[str]) -> Path:
     lines += ["## Cases", "", *[pieces[n]["page"]["case_line"] for n in with_page], ""]
     stability = [r["row"] for p in pieces.values() for r in p.get("stability", {}).get("rows", [])]
     if stability:
-        lines += [*stability_header, *stability, ""]
+        lines += [*stability_header(), *stability, ""]
     path = Path(out) / "index.md"
     with atomic_target(path) as tmp:
         Path(tmp).write_text("\n".join(lines) + "\n")

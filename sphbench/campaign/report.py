@@ -339,4 +339,4 @@ def build_report(store_root, out, cases=None, note: str = "", external=()) -> Pa
         earlier = (read_piece(piece_path(out, name)) or {}).get("stability", {}).get("rows", [])
         # the configurations this store has not bisected keep their rows
         write_piece(out, name, {"stability": {"rows": merge_rows(earlier, rows)}})
-    return assemble_index(out, _stability_header())
+    return assemble_index(out, _stability_header)

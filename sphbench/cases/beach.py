@@ -239,16 +239,24 @@ class BeachCase(Case):
         except ValueError:
             return math.nan
 
-    def impact_shape(self, result, onset):
-        """The water's free surface within 1 m of the wall at the last snapshot before the onset, as a
-        polyline from offshore to the wall (``evaluation.surface.surface_contour``: the level line of the
-        water's colour, with the wall and the slope as solids)."""
+    @staticmethod
+    def _shape_snapshot(result, onset):
+        """The last snapshot before the onset and its water particles' x, y (None if there is none)."""
         before = [s for s in result.snapshots if s.time <= onset + 1e-9]
         if not before:
             return None
         a = before[-1].arrays
         water_ = np.ones(a["x"].size, bool) if "phase" not in a else a["phase"] == WATER
-        x, y = a["x"][water_], a["y"][water_]
+        return before[-1], a["x"][water_], a["y"][water_]
+
+    def impact_shape(self, result, onset):
+        """The water's free surface within 1 m of the wall at the last snapshot before the onset, as a
+        polyline from offshore to the wall (``evaluation.surface.surface_contour``: the level line of the
+        water's colour, with the wall and the slope as solids)."""
+        shot = self._shape_snapshot(result, onset)
+        if shot is None:
+            return None
+        _, x, y = shot
         dx = result.parameters["dx"]
         x0 = LENGTH - 1.0
         window = (x0, LENGTH + 2.0 * dx, float(bottom(x0)) - 2.0 * dx, float(y.max()) + 3.0 * dx)
@@ -411,10 +419,13 @@ class BeachCase(Case):
     def classify(self, result, onset):
         if not math.isfinite(onset):
             return None
-        shape = self.impact_shape(result, onset)
+        return self._classify_shape(self.impact_shape(result, onset), result.parameters["dx"])
+
+    @staticmethod
+    def _classify_shape(shape, dx):
+        """The impact type of a surface polyline (``impact_shape``), None where it does not classify."""
         if shape is None or len(shape[0]) < 3:
             return None
-        dx = result.parameters["dx"]
         x, y = drop_jitter(shape[0], shape[1], dx)
         try:
             kind, _ = classify_impact(x, np.minimum(y, TOP), LENGTH, tolerance=dx)
@@ -473,12 +484,10 @@ class BeachCase(Case):
     def _shape_figure(self, result, onset, shape):
         """The water near the wall at the snapshot the impact type is read from, and its free surface."""
         import matplotlib.pyplot as plt
-        shot = [s for s in result.snapshots if s.time <= onset + 1e-9][-1]
-        a = shot.arrays
-        water_ = np.ones(a["x"].size, bool) if "phase" not in a else a["phase"] == WATER
-        near = water_ & (a["x"] > LENGTH - 1.0)
+        shot, x, y = self._shape_snapshot(result, onset)
+        near = x > LENGTH - 1.0
         fig, ax = plt.subplots(figsize=(8, 3.5))
-        ax.plot(a["x"][near], a["y"][near], ".", ms=2, color="0.6", label="water particles")
+        ax.plot(x[near], y[near], ".", ms=2, color="0.6", label="water particles")
         ax.plot(*shape, "b-", lw=1.2, label="free surface (colour 1/2)")
         bed = np.linspace(LENGTH - 1.0, LENGTH, 2)
         ax.plot(bed, bottom(bed), "k-", lw=1)
@@ -486,7 +495,7 @@ class BeachCase(Case):
         ax.set_aspect("equal")
         ax.set_xlabel("x (m)")
         ax.set_ylabel("y (m)")
-        kind = self.classify(result, onset) or "not found"
+        kind = self._classify_shape(shape, result.parameters["dx"]) or "not found"
         ax.set_title(f"t = {shot.time:.3f} s ({shot.time - onset:+.3f} s from the onset): {kind}", fontsize=9)
         ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))
         fig.tight_layout()
