@@ -40,7 +40,7 @@ import numpy as np
 
 from sphbench.cases import get_case
 from sphbench.core.integrate import rk4_step
-from sphbench.core.kernels import kernel_f
+from sphbench.core.kernels import gradient_constants, gradient_factor
 from sphbench.core.neighbours import neighbour_rows
 from sphbench.core.solver import Solver
 
@@ -55,6 +55,7 @@ def bare_pair_loop(n_fluid, rank, xs, ys, us, vs, rhos, ps, vols, start, xmin, y
     du = np.empty(n_fluid)
     dv = np.empty(n_fluid)
     r2max = radius * radius
+    kernel_constants = gradient_constants(eps, kind)   # the solver's own kernel arithmetic
     for i in nb.prange(n_fluid):
         si = rank[i]
         xi, yi, ui, vi, ri, pi_ = xs[si], ys[si], us[si], vs[si], rhos[si], ps[si]
@@ -69,7 +70,7 @@ def bare_pair_loop(n_fluid, rank, xs, ys, us, vs, rhos, ps, vols, start, xmin, y
                 r2 = dx * dx + dy * dy
                 if r2 >= r2max or r2 == 0.0:
                     continue
-                fv = kernel_f(math.sqrt(r2), eps, kind) * vols[s]
+                fv = gradient_factor(r2, math.sqrt(r2), kernel_constants, kind) * vols[s]
                 a += ((ui - us[s]) * dx + (vi - vs[s]) * dy) * fv
                 g = (pi_ + ps[s]) * fv
                 fx -= g * dx

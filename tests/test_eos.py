@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 from scipy.integrate import quad, solve_ivp
 
-from sphbench.core.eos import (EquationOfState, density, hydrostatic_density, hydrostatic_jump, internal_energy, pressure,
-                         sound_speed)
+from sphbench.core.eos import (EquationOfState, density, hydrostatic_density, hydrostatic_jump, internal_energy,
+                               jump_series, power, pressure, sound_speed)
 
 EOSES = {
     "tait": EquationOfState(rho0=1000.0, c0=30.0, gamma=7.0),
@@ -41,6 +41,21 @@ def test_pressure_density_round_trip(eos):
     np.testing.assert_allclose(back, rho, rtol=1e-12)
     p2 = np.linspace(-0.5, 2.0, 101) * eos.rho0 * eos.c0**2 / 10
     np.testing.assert_allclose(eos.pressure(eos.density(p2)), p2, rtol=1e-10, atol=1e-9 * eos.rho0 * eos.c0**2)
+
+
+def test_power_by_squaring_matches_pow():
+    """``power``: a whole exponent k <= 16 by repeated squaring, within k units in the last place of pow.
+
+    Each of its at most 2 log2(k) products rounds once and a squaring doubles the error it inherits, so the
+    error is at most about (k - 1/2) ulp; pow rounds once more. Fractional exponents (air's gamma 1.4) are pow
+    itself, bit for bit. A wrong exponent (one product too few) is off by 1e-3 or more on these bases."""
+    bases = np.linspace(0.5, 2.0, 301)
+    for k in range(17):
+        exact = bases ** float(k)
+        got = np.array([power(b, float(k)) for b in bases])
+        np.testing.assert_allclose(got, exact, rtol=max(k, 1) * 2.3e-16, atol=0.0)
+    for exponent in (0.2, 1.4, 0.5, 17.0, -1.0):
+        assert all(power(b, exponent) == b ** exponent for b in bases)
 
 
 def test_closed_forms():
@@ -180,7 +195,7 @@ def test_tait_gamma_one_is_usable():
 
 @pytest.mark.parametrize("eos", (EOSES["tait"], EOSES["tait_soft"], EOSES["linear"]), ids=("tait", "soft", "linear"))
 def test_hydrostatic_jump_is_third_order_series(eos):
-    """hydrostatic_jump(rho, dphi, c^2) = hydrostatic_density(rho, dphi) - rho to third order in x = dphi/c^2.
+    """hydrostatic_jump(rho, dphi, 1/c^2) = hydrostatic_density(rho, dphi) - rho to third order in x = dphi/c^2.
 
     The first neglected term of (1 + (g-1) x)^(1/(g-1)) - 1 is (2-g)(3-2g)(4-3g)/24 x^4 (Tait; x^4/24 for the
     linear EOS's exp(x) - 1): the relative error must be that coefficient times x^3, within 20 % for
@@ -188,12 +203,13 @@ def test_hydrostatic_jump_is_third_order_series(eos):
     For gamma = 7 the coefficient is 38.96 (the docstring's "about 10 x^3" understates it by 4x).
     """
     g = eos.gamma
+    series = jump_series(g, eos.linear)
     coef = 1.0 / 24.0 if eos.linear else abs((2 - g) * (3 - 2 * g) * (4 - 3 * g)) / 24.0
     for rho in (0.97 * eos.rho0, 1.05 * eos.rho0):
         c2 = eos.sound_speed(rho) ** 2
         for x in (-1e-2, -3e-3, 2e-3, 1e-2):
             exact = hydrostatic_density(rho, x * c2, *eos.args) - rho
-            approx = hydrostatic_jump(rho, x * c2, c2, g, eos.linear)
+            approx = hydrostatic_jump(rho, x * c2, 1.0 / c2, series)
             rel = abs(approx - exact) / abs(exact)
             assert rel == pytest.approx(coef * abs(x) ** 3, rel=0.2)
-    assert hydrostatic_jump(eos.rho0, 0.0, eos.c0**2, g, eos.linear) == 0.0
+    assert hydrostatic_jump(eos.rho0, 0.0, 1.0 / eos.c0**2, series) == 0.0

@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from sphbench.core.kernels import GAUSSIAN, WENDLAND, Kernel, kernel_f, kernel_w, support_factor
+from sphbench.core.kernels import (GAUSSIAN, WENDLAND, Kernel, exp_negative, gradient_constants, gradient_factor, kernel_f,
+                                   kernel_w, support_factor)
 
 NAMES = ("gaussian", "wendland")
 EPS_VALUES = (0.013, 0.7, 2.5)
@@ -98,6 +99,47 @@ def test_gradient_closed_form(name):
         q = r / eps
         expected = -10.0 * 7.0 / (64.0 * math.pi) * (2 - q) ** 3 * q / eps**3
         np.testing.assert_allclose(gx, expected, rtol=1e-12)
+
+
+def test_exp_negative_is_within_three_ulp_of_libm():
+    """The Gaussian's exp(-x) (a table times a Taylor polynomial) against libm's, over its range and beyond.
+
+    Bar 3 ulp: the table entry is rounded once (0.5 ulp), the polynomial's evaluation a few roundings of terms
+    below 1 (about 1 ulp), the product once more (0.5 ulp), and numpy's exp may be 0.5-1 ulp off the true
+    value; the truncation is below 1e-19. A polynomial two degrees short is 185 ulp off (computed with numpy
+    on these points) and fails; one degree short would add a truncation of up to 4.5e-17 (0.2-0.4 ulp) that
+    this bar cannot see, and degree 7 is kept so that the truncation stays far below round-off."""
+    x = np.concatenate((np.random.default_rng(7).uniform(0.0, 9.125, 200_000), np.arange(0, 585) / 64.0))
+    ours = np.array([exp_negative(v) for v in x])
+    ulp = np.abs(ours - np.exp(-x)) / np.spacing(np.exp(-x))
+    assert ulp.max() <= 3.0
+    beyond = np.array([9.125, 10.0, 50.0, 800.0])
+    assert all(exp_negative(v) == math.exp(-v) for v in beyond)
+    assert math.isnan(exp_negative(math.nan))
+
+
+@pytest.mark.parametrize("name", NAMES)
+@pytest.mark.parametrize("eps", EPS_VALUES)
+def test_gradient_factor_is_the_closed_form(name, eps):
+    """The pair loops' F(r) (``gradient_factor``, no division) against the closed forms written with q = r / eps.
+
+    Bar: 1e-14 relative, plus Wendland's conditioning at the support's edge. The two forms differ by a few
+    roundings in a product of under ten factors (a few 1e-16), and the Gaussian's exp argument of at most 9
+    carries its rounding into F as 9 x 1e-16. Wendland's s = 2 - q loses the rounding of q (ulp(2) = 4.4e-16)
+    relative to s, so cubed it allows 3 x 4.4e-16 / s more. A wrong normalisation, power of eps or kernel is
+    off by orders of magnitude more."""
+    kind = Kernel(name).kind
+    r = np.linspace(0.0, support_factor(kind) * eps, 2001)[:-1]
+    q = r / eps
+    if kind == GAUSSIAN:
+        closed = -2.0 * np.exp(-q * q) / (math.pi * (1.0 - 10.0 * math.exp(-9.0)) * eps**4)
+        bar = np.full(r.size, 1e-14)
+    else:
+        closed = -10.0 * 7.0 / (64.0 * math.pi) * (2.0 - q) ** 3 / eps**4
+        bar = 1e-14 + 3.0 * 4.5e-16 / (2.0 - q)
+    constants = gradient_constants(eps, kind)
+    fast = np.array([gradient_factor(rk * rk, rk, constants, kind) for rk in r])
+    assert np.all(np.abs(fast - closed) <= bar * np.abs(closed))
 
 
 @pytest.mark.parametrize("name,factor", (("gaussian", 3.0), ("wendland", 2.0)))

@@ -17,10 +17,27 @@ import numpy as np
 
 
 @nb.njit(cache=True, inline="always")
+def power(base, exponent):
+    """base ** exponent, by repeated squaring when the exponent is a whole number up to 16 (Tait's gamma = 7
+    and the sound speed's (gamma - 1)/2 = 3): the per-particle passes then call no pow (measured: two pows a
+    slot were most of the assembly's time), within a few ulp of it."""
+    if exponent == math.floor(exponent) and 0.0 <= exponent <= 16.0:
+        k = int(exponent)
+        result = 1.0
+        while k > 0:
+            if k & 1:
+                result *= base
+            base *= base
+            k >>= 1
+        return result
+    return base ** exponent
+
+
+@nb.njit(cache=True, inline="always")
 def pressure(rho, rho0, c0, gamma, linear):
     if linear:
         return c0 * c0 * (rho - rho0)
-    return rho0 * c0 * c0 / gamma * ((rho / rho0) ** gamma - 1.0)
+    return rho0 * c0 * c0 / gamma * (power(rho / rho0, gamma) - 1.0)
 
 
 @nb.njit(cache=True, inline="always")
@@ -39,7 +56,7 @@ def sound_speed(rho, rho0, c0, gamma, linear):
     """c = sqrt(dP/drho) = c0 (rho/rho0)^((gamma-1)/2) for Tait, c0 for the linear EOS."""
     if linear:
         return c0
-    return c0 * (rho / rho0) ** (0.5 * (gamma - 1.0))
+    return c0 * power(rho / rho0, 0.5 * (gamma - 1.0))
 
 
 @nb.njit(cache=True, inline="always")
@@ -51,7 +68,7 @@ def hydrostatic_density(rho, dphi, rho0, c0, gamma, linear):
     """
     if linear:
         return rho * math.exp(dphi / (c0 * c0))
-    c2 = c0 * c0 * (rho / rho0) ** (gamma - 1.0)
+    c2 = c0 * c0 * power(rho / rho0, gamma - 1.0)
     base = 1.0 + (gamma - 1.0) * dphi / c2
     if base <= 0.0:
         return 0.0
@@ -59,18 +76,26 @@ def hydrostatic_density(rho, dphi, rho0, c0, gamma, linear):
 
 
 @nb.njit(cache=True, inline="always")
-def hydrostatic_jump(rho, dphi, c2, gamma, linear):
-    """hydrostatic_density(rho, dphi) - rho for a pair of neighbours, with c2 = c(rho)^2 given.
+def jump_series(gamma, linear):
+    """(k2, k3): the series of ``hydrostatic_jump``, rho x (1 + k2 x + k3 x^2), for one EOS (once per particle,
+    not per pair). Tait: (1 + (gamma-1) x)^(1/(gamma-1)) - 1 = x + (2-gamma) x^2/2 + (2-gamma)(3-2gamma) x^3/6;
+    the linear EOS: exp(x) - 1 = x + x^2/2 + x^3/6."""
+    if linear:
+        return 0.5, 1.0 / 6.0
+    a = 2.0 - gamma
+    return 0.5 * a, a * (3.0 - 2.0 * gamma) / 6.0
+
+
+@nb.njit(cache=True, inline="always")
+def hydrostatic_jump(rho, dphi, inv_c2, series):
+    """hydrostatic_density(rho, dphi) - rho for a pair of neighbours, given 1/c(rho)^2 and ``jump_series``.
 
     Between neighbours x = dphi / c^2 is of order 1e-3 (c0 is ten times the flow speed), so the third-order
     series of the exact integral has a relative error of about 39 x^3 for gamma = 7 (4e-8 at x = 1e-3)
-    and avoids two powers per pair.
+    and avoids two powers per pair; with the reciprocal and the coefficients given it divides nothing.
     """
-    x = dphi / c2
-    if linear:
-        return rho * x * (1.0 + x * (0.5 + x / 6.0))
-    a = 2.0 - gamma  # (1 + (gamma-1) x)^(1/(gamma-1)) - 1 = x + (2-gamma) x^2/2 + (2-gamma)(3-2gamma) x^3/6
-    return rho * x * (1.0 + x * (0.5 * a + x * a * (3.0 - 2.0 * gamma) / 6.0))
+    x = dphi * inv_c2
+    return rho * x * (1.0 + x * (series[0] + x * series[1]))
 
 
 @nb.njit(cache=True, inline="always")
@@ -79,7 +104,7 @@ def internal_energy(rho, rho0, c0, gamma, linear):
     if linear:
         return c0 * c0 * (math.log(rho / rho0) + rho0 / rho - 1.0)
     b = rho0 * c0 * c0 / gamma
-    return b * (((rho / rho0) ** (gamma - 1.0) - 1.0) / (rho0 * (gamma - 1.0)) + 1.0 / rho - 1.0 / rho0)
+    return b * ((power(rho / rho0, gamma - 1.0) - 1.0) / (rho0 * (gamma - 1.0)) + 1.0 / rho - 1.0 / rho0)
 
 
 @dataclass(frozen=True)

@@ -16,8 +16,8 @@ import math
 
 import numba as nb
 
-from sphbench.core.eos import hydrostatic_jump
-from sphbench.core.kernels import kernel_f
+from sphbench.core.eos import hydrostatic_jump, jump_series
+from sphbench.core.kernels import gradient_constants, gradient_factor
 from sphbench.core.neighbours import neighbour_rows
 from sphbench.core.physics import hidden
 
@@ -36,6 +36,7 @@ def particle_rates(i, si, fields, cells, geometry, gravity, rusanov, delta, visc
     eps, kind, radius = geometry
     r2max = radius * radius
     reg = 0.01 * eps * eps
+    kernel_constants = gradient_constants(eps, kind)
     xi = xs[si]
     yi = ys[si]
     ui = us[si]
@@ -53,11 +54,10 @@ def particle_rates(i, si, fields, cells, geometry, gravity, rusanov, delta, visc
     visc_scale = 1.0
     if viscosity is not None and multiphase is None:
         visc_scale = viscosity
-    gamma_i = table[ki, 2]
-    linear_i = table[ki, 3] != 0.0
-    ci2 = 0.0
-    if rusanov is not None:
-        ci2 = rusanov[si] * rusanov[si]
+    series = jump_series(table[ki, 2], table[ki, 3] != 0.0)
+    inv_ci2 = 0.0
+    if rusanov is not None and gravity is not None:
+        inv_ci2 = 1.0 / (rusanov[si] * rusanov[si])
     cont = 0.0
     diff = 0.0
     ax = 0.0
@@ -84,7 +84,7 @@ def particle_rates(i, si, fields, cells, geometry, gravity, rusanov, delta, visc
             if multiphase is not None:
                 kj = multiphase.phase[s]
             r = math.sqrt(r2)
-            f = kernel_f(r, eps, kind)
+            f = gradient_factor(r2, r, kernel_constants, kind)
             vj = vols[s]
             gwx = f * dx
             gwy = f * dy
@@ -123,12 +123,11 @@ def particle_rates(i, si, fields, cells, geometry, gravity, rusanov, delta, visc
                 jump = rhos[s] - rhoi
                 if gravity is not None:
                     dphi = gravity[0] * (xs[s] - xi) + gravity[1] * (ys[s] - yi)
-                    jump -= hydrostatic_jump(rhoi, dphi, ci2, gamma_i, linear_i)
+                    jump -= hydrostatic_jump(rhoi, dphi, inv_ci2, series)
                 diff -= cij * jump * r * f * vj
-            if delta is not None:
-                gsum = ((delta.grad_x[si] + delta.grad_x[s]) * dx + (delta.grad_y[si] + delta.grad_y[s]) * dy) / r
-                psi = delta_i * (2.0 * (rhos[s] - rhoi) / r + gsum)
-                diff -= psi * r * f * vj
+            if delta is not None:   # psi_ij r F with the 1/r of eq. 2.25 cancelled
+                gsum = (delta.grad_x[si] + delta.grad_x[s]) * dx + (delta.grad_y[si] + delta.grad_y[s]) * dy
+                diff -= delta_i * (2.0 * (rhos[s] - rhoi) + gsum) * f * vj
     p_diff = 0.0
     if ghosts is not None:
         p_diff = vols[si] * pi / rhoi * diff

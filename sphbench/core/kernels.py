@@ -28,6 +28,29 @@ _GAUSS_NORM = 1.0 / (math.pi * (1.0 - 10.0 * _E9))
 _WENDLAND_BETA = 7.0 / (64.0 * math.pi)
 
 
+# exp(-x) for the Gaussian's F, where x = q^2 < 9: exp(-j/64) from a table (libm's, rounded once) times the
+# degree-7 Taylor polynomial of exp(-r), 0 <= r = x - j/64 < 1/64 (truncation (1/64)^8 / 8! < 1e-19),
+# summed by Estrin's scheme to keep its dependency chains short. Within 2 ulp of libm's exp (measured over
+# 1e6 points: mean 0.34 ulp); it spares the pair loop a libm call, and the spilling of every register the
+# loop keeps live around it, per pair: measured 7-9 % of the beach's pair loop.
+_EXP_STEPS = 64
+_EXP_TABLE = np.array([math.exp(-j / _EXP_STEPS) for j in range(9 * _EXP_STEPS + 9)])
+_EXP_RANGE = (_EXP_TABLE.size - 1) / _EXP_STEPS
+
+
+@nb.njit(cache=True, inline="always")
+def exp_negative(x):
+    """exp(-x) for 0 <= x (the table covers x < 9.125; beyond it, and for NaN, libm's exp)."""
+    if x < _EXP_RANGE:
+        j = int(x * _EXP_STEPS)
+        r = x - j / _EXP_STEPS   # exact: a power-of-two step, and x within a factor 2 of j / 64 (Sterbenz)
+        r2 = r * r
+        low = (1.0 - r) + r2 * (0.5 - r * (1.0 / 6.0))
+        high = (1.0 / 24.0 - r * (1.0 / 120.0)) + r2 * (1.0 / 720.0 - r * (1.0 / 5040.0))
+        return _EXP_TABLE[j] * (low + (r2 * r2) * high)
+    return math.exp(-x)
+
+
 @nb.njit(cache=True, inline="always")
 def support_factor(kind):
     """Support radius in units of eps."""
@@ -49,17 +72,33 @@ def kernel_w(r, eps, kind):
 
 
 @nb.njit(cache=True, inline="always")
+def gradient_constants(eps, kind):
+    """(scale, inverse): the constants of ``gradient_factor`` for a smoothing length, computed once per loop so
+    that the pair loops multiply where F's formula divides (eps appears squared and to the fourth power)."""
+    inv_eps2 = 1.0 / (eps * eps)
+    if kind == GAUSSIAN:
+        return -2.0 * _GAUSS_NORM * inv_eps2 * inv_eps2, inv_eps2
+    return -10.0 * _WENDLAND_BETA * inv_eps2 * inv_eps2, 1.0 / eps
+
+
+@nb.njit(cache=True, inline="always")
+def gradient_factor(r2, r, constants, kind):
+    """F(r) inside the support, from r^2 and r = sqrt(r^2) and ``gradient_constants``: the Gaussian needs only
+    r^2 (scale exp(-r^2 / eps^2)), Wendland only r (scale (2 - r / eps)^3). The caller has checked r < support.
+    Measured on the beach's pair loop: a sixth faster than dividing by eps twice a pair; round-off differs."""
+    scale, inverse = constants
+    if kind == GAUSSIAN:
+        return scale * exp_negative(r2 * inverse)
+    s = 2.0 - r * inverse
+    return scale * s * s * s
+
+
+@nb.njit(cache=True, inline="always")
 def kernel_f(r, eps, kind):
     """F(r) = (1/r) dW/dr, finite at r = 0; zero outside the support."""
-    q = r / eps
-    if kind == GAUSSIAN:
-        if q >= 3.0:
-            return 0.0
-        return -2.0 * math.exp(-q * q) * _GAUSS_NORM / (eps * eps * eps * eps)
-    if q >= 2.0:
+    if r >= support_factor(kind) * eps:
         return 0.0
-    s = 2.0 - q
-    return -10.0 * _WENDLAND_BETA * s * s * s / (eps * eps * eps * eps)
+    return gradient_factor(r * r, r, gradient_constants(eps, kind), kind)
 
 
 @nb.njit(cache=True)

@@ -28,8 +28,8 @@ from collections import namedtuple
 import numba as nb
 import numpy as np
 
-from sphbench.core.eos import density, hydrostatic_jump
-from sphbench.core.kernels import kernel_f, kernel_w
+from sphbench.core.eos import density, hydrostatic_jump, jump_series
+from sphbench.core.kernels import gradient_constants, gradient_factor, kernel_w
 from sphbench.core.neighbours import half_stencil, neighbour_rows
 from sphbench.core.phases import eos_row
 
@@ -131,6 +131,7 @@ def pair_rhs(n_fluid, rank, order, xs, ys, us, vs, rhos, ps, vols, start, ncx, n
     acc_diff = np.zeros(m_budget)
     r2max = radius * radius
     reg = 0.01 * eps * eps
+    kernel_constants = gradient_constants(eps, kind)
     visc_scale = 1.0
     if viscosity is not None and multiphase is None:
         visc_scale = viscosity
@@ -162,12 +163,13 @@ def pair_rhs(n_fluid, rank, order, xs, ys, us, vs, rhos, ps, vols, start, ncx, n
                             cohesion_k = multiphase.cohesion[ka]
                         if delta is not None:
                             delta_k = delta.coefficient if multiphase is None else multiphase.delta[ka]
-                        gamma_k = table[ka, 2]
-                        linear_k = table[ka, 3] != 0.0
+                        series = jump_series(table[ka, 2], table[ka, 3] != 0.0)
                         ca = 0.0
+                        inv_ca2 = 0.0
                         if rusanov is not None:
                             ca = rusanov[a]
-                        ca2 = ca * ca
+                            if gravity is not None:
+                                inv_ca2 = 1.0 / (ca * ca)
                         sum_rho = 0.0
                         sum_x = 0.0
                         sum_y = 0.0
@@ -196,7 +198,7 @@ def pair_rhs(n_fluid, rank, order, xs, ys, us, vs, rhos, ps, vols, start, ncx, n
                                 if multiphase is not None:
                                     kb = multiphase.phase[b]
                                 r = math.sqrt(r2)
-                                f = kernel_f(r, eps, kind)
+                                f = gradient_factor(r2, r, kernel_constants, kind)
                                 volb = vols[b]
                                 rhob = rhos[b]
                                 pb = ps[b]
@@ -251,16 +253,16 @@ def pair_rhs(n_fluid, rank, order, xs, ys, us, vs, rhos, ps, vols, start, ncx, n
                                         jump_b = rhoa - rhob
                                         if gravity is not None:
                                             dphi = gravity[0] * (xs[b] - xa) + gravity[1] * (ys[b] - ya)
-                                            jump_a -= hydrostatic_jump(rhoa, dphi, ca2, gamma_k, linear_k)
-                                            jump_b -= hydrostatic_jump(rhob, -dphi, rusanov[b] * rusanov[b], gamma_k,
-                                                                       linear_k)
+                                            jump_a -= hydrostatic_jump(rhoa, dphi, inv_ca2, series)
+                                            jump_b -= hydrostatic_jump(rhob, -dphi, 1.0 / (rusanov[b] * rusanov[b]),
+                                                                       series)
                                         diff_a -= cab * jump_a * r * f * volb
                                         diff_b -= cab * jump_b * r * f * vola
-                                    if delta is not None:
+                                    if delta is not None:   # psi_ij r F with the 1/r of eq. 2.25 cancelled
                                         gsum = ((delta.grad_x[a] + delta.grad_x[b]) * dx
-                                                + (delta.grad_y[a] + delta.grad_y[b]) * dy) / r
-                                        diff_a -= delta_k * (2.0 * (rhob - rhoa) / r + gsum) * r * f * volb
-                                        diff_b -= delta_k * (2.0 * (rhoa - rhob) / r - gsum) * r * f * vola
+                                                + (delta.grad_y[a] + delta.grad_y[b]) * dy)
+                                        diff_a -= delta_k * (2.0 * (rhob - rhoa) + gsum) * f * volb
+                                        diff_b -= delta_k * (2.0 * (rhoa - rhob) - gsum) * f * vola
                                 sum_rho += rhoa * (dot * volb) + diff_a
                                 sum_x += coef_a * gwx
                                 sum_y += coef_a * gwy
@@ -311,6 +313,7 @@ def density_gradient_at(i, si, xs, ys, rhos, vols, cells, geometry, visibility, 
     start, xmin, ymin, size, ncx, ncy = cells
     eps, kind, radius = geometry
     r2max = radius * radius
+    kernel_constants = gradient_constants(eps, kind)
     xi = xs[si]
     yi = ys[si]
     l00 = 0.0
@@ -333,7 +336,7 @@ def density_gradient_at(i, si, xs, ys, rhos, vols, cells, geometry, visibility, 
                 continue
             if phase is not None and phase[s] != phase[si]:
                 continue
-            fv = kernel_f(math.sqrt(r2), eps, kind) * vols[s]
+            fv = gradient_factor(r2, math.sqrt(r2), kernel_constants, kind) * vols[s]
             # grad W = f (dx, dy); x_ji = -(dx, dy)
             l00 -= fv * dx * dx
             l01 -= fv * dx * dy
@@ -422,6 +425,7 @@ def kernel_gradient_sum(n_fluid, rank, xs, ys, vols, start, xmin, ymin, size, nc
     gx = np.empty(n_fluid)
     gy = np.empty(n_fluid)
     r2max = radius * radius
+    kernel_constants = gradient_constants(eps, kind)
     for i in nb.prange(n_fluid):
         si = rank[i]
         xi = xs[si]
@@ -436,7 +440,7 @@ def kernel_gradient_sum(n_fluid, rank, xs, ys, vols, start, xmin, ymin, size, nc
                 r2 = dx * dx + dy * dy
                 if r2 >= r2max or r2 == 0.0:
                     continue
-                fv = kernel_f(math.sqrt(r2), eps, kind) * vols[s]
+                fv = gradient_factor(r2, math.sqrt(r2), kernel_constants, kind) * vols[s]
                 sx += fv * dx
                 sy += fv * dy
         gx[i] = sx
