@@ -45,7 +45,10 @@ part "stability beach impact" sphbench stability beach --dx 0.05 --low 0.5 --res
 # the jet's finest default rung, 125 000 particles, about two hours: left out)
 part "hydrostatic default" sphbench sweep hydrostatic --ladder default --schemes rusanov delta --jobs "$jobs" \
     --results "$store"
-part "dambreak default" sphbench sweep dambreak --ladder default --jobs "$jobs" --results "$store"
+# the dam break's scheme variants (its default is the Gaussian kernel, Rusanov and viscosity 0.02): Rusanov and
+# delta-SPH each with and without the viscosity, and the Wendland kernel with the default scheme
+part "dambreak default, five schemes" sphbench sweep dambreak --ladder default --schemes rusanov rusanov+visc=0 \
+    delta delta+visc=0 wendland --jobs "$jobs" --results "$store"
 part "soliton ci" sphbench sweep soliton --ladder ci --jobs "$jobs" --results "$store"
 part "jet default (2 of 3 rungs)" sphbench sweep jet --ladder default --rungs 2 --jobs "$jobs" --results "$store"
 # the two-phase cases' ci ladders
