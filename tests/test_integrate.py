@@ -278,3 +278,41 @@ def test_every_step_sees_c_contiguous_state(monkeypatch):
     result = runner.simulate(scene, progress=False)
     assert result.steps > scene.scheme.reorder_every   # at least two re-sorts
     assert layouts and all(layouts)
+
+
+@pytest.mark.parametrize("case_name,overrides", [
+    ("soliton", {"dx": 0.0166, "t_end": 0.06}),                                        # a moving piston
+    ("hydrostatic2", {"dx": 0.1, "t_end": 0.04, "interface": "chen", "reinit_every": 3}),   # in-place re-init
+])
+def test_an_output_neighbourhood_reused_by_the_next_step_changes_no_bit(monkeypatch, case_name, overrides):
+    """The step after an output starts from the state the output read: its first stage takes the output's
+    neighbourhood instead of building it again. Same run with the reuse switched off: every bit the same,
+    with outputs at every step, re-sorts (a new state array) and density re-initialisations (written in place
+    into the state before the output reads it)."""
+    import sphbench.run.runner as runner
+    from sphbench.core.solver import Solver
+    case = get_case(case_name)
+
+    def run():
+        scene = case.build(case.resolve(overrides))
+        scene.output_interval = 0.1 * scene.time_step()
+        return runner.simulate(scene, progress=False), scene.scheme.reorder_every
+
+    taken = []
+    take = Solver._take_kept
+
+    def counted(self, t, state):
+        nbh = take(self, t, state)
+        taken.append(nbh is not None)
+        return nbh
+
+    monkeypatch.setattr(Solver, "_take_kept", counted)
+    reused, reorder_every = run()
+    assert sum(taken) == reused.steps - math.ceil(reused.steps / reorder_every)   # all but the re-sorts' steps
+    monkeypatch.setattr(Solver, "_take_kept", lambda self, t, state: None)
+    rebuilt, _ = run()
+    assert reused.steps == rebuilt.steps
+    for name, values in reused.final_state.items():
+        np.testing.assert_array_equal(values, rebuilt.final_state[name], err_msg=name)
+    for name, series in reused.probes.items():
+        np.testing.assert_array_equal(series.values, rebuilt.probes[name].values, err_msg=name)

@@ -138,6 +138,7 @@ class Solver:
         self.rhs_evaluations = 0
         self.workspace_bytes = 0  # arrays allocated by the last evaluation (what a feature costs in memory)
         self.power = None         # (walls, viscosity, diffusion) power into the fluid's energy, when budgeted
+        self._kept = None         # (t, state, neighbourhood) an output built, for the next step's first stage
 
     def reorder(self, perm):
         """Follow a permutation of the particles (the runner re-sorts them by cell)."""
@@ -145,7 +146,26 @@ class Solver:
         if self.phase is not None:
             self.phase = self.phase[perm]
 
-    def neighbourhood(self, t, state) -> Neighbourhood:
+    def neighbourhood(self, t, state, keep=False) -> Neighbourhood:
+        """Ghosts and the cell list of ``state`` at time t.
+
+        ``keep``: also hold the result for the next ``derivatives(t, state)`` call with this very array (the
+        runner's outputs: the step after an output starts from the state the output read, and would build
+        the same neighbourhood again). The caller must not write into ``state`` before that call; any other
+        neighbourhood built drops the kept one."""
+        self._kept = None
+        nb_ = self._build(t, state)
+        if keep:
+            self._kept = (t, state, nb_)
+        return nb_
+
+    def _take_kept(self, t, state):
+        kept, self._kept = self._kept, None
+        if kept is not None and kept[0] == t and kept[1] is state:
+            return kept[2]
+        return None
+
+    def _build(self, t, state) -> Neighbourhood:
         x, y, u, v, rho = state
         f = self.features
         vol = self.mass / rho
@@ -175,7 +195,9 @@ class Solver:
 
     def derivatives(self, t, state) -> tuple[np.ndarray, Neighbourhood]:
         """d(state)/dt for state rows (x, y, u, v, rho), and the neighbourhood it was computed on."""
-        nb_ = self.neighbourhood(t, state)
+        nb_ = self._take_kept(t, state)
+        if nb_ is None:
+            nb_ = self.neighbourhood(t, state)
         delta = self.delta_inputs(nb_)
         budget = True if self.features.energy_budget else None
         ncx, ncy = nb_.grid[3:]   # the symmetric loop walks cells by index, not by position

@@ -201,13 +201,27 @@ class WallSet:
         self.convex = find_convex_corners(self.walls)
         self.cc_point = np.array([c.point for c in self.convex], dtype=float).reshape(len(self.convex), 2)
         self.cc_walls = np.array([(c.wall_a, c.wall_b) for c in self.convex], dtype=np.int64).reshape(-1, 2)
+        self._recent = {}   # t -> state(t) of moving walls: a step asks for three instants about 14 times
 
     @property
     def moving(self) -> bool:
         return any(w.motion.moving for w in self.walls)
 
     def state(self, t):
-        """(origin, velocity, acceleration) arrays of every wall at time t."""
+        """(origin, velocity, acceleration) arrays of every wall at time t (fresh arrays, the caller's own).
+
+        The motion laws are evaluated once per instant: a step asks for t, t + h/2 and t + h, about 14
+        times in all, and a law may solve an equation at each call (Goring's piston: a Newton iteration
+        whose warm start would make repeated calls differ in their last bits)."""
+        recent = self._recent.get(t)
+        if recent is None:
+            recent = self._evaluate(t)
+            if len(self._recent) >= 8:
+                self._recent.clear()
+            self._recent[t] = recent
+        return tuple(a.copy() for a in recent)
+
+    def _evaluate(self, t):
         n = len(self.walls)
         origin = self.p0.copy()
         vel = np.zeros((n, 2))

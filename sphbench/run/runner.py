@@ -144,7 +144,7 @@ def simulate(scene, *, case="", parameters=None, progress=None, checkpoint=None,
     recorder = _Recorder(scene.probes, budget, loop)
 
     def output():
-        nbh = solver.neighbourhood(loop.t, loop.state)
+        nbh = solver.neighbourhood(loop.t, loop.state, keep=device == "cpu")   # the next step starts from it
         work = np.append(loop.budget_work, loop.reflection_energy) if budget else None
         recorder.record(ProbeContext.of(loop.t, loop.state, nbh, solver), work)
         loop.ghosts_total += nbh.n_ghosts
