@@ -40,14 +40,14 @@ import numpy as np
 
 from sphbench.cases import get_case
 from sphbench.core.integrate import rk4_step
-from sphbench.core.kernels import gradient_constants, gradient_factor
+from sphbench.core.kernels import PAIR_FASTMATH, gradient_constants, gradient_factor
 from sphbench.core.neighbours import neighbour_rows
 from sphbench.core.solver import Solver
 
 COLUMN_AREA = 0.6 * 1.2   # Zhou's column, m^2
 
 
-@nb.njit(parallel=True, cache=True)
+@nb.njit(parallel=True, cache=True, fastmath=PAIR_FASTMATH)   # compiled as the solver's pair loops
 def bare_pair_loop(n_fluid, rank, xs, ys, us, vs, rhos, ps, vols, start, xmin, ymin, size, ncx, ncy, eps, kind,
                    radius):
     """d rho/dt = rho_i sum (u_i - u_j).grad W V_j and du/dt = -sum (p_i + p_j)/rho_i grad W V_j."""

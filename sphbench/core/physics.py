@@ -29,7 +29,7 @@ import numba as nb
 import numpy as np
 
 from sphbench.core.eos import density, hydrostatic_jump, jump_series
-from sphbench.core.kernels import gradient_constants, gradient_factor, kernel_w
+from sphbench.core.kernels import PAIR_FASTMATH, gradient_constants, gradient_factor, kernel_w
 from sphbench.core.neighbours import half_stencil, neighbour_rows
 from sphbench.core.phases import eos_row
 
@@ -82,7 +82,7 @@ def _share_tiles(start, ncx, ncy, row_parity, strip_parity, strips_c, workers):
     return bounds
 
 
-@nb.njit(cache=True, parallel=True)
+@nb.njit(cache=True, parallel=True, fastmath=PAIR_FASTMATH)
 def pair_rhs(n_fluid, rank, order, xs, ys, us, vs, rhos, ps, vols, start, ncx, ncy, eps, kind, radius, gravity,
              rusanov, delta, viscosity, visibility, budget, table, multiphase, plain, workers):
     """Time derivatives of the fluid particles, and their energy budget when asked.
@@ -351,7 +351,7 @@ def density_gradient_at(i, si, xs, ys, rhos, vols, cells, geometry, visibility, 
     return sx, sy
 
 
-@nb.njit(cache=True, parallel=True)
+@nb.njit(cache=True, parallel=True, fastmath=PAIR_FASTMATH)
 def renormalised_density_gradient(n_fluid, rank, xs, ys, rhos, vols, start, xmin, ymin, size, ncx, ncy, eps,
                                   kind, radius, visibility, phase):
     """<grad rho>^L_i = L_i^-1 sum_j (rho_j - rho_i) grad_i W_ij V_j, L_i = sum_j grad_i W_ij (x) x_ji V_j.
@@ -419,7 +419,7 @@ def reinitialised_density(n_fluid, rank, xs, ys, rhos, ps, vols, start, xmin, ym
     return out
 
 
-@nb.njit(cache=True, parallel=True)
+@nb.njit(cache=True, parallel=True, fastmath=PAIR_FASTMATH)
 def kernel_gradient_sum(n_fluid, rank, xs, ys, vols, start, xmin, ymin, size, ncx, ncy, eps, kind, radius):
     """The bare pair loop (sum of grad W V over neighbours, nothing else): the benchmarks' yardstick."""
     gx = np.empty(n_fluid)
