@@ -4,13 +4,14 @@
 law); ``sphbench.core.gather.particle_rates`` is the same physics written as a plain gather, one particle at
 a time over all its neighbours, as the solver had it before the symmetric loop and as the CUDA backend runs
 it. This loops it over the particles on the CPU, for tests/test_pair_rhs.py: the two differ only in the
-order of the sums, so they agree to round-off.
+order of the sums, so they agree to round-off. The same for delta-SPH's density gradient.
 """
 
 import numba as nb
 import numpy as np
 
 from sphbench.core.gather import particle_rates
+from sphbench.core.physics import density_gradient_at
 
 
 @nb.njit(cache=True, parallel=True)
@@ -23,6 +24,18 @@ def gather_pair_rhs(n_fluid, rank, fields, cells, geometry, gravity, rusanov, de
             i, rank[i], fields, cells, geometry, gravity, rusanov, delta, viscosity, visibility, ghosts, table,
             multiphase, plain)
     return out
+
+
+@nb.njit(cache=True, parallel=True)
+def gather_density_gradient(n_fluid, rank, xs, ys, rhos, vols, cells, geometry, visibility, phase):
+    """The renormalised density gradient of every fluid particle, gathered particle by particle over all its
+    neighbours (``density_gradient_at``, as the CUDA kernels run it): the oracle of the solver's symmetric
+    ``physics.renormalised_density_gradient``."""
+    gx = np.empty(n_fluid)
+    gy = np.empty(n_fluid)
+    for i in nb.prange(n_fluid):
+        gx[i], gy[i] = density_gradient_at(i, rank[i], xs, ys, rhos, vols, cells, geometry, visibility, phase)
+    return gx, gy
 
 
 def gather_derivatives(solver, t, state):

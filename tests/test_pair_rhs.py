@@ -10,13 +10,16 @@ by 1e-9 of a particle spacing changes the derivatives by more than it (test belo
 import numpy as np
 import pytest
 
-from gather_rhs import gather_derivatives
+import numba as nb
+
+from gather_rhs import gather_density_gradient, gather_derivatives
 from sphbench.cases import get_case
 from sphbench.core.scene import Particles, Scene
 from sphbench.core.scheme import Scheme
 from sphbench.core.solver import Solver
 from sphbench.core.walls import Wall
 from sphbench.core.eos import EquationOfState
+from sphbench.core.physics import renormalised_density_gradient
 
 ROUND_OFF = 1e-12
 
@@ -98,3 +101,23 @@ def test_the_round_off_bar_sees_a_displacement_of_one_billionth_of_a_spacing():
     a, _ = solver.derivatives(0.0, state)
     b, _ = solver.derivatives(0.0, moved)
     assert np.max(_relative_difference(a[2:], b[2:])) > ROUND_OFF
+
+
+@pytest.mark.parametrize("label", sorted(SCENES))
+def test_the_symmetric_density_gradient_agrees_with_the_gather_to_round_off(label):
+    """delta-SPH's renormalised gradient, each pair once, against the particle-by-particle gather (the CUDA
+    kernels' form): the same sums in another order, on every scene (ghosts, a convex corner's hidden ghosts,
+    two phases), whatever diffusion the scene itself uses. L^-1 can amplify a reassociation by its condition
+    number, about 10 at a free surface here: still far below the bar."""
+    scene = SCENES[label]()
+    solver = Solver(scene)
+    nbh = solver.neighbourhood(0.01, _perturbed_state(scene))
+    ncx, ncy = nbh.grid[3:]
+    geometry = (solver.eps, solver.kind, solver.radius)
+    symmetric = renormalised_density_gradient(nbh.n_fluid, nbh.rank, nbh.order, nbh.x, nbh.y, nbh.rho, nbh.vol,
+                                              nbh.start, ncx, ncy, *geometry, nbh.visibility, nbh.phase,
+                                              nb.get_num_threads())
+    gathered = gather_density_gradient(nbh.n_fluid, nbh.rank, nbh.x, nbh.y, nbh.rho, nbh.vol, (nbh.start, *nbh.grid),
+                                       geometry, nbh.visibility, nbh.phase)
+    assert np.all(_relative_difference(np.array(symmetric), np.array(gathered)) < ROUND_OFF)
+    assert np.all(np.abs(gathered).max(axis=1) > 0.0)   # jittered densities: a gradient to compare

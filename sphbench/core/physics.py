@@ -82,6 +82,25 @@ def _share_tiles(start, ncx, ncy, row_parity, strip_parity, strips_c, workers):
     return bounds
 
 
+@nb.njit(cache=True, inline="always")
+def _colour_tiles(colour, n_strips, start, ncx, ncy, workers):
+    """Colour (row parity, strip parity) of the tile sweep (``pair_rhs``): its parities, its number of strips
+    per row and its tiles' runs for the workers."""
+    row_parity = colour // 2
+    strip_parity = colour % 2
+    strips_c = (n_strips + 1 - strip_parity) // 2
+    return row_parity, strip_parity, strips_c, _share_tiles(start, ncx, ncy, row_parity, strip_parity, strips_c,
+                                                            workers)
+
+
+@nb.njit(cache=True, inline="always")
+def _tile_cells(tile, strips_c, row_parity, strip_parity, ncx):
+    """The row and the column range of a colour's tile."""
+    row = 2 * (tile // strips_c) + row_parity
+    strip = 2 * (tile % strips_c) + strip_parity
+    return row, strip * TILE_COLUMNS, min((strip + 1) * TILE_COLUMNS, ncx)
+
+
 @nb.njit(cache=True, parallel=True, fastmath=PAIR_FASTMATH)
 def pair_rhs(n_fluid, rank, order, xs, ys, us, vs, rhos, ps, vols, start, ncx, ncy, eps, kind, radius, gravity,
              rusanov, delta, viscosity, visibility, budget, table, multiphase, plain, workers):
@@ -137,15 +156,11 @@ def pair_rhs(n_fluid, rank, order, xs, ys, us, vs, rhos, ps, vols, start, ncx, n
         visc_scale = viscosity
     n_strips = (ncx + TILE_COLUMNS - 1) // TILE_COLUMNS
     for colour in range(4):   # (row parity, strip parity): tiles of one colour share no slot they write
-        row_parity = colour // 2
-        strip_parity = colour % 2
-        strips_c = (n_strips + 1 - strip_parity) // 2
-        bounds = _share_tiles(start, ncx, ncy, row_parity, strip_parity, strips_c, workers)
+        row_parity, strip_parity, strips_c, bounds = _colour_tiles(colour, n_strips, start, ncx, ncy, workers)
         for worker in nb.prange(workers):
             for tile in range(bounds[worker], bounds[worker + 1]):
-                row = 2 * (tile // strips_c) + row_parity
-                strip = 2 * (tile % strips_c) + strip_parity
-                for col in range(strip * TILE_COLUMNS, min((strip + 1) * TILE_COLUMNS, ncx)):
+                row, col_lo, col_hi = _tile_cells(tile, strips_c, row_parity, strip_parity, ncx)
+                for col in range(col_lo, col_hi):
                     for a in range(start[row * ncx + col], start[row * ncx + col + 1]):
                         fluid_a = order[a] < n_fluid
                         xa = xs[a]
@@ -308,8 +323,9 @@ def pair_rhs(n_fluid, rank, order, xs, ys, us, vs, rhos, ps, vols, start, ncx, n
 @nb.njit(cache=True, inline="always")
 def density_gradient_at(i, si, xs, ys, rhos, vols, cells, geometry, visibility, phase):
     """<grad rho>^L of fluid particle i (sorted at ``si``); ``cells`` = (start, xmin, ymin, size, ncx, ncy),
-    ``geometry`` = (eps, kernel kind, support radius). One particle's share of
-    ``renormalised_density_gradient``, inlined there and in the CUDA backend's kernel."""
+    ``geometry`` = (eps, kernel kind, support radius). ``renormalised_density_gradient``'s sums gathered
+    for one particle over all its neighbours: the CUDA backend's kernel inlines it (one thread a particle, no
+    scatter), and tests/gather_rhs.py holds the CPU's symmetric pass to it."""
     start, xmin, ymin, size, ncx, ncy = cells
     eps, kind, radius = geometry
     r2max = radius * radius
@@ -352,19 +368,101 @@ def density_gradient_at(i, si, xs, ys, rhos, vols, cells, geometry, visibility, 
 
 
 @nb.njit(cache=True, parallel=True, fastmath=PAIR_FASTMATH)
-def renormalised_density_gradient(n_fluid, rank, xs, ys, rhos, vols, start, xmin, ymin, size, ncx, ncy, eps,
-                                  kind, radius, visibility, phase):
-    """<grad rho>^L_i = L_i^-1 sum_j (rho_j - rho_i) grad_i W_ij V_j, L_i = sum_j grad_i W_ij (x) x_ji V_j.
+def renormalised_density_gradient(n_fluid, rank, order, xs, ys, rhos, vols, start, ncx, ncy, eps, kind, radius,
+                                  visibility, phase, workers):
+    """<grad rho>^L_i = L_i^-1 sum_j (rho_j - rho_i) grad_i W_ij V_j, L_i = sum_j grad_i W_ij (x) x_ji V_j, of
+    every fluid particle, in fluid order.
 
     Where L is near singular (an isolated particle) the plain SPH gradient is used instead. With several
     phases (``phase`` of the sorted particles, else None) the sums run over the particle's own phase.
-    """
+
+    Each pair is taken once, in ``pair_rhs``'s tiles and colours (bitwise the same on any thread count), and
+    its products added to both particles: for particle b, grad_b W_ba (x) x_ab = grad_a W_ab (x) x_ba and
+    (rho_a - rho_b) grad_b W_ba = (rho_b - rho_a) grad_a W_ab, so both sides share one product and differ by
+    the neighbour's volume. Half the pairs of ``density_gradient_at``'s gather (the CUDA kernels' version),
+    the same sums in another order: tests/test_physics.py compares the two."""
+    m = xs.size
+    l00 = np.zeros(m)   # L is symmetric (x_ji (x) x_ji times F): three components
+    l01 = np.zeros(m)
+    l11 = np.zeros(m)
+    sx = np.zeros(m)
+    sy = np.zeros(m)
+    r2max = radius * radius
+    kernel_constants = gradient_constants(eps, kind)
+    n_strips = (ncx + TILE_COLUMNS - 1) // TILE_COLUMNS
+    for colour in range(4):
+        row_parity, strip_parity, strips_c, bounds = _colour_tiles(colour, n_strips, start, ncx, ncy, workers)
+        for worker in nb.prange(workers):
+            for tile in range(bounds[worker], bounds[worker + 1]):
+                row, col_lo, col_hi = _tile_cells(tile, strips_c, row_parity, strip_parity, ncx)
+                for col in range(col_lo, col_hi):
+                    for a in range(start[row * ncx + col], start[row * ncx + col + 1]):
+                        fluid_a = order[a] < n_fluid
+                        xa = xs[a]
+                        ya = ys[a]
+                        rhoa = rhos[a]
+                        vola = vols[a]
+                        s00 = 0.0
+                        s01 = 0.0
+                        s11 = 0.0
+                        s_x = 0.0
+                        s_y = 0.0
+                        lo0, hi0, lo1, hi1 = half_stencil(a, row, col, start, ncx, ncy)
+                        for part in range(2):
+                            lo = lo0 if part == 0 else lo1
+                            hi = hi0 if part == 0 else hi1
+                            for b in range(lo, hi):
+                                fluid_b = order[b] < n_fluid
+                                if not (fluid_a or fluid_b):
+                                    continue   # two ghosts
+                                if phase is not None and phase[b] != phase[a]:
+                                    continue
+                                dx = xa - xs[b]
+                                dy = ya - ys[b]
+                                r2 = dx * dx + dy * dy
+                                if r2 >= r2max or r2 == 0.0:
+                                    continue
+                                if visibility is not None:
+                                    if fluid_a and not fluid_b and hidden(visibility, order[a], b):
+                                        continue
+                                    if fluid_b and not fluid_a and hidden(visibility, order[b], a):
+                                        continue
+                                f = gradient_factor(r2, math.sqrt(r2), kernel_constants, kind)
+                                fdx = f * dx
+                                fdy = f * dy
+                                p00 = fdx * dx
+                                p01 = fdx * dy
+                                p11 = fdy * dy
+                                drho = rhos[b] - rhoa
+                                volb = vols[b]
+                                s00 -= p00 * volb
+                                s01 -= p01 * volb
+                                s11 -= p11 * volb
+                                s_x += drho * fdx * volb
+                                s_y += drho * fdy * volb
+                                if fluid_b:
+                                    l00[b] -= p00 * vola
+                                    l01[b] -= p01 * vola
+                                    l11[b] -= p11 * vola
+                                    sx[b] += drho * fdx * vola
+                                    sy[b] += drho * fdy * vola
+                        if fluid_a:
+                            l00[a] += s00
+                            l01[a] += s01
+                            l11[a] += s11
+                            sx[a] += s_x
+                            sy[a] += s_y
     gx = np.empty(n_fluid)
     gy = np.empty(n_fluid)
-    cells = (start, xmin, ymin, size, ncx, ncy)
-    geometry = (eps, kind, radius)
     for i in nb.prange(n_fluid):
-        gx[i], gy[i] = density_gradient_at(i, rank[i], xs, ys, rhos, vols, cells, geometry, visibility, phase)
+        s = rank[i]
+        det = l00[s] * l11[s] - l01[s] * l01[s]
+        if abs(det) > 1e-3:
+            gx[i] = (l11[s] * sx[s] - l01[s] * sy[s]) / det
+            gy[i] = (-l01[s] * sx[s] + l00[s] * sy[s]) / det
+        else:
+            gx[i] = sx[s]
+            gy[i] = sy[s]
     return gx, gy
 
 

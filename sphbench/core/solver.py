@@ -211,8 +211,8 @@ class Solver:
         self.rhs_evaluations += 1
         # the temporaries, not the returned rates: the neighbourhood and pair_rhs's per-slot sums (3, 6 with a budget)
         self.workspace_bytes = nb_.nbytes() + (6 if budget else 3) * 8 * nb_.x.size
-        if delta is not None:   # the gradients of the fluid, of the ghosts, and both sorted
-            self.workspace_bytes += 2 * (delta.grad_x.nbytes + delta.grad_y.nbytes)
+        if delta is not None:   # the gradient pass's five per-slot sums; the gradients of the fluid and ghosts, sorted
+            self.workspace_bytes += 5 * 8 * nb_.x.size + 2 * (delta.grad_x.nbytes + delta.grad_y.nbytes)
         return rates, nb_
 
     def delta_inputs(self, nb_) -> DeltaSPH | None:
@@ -220,9 +220,10 @@ class Solver:
         without delta-SPH): a pair pass over the fluid, mapped to the ghosts through their sources."""
         if self.features.diffusion != "delta":
             return None
-        gx, gy = renormalised_density_gradient(nb_.n_fluid, nb_.rank, nb_.x, nb_.y, nb_.rho, nb_.vol, nb_.start,
-                                               *nb_.grid, self.eps, self.kind, self.radius, nb_.visibility,
-                                               nb_.phase)
+        ncx, ncy = nb_.grid[3:]
+        gx, gy = renormalised_density_gradient(nb_.n_fluid, nb_.rank, nb_.order, nb_.x, nb_.y, nb_.rho, nb_.vol,
+                                               nb_.start, ncx, ncy, self.eps, self.kind, self.radius,
+                                               nb_.visibility, nb_.phase, nb.get_num_threads())
         ggx, ggy = _map_ghost_gradients(gx, gy, nb_.ghost_source, nb_.ghost_map)
         return DeltaSPH(self.coefficients.delta, np.concatenate((gx, ggx))[nb_.order],
                         np.concatenate((gy, ggy))[nb_.order])
