@@ -56,6 +56,18 @@ def hidden(visibility, i, s):
     return tag >= 0 and tag != visibility.fluid_tags[i]
 
 
+@nb.njit(cache=True, inline="always")
+def hidden_pair(visibility, order, n_fluid, a, b):
+    """Does Guilcher's rule (``hidden``) part the sorted slots a and b, one a fluid particle and one a ghost?"""
+    fluid_a = order[a] < n_fluid
+    fluid_b = order[b] < n_fluid
+    if fluid_a and not fluid_b:
+        return hidden(visibility, order[a], b)
+    if fluid_b and not fluid_a:
+        return hidden(visibility, order[b], a)
+    return False
+
+
 @nb.njit(cache=True)
 def _share_tiles(start, ncx, ncy, row_parity, strip_parity, strips_c, workers):
     """Split the tiles of one colour (numbered row by row) into ``workers`` runs holding about equal numbers
@@ -77,6 +89,9 @@ def _share_tiles(start, ncx, ncy, row_parity, strip_parity, strips_c, workers):
         target = weight[tiles] * w // workers
         while tile < tiles and weight[tile] < target:
             tile += 1
+        # the boundary nearest the target: the first one past it can give a worker a whole tile too many
+        if 0 < w < workers and tile > bounds[w - 1] and target - weight[tile - 1] < weight[tile] - target:
+            tile -= 1
         bounds[w] = tile
     bounds[workers] = tiles
     return bounds
@@ -204,11 +219,8 @@ def pair_rhs(n_fluid, rank, order, xs, ys, us, vs, rhos, ps, vols, start, ncx, n
                                 r2 = dx * dx + dy * dy
                                 if r2 >= r2max or r2 == 0.0:
                                     continue
-                                if visibility is not None:
-                                    if fluid_a and not fluid_b and hidden(visibility, order[a], b):
-                                        continue
-                                    if fluid_b and not fluid_a and hidden(visibility, order[b], a):
-                                        continue
+                                if visibility is not None and hidden_pair(visibility, order, n_fluid, a, b):
+                                    continue
                                 kb = ka
                                 if multiphase is not None:
                                     kb = multiphase.phase[b]
@@ -380,7 +392,7 @@ def renormalised_density_gradient(n_fluid, rank, order, xs, ys, rhos, vols, star
     its products added to both particles: for particle b, grad_b W_ba (x) x_ab = grad_a W_ab (x) x_ba and
     (rho_a - rho_b) grad_b W_ba = (rho_b - rho_a) grad_a W_ab, so both sides share one product and differ by
     the neighbour's volume. Half the pairs of ``density_gradient_at``'s gather (the CUDA kernels' version),
-    the same sums in another order: tests/test_physics.py compares the two."""
+    the same sums in another order: tests/test_pair_rhs.py compares the two."""
     m = xs.size
     l00 = np.zeros(m)   # L is symmetric (x_ji (x) x_ji times F): three components
     l01 = np.zeros(m)
@@ -422,11 +434,8 @@ def renormalised_density_gradient(n_fluid, rank, order, xs, ys, rhos, vols, star
                                 r2 = dx * dx + dy * dy
                                 if r2 >= r2max or r2 == 0.0:
                                     continue
-                                if visibility is not None:
-                                    if fluid_a and not fluid_b and hidden(visibility, order[a], b):
-                                        continue
-                                    if fluid_b and not fluid_a and hidden(visibility, order[b], a):
-                                        continue
+                                if visibility is not None and hidden_pair(visibility, order, n_fluid, a, b):
+                                    continue
                                 f = gradient_factor(r2, math.sqrt(r2), kernel_constants, kind)
                                 fdx = f * dx
                                 fdy = f * dy
