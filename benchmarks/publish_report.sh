@@ -41,16 +41,19 @@ part "stability dambreak2 at density ratio 1000" sphbench stability dambreak2 --
 part "stability beach impact" sphbench stability beach --dx 0.05 --low 0.5 --results "$store" \
     --schemes rusanov delta
 
-# default ladders (the soliton's default ladder, 20 000 to 80 000 particles over 7 s, takes days: ci here;
-# the jet's finest default rung, 125 000 particles, about two hours: left out)
+# default ladders (the soliton's default ladder, 20 000 to 80 000 particles over 7 s, takes days: ci here)
 part "hydrostatic default" sphbench sweep hydrostatic --ladder default --schemes rusanov delta --jobs "$jobs" \
     --results "$store"
 # the dam break's scheme variants (its default is the Gaussian kernel, Rusanov and viscosity 0.02): Rusanov and
 # delta-SPH each with and without the viscosity, and the Wendland kernel with the default scheme
 part "dambreak default, five schemes" sphbench sweep dambreak --ladder default --schemes rusanov rusanov+visc=0 \
     delta delta+visc=0 wendland --jobs "$jobs" --results "$store"
-part "soliton ci" sphbench sweep soliton --ladder ci --jobs "$jobs" --results "$store"
-part "jet default (2 of 3 rungs)" sphbench sweep jet --ladder default --rungs 2 --jobs "$jobs" --results "$store"
+# the soliton's and the jet's default is Rusanov without viscosity: the same five variants as the dam break's
+part "soliton ci, five schemes" sphbench sweep soliton --ladder ci --schemes rusanov rusanov+visc delta \
+    delta+visc wendland --jobs "$jobs" --results "$store"
+# the jet's finest rung, 124 750 particles: 9 min a run with Rusanov, 14 with delta-SPH (2026-12-22)
+part "jet default, five schemes" sphbench sweep jet --ladder default --schemes rusanov rusanov+visc delta \
+    delta+visc wendland --jobs "$jobs" --results "$store"
 # the two-phase cases' ci ladders
 part "hydrostatic2 ci" sphbench sweep hydrostatic2 --ladder ci --jobs "$jobs" --results "$store"
 part "bubble ci" sphbench sweep bubble --ladder ci --jobs "$jobs" --results "$store"
