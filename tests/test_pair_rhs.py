@@ -7,10 +7,9 @@ neighbours per particle and terms that largely cancel (pressure against gravity 
 by 1e-9 of a particle spacing changes the derivatives by more than it (test below).
 """
 
+import numba as nb
 import numpy as np
 import pytest
-
-import numba as nb
 
 from gather_rhs import gather_density_gradient, gather_derivatives
 from sphbench.cases import get_case
@@ -107,8 +106,8 @@ def test_the_round_off_bar_sees_a_displacement_of_one_billionth_of_a_spacing():
 def test_the_symmetric_density_gradient_agrees_with_the_gather_to_round_off(label):
     """delta-SPH's renormalised gradient, each pair once, against the particle-by-particle gather (the CUDA
     kernels' form): the same sums in another order, on every scene (ghosts, a convex corner's hidden ghosts,
-    two phases), whatever diffusion the scene itself uses. L^-1 can amplify a reassociation by its condition
-    number, about 10 at a free surface here: still far below the bar."""
+    two phases), whatever diffusion the scene itself uses; the bar is the right-hand side's (L^-1 multiplies
+    the sums' reassociation by L's condition number, which a cut support raises)."""
     scene = SCENES[label]()
     solver = Solver(scene)
     nbh = solver.neighbourhood(0.01, _perturbed_state(scene))
