@@ -56,7 +56,8 @@ part "jet default, five schemes" sphbench sweep jet --ladder default --schemes r
     delta+visc wendland --jobs "$jobs" --results "$store"
 # the two-phase cases' ci ladders
 part "hydrostatic2 ci" sphbench sweep hydrostatic2 --ladder ci --jobs "$jobs" --results "$store"
-part "bubble ci" sphbench sweep bubble --ladder ci --jobs "$jobs" --results "$store"
+part "bubble ci, four schemes, two tops" sphbench sweep bubble --ladder ci --schemes rusanov delta cohesion chen \
+    --param top=closed,open --jobs "$jobs" --results "$store"
 # dambreak2: its ci rung (8 min on one thread); its default rungs, dx 0.03 and 0.02 m, would take about one
 # and three hours here (the air's sound speed, 485 m/s, sets the step)
 part "dambreak2 ci" sphbench sweep dambreak2 --ladder ci --jobs "$jobs" --results "$store"
