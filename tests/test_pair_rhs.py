@@ -120,3 +120,22 @@ def test_the_symmetric_density_gradient_agrees_with_the_gather_to_round_off(labe
                                        geometry, nbh.visibility, nbh.phase)
     assert np.all(_relative_difference(np.array(symmetric), np.array(gathered)) < ROUND_OFF)
     assert np.all(np.abs(gathered).max(axis=1) > 0.0)   # jittered densities: a gradient to compare
+
+
+def test_the_gradient_bar_sees_a_displacement_of_one_billionth_of_a_spacing():
+    """The bar of the gradient comparison discriminates: moving one particle by 1e-9 of a spacing changes the
+    symmetric pass's gradients by more than it."""
+    scene = SCENES["hydrostatic, delta-SPH (ghost gradient maps)"]()
+    solver = Solver(scene)
+    state = _perturbed_state(scene)
+    moved = state.copy()
+    moved[0, scene.particles.count // 2] += 1e-9 * scene.dx
+
+    def gradient(s):
+        nbh = solver.neighbourhood(0.0, s)
+        ncx, ncy = nbh.grid[3:]
+        return np.array(renormalised_density_gradient(nbh.n_fluid, nbh.rank, nbh.order, nbh.x, nbh.y, nbh.rho,
+                                                      nbh.vol, nbh.start, ncx, ncy, solver.eps, solver.kind,
+                                                      solver.radius, nbh.visibility, nbh.phase, 1))
+
+    assert np.max(_relative_difference(gradient(state), gradient(moved))) > ROUND_OFF
