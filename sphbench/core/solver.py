@@ -13,6 +13,7 @@ import numba as nb
 import numpy as np
 
 from sphbench.core.features import Features
+from sphbench.core.memory import keep_freed_memory
 from sphbench.core.neighbours import build_cell_list, grid_bounds
 from sphbench.core.phases import eos_table, phase_pressure, phase_sound_speed
 from sphbench.core.physics import (DeltaSPH, Multiphase, Visibility, pair_rhs, reinitialised_density,
@@ -122,6 +123,7 @@ class Solver:
     """The compiled right-hand side of one scene."""
 
     def __init__(self, scene):
+        keep_freed_memory()   # an evaluation's temporaries reuse the last one's pages (sphbench.core.memory)
         self.scene = scene
         self.features = Features.from_scene(scene)
         f = self.features
