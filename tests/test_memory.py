@@ -2,8 +2,9 @@
 
 The bar: at most 10 page faults per evaluation on the dam break with 20 000 particles, after two warm-up
 evaluations. Its temporaries are about 3.5 MB, some 850 pages of 4 KiB, and re-mapping any one array of them
-(20 000 numbers, 40 pages) exceeds it; the same evaluation with glibc's default thresholds takes about 900
-a call (measured), which the second test shows failing the bar.
+(20 000 numbers, 40 pages) exceeds it. With glibc's thresholds fixed at their initial values the same
+evaluation takes about 930 faults (measured; about 260 an evaluation over a whole run under glibc's adaptive
+thresholds), which the second test shows failing the bar.
 """
 
 import os
@@ -51,5 +52,5 @@ def test_an_evaluation_faults_in_no_new_pages():
 
 @glibc_only
 def test_the_bar_fails_with_glibcs_default_thresholds():
-    # a user's MALLOC_TRIM_THRESHOLD_ makes keep_freed_memory stand aside: here glibc's own default, 128 KiB
+    # a user's MALLOC_TRIM_THRESHOLD_ makes keep_freed_memory stand aside: here glibc's initial value, 128 KiB
     assert faults_per_evaluation(MALLOC_TRIM_THRESHOLD_="131072") > BAR

@@ -400,8 +400,10 @@ def test_first_wall_crossing():
     assert _crossing([0.3, -0.02], [0.5, 0.5], origin, ws) == (1, 2)
     # behind the right wall
     assert _crossing([1.02], [0.5], origin, ws) == (0, 1)
-    # outside the wall's line but not projecting on it (beside the open top): not a crossing
-    assert _crossing([1.5], [1.2], origin, ws) == (-1, -1)
+    # over the right wall's top (the box is open): the path meets the wall's line above the segment
+    assert _crossing([1.5], [1.2], origin, ws, x_before=[0.9], y_before=[1.1]) == (-1, -1)
+    # ... and the same end point reached through the wall is a crossing (the point of passage decides)
+    assert _crossing([1.5], [1.2], origin, ws, x_before=[0.9], y_before=[0.9]) == (0, 1)
     # exactly on the wall is not behind
     assert _crossing([0.5], [0.0], origin, ws) == (-1, -1)
     # already behind before the step: not a crossing during it
@@ -435,6 +437,34 @@ def test_reflect_shallow_crossings():
     np.testing.assert_allclose(u, [0.3, 0.0, 0.0, 0.1])
     # (v - 0.5) reversed: -1.5 -> +1.5 so v = 2.0; particle 3 (v - 0.5 = 0.4 > 0) keeps its velocity
     np.testing.assert_allclose(v, [2.0, -1.0, -1.0, 0.9])
+
+
+def beach_corner():
+    """A 1/14.85 slope meeting a vertical wall at (14.5, 0.7104), the beach case's concave corner."""
+    apex = (14.5, 10.55 / 14.85)
+    return WallSet([Wall((3.95, 0.0), apex), Wall(apex, (14.5, 3.0))]), apex
+
+
+def test_a_path_through_a_concave_corner_is_a_crossing():
+    """Measured in the two-phase beach: an air particle in the corner went from in front of both walls to a
+    point behind both lines and beside both segments (past the slope's end, below the wall's foot), where
+    the end point's projection saw no crossing; the particle then flew on behind the wall."""
+    ws, (ax, ay) = beach_corner()
+    origin, wvel, _ = ws.state(0.0)
+    x0, y0 = np.array([ax - 0.0002]), np.array([ay + 0.0002])
+    x1, y1 = np.array([ax + 0.0008]), np.array([ay - 0.00016])
+    for w in range(2):   # the end point projects beside both segments: the old test could not see it
+        along = (x1[0] - origin[w, 0]) * ws.tangent[w, 0] + (y1[0] - origin[w, 1]) * ws.tangent[w, 1]
+        assert not 0.0 <= along <= ws.length[w]
+    assert first_wall_crossing(x0, y0, origin, x1, y1, origin, ws.tangent, ws.normal, ws.length, 0.0) == (0, 1)
+    # reflected back in front of both walls, though its mirror image off the wall lies behind the slope's line
+    u, v = np.array([2.7]), np.array([-1.0])
+    count, _ = reflect_shallow_crossings(x0, y0, origin, x1, y1, u, v, origin, ws.tangent, ws.normal, ws.length,
+                                         wvel, 0.01, np.ones(1), 0.0, -9.81)
+    assert count == 2
+    for w in range(2):
+        assert (x1[0] - origin[w, 0]) * ws.normal[w, 0] + (y1[0] - origin[w, 1]) * ws.normal[w, 1] >= 0.0
+    assert u[0] < 0.0 and v[0] > 0.0   # moving away from both walls
 
 
 def test_first_wall_crossing_moving_wall():

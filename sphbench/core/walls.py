@@ -490,18 +490,32 @@ def convex_zone_tags(x, y, origin, tang, length, cc_point, cc_walls, radius):
     return tags
 
 
+# The crossing point may lie this fraction of the segment's length beyond either end: at a corner's apex the
+# interpolated point's round-off must not put it off both walls.
+_CROSSING_SLACK = 1e-9
+
+
 @nb.njit(cache=True, inline="always")
 def _crossed(x0, y0, x1, y1, o0x, o0y, o1x, o1y, tx, ty, nx, ny, length):
     """Signed distance now if a particle went from (x0, y0) in front of a wall (origin o0 then) to (x1, y1)
-    behind it (origin o1 now), projecting on the segment; else +inf.
+    behind it (origin o1 now) through the segment; else +inf.
+
+    Through the segment: where the straight path meets the wall's line (the wall moved linearly over the step),
+    not where the particle ends. A path through a concave corner (a beach meeting a wall) can end behind both
+    walls' lines and beside both segments, so the end point alone would miss it.
 
     Scalars only: numba passes arrays to a helper with reference counting, which cost more than the test
     itself in these per-particle scans (measured: 15 times slower).
     """
     d0 = (x0 - o0x) * nx + (y0 - o0y) * ny
     d1 = (x1 - o1x) * nx + (y1 - o1y) * ny
-    if d0 >= 0.0 and d1 < 0.0 and _on_segment(x1, y1, o1x, o1y, tx, ty, length):
-        return d1
+    if d0 >= 0.0 and d1 < 0.0:
+        f = d0 / (d0 - d1)   # the fraction of the step at which the path meets the line, in [0, 1)
+        along = ((x0 + f * (x1 - x0)) - (o0x + f * (o1x - o0x))) * tx \
+            + ((y0 + f * (y1 - y0)) - (o0y + f * (o1y - o0y))) * ty
+        slack = _CROSSING_SLACK * length
+        if -slack <= along <= length + slack:
+            return d1
     return math.inf
 
 
@@ -553,17 +567,24 @@ def reflect_shallow_crossings(x0, y0, origin0, x, y, u, v, origin, tang, nrm, le
     # only particles that crossed some wall can be reflected (a reflection moves only the particle itself):
     # found in parallel, then reflected in order, so the energy sums in the serial order
     for i in _crossers(x0, y0, origin0, x, y, origin, tang, nrm, length, 0.0):
-        for w in range(origin.shape[0]):
-            d = _crossed(x0[i], y0[i], x[i], y[i], origin0[w, 0], origin0[w, 1], origin[w, 0], origin[w, 1],
-                         tang[w, 0], tang[w, 1], nrm[w, 0], nrm[w, 1], length[w])
-            if -depth < d < 0.0:  # d is +inf unless the particle crossed
-                before = 0.5 * (u[i] * u[i] + v[i] * v[i]) - (gx * x[i] + gy * y[i])
-                x[i] -= 2.0 * d * nrm[w, 0]
-                y[i] -= 2.0 * d * nrm[w, 1]
-                un = (u[i] - wvel[w, 0]) * nrm[w, 0] + (v[i] - wvel[w, 1]) * nrm[w, 1]
-                if un < 0.0:
-                    u[i] -= 2.0 * un * nrm[w, 0]
-                    v[i] -= 2.0 * un * nrm[w, 1]
-                energy += mass[i] * (0.5 * (u[i] * u[i] + v[i] * v[i]) - (gx * x[i] + gy * y[i]) - before)
-                count += 1
+        # a mirror image off one wall of a concave corner can lie behind the other: sweep the walls again
+        # until the path from state 0 crosses none (a sweep per wall at most)
+        for _ in range(origin.shape[0]):
+            reflected = False
+            for w in range(origin.shape[0]):
+                d = _crossed(x0[i], y0[i], x[i], y[i], origin0[w, 0], origin0[w, 1], origin[w, 0], origin[w, 1],
+                             tang[w, 0], tang[w, 1], nrm[w, 0], nrm[w, 1], length[w])
+                if -depth < d < 0.0:  # d is +inf unless the particle crossed
+                    before = 0.5 * (u[i] * u[i] + v[i] * v[i]) - (gx * x[i] + gy * y[i])
+                    x[i] -= 2.0 * d * nrm[w, 0]
+                    y[i] -= 2.0 * d * nrm[w, 1]
+                    un = (u[i] - wvel[w, 0]) * nrm[w, 0] + (v[i] - wvel[w, 1]) * nrm[w, 1]
+                    if un < 0.0:
+                        u[i] -= 2.0 * un * nrm[w, 0]
+                        v[i] -= 2.0 * un * nrm[w, 1]
+                    energy += mass[i] * (0.5 * (u[i] * u[i] + v[i] * v[i]) - (gx * x[i] + gy * y[i]) - before)
+                    count += 1
+                    reflected = True
+            if not reflected:
+                break
     return count, energy

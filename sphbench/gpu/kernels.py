@@ -310,28 +310,33 @@ def kernel_sources(flags: Flags) -> dict:
             return
         x0 = previous[0, i]
         y0 = previous[1, i]
-        for w in range(origin.shape[0]):
-            d = _crossed(x0, y0, state[0, i], state[1, i], origin0[w, 0], origin0[w, 1], origin[w, 0],
-                         origin[w, 1], tang[w, 0], tang[w, 1], nrm[w, 0], nrm[w, 1], length[w])
-            if -depth < d < 0.0:
-                x = state[0, i]
-                y = state[1, i]
-                u = state[2, i]
-                v = state[3, i]
-                before = 0.5 * (u * u + v * v) - (g[0] * x + g[1] * y)
-                x -= 2.0 * d * nrm[w, 0]
-                y -= 2.0 * d * nrm[w, 1]
-                un = (u - wvel[w, 0]) * nrm[w, 0] + (v - wvel[w, 1]) * nrm[w, 1]
-                if un < 0.0:
-                    u -= 2.0 * un * nrm[w, 0]
-                    v -= 2.0 * un * nrm[w, 1]
-                state[0, i] = x
-                state[1, i] = y
-                state[2, i] = u
-                state[3, i] = v
-                cuda.atomic.add(report, REFLECTED, 1.0)
-                cuda.atomic.add(report, REFLECTION_ENERGY,
-                                mass[i] * (0.5 * (u * u + v * v) - (g[0] * x + g[1] * y) - before))
+        for _ in range(origin.shape[0]):   # again until no wall is crossed, as on the CPU (a concave corner)
+            reflected = False
+            for w in range(origin.shape[0]):
+                d = _crossed(x0, y0, state[0, i], state[1, i], origin0[w, 0], origin0[w, 1], origin[w, 0],
+                             origin[w, 1], tang[w, 0], tang[w, 1], nrm[w, 0], nrm[w, 1], length[w])
+                if -depth < d < 0.0:
+                    x = state[0, i]
+                    y = state[1, i]
+                    u = state[2, i]
+                    v = state[3, i]
+                    before = 0.5 * (u * u + v * v) - (g[0] * x + g[1] * y)
+                    x -= 2.0 * d * nrm[w, 0]
+                    y -= 2.0 * d * nrm[w, 1]
+                    un = (u - wvel[w, 0]) * nrm[w, 0] + (v - wvel[w, 1]) * nrm[w, 1]
+                    if un < 0.0:
+                        u -= 2.0 * un * nrm[w, 0]
+                        v -= 2.0 * un * nrm[w, 1]
+                    state[0, i] = x
+                    state[1, i] = y
+                    state[2, i] = u
+                    state[3, i] = v
+                    cuda.atomic.add(report, REFLECTED, 1.0)
+                    cuda.atomic.add(report, REFLECTION_ENERGY,
+                                    mass[i] * (0.5 * (u * u + v * v) - (g[0] * x + g[1] * y) - before))
+                    reflected = True
+            if not reflected:
+                break
 
     def monitor(state, table, phase, limits, report):
         """``integrate._scan`` per particle: the first non-finite particle and the first with any problem
