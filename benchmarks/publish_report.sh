@@ -42,37 +42,43 @@ part "stability beach impact" sphbench stability beach --dx 0.05 --low 0.5 --res
     --schemes rusanov delta
 
 # default ladders (the soliton's default ladder, 20 000 to 80 000 particles over 7 s, takes days: ci here)
-part "hydrostatic default" sphbench sweep hydrostatic --ladder default --schemes rusanov delta --jobs "$jobs" \
-    --results "$store"
+# the scheme variants the thesis compares: Rusanov and delta-SPH with and without viscosity (the tank's
+# default has none), and the Wendland kernel
+five_variants="rusanov rusanov+visc delta delta+visc wendland"
+part "hydrostatic default, five schemes" sphbench sweep hydrostatic --ladder default --schemes $five_variants \
+    --jobs "$jobs" --results "$store"
 # the dam break's scheme variants (its default is the Gaussian kernel, Rusanov and viscosity 0.02): Rusanov and
 # delta-SPH each with and without the viscosity, and the Wendland kernel with the default scheme
 part "dambreak default, five schemes" sphbench sweep dambreak --ladder default --schemes rusanov rusanov+visc=0 \
     delta delta+visc=0 wendland --jobs "$jobs" --results "$store"
 # the soliton's and the jet's default is Rusanov without viscosity: the same five variants as the dam break's
-part "soliton ci, five schemes" sphbench sweep soliton --ladder ci --schemes rusanov rusanov+visc delta \
-    delta+visc wendland --jobs "$jobs" --results "$store"
+part "soliton ci, five schemes" sphbench sweep soliton --ladder ci --schemes $five_variants --jobs "$jobs" \
+    --results "$store"
 # the jet's finest rung, 124 750 particles: 9 min a run with Rusanov, 14 with delta-SPH (2026-12-22)
-part "jet default, five schemes" sphbench sweep jet --ladder default --schemes rusanov rusanov+visc delta \
-    delta+visc wendland --jobs "$jobs" --results "$store"
+part "jet default, five schemes" sphbench sweep jet --ladder default --schemes $five_variants --jobs "$jobs" \
+    --results "$store"
 # the two-phase cases' ci ladders
-part "hydrostatic2 ci" sphbench sweep hydrostatic2 --ladder ci --jobs "$jobs" --results "$store"
+# hydrostatic2's default viscosity is 0.02: its variants without it, Chen's and Wendland
+part "hydrostatic2 ci, six schemes" sphbench sweep hydrostatic2 --ladder ci --schemes rusanov rusanov+visc=0 delta \
+    delta+visc=0 chen wendland --jobs "$jobs" --results "$store"
 part "bubble ci, four schemes, two tops" sphbench sweep bubble --ladder ci --schemes rusanov delta cohesion chen \
     --param top=closed,open --jobs "$jobs" --results "$store"
-# dambreak2: its ci rung (8 min on one thread); its default rungs, dx 0.03 and 0.02 m, would take about one
-# and three hours here (the air's sound speed, 485 m/s, sets the step)
-part "dambreak2 ci" sphbench sweep dambreak2 --ladder ci --jobs "$jobs" --results "$store"
+# dambreak2: its ci rung (1.5-3 min a run on one thread, 2026-12-22); its default rungs, dx 0.03 and 0.02 m,
+# would take about 25 and 80 min a run here (the air's sound speed, 485 m/s, sets the step)
+part "dambreak2 ci, four schemes, two tops" sphbench sweep dambreak2 --ladder ci --schemes rusanov delta \
+    cohesion chen --param top=closed,open --jobs "$jobs" --results "$store"
 # the beach: its ladders start at dx 0.01 m (about fifteen hours here); single phase at dx 0.05 and 0.025 m
 # (10 000 particles), two phase at dx 0.1 m with the thesis's two-phase depth
-part "beach single phase" sphbench sweep beach --ladder none --param dx=0.05,0.025 --jobs "$jobs" \
-    --results "$store"
-part "beach two phase" sphbench sweep beach --ladder none --param dx=0.1 --set model=two_phase \
-    --set depth=0.7185 --jobs "$jobs" --results "$store"
+part "beach single phase, five schemes" sphbench sweep beach --ladder none --param dx=0.05,0.025 \
+    --schemes $five_variants --jobs "$jobs" --results "$store"
+part "beach two phase, four schemes" sphbench sweep beach --ladder none --param dx=0.1 --set model=two_phase \
+    --set depth=0.7185 --schemes rusanov delta cohesion chen --jobs "$jobs" --results "$store"
 # long-time drift: the tanks at rest to t sqrt(g/H) = 200 (H = 1 m: 63.86 s), 20 snapshots each; the
-# two-phase tank at dx 0.1 m with the thesis's model only (its air's sound speed makes 14 min a run here)
-part "hydrostatic drift" sphbench sweep hydrostatic --ladder none --param dx=0.05 --set t_end=63.86 \
-    --set snapshots=20 --schemes $visc_variants --jobs "$jobs" --results "$store"
-part "hydrostatic2 drift" sphbench sweep hydrostatic2 --ladder none --param dx=0.1 --set t_end=63.86 \
-    --set snapshots=20 --jobs "$jobs" --results "$store"
+# two-phase tank at dx 0.1 m (its air's sound speed: 179 360 steps, 3-6 min a run on one thread, 2026-12-22)
+part "hydrostatic drift, five schemes" sphbench sweep hydrostatic --ladder none --param dx=0.05 --set t_end=63.86 \
+    --set snapshots=20 --schemes $five_variants --jobs "$jobs" --results "$store"
+part "hydrostatic2 drift, four schemes" sphbench sweep hydrostatic2 --ladder none --param dx=0.1 \
+    --set t_end=63.86 --set snapshots=20 --schemes rusanov delta chen wendland --jobs "$jobs" --results "$store"
 
 # the soliton's run-up against a/h (ci flume) and its breaking threshold (5 m flume), both at dx 0.0125 m:
 # docs/results/soliton_studies.md, linked from the index
