@@ -57,10 +57,9 @@ def hidden(visibility, i, s):
 
 
 @nb.njit(cache=True, inline="always")
-def hidden_pair(visibility, order, n_fluid, a, b):
-    """Does Guilcher's rule (``hidden``) part the sorted slots a and b, one a fluid particle and one a ghost?"""
-    fluid_a = order[a] < n_fluid
-    fluid_b = order[b] < n_fluid
+def hidden_pair(visibility, order, a, b, fluid_a, fluid_b):
+    """Does Guilcher's rule (``hidden``) part the sorted slots a and b, one a fluid particle and one a ghost?
+    ``fluid_a``, ``fluid_b``: whether each slot holds a fluid particle (the sweeps know it already)."""
     if fluid_a and not fluid_b:
         return hidden(visibility, order[a], b)
     if fluid_b and not fluid_a:
@@ -219,7 +218,7 @@ def pair_rhs(n_fluid, rank, order, xs, ys, us, vs, rhos, ps, vols, start, ncx, n
                                 r2 = dx * dx + dy * dy
                                 if r2 >= r2max or r2 == 0.0:
                                     continue
-                                if visibility is not None and hidden_pair(visibility, order, n_fluid, a, b):
+                                if visibility is not None and hidden_pair(visibility, order, a, b, fluid_a, fluid_b):
                                     continue
                                 kb = ka
                                 if multiphase is not None:
@@ -434,7 +433,7 @@ def renormalised_density_gradient(n_fluid, rank, order, xs, ys, rhos, vols, star
                                 r2 = dx * dx + dy * dy
                                 if r2 >= r2max or r2 == 0.0:
                                     continue
-                                if visibility is not None and hidden_pair(visibility, order, n_fluid, a, b):
+                                if visibility is not None and hidden_pair(visibility, order, a, b, fluid_a, fluid_b):
                                     continue
                                 f = gradient_factor(r2, math.sqrt(r2), kernel_constants, kind)
                                 fdx = f * dx
