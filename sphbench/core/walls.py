@@ -519,6 +519,20 @@ def _crossed(x0, y0, x1, y1, o0x, o0y, o1x, o1y, tx, ty, nx, ny, length):
     return math.inf
 
 
+@nb.njit(cache=True, inline="always")
+def _mirrored(x, y, u, v, d, nx, ny, wvx, wvy):
+    """A particle d (< 0) behind a wall of normal n mirrored in front of it, its normal velocity relative to
+    the wall (velocity wv) reversed if it still moves into it: ``reflect_shallow_crossings``' step, which the
+    CUDA kernel shares. Scalars, as ``_crossed``."""
+    x -= 2.0 * d * nx
+    y -= 2.0 * d * ny
+    un = (u - wvx) * nx + (v - wvy) * ny
+    if un < 0.0:
+        u -= 2.0 * un * nx
+        v -= 2.0 * un * ny
+    return x, y, u, v
+
+
 @nb.njit(cache=True, parallel=True)
 def _crossers(x0, y0, origin0, x1, y1, origin1, tang, nrm, length, tolerance):
     """The particles (in increasing order) that went from in front of a wall to more than ``tolerance``
@@ -576,12 +590,8 @@ def reflect_shallow_crossings(x0, y0, origin0, x, y, u, v, origin, tang, nrm, le
                              tang[w, 0], tang[w, 1], nrm[w, 0], nrm[w, 1], length[w])
                 if -depth < d < 0.0:  # d is +inf unless the particle crossed
                     before = 0.5 * (u[i] * u[i] + v[i] * v[i]) - (gx * x[i] + gy * y[i])
-                    x[i] -= 2.0 * d * nrm[w, 0]
-                    y[i] -= 2.0 * d * nrm[w, 1]
-                    un = (u[i] - wvel[w, 0]) * nrm[w, 0] + (v[i] - wvel[w, 1]) * nrm[w, 1]
-                    if un < 0.0:
-                        u[i] -= 2.0 * un * nrm[w, 0]
-                        v[i] -= 2.0 * un * nrm[w, 1]
+                    x[i], y[i], u[i], v[i] = _mirrored(x[i], y[i], u[i], v[i], d, nrm[w, 0], nrm[w, 1],
+                                                       wvel[w, 0], wvel[w, 1])
                     energy += mass[i] * (0.5 * (u[i] * u[i] + v[i] * v[i]) - (gx * x[i] + gy * y[i]) - before)
                     count += 1
                     reflected = True

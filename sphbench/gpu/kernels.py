@@ -21,7 +21,8 @@ from sphbench.core.gather import particle_rates
 from sphbench.core.neighbours import cell_coords
 from sphbench.core.phases import phase_pressure as _phase_pressure, phase_sound_speed as _phase_sound_speed
 from sphbench.core.physics import density_gradient_at, reinitialised_density_at
-from sphbench.core.walls import _crossed, _emit, _within_reach, mapped_gradient, zone_tag as _zone_tag
+from sphbench.core.walls import (_crossed, _emit, _mirrored, _within_reach, mapped_gradient,
+                                 zone_tag as _zone_tag)
 from sphbench.gpu.backend import device_function, simulated
 from sphbench.gpu.report import FIRST_CROSSING, FIRST_NAN, FIRST_PROBLEM, GHOSTS_NEEDED, REFLECTED, REFLECTION_ENERGY
 
@@ -321,12 +322,7 @@ def kernel_sources(flags: Flags) -> dict:
                     u = state[2, i]
                     v = state[3, i]
                     before = 0.5 * (u * u + v * v) - (g[0] * x + g[1] * y)
-                    x -= 2.0 * d * nrm[w, 0]
-                    y -= 2.0 * d * nrm[w, 1]
-                    un = (u - wvel[w, 0]) * nrm[w, 0] + (v - wvel[w, 1]) * nrm[w, 1]
-                    if un < 0.0:
-                        u -= 2.0 * un * nrm[w, 0]
-                        v -= 2.0 * un * nrm[w, 1]
+                    x, y, u, v = _mirrored(x, y, u, v, d, nrm[w, 0], nrm[w, 1], wvel[w, 0], wvel[w, 1])
                     state[0, i] = x
                     state[1, i] = y
                     state[2, i] = u
