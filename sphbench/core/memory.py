@@ -16,6 +16,7 @@ between evaluations. A user's own MALLOC_MMAP_THRESHOLD_ or MALLOC_TRIM_THRESHOL
 from __future__ import annotations
 
 import ctypes
+import functools
 import os
 
 _M_TRIM_THRESHOLD = -1   # glibc's mallopt parameters (malloc.h)
@@ -23,14 +24,10 @@ _M_MMAP_THRESHOLD = -3
 MMAP_THRESHOLD = 32 * 2 ** 20    # glibc's largest on 64-bit: arrays up to 4 million numbers come from the heap
 TRIM_THRESHOLD = 512 * 2 ** 20   # freed memory kept at the top of the heap, at most
 
-_state = {"done": False, "applied": False}
 
-
+@functools.cache   # once per process
 def keep_freed_memory() -> bool:
     """Raise glibc's mmap and trim thresholds (once per process); True where they are raised."""
-    if _state["done"]:
-        return _state["applied"]
-    _state["done"] = True
     if "MALLOC_MMAP_THRESHOLD_" in os.environ or "MALLOC_TRIM_THRESHOLD_" in os.environ:
         return False
     try:
@@ -40,6 +37,5 @@ def keep_freed_memory() -> bool:
     mallopt.argtypes = (ctypes.c_int, ctypes.c_int)
     mallopt.restype = ctypes.c_int
     # mallopt returns 1 on success; a libc that only stubs it (musl) returns 0
-    _state["applied"] = (mallopt(_M_MMAP_THRESHOLD, MMAP_THRESHOLD) == 1
-                         and mallopt(_M_TRIM_THRESHOLD, TRIM_THRESHOLD) == 1)
-    return _state["applied"]
+    return (mallopt(_M_MMAP_THRESHOLD, MMAP_THRESHOLD) == 1
+            and mallopt(_M_TRIM_THRESHOLD, TRIM_THRESHOLD) == 1)
