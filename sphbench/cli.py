@@ -680,9 +680,11 @@ def cmd_stability(args):
 def cmd_report(args):
     from sphbench.campaign.report import build_report
     from sphbench.campaign.store import ResultStore
+    from sphbench.campaign.stability import load_limits
     from sphbench.evaluation.external import ExternalInputError
-    if not ResultStore(args.results).cases() and not args.external:
-        raise UsageError(f"--results: no runs in {args.results}")
+    # a store of stability limits alone (what `sphbench stability --results` writes) is a report too
+    if not ResultStore(args.results).cases() and not load_limits(args.results) and not args.external:
+        raise UsageError(f"--results: no runs and no stability limits in {args.results}")
     try:
         print(build_report(args.results, args.out, cases=args.cases, note=args.note, external=args.external))
     except (ExternalInputError, FileExistsError) as err:   # FileExistsError: a file where a piece would go

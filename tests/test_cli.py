@@ -41,7 +41,7 @@ def test_list_and_describe(capsys):
     (["sweep", "hydrostatic", "--jobs", "0"], "--jobs must be an integer >= 1"),
     (["sweep", "hydrostatic", "--ladder", "huge", "--dry-run"], "no ladder 'huge'"),
     (["stability", "hydrostatic", "--low", "1.5", "--high", "1.0"], "--low must be below --high"),
-    (["report", "--results", "/nonexistent/store"], "no runs in /nonexistent/store"),
+    (["report", "--results", "/nonexistent/store"], "no runs and no stability limits in /nonexistent/store"),
 ])
 def test_bad_input_is_one_line_without_traceback(args, needle):
     code, out, err = run_cli(*args)

@@ -175,3 +175,29 @@ def test_report_of_a_tiny_store(tmp_path, capsys):
     assert "| [dambreak](dambreak.md) | row |" in text and "- [dambreak](x)" in text and "(9 runs)" in text
     assert "- dambreak: generated 2026-01-01 00:00 (sphbench 0.0; machine: elsewhere). a" in text
     assert text.count("| [hydrostatic](hydrostatic.md) | diffusion=") == 2 and text.count("- [hydrostatic]") == 1
+
+
+def test_a_store_of_stability_limits_alone_is_reported(tmp_path, capsys):
+    """`sphbench stability --results STORE` writes limits and no runs; `sphbench report` on that store
+    replaces the published rows of the configurations it bisected and keeps the others."""
+    from sphbench.campaign.stability import StabilityLimit, StabilityProbe
+    from sphbench.cli import main
+    out = tmp_path / "report"
+    made = {"generated": "2026-01-01 00:00", "versions": {"sphbench": "0.0"}, "machine": "elsewhere", "note": "old"}
+    old_rows = [{"row": "| hydrostatic | dx=0.05, diffusion=rusanov | [0.25, 2.9] | 1.2 | 1.3 | 8 |  |", "made": made},
+                {"row": "| hydrostatic | dx=0.05, diffusion=delta | [0.25, 2.9] | >= 2.9 | none | 2 |  |", "made": made}]
+    write_piece(out, "hydrostatic", {"stability": {"rows": old_rows}})
+    store = tmp_path / "store"
+    fresh = StabilityLimit("hydrostatic", {"dx": 0.05, "diffusion": "rusanov"}, 1.41, 1.45,
+                           [StabilityProbe(0.25, True, 10), StabilityProbe(2.9, False, 2, "blew up"),
+                            StabilityProbe(1.41, True, 10), StabilityProbe(1.45, False, 5, "blew up at 1.45")])
+    save_limit(store, fresh)
+    assert main(["report", "--results", str(store), "--out", str(out), "--note", "new"]) == 0
+    text = (out / "index.md").read_text()
+    assert "| hydrostatic | dx=0.05, diffusion=rusanov | [0.25, 2.9] | 1.41 | 1.45 | 4 | blew up at 1.45 |" in text
+    assert "| 1.2 | 1.3 |" not in text                                # the bisected configuration's old row is gone
+    assert "| hydrostatic | dx=0.05, diffusion=delta |" in text      # the other is kept, with its note
+    assert "old" in text and "new" in text
+    capsys.readouterr()
+    assert main(["report", "--results", str(tmp_path / "empty"), "--out", str(out)]) == 2
+    assert "no runs and no stability limits" in capsys.readouterr().err
