@@ -124,7 +124,9 @@ def assemble_index(out, stability_header: Callable[[], list[str]]) -> Path:
                   "| case | series | dx | particles | steps | loop time (s) | passed | failed | reported | orders |",
                   "|---|---|---|---|---|---|---|---|---|---|", *summary, ""]
     lines += ["## Cases", "", *[pieces[n]["page"]["case_line"] for n in with_page], ""]
-    stability = [r["row"] for p in pieces.values() for r in p.get("stability", {}).get("rows", [])]
+    # by case and configuration, whichever store each row came from
+    stability = sorted((r["row"] for p in pieces.values() for r in p.get("stability", {}).get("rows", [])),
+                       key=lambda row: [cell.strip() for cell in row.split("|")[1:3]])
     if stability:
         lines += [*stability_header(), *stability, ""]
     path = Path(out) / "index.md"

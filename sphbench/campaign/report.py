@@ -267,9 +267,9 @@ def _linear_prediction() -> str:
             f"{rusanov.max_damping:.2f} c0/eps, on RK4's real axis whose limit is 2.79); delta-SPH's diffusion "
             "cancels to fourth order in k (its renormalised gradients) and Chen et al.'s two-phase scheme has "
             "none (its plain pressure gradient gives the same modes), so their limit is the acoustic one, "
-            "2 sqrt(2) over the fastest mode's 0.86 c0/eps with the Gaussian: above 2.9, which is why their rows "
-            "find no limit in the bracket. Walls, gravity, viscosity and the flow itself are not in the "
-            "prediction.")
+            "2 sqrt(2) over the fastest mode's 0.86 c0/eps with the Gaussian: above 2.9, which is why most of their "
+            "Gaussian rows find no limit in the bracket. Walls, gravity, viscosity, a second phase and the flow "
+            "itself are not in the prediction: a bisected limit below the predicted one comes from them.")
 
 
 def _stability_row(lim) -> str:
