@@ -16,6 +16,7 @@ thesis: breaking from a/h = 0.75).
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -24,6 +25,14 @@ from references.soliton import runup
 from sphbench.cases import get_case
 from sphbench.campaign.plotting import save_figure
 from _store import run_or_load
+
+
+def _crests(result, depth):
+    """The highest elevation over the run at each wave gauge, / h (x in m): how much of a reaches the wall at
+    this resolution. The gauge nearest the wall also sees the reflected crest pass over the incident tail."""
+    gauges = sorted((float(name.split("_", 1)[1]), series) for name, series in result.probes.items()
+                    if name.startswith("gauge_"))
+    return ", ".join(f"{x:g} m {(np.nanmax(np.asarray(s.values)[:, 0]) - depth) / depth:.3f}" for x, s in gauges)
 
 
 def main(argv=None):
@@ -47,7 +56,8 @@ def main(argv=None):
         rise = metrics.get("runup", {}).get("value", float("nan"))
         broke = metrics.get("broke", {}).get("value", float("nan"))
         rows.append((ratio, rise / params["depth"] if rise is not None else float("nan"), broke, result.stable))
-        print(f"a/h = {ratio:<5g} run-up/h = {rows[-1][1]:.4f}  broke = {broke}  stable = {result.stable}")
+        print(f"a/h = {ratio:<5g} run-up/h = {rows[-1][1]:.4f}  broke = {broke}  stable = {result.stable}  "
+              f"crest/h at the gauges: {_crests(result, params['depth'])}")
     import matplotlib.pyplot as plt
     eps = np.linspace(0.02, 0.8, 100)
     fig, ax = plt.subplots(figsize=(6, 4.5))
@@ -62,7 +72,7 @@ def main(argv=None):
     ax.set_ylabel("maximum run-up / h")
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
-    print(save_figure(fig, out / "runup_sweep.png"))
+    print(save_figure(fig, out / "runup_sweep.png"), file=sys.stderr)   # stdout is the table
 
 
 if __name__ == "__main__":
