@@ -22,24 +22,23 @@ part() {   # part LABEL COMMAND...: run one piece, record its wall time
 }
 
 # stability map: largest stable CFL up to 2.9 (past RK4's 2 sqrt(2)), short runs (a too-large step blows up
-# within tens of steps) except the beach, whose stiffest moment is its impact at the end of the run
-visc_variants="rusanov rusanov+visc delta delta+visc"
+# within tens of steps) except the beach, whose stiffest moment is its impact at the end of the run; every
+# single-phase configuration with six variants: Rusanov and delta-SPH, each with and without viscosity, and
+# each with the Wendland kernel (references/linear_stability.py predicts 1.06 and 2.64 for the last two)
+six_variants="rusanov rusanov+visc delta delta+visc rusanov+wendland delta+wendland"
 part "stability jet 80 deg" sphbench stability jet --set alpha=80 --set c0=900 --dx 0.1 --t-end 0.05 \
-    --results "$store" --schemes $visc_variants
+    --results "$store" --schemes $six_variants
 part "stability soliton a/h 0.75" sphbench stability soliton --set amplitude_ratio=0.75 --dx 0.0125 \
-    --t-end 0.5 --results "$store" --schemes $visc_variants
+    --t-end 0.5 --results "$store" --schemes $six_variants
 part "stability hydrostatic" sphbench stability hydrostatic --dx 0.05 --t-end 0.3 --results "$store" \
-    --schemes $visc_variants
-# the Wendland kernel's limits, beside references/linear_stability.py's (1.06 Rusanov, 2.64 delta-SPH)
-part "stability hydrostatic wendland" sphbench stability hydrostatic --dx 0.05 --t-end 0.3 --results "$store" \
-    --schemes rusanov+wendland delta+wendland
+    --schemes $six_variants
 part "stability hydrostatic2 at density ratio 1000" sphbench stability hydrostatic2 --dx 0.1 --t-end 0.3 \
-    --set air_density=1.0 --results "$store" --schemes rusanov chen   # the tank refuses cohesion
+    --set air_density=1.0 --results "$store" --schemes rusanov delta chen   # the tank refuses cohesion
 part "stability dambreak2 at density ratio 1000" sphbench stability dambreak2 --dx 0.06 --t-end 0.3 \
-    --results "$store" --schemes rusanov cohesion chen
+    --results "$store" --schemes rusanov delta cohesion chen
 # the beach's bracket starts at 0.5: a probe at 0.25 runs 16 000 steps to the impact (12 min here)
 part "stability beach impact" sphbench stability beach --dx 0.05 --low 0.5 --results "$store" \
-    --schemes rusanov delta
+    --schemes $six_variants
 
 # default ladders (the soliton's default ladder, 20 000 to 80 000 particles over 7 s, takes days: ci here)
 # the scheme variants the thesis compares: Rusanov and delta-SPH with and without viscosity (the tank's
@@ -61,12 +60,19 @@ part "jet default, five schemes" sphbench sweep jet --ladder default --schemes $
 # hydrostatic2's default viscosity is 0.02: its variants without it, Chen's and Wendland
 part "hydrostatic2 ci, six schemes" sphbench sweep hydrostatic2 --ladder ci --schemes rusanov rusanov+visc=0 delta \
     delta+visc=0 chen wendland --jobs "$jobs" --results "$store"
+# the bubble: its ci ladder (dx 0.2 and 0.1 m) and its default one (0.1 and 0.05 m; 13 min a run at 0.05 m on
+# one thread with Rusanov, 2026-12-22)
 part "bubble ci, four schemes, two tops" sphbench sweep bubble --ladder ci --schemes rusanov delta cohesion chen \
     --param top=closed,open --jobs "$jobs" --results "$store"
-# dambreak2: its ci rung (1.5-3 min a run on one thread, 2026-12-22); its default rungs, dx 0.03 and 0.02 m,
-# would take about 25 and 80 min a run here (the air's sound speed, 485 m/s, sets the step)
+part "bubble default, four schemes, two tops" sphbench sweep bubble --ladder default --schemes rusanov delta \
+    cohesion chen --param top=closed,open --jobs "$jobs" --results "$store"
+# dambreak2: its ci rung (1.5-3 min a run on one thread, 2026-12-22) with both tops, and its first default rung,
+# dx 0.03 m, with the closed top, Rusanov and delta-SPH; its finest default rung, dx 0.02 m, would take about
+# five times the 0.03 m rung's run here (the air's sound speed, 485 m/s, sets the step)
 part "dambreak2 ci, four schemes, two tops" sphbench sweep dambreak2 --ladder ci --schemes rusanov delta \
     cohesion chen --param top=closed,open --jobs "$jobs" --results "$store"
+part "dambreak2 dx 0.03, Rusanov and delta-SPH" sphbench sweep dambreak2 --ladder default --rungs 1 \
+    --schemes rusanov delta --jobs "$jobs" --results "$store"
 # the beach: its ladders start at dx 0.01 m (about fifteen hours here); single phase at dx 0.05 and 0.025 m
 # (10 000 particles), two phase at dx 0.1 m with the thesis's two-phase depth
 part "beach single phase, five schemes" sphbench sweep beach --ladder none --param dx=0.05,0.025 \
