@@ -91,8 +91,9 @@ _BAR_SOURCE = ("the reference's own uncertainty, as the error of a prediction ri
                "independent digitisations of the wall pressure (Zhou 1999 by OpenMPS, Buchner 2002 by "
                "TrixiParticles: {spread:g} rho g H). Yardstick, not the bar: the Fluent VoF run (Abdolmaleki "
                "et al. 2004) scored the same way: {vof:g} {u}")
-_NO_ORDER = ("no order expected: a single-phase model against an experiment (no air, a real gate, a 3-D "
-             "tank): the error is dominated by the model, not by dx")
+# shared with dambreak2, whose model has the air but not the gate or the third dimension
+_NO_ORDER = ("no order expected: a 2-D model against an experiment (a real gate, a 3-D tank, and the air where "
+             "the model is single phase): the error is dominated by the model, not by dx")
 
 
 def _zhou_spec(name, where, unit_word, scale_word):
