@@ -60,15 +60,16 @@ part "jet default, five schemes" sphbench sweep jet --ladder default --schemes $
 # hydrostatic2's default viscosity is 0.02: its variants without it, Chen's and Wendland
 part "hydrostatic2 ci, six schemes" sphbench sweep hydrostatic2 --ladder ci --schemes rusanov rusanov+visc=0 delta \
     delta+visc=0 chen wendland --jobs "$jobs" --results "$store"
-# the bubble: its ci ladder (dx 0.2 and 0.1 m) and its default one (0.1 and 0.05 m; 13 min a run at 0.05 m on
-# one thread with Rusanov, 2026-12-22)
+# the bubble: its ci ladder (dx 0.2 and 0.1 m) with four variants, and its default one (0.1 and 0.05 m) with
+# Rusanov and delta-SPH (at 0.05 m, 24 000 particles, 11-20 min a run with Rusanov and about 1.7 times that with
+# delta-SPH on one thread, 2026-12-22; cohesion and Chen's would cost about as much as Rusanov)
 part "bubble ci, four schemes, two tops" sphbench sweep bubble --ladder ci --schemes rusanov delta cohesion chen \
     --param top=closed,open --jobs "$jobs" --results "$store"
-part "bubble default, four schemes, two tops" sphbench sweep bubble --ladder default --schemes rusanov delta \
-    cohesion chen --param top=closed,open --jobs "$jobs" --results "$store"
-# dambreak2: its ci rung (1.5-3 min a run on one thread, 2026-12-22) with both tops, and its first default rung,
-# dx 0.03 m, with the closed top, Rusanov and delta-SPH; its finest default rung, dx 0.02 m, would take about
-# five times the 0.03 m rung's run here (the air's sound speed, 485 m/s, sets the step)
+part "bubble default, Rusanov and delta-SPH, two tops" sphbench sweep bubble --ladder default --schemes rusanov \
+    delta --param top=closed,open --jobs "$jobs" --results "$store"
+# dambreak2: its ci rung (1.5-3.5 min a run on one thread, 2026-12-22) with both tops, and its first default
+# rung, dx 0.03 m, with the closed top, Rusanov and delta-SPH (19 and 30 min); its finest default rung, dx 0.02 m,
+# would take about 3.4 times the 0.03 m rung's run (the air's sound speed, 485 m/s, sets the step)
 part "dambreak2 ci, four schemes, two tops" sphbench sweep dambreak2 --ladder ci --schemes rusanov delta \
     cohesion chen --param top=closed,open --jobs "$jobs" --results "$store"
 part "dambreak2 dx 0.03, Rusanov and delta-SPH" sphbench sweep dambreak2 --ladder default --rungs 1 \
