@@ -61,7 +61,7 @@ part "jet default, five schemes" sphbench sweep jet --ladder default --schemes $
 part "hydrostatic2 ci, six schemes" sphbench sweep hydrostatic2 --ladder ci --schemes rusanov rusanov+visc=0 delta \
     delta+visc=0 chen wendland --jobs "$jobs" --results "$store"
 # the bubble: its ci ladder (dx 0.2 and 0.1 m) with four variants, and its default one (0.1 and 0.05 m) with
-# Rusanov and delta-SPH (at 0.05 m, 24 000 particles, 11-20 min a run with Rusanov and about 1.7 times that with
+# Rusanov and delta-SPH (at 0.05 m, 24 000 particles, 11-22 min a run with Rusanov and about 1.7 times that with
 # delta-SPH on one thread, 2026-12-22; cohesion and Chen's would cost about as much as Rusanov)
 part "bubble ci, four schemes, two tops" sphbench sweep bubble --ladder ci --schemes rusanov delta cohesion chen \
     --param top=closed,open --jobs "$jobs" --results "$store"
