@@ -27,12 +27,13 @@ from sphbench.campaign.plotting import save_figure
 from _store import run_or_load
 
 
-def _crests(result, depth):
-    """The highest elevation over the run at each wave gauge, / h (x in m): how much of a reaches the wall at
-    this resolution. The gauge nearest the wall also sees the reflected crest pass over the incident tail."""
-    gauges = sorted((float(name.split("_", 1)[1]), series) for name, series in result.probes.items()
-                    if name.startswith("gauge_"))
-    return ", ".join(f"{x:g} m {(np.nanmax(np.asarray(s.values)[:, 0]) - depth) / depth:.3f}" for x, s in gauges)
+def _crests(case, params, result):
+    """The highest elevation over the run at each of the case's wave gauges, / h (x in m): how much of a
+    reaches the wall at this resolution. The gauge nearest the wall also sees the reflected crest pass over the
+    incident tail."""
+    h = params["depth"]
+    heights = ((x, np.nanmax(np.asarray(result.probes[f"gauge_{x:g}"].values)[:, 0])) for x in case.gauges(params))
+    return ", ".join(f"{x:g} m {(top - h) / h:.3f}" for x, top in heights)
 
 
 def main(argv=None):
@@ -57,7 +58,7 @@ def main(argv=None):
         broke = metrics.get("broke", {}).get("value", float("nan"))
         rows.append((ratio, rise / params["depth"] if rise is not None else float("nan"), broke, result.stable))
         print(f"a/h = {ratio:<5g} run-up/h = {rows[-1][1]:.4f}  broke = {broke}  stable = {result.stable}  "
-              f"crest/h at the gauges: {_crests(result, params['depth'])}")
+              f"crest/h at the gauges: {_crests(case, params, result)}")
     import matplotlib.pyplot as plt
     eps = np.linspace(0.02, 0.8, 100)
     fig, ax = plt.subplots(figsize=(6, 4.5))
