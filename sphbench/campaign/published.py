@@ -49,13 +49,16 @@ def write_piece(out, case: str, parts: dict) -> Path:
     return path
 
 
+def _stability_key(entry: dict) -> tuple[str, str]:
+    """A stability row's ({"row": markdown, "made": ...}) first two cells: its case and configuration."""
+    return tuple(cell.strip() for cell in entry["row"].split("|")[1:3])
+
+
 def merge_rows(old: list[dict], new: list[dict]) -> list[dict]:
-    """Stability rows ({"row": markdown, "made": ...}) keyed by their first two cells (case, configuration):
-    the new rows, after the old rows whose key they do not have."""
-    def key(entry):
-        return tuple(cell.strip() for cell in entry["row"].split("|")[1:3])
-    fresh = {key(r) for r in new}
-    return [r for r in old if key(r) not in fresh] + list(new)
+    """Stability rows keyed by case and configuration: the new rows, after the old rows whose key they do not
+    have."""
+    fresh = {_stability_key(r) for r in new}
+    return [r for r in old if _stability_key(r) not in fresh] + list(new)
 
 
 def read_piece(path) -> dict | None:
@@ -125,8 +128,8 @@ def assemble_index(out, stability_header: Callable[[], list[str]]) -> Path:
                   "|---|---|---|---|---|---|---|---|---|---|", *summary, ""]
     lines += ["## Cases", "", *[pieces[n]["page"]["case_line"] for n in with_page], ""]
     # by case and configuration, whichever store each row came from
-    stability = sorted((r["row"] for p in pieces.values() for r in p.get("stability", {}).get("rows", [])),
-                       key=lambda row: [cell.strip() for cell in row.split("|")[1:3]])
+    entries = [r for p in pieces.values() for r in p.get("stability", {}).get("rows", [])]
+    stability = [r["row"] for r in sorted(entries, key=_stability_key)]
     if stability:
         lines += [*stability_header(), *stability, ""]
     path = Path(out) / "index.md"
