@@ -1,6 +1,8 @@
 """Checkpoint and restart (sphbench.run.checkpoint through sphbench.run.runner.simulate): an interrupted run resumed
 from its checkpoint ends exactly as an uninterrupted one."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -89,12 +91,22 @@ def test_unreadable_checkpoint_is_reported(tmp_path):
         runner.simulate(scene, progress=False, checkpoint=path)
 
 
-def test_run_scored_removes_its_checkpoint(tmp_path):
+def test_run_scored_removes_its_checkpoint(tmp_path, monkeypatch):
     case = get_case("hydrostatic")
     params = case.resolve({"dx": 0.1, "t_end": 0.05})
     out = tmp_path / "h.h5"
+    saved = []   # the checkpoints written on the way, each still on disk when it was saved
+    real_save = runner.checkpoints.save
+
+    def spy(path, scene, loop):
+        written = real_save(path, scene, loop)
+        saved.append(Path(path).is_file())
+        return written
+
+    monkeypatch.setattr(runner.checkpoints, "save", spy)
     result, _ = runner.run_scored(case, params, out, progress=False)
     assert out.exists() and result.stable
+    assert saved and all(saved)   # one was written (every t_end / 20), so its removal is what is tested
     assert not (tmp_path / "h.h5.checkpoint").exists()
 
 

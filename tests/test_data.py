@@ -110,7 +110,11 @@ def test_pyproject_ships_the_data_files_as_package_data():
     names = [MANIFEST_NAME] + [i.headed for i in ORIGINALS.values()]
     for name in names:
         assert any(Path("data", name).match(g) for g in globs), name
-    assert PACKAGED_DATA_DIR == ROOT / "references" / "data" or PACKAGED_DATA_DIR.is_dir()
+    # and the loader reads them from the package itself, where those globs put them
+    import references
+    assert PACKAGED_DATA_DIR == Path(references.__file__).resolve().parent / "data"
+    for name in names:
+        assert (PACKAGED_DATA_DIR / name).is_file(), name
 
 
 def test_loaders_need_neither_pooch_nor_network(monkeypatch):

@@ -112,7 +112,13 @@ def good_state(scene):
 
 def test_monitor_accepts_a_good_state():
     scene, monitor = monitor_scene()
-    monitor.check(good_state(scene), 3, 0.1)
+    state = good_state(scene)
+    before = state.copy()
+    monitor.check(state, 3, 0.1)                  # no error on a state inside every limit,
+    np.testing.assert_array_equal(state, before)  # which the monitor only reads;
+    state[4, 0] = 1000.0 * 1.21                   # the same state one density past the band is refused, so
+    with pytest.raises(InstabilityError):         # the acceptance is not a monitor that accepts everything
+        monitor.check(state, 3, 0.1)
 
 
 def _raises(monitor, state, step=7, t=0.35, previous=None):
