@@ -40,6 +40,7 @@ def make_result(n_particles=1500, stable=False) -> RunResult:
         created="2024-05-01T12:00:00+00:00",
         wall_time_s=12.5,
         setup_time_s=0.5,
+        compile_time_s=0.25,
         loop_time_s=12.0,
         particles=n_particles,
         ghosts_mean=321.5,
@@ -91,7 +92,7 @@ def assert_arrays_equal(a: dict, b: dict):
 
 
 def assert_results_equal(a: RunResult, b: RunResult):
-    for name in ("case", "version", "created", "wall_time_s", "setup_time_s", "loop_time_s",
+    for name in ("case", "version", "created", "wall_time_s", "setup_time_s", "compile_time_s", "loop_time_s",
                  "particles", "ghosts_mean", "steps", "rhs_evaluations", "t_reached", "stable"):
         assert getattr(a, name) == getattr(b, name), name
         assert type(getattr(a, name)) is type(getattr(b, name)), name
@@ -201,7 +202,7 @@ def test_bad_names_and_unserialisable_fail_before_writing(tmp_path):
 def test_summary_is_plain_json():
     s = make_result().summary()
     assert list(s) == ["case", "parameters", "particles", "ghosts_mean", "steps",
-                       "rhs_evaluations", "setup_time_s", "loop_time_s", "stable",
+                       "rhs_evaluations", "setup_time_s", "compile_time_s", "loop_time_s", "stable",
                        "diagnosis", "metrics"]
     assert type(s["parameters"]["n"]) is int and s["metrics"][0]["passed"] is True
     json.dumps(s)

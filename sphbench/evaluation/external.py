@@ -736,7 +736,9 @@ def export_external(result: RunResult, folder, code="sphbench", version=None, ha
                    f"({machine.get('hostname', 'unknown host')})"
     text = manifest_text(case.name, params, code, version or result.version, params["dx"],
                          particles if particles is not None else result.particles,
-                         result.wall_time_s if wall_time_s is None else wall_time_s, hardware, cores=cores,
+                         # the run's own time: compiling numba's kernels is this code's cost, not the run's
+                         result.wall_time_s - result.compile_time_s if wall_time_s is None else wall_time_s,
+                         hardware, cores=cores,
                          gpus=gpus, t_reached=result.t_reached if result.t_reached > 0 else None)
     written.append(_write_text(folder / MANIFEST, text))
     return written

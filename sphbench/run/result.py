@@ -12,7 +12,7 @@ File layout (``format = "sphbench-result"``, ``format_version = 2``; version 1 f
 store x and y apart, are read too)::
 
     /                    attrs: format, format_version, case, version, created,
-                                wall_time_s, setup_time_s, loop_time_s,
+                                wall_time_s, setup_time_s, compile_time_s, loop_time_s,
                                 particles, ghosts_mean, steps, rhs_evaluations,
                                 t_reached, stable                      (scalars)
                                 parameters, scene, solver, diagnosis,
@@ -286,7 +286,8 @@ class RunResult:
     version: str = field(default_factory=_default_version)
     created: str = field(default_factory=_now_iso)
     wall_time_s: float = 0.0
-    setup_time_s: float = 0.0
+    setup_time_s: float = 0.0     # without compile_time_s: building the solver, the first outputs
+    compile_time_s: float = 0.0   # compiling the kernels or loading them from numba's cache (runner.simulate)
     loop_time_s: float = 0.0
     particles: int = 0
     ghosts_mean: float = 0.0
@@ -343,7 +344,7 @@ class RunResult:
         a["case"] = str(self.case)
         a["version"] = str(self.version)
         a["created"] = str(self.created)
-        for name in ("wall_time_s", "setup_time_s", "loop_time_s",
+        for name in ("wall_time_s", "setup_time_s", "compile_time_s", "loop_time_s",
                      "ghosts_mean", "t_reached"):
             a[name] = float(getattr(self, name))
         for name in ("particles", "steps", "rhs_evaluations"):
@@ -453,7 +454,8 @@ class RunResult:
             a = f.attrs
             out = {"case": _attr_str(a, "case"), "version": _attr_str(a, "version"),
                    "created": _attr_str(a, "created"), "stable": bool(a.get("stable", True)), "path": str(path)}
-            for name in ("wall_time_s", "setup_time_s", "loop_time_s", "ghosts_mean", "t_reached"):
+            for name in ("wall_time_s", "setup_time_s", "compile_time_s", "loop_time_s", "ghosts_mean",
+                         "t_reached"):
                 out[name] = float(a.get(name, 0.0))
             for name in ("particles", "steps", "rhs_evaluations"):
                 out[name] = int(a.get(name, 0))
@@ -500,6 +502,7 @@ class RunResult:
             created=_attr_str(a, "created"),
             wall_time_s=float(a.get("wall_time_s", 0.0)),
             setup_time_s=float(a.get("setup_time_s", 0.0)),
+            compile_time_s=float(a.get("compile_time_s", 0.0)),   # 0 in files written before it was kept
             loop_time_s=float(a.get("loop_time_s", 0.0)),
             particles=int(a.get("particles", 0)),
             ghosts_mean=float(a.get("ghosts_mean", 0.0)),
@@ -592,6 +595,7 @@ class RunResult:
             "steps": self.steps,
             "rhs_evaluations": self.rhs_evaluations,
             "setup_time_s": self.setup_time_s,
+            "compile_time_s": self.compile_time_s,
             "loop_time_s": self.loop_time_s,
             "stable": self.stable,
             "diagnosis": self.diagnosis,

@@ -138,9 +138,17 @@ def simulate(scene, *, case="", parameters=None, progress=None, checkpoint=None,
         loop = saved
         solver.reorder(loop.ids)   # masses and phases follow the particles' order (see LoopState)
         resumed_at = loop.t
+        print(f"sphbench: resuming from checkpoint {checkpoint} at t = {loop.t:.6g} s of {scene.t_end:g} s "
+              f"(step {loop.step})", file=sys.stderr)
     # after a resume's re-sort: a device takes the masses and phases in this order
     steps = (DeviceSteps if device == "cuda" else HostSteps)(solver, monitor, scene)
+    # compile_time_s: numba compiles a kernel (or loads it from its cache) on its first call, which is in this
+    # warm-up (one throw-away evaluation and step, steppers.compile_host_kernels) for the solver's kernels and
+    # in the first output below for the probes' and diagnostics'; both are timed, out of set-up and loop
+    # (compiled, the first output takes milliseconds)
+    compile0 = time.perf_counter()
     steps.compile(loop, dt)
+    compile_time = time.perf_counter() - compile0
     recorder = _Recorder(scene.probes, budget, loop)
 
     def output():
@@ -156,10 +164,12 @@ def simulate(scene, *, case="", parameters=None, progress=None, checkpoint=None,
 
     tiny = 1e-9 * dt
     if saved is None:
+        output0 = time.perf_counter()
         output()
+        compile_time += time.perf_counter() - output0
         take_due_snapshots(0.0)
     steps.evaluations = loop.rhs_evaluations
-    setup_time = time.perf_counter() - wall0
+    setup_time = time.perf_counter() - wall0 - compile_time
     diagnosis = None
     reinit_every = scene.scheme.density_reinit_every
     interval = checkpoint_interval or scene.t_end / 20.0
@@ -220,6 +230,7 @@ def simulate(scene, *, case="", parameters=None, progress=None, checkpoint=None,
                 "resumed_at": resumed_at},
         wall_time_s=earlier_loop_time + time.perf_counter() - wall0,   # a resumed run: all its pieces' loops
         setup_time_s=setup_time,
+        compile_time_s=compile_time,
         loop_time_s=loop_time,
         particles=p.count,
         ghosts_mean=loop.ghosts_total / max(loop.outputs, 1),
