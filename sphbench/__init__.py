@@ -11,3 +11,18 @@ from sphbench import compiled_cache as _compiled_cache
 
 # before any module decorates a kernel: numba's cache folder follows the jitted sources (compiled_cache)
 NUMBA_CACHE = _compiled_cache.configure()
+
+# the Python interface (sphbench.api), imported on first use so that `import sphbench` stays cheap
+_API = ("Ladder", "Run", "UsageError", "case_inputs", "describe_case", "get_case", "input_errors", "list_cases",
+        "plan_sweep", "read_result", "rerun", "run_case", "run_ladder", "score_external", "score_result", "sweep")
+
+
+def __getattr__(name):
+    if name in _API:
+        from sphbench import api
+        return getattr(api, name)
+    raise AttributeError(f"module 'sphbench' has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted([*globals(), *_API])

@@ -15,16 +15,14 @@ import os
 import sys
 from pathlib import Path
 
+from sphbench import __version__, api
+from sphbench.api import UsageError
 from sphbench.core.limits import RUN_CFL_LIMIT, STABILITY_CFL_LIMIT
-from sphbench.gpu.backend import DEVICES, DeviceUnavailable, cuda_module
+from sphbench.gpu.backend import DEVICES, cuda_module
 
 EXIT_BAD_INPUT = 2
 EXIT_UNSTABLE = 3
 EXIT_FAILED = 4
-
-
-class UsageError(Exception):
-    pass
 
 
 def _device_option(parser):
@@ -58,6 +56,12 @@ def _stability_high(text):
     return value
 
 
+_DX_HELP = "initial particle spacing [m] (default: the case's; sphbench describe CASE)"
+_CFL_HELP = "CFL number dt c0 / eps [-] (default: the case's)"
+_T_END_HELP = "simulated duration [s] (default: the case's)"
+_SET_HELP = "a case parameter, in the unit sphbench describe CASE gives (repeatable)"
+
+
 class _Parser(argparse.ArgumentParser):
     def error(self, message):
         sys.stderr.write(f"sphbench: error: {message}\n")
@@ -66,6 +70,7 @@ class _Parser(argparse.ArgumentParser):
 
 def build_parser():
     parser = _Parser(prog="sphbench", description="Validation benchmarks for 2D SPH of violent wave impacts")
+    parser.add_argument("--version", action="version", version=f"sphbench {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     sub.add_parser("list", help="list the cases")
     d = sub.add_parser("describe", help="a case's parameters, ladders and metrics")
@@ -76,7 +81,8 @@ def build_parser():
                         "columns, units and sampling, the particle arrays, the metrics each feeds (what another "
                         "code writes for score CASE --external DIR)")
     d.add_argument("--set", dest="sets", action="append", default=[], metavar="KEY=VALUE",
-                   help="with --inputs: the parameters of the run (the inputs of some cases depend on them)")
+                   help="the parameters at which the bars (and, with --inputs, the inputs) are given; the bars "
+                        "of some metrics depend on them (default: the case's defaults)")
     r = sub.add_parser("run", help="run a case (or a ladder of resolutions) and score it")
     r.add_argument("case", nargs="?", help="the case (or given by --config)")
     r.add_argument("--config", help="a TOML file with the case, its parameters, scheme, probes and output "
@@ -84,16 +90,19 @@ def build_parser():
     r.add_argument("--probe", dest="probes", action="append", default=[], metavar="KIND:KEY=VALUE,...",
                    help="a probe of your own, recorded and exported, not scored: gauge:x=2.5, "
                         "pressure:x=3.22,y=0.16,size=0.09 (on a wall), point:x=1,y=0.2 (repeatable)")
-    r.add_argument("--dx", type=_positive_float("--dx"))
-    r.add_argument("--cfl", type=_cfl)
-    r.add_argument("--t-end", dest="t_end", type=_positive_float("--t-end"))
-    r.add_argument("--set", dest="sets", action="append", default=[], metavar="KEY=VALUE")
+    r.add_argument("--dx", type=_positive_float("--dx"), help=_DX_HELP)
+    r.add_argument("--cfl", type=_cfl, help=_CFL_HELP)
+    r.add_argument("--t-end", dest="t_end", type=_positive_float("--t-end"), help=_T_END_HELP)
+    r.add_argument("--set", dest="sets", action="append", default=[], metavar="KEY=VALUE", help=_SET_HELP)
+    r.add_argument("--scheme", metavar="VARIANT",
+                   help="a scheme variant, e.g. delta+visc or wendland+rusanov+visc=0.05 (sphbench.core.scheme); "
+                        "--set and --dx win over what it sets")
     r.add_argument("--ladder", help="run every rung of this ladder (ci, default, paper)")
     r.add_argument("--out", help="result file (.h5); with --ladder, a directory (default: results/, each file "
                                  "named by the run's non-default parameters, numbered if the name exists)")
     r.add_argument("--overwrite", action="store_true", help="replace an existing --out file")
     r.add_argument("--json", action="store_true", help="print one JSON summary object as the last line")
-    r.add_argument("--no-progress", action="store_true")
+    r.add_argument("--no-progress", action="store_true", help="no progress bar (shown on a terminal)")
     r.add_argument("--strict", action="store_true",
                    help="exit with status 4 when a barred metric or a judged convergence order fails")
     _device_option(r)
@@ -103,7 +112,7 @@ def build_parser():
                                  "numbered if the name exists)")
     q.add_argument("--overwrite", action="store_true", help="replace an existing --out file")
     q.add_argument("--json", action="store_true", help="print one JSON summary object as the last line")
-    q.add_argument("--no-progress", action="store_true")
+    q.add_argument("--no-progress", action="store_true", help="no progress bar (shown on a terminal)")
     q.add_argument("--strict", action="store_true", help="exit with status 4 when a barred metric fails")
     s = sub.add_parser("score", help="score a result file, or another code's runs (--external), against the "
                                      "case's reference",
@@ -122,10 +131,10 @@ def build_parser():
     f = sub.add_parser("falsify", help="score null predictions (zero, flat, delayed, scaled) to show that "
                                        "the case's bars discriminate")
     f.add_argument("case")
-    f.add_argument("--set", dest="sets", action="append", default=[], metavar="KEY=VALUE")
-    f.add_argument("--dx", type=_positive_float("--dx"))
-    f.add_argument("--cfl", type=_cfl)
-    f.add_argument("--t-end", dest="t_end", type=_positive_float("--t-end"))
+    f.add_argument("--set", dest="sets", action="append", default=[], metavar="KEY=VALUE", help=_SET_HELP)
+    f.add_argument("--dx", type=_positive_float("--dx"), help=_DX_HELP)
+    f.add_argument("--cfl", type=_cfl, help=_CFL_HELP)
+    f.add_argument("--t-end", dest="t_end", type=_positive_float("--t-end"), help=_T_END_HELP)
     f.add_argument("--json", action="store_true")
     e = sub.add_parser("export", help="CSV files of a result's probes and diagnostics")
     e.add_argument("file")
@@ -145,7 +154,8 @@ def build_parser():
                    help="what colours the particles in the animation (default pressure)")
     p.add_argument("--format", choices=("mp4", "gif"), help="the animation's format (default: mp4 where ffmpeg "
                                                            "is found, else gif)")
-    p.add_argument("--fps", type=_positive_float("--fps"), default=10.0, help="animation frames per second")
+    p.add_argument("--fps", type=_positive_float("--fps"), default=10.0,
+                   help="animation frames per second [1/s] (default 10)")
     w = sub.add_parser("sweep", help="runs of ladder x scheme variants x parameters into a results store")
     w.add_argument("case")
     w.add_argument("--ladder", default="ci", help="ci, default or paper (default: ci); none: no ladder, "
@@ -153,11 +163,12 @@ def build_parser():
     w.add_argument("--schemes", nargs="+", default=[], metavar="VARIANT",
                    help="scheme variants, e.g. rusanov delta+visc wendland+rusanov (see sphbench.core.scheme)")
     w.add_argument("--param", dest="params", action="append", default=[], metavar="KEY=V1,V2",
-                   help="a case parameter's values (repeatable; the cross product is run)")
+                   help="a case parameter's values, in its unit (sphbench describe CASE; repeatable; the cross "
+                        "product is run)")
     w.add_argument("--set", dest="sets", action="append", default=[], metavar="KEY=VALUE",
-                   help="a parameter every run shares (a rung's own value wins)")
-    w.add_argument("--cfl", type=_cfl)
-    w.add_argument("--t-end", dest="t_end", type=_positive_float("--t-end"))
+                   help="a parameter every run shares, in its unit (a rung's own value wins)")
+    w.add_argument("--cfl", type=_cfl, help=_CFL_HELP)
+    w.add_argument("--t-end", dest="t_end", type=_positive_float("--t-end"), help=_T_END_HELP)
     w.set_defaults(dx=None)
     w.add_argument("--rungs", type=int, help="only the ladder's first N rungs (e.g. to leave out an "
                                              "unaffordable finest one)")
@@ -168,18 +179,24 @@ def build_parser():
     _device_option(w)
     t = sub.add_parser("stability", help="largest stable CFL of a case and scheme, by bisection")
     t.add_argument("case")
-    t.add_argument("--dx", type=_positive_float("--dx"))
+    t.add_argument("--dx", type=_positive_float("--dx"), help=_DX_HELP)
     t.add_argument("--t-end", dest="t_end", type=_positive_float("--t-end"),
-                   help="a short run suffices: a too-large time step blows up within tens of steps")
-    t.add_argument("--set", dest="sets", action="append", default=[], metavar="KEY=VALUE")
+                   help="simulated duration [s] of each trial run; a short one suffices: a too-large time step "
+                        "blows up within tens of steps")
+    t.add_argument("--set", dest="sets", action="append", default=[], metavar="KEY=VALUE", help=_SET_HELP)
     t.set_defaults(cfl=None)
-    t.add_argument("--schemes", nargs="+", default=[""], metavar="VARIANT")
-    t.add_argument("--low", type=_positive_float("--low"), default=0.25)
+    t.add_argument("--schemes", nargs="+", default=[""], metavar="VARIANT",
+                   help="scheme variants, each bisected on its own (default: the case's scheme)")
+    t.add_argument("--low", type=_positive_float("--low"), default=0.25,
+                   help="the bracket's bottom, a CFL number [-] taken to be stable (default 0.25)")
     t.add_argument("--high", type=_stability_high, default=STABILITY_CFL_LIMIT,
-                   help=f"the bracket's top (default and at most {STABILITY_CFL_LIMIT:g}, past RK4's 2 sqrt(2); "
+                   help=f"the bracket's top, a CFL number [-] (default and at most {STABILITY_CFL_LIMIT:g}, past "
+                        f"RK4's 2 sqrt(2); "
                         f"runs other than stability runs stop at CFL {RUN_CFL_LIMIT:g})")
-    t.add_argument("--tolerance", type=_positive_float("--tolerance"), default=0.05)
-    t.add_argument("--results", default="results/store")
+    t.add_argument("--tolerance", type=_positive_float("--tolerance"), default=0.05,
+                   help="the bisection stops when the bracket is this narrow, in CFL number [-] (default 0.05)")
+    t.add_argument("--results", default="results/store", help="results store the limit is saved in (default "
+                                                              "results/store)")
     _device_option(t)
     o = sub.add_parser("report", help="tables, convergence and work-precision plots of a results store")
     o.add_argument("--results", default="results/store")
@@ -205,51 +222,16 @@ def _overrides(args):
     return overrides
 
 
-def _check_writable(path: Path):
-    parent = path.parent if path.parent != Path("") else Path(".")
-    probe = parent
-    while not probe.exists():
-        probe = probe.parent
-    if not probe.is_dir() or not os.access(probe, os.W_OK):
-        raise UsageError(f"--out: cannot write to {path} (directory {probe} is not writable)")
-    if path.exists() and path.is_dir():
-        raise UsageError(f"--out: {path} is a directory, expected a .h5 file path")
-
-
-def _run_name(case, params) -> str:
-    """A run's file stem from every parameter that differs from the case's default (``jet_alpha70_dx0.05``),
-    so runs of other parameters never share a name."""
-    from sphbench.evaluation.ladder import rung_tag
-    changed = {p.name: params[p.name] for p in case.parameters if params[p.name] != p.default}
-    return f"{case.name}_{rung_tag(changed)}"
-
-
-def _unused(path: Path) -> Path:
-    """``path``, or the first of ``stem-2.h5``, ``stem-3.h5``, ... that does not exist. (An interrupted run
-    left no result file, only its checkpoint, so the same command comes back to the same name and resumes.)"""
-    candidate, k = path, 1
-    while candidate.exists():
-        k += 1
-        candidate = path.with_name(f"{path.stem}-{k}{path.suffix}")
-    if candidate != path:
-        print(f"sphbench: {path} exists; writing {candidate}", file=sys.stderr)
-    return candidate
-
-
-def _summary(case, params, result, path):
-    return {
-        "case": case, "parameters": params, "particles": result.particles, "ghosts": result.ghosts_mean,
-        "steps": result.steps, "rhs_evaluations": result.rhs_evaluations, "setup_time_s": result.setup_time_s,
-        "loop_time_s": result.loop_time_s, "stable": result.stable, "diagnosis": result.diagnosis,
-        "metrics": result.metrics, "output": str(path),
-    }
-
-
 def _print_metrics(metrics, stream=sys.stdout):
     from sphbench.evaluation.scoring import metric_verdict
     for m in metrics:
-        ref = "" if m.get("reference") is None else f" (reference {m['reference']:.6g})"
-        val = "nan" if m.get("value") is None else f"{m['value']:.6g}"
+        unit = f" {m['unit']}" if m.get("unit") else ""
+        # an error metric's reference is 0 by construction (its value is the error): nothing to show
+        zero_by_construction = m.get("reference") == 0 and m.get("value") is not None and \
+            m.get("error") is not None and abs(m["value"]) == m["error"]
+        ref = "" if m.get("reference") is None or zero_by_construction else \
+            f" (reference {m['reference']:.6g}{unit})"
+        val = "nan" if m.get("value") is None else f"{m['value']:.6g}{unit}"
         err = "nan" if m.get("error") is None else f"{m['error']:.4g}"
         verdict = metric_verdict(m)
         if verdict == "reported":   # a value without a pass/fail bar: its source says why
@@ -272,6 +254,13 @@ def _any_failed(metrics) -> bool:
     return any(metric_verdict(m) == "fail" for m in metrics)
 
 
+def _failed_hint(case_name, failed, args) -> None:
+    """After failed bars without --strict: where the bars come from, and how to make them the exit status."""
+    if failed and not args.strict:
+        print(f"  a bar failed: sphbench describe {case_name} gives each bar's source; --strict makes a failed "
+              f"bar exit with status {EXIT_FAILED}", file=sys.stderr if args.json else sys.stdout)
+
+
 def _print_orders(convergence, stream=sys.stdout):
     for c in convergence:
         series = ", ".join(f"{k}={v}" for k, v in c["series"].items())
@@ -285,54 +274,36 @@ def _print_orders(convergence, stream=sys.stdout):
         print(f"  order of {c['metric']}{' [' + series + ']' if series else ''}: {shown}  {judged}", file=stream)
 
 
-def _run_one(case, overrides, out, args):
-    from sphbench.run.runner import run_scored
-    params = case.resolve(overrides)
-    if out is None:
-        path = _unused(Path("results") / f"{_run_name(case, params)}.h5")
-    else:
-        path = Path(out)
-        if path.exists() and not args.overwrite:
-            raise UsageError(f"--out: {path} exists; choose another path or pass --overwrite to replace it")
-    _check_writable(path)
-    result, scoring_error = run_scored(case, params, path,
-                                       progress=False if (args.no_progress or args.json) else None,
-                                       user_probes=getattr(args, "probes", ()),
-                                       device=getattr(args, "device", "cpu"))
-    if scoring_error:
-        print(f"sphbench: scoring skipped: {scoring_error}", file=sys.stderr)
+def _print_run(run, args):
+    """One run's status line (stderr with --json), then its verdicts and where it was written."""
+    result = run.result
+    if run.scoring_error:
+        print(f"sphbench: scoring skipped: {run.scoring_error}", file=sys.stderr)
     status = "stable" if result.stable else f"UNSTABLE: {result.diagnosis['message']}"
-    print(f"{case.name}: {result.particles} particles, {result.steps} steps, setup {result.setup_time_s:.1f} s, "
-          f"loop {result.loop_time_s:.1f} s, {status}", file=sys.stderr if args.json else sys.stdout)
-    companion = None
-    if result.snapshots:   # the snapshots as a time series ParaView opens
-        from sphbench.run.xdmf import write_xdmf
-        companion = write_xdmf(path)
+    resumed = result.solver.get("resumed_at")
+    resumed = "" if resumed is None else f", resumed from its checkpoint at t = {resumed:.6g} s"
+    print(f"{run.case}: {result.particles} particles, {result.steps} steps, setup {result.setup_time_s:.1f} s, "
+          f"compile {result.compile_time_s:.1f} s, loop {result.loop_time_s:.1f} s{resumed}, {status}",
+          file=sys.stderr if args.json else sys.stdout)
     if not args.json:
         _print_metrics(result.metrics)
         if result.metrics:
             print(f"  verdicts: {_verdict_counts(result.metrics)}")
-        print(f"  result: {path}" + (f" (snapshots for ParaView: {companion})" if companion else ""))
-    return params, result, path
+        print(f"  result: {run.path}" + (f" (snapshots for ParaView: {run.xdmf})" if run.xdmf else ""))
 
 
-class _Overwrite:
-    """``args`` with ``overwrite`` set: a ladder's rung path has already been made unique."""
-
-    def __init__(self, args):
-        self._args = args
-        self.overwrite = True
-
-    def __getattr__(self, name):
-        return getattr(self._args, name)
+def _progress(args):
+    return False if (args.no_progress or args.json) else None
 
 
 def _from_config(args):
-    """(case name, overrides) from --config and the command line (the command line wins)."""
+    """(case name, overrides) from --config, --scheme and the command line (the command line wins)."""
+    scheme = getattr(args, "scheme", None)
+    cli = {**api.overrides_with_scheme({}, scheme), **_overrides(args)}
     if not args.config:
         if not args.case:
             raise UsageError("run: give a case (sphbench list) or --config FILE.toml")
-        return args.case, _overrides(args)
+        return args.case, cli
     from sphbench.run.config import ConfigError, load_run_config
     try:
         config = load_run_config(args.config)
@@ -343,73 +314,44 @@ def _from_config(args):
     args.probes = config.probes + args.probes
     if args.out is None:
         args.out = config.out
-    return config.case, {**config.parameters, **_overrides(args)}
+    return config.case, {**config.parameters, **cli}
 
 
 def cmd_run(args):
-    from sphbench.cases import get_case
-    from sphbench.evaluation.ladder import ladder_orders
     name, overrides = _from_config(args)
-    case = get_case(name)
-    _check_probes(args.probes)
+    case = api.get_case(name)
     if not args.ladder:
-        return _single_run(case, overrides, args)
-    rungs = case.ladder(args.ladder)
-    outdir = Path(args.out) if args.out else Path("results") / f"{case.name}_{args.ladder}"
-    summaries = []
-    for rung in rungs:
-        merged = {**overrides, **rung}
-        params = case.resolve(merged)
-        # named by every non-default parameter (the user's --set as well as the rung's), never overwritten
-        target = _unused(outdir / f"{_run_name(case, params)}.h5")
-        _, result, path = _run_one(case, merged, target, _Overwrite(args))
-        summaries.append(_summary(case.name, params, result, path))
-    convergence = ladder_orders(case, summaries)
+        run = api.run_case(case, overrides, probes=args.probes, out=args.out, overwrite=args.overwrite,
+                           progress=_progress(args), device=args.device)
+        return _after_single_run(run, args)
+    ladder = api.run_ladder(case, args.ladder, overrides, probes=args.probes, out=args.out,
+                            progress=_progress(args), device=args.device, each=lambda run: _print_run(run, args))
     if args.json:
-        print(json.dumps({"case": case.name, "ladder": args.ladder, "runs": summaries, "convergence": convergence},
-                         default=_json_default))
+        print(json.dumps({"case": case.name, "ladder": args.ladder, "runs": ladder.summaries,
+                          "convergence": ladder.convergence}, default=_json_default))
     else:
-        _print_orders(convergence)
-    if not all(s["stable"] for s in summaries):
+        _print_orders(ladder.convergence)
+    if not ladder.stable:
         return EXIT_UNSTABLE
-    failed = any(_any_failed(s["metrics"]) for s in summaries) or any(c["passed"] is False for c in convergence)
-    return EXIT_FAILED if args.strict and failed else 0
-
-
-def _check_probes(texts):
-    """Bad probe text fails before anything runs (the probes are placed on the scene when it is built)."""
-    from sphbench.run.user_probes import parse_probe
-    for text in texts:
-        parse_probe(text)
+    _failed_hint(case.name, ladder.failed, args)
+    return EXIT_FAILED if args.strict and ladder.failed else 0
 
 
 def cmd_rerun(args):
     """Repeat a run: the case, parameters and user probes stored in its result file."""
-    from sphbench import __version__
-    from sphbench.cases import get_case
-    result = _read(args.file)
-    case = get_case(result.case)
-    known = {p.name for p in case.parameters}
-    dropped = sorted(set(result.parameters) - known)
-    if dropped:
-        print(f"sphbench: {args.file}: parameters this version no longer has are left out: {', '.join(dropped)}",
-              file=sys.stderr)
-    if result.version != __version__:
-        print(f"sphbench: {args.file} was made by sphbench {result.version}; this is {__version__}: the rerun "
-              "may differ", file=sys.stderr)
-    overrides = {k: v for k, v in result.parameters.items() if k in known}
-    args.probes = list((result.scene.get("metadata") or {}).get("user_probes", []))
-    return _single_run(case, overrides, args)
+    run = api.rerun(args.file, out=args.out, overwrite=args.overwrite, progress=_progress(args))
+    return _after_single_run(run, args)
 
 
-def _single_run(case, overrides, args):
-    """One run to ``args.out``; its JSON summary with --json; the exit status of its stability and verdicts."""
-    params, result, path = _run_one(case, overrides, args.out, args)
+def _after_single_run(run, args):
+    """A run's report, its JSON summary with --json, and the exit status of its stability and verdicts."""
+    _print_run(run, args)
     if args.json:
-        print(json.dumps(_summary(case.name, params, result, path), default=_json_default))
-    if not result.stable:
+        print(json.dumps(run.summary(), default=_json_default))
+    if not run.stable:
         return EXIT_UNSTABLE
-    return EXIT_FAILED if args.strict and _any_failed(result.metrics) else 0
+    _failed_hint(run.case, run.failed, args)
+    return EXIT_FAILED if args.strict and run.failed else 0
 
 
 def _json_default(obj):
@@ -424,63 +366,42 @@ def _json_default(obj):
     raise TypeError(f"not JSON serialisable: {type(obj).__name__}")
 
 
-def _read(path):
-    from sphbench.run.result import ResultFileError, RunResult
-    try:
-        return RunResult.read(path)
-    except ResultFileError as err:
-        raise UsageError(str(err)) from None
-
-
 def cmd_score(args):
-    from sphbench.cases import get_case
-    from sphbench.run.result import RunResult
     if args.external:
         return _score_external(args)
-    result = _read(args.file)
-    metrics = [m.to_dict() for m in get_case(result.case).evaluate(result)]
-    RunResult.write_metrics(args.file, metrics)
+    run = api.score_result(args.file)
     if args.json:
-        print(json.dumps({"case": result.case, "metrics": metrics, "output": args.file}, default=_json_default))
+        print(json.dumps({"case": run.case, "metrics": run.metrics, "output": args.file}, default=_json_default))
     else:
-        print(f"{result.case}: {args.file}")
-        _print_metrics(metrics)
-        print(f"  verdicts: {_verdict_counts(metrics)}")
-    return EXIT_FAILED if args.strict and _any_failed(metrics) else 0
+        print(f"{run.case}: {args.file}")
+        _print_metrics(run.metrics)
+        print(f"  verdicts: {_verdict_counts(run.metrics)}")
+    _failed_hint(run.case, run.failed, args)
+    return EXIT_FAILED if args.strict and run.failed else 0
 
 
 def _score_external(args):
     """``score CASE --external DIR [DIR ...]``: other codes' runs, scored as a result file is; a ladder with
     observed orders when several folders are given."""
-    from sphbench.cases import get_case
-    from sphbench.evaluation.external import ExternalInputError, score_external
-    from sphbench.evaluation.ladder import ladder_orders
-    case = get_case(args.file)
-    runs = []
-    for folder in args.external:
-        try:
-            runs.append(score_external(folder, case))
-        except ExternalInputError as err:
-            raise UsageError(str(err)) from None
-    summaries = [run.summary() for run in runs]
-    convergence = ladder_orders(case, summaries) if len(runs) > 1 else []
+    scored = api.score_external(args.file, args.external)
+    summaries, convergence = scored.summaries, scored.convergence
     if args.json:
-        if len(runs) == 1:
+        if len(summaries) == 1:
             s = summaries[0]
-            print(json.dumps({"case": case.name, "metrics": s["metrics"], "output": s["output"],
+            print(json.dumps({"case": scored.case, "metrics": s["metrics"], "output": s["output"],
                               "external": s["external"]}, default=_json_default))
         else:
-            print(json.dumps({"case": case.name, "runs": summaries, "convergence": convergence},
+            print(json.dumps({"case": scored.case, "runs": summaries, "convergence": convergence},
                              default=_json_default))
     else:
-        for run, s in zip(runs, summaries):
-            print(f"{case.name}: {run.folder} ({run.manifest.label}, dx {s['parameters']['dx']:g} m, "
+        for run, s in zip(scored.runs, summaries):
+            print(f"{scored.case}: {run.folder} ({run.manifest.label}, dx {s['parameters']['dx']:g} m, "
                   f"{s['particles']} particles, {s['wall_time_s']:.1f} s)")
             _print_metrics(s["metrics"], stream=sys.stdout)
             print(f"  verdicts: {_verdict_counts(s['metrics'])}")
         _print_orders(convergence, stream=sys.stdout)
-    failed = any(_any_failed(s["metrics"]) for s in summaries) or any(c["passed"] is False for c in convergence)
-    return EXIT_FAILED if args.strict and failed else 0
+    _failed_hint(scored.case, scored.failed, args)
+    return EXIT_FAILED if args.strict and scored.failed else 0
 
 
 def cmd_falsify(args):
@@ -514,7 +435,7 @@ def cmd_falsify(args):
 
 def cmd_plot(args):
     from sphbench.campaign.plotting import plot_result
-    result = _read(args.file)
+    result = api.read_result(args.file)
     if args.animate:
         if not result.snapshots:
             raise UsageError(f"--animate: {args.file} has no snapshots (run with --set snapshots=N, N >= 2)")
@@ -537,7 +458,7 @@ def cmd_plot(args):
 
 
 def cmd_export(args):
-    result = _read(args.file)
+    result = api.read_result(args.file)
     if args.external:
         from sphbench.evaluation.external import export_external
         try:
@@ -560,9 +481,8 @@ def cmd_export(args):
 
 
 def cmd_list(args):
-    from sphbench.cases import CASES
-    for name, case in sorted(CASES.items()):
-        print(f"{name:<14} {case.summary}")
+    for name, summary in api.list_cases().items():
+        print(f"{name:<14} {summary}")
     return 0
 
 
@@ -570,7 +490,7 @@ def _describe_inputs(case, args):
     """``describe CASE --inputs``: what a run must provide for the case's scoring."""
     overrides = _overrides(args)
     params = case.resolve(overrides)
-    specs = case.inputs(params)
+    specs = api.case_inputs(case, overrides)
     if args.json:
         print(json.dumps({"case": case.name, "parameters": overrides, "inputs": [s.describe() for s in specs]},
                          default=_json_default))
@@ -606,12 +526,11 @@ def _describe_inputs(case, args):
 
 
 def cmd_describe(args):
-    from sphbench.cases import get_case
+    case = api.get_case(args.case)
     if args.inputs:
-        return _describe_inputs(get_case(args.case), args)
-    if args.sets:
-        raise UsageError("describe: --set applies to --inputs only")
-    info = get_case(args.case).describe()
+        return _describe_inputs(case, args)
+    overrides = _overrides(args)
+    info = api.describe_case(case, overrides)
     if args.json:
         print(json.dumps(info, default=_json_default))
         return 0
@@ -622,10 +541,13 @@ def cmd_describe(args):
     print("ladders:")
     for name, rungs in info["ladders"].items():
         print(f"  {name:<8} " + ", ".join(json.dumps(r) for r in rungs))
-    print("metrics:")
+    where = ", ".join(f"{k}={v}" for k, v in overrides.items()) if overrides else "the defaults"
+    print(f"metrics (bars at {where}):")
     for m in info["metrics"]:
         tol = m["tolerance"]
-        bar = "reported" if tol is None else (f"bar {tol:g}" if isinstance(tol, float) else f"bar {tol}")
+        bar = "reported" if tol is None else f"bar {tol:g}"
+        if m["composite"]:   # a function of the parameters: its value here, and that it changes
+            bar += f" (at {where}; it depends on the parameters)"
         print(f"  {m['name']:<24} {m['doc']}")
         print(f"  {'':<24} {bar}: {m['source']}")
         if m["expected_order"] is not None:
@@ -637,21 +559,17 @@ def cmd_describe(args):
 
 
 def cmd_sweep(args):
-    from sphbench.cases import get_case
-    from sphbench.campaign.store import ResultStore
-    from sphbench.campaign.sweep import plan, run_sweep
-    if args.jobs < 1:
+    if args.jobs < 1:   # before planning: nothing of a bad sweep runs
         raise UsageError(f"--jobs must be an integer >= 1, got {args.jobs}")
-    case = get_case(args.case)
-    jobs = plan(case, ResultStore(args.results), ladder=args.ladder, schemes=args.schemes, params=args.params,
-                fixed=_overrides(args), rungs=args.rungs, device=args.device)
     if args.dry_run:
+        jobs = api.plan_sweep(args.case, ladder=args.ladder, schemes=args.schemes, params=args.params,
+                              fixed=_overrides(args), rungs=args.rungs, results=args.results, device=args.device)
         for job in jobs:
             print(f"{'done' if job.path.is_file() else 'todo'}  {job.path}  {job.overrides}")
         return 0
-    if args.device == "cuda":
-        cuda_module()   # no device: say so before the first run
-    summary = run_sweep(jobs, workers=args.jobs, scheduler=args.scheduler, device=args.device)
+    summary = api.sweep(args.case, ladder=args.ladder, schemes=args.schemes, params=args.params,
+                        fixed=_overrides(args), rungs=args.rungs, results=args.results, jobs=args.jobs,
+                        scheduler=args.scheduler, device=args.device)
     print(f"{summary['ran']} runs in {summary['wall_time_s'] / 60:.1f} min; store: {args.results}")
     return 0
 
@@ -699,13 +617,9 @@ COMMANDS = {"list": cmd_list, "describe": cmd_describe, "run": cmd_run, "rerun":
 
 def main(argv=None):
     args = build_parser().parse_args(argv)
-    from sphbench.cases.base import CaseError
-    from sphbench.run.checkpoint import CheckpointError
-    from sphbench.core.scene import SceneError
-    from sphbench.run.user_probes import ProbeSpecError
     try:
         return COMMANDS[args.command](args)
-    except (UsageError, CaseError, SceneError, CheckpointError, ProbeSpecError, DeviceUnavailable) as err:
+    except api.input_errors() as err:
         print(f"sphbench: error: {err}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:

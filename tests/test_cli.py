@@ -64,7 +64,7 @@ def test_run_json_score_plot(tmp_path):
     assert code == 0
     summary = json.loads(stdout.strip().splitlines()[-1])
     assert set(summary) == {"case", "parameters", "particles", "ghosts", "steps", "rhs_evaluations", "setup_time_s",
-                            "loop_time_s", "stable", "diagnosis", "metrics", "output"}
+                            "compile_time_s", "loop_time_s", "stable", "diagnosis", "metrics", "output"}
     assert summary["stable"] and summary["diagnosis"] is None
     assert summary["particles"] == 100 and summary["rhs_evaluations"] == 4 * summary["steps"]
     assert summary["parameters"]["dx"] == 0.1 and summary["output"] == str(out)
@@ -98,7 +98,10 @@ def test_unstable_run_exits_nonzero_after_writing(tmp_path):
 
 def test_rung_tag():
     from sphbench.evaluation.ladder import rung_tag
-    assert rung_tag({"dx": 0.05, "alpha": 45.0}) == "alpha45_dx0.05"
+    assert rung_tag({"dx": 0.05, "alpha": 45.0}) == "alpha-45_dx-0.05"
+    # a name ending in a digit stays apart from its value; a value is safe in a file name
+    assert rung_tag({"gauge_H1": 3.5}) == "gauge_H1-3.5" and rung_tag({"gauge_H13": 0.5}) == "gauge_H13-0.5"
+    assert rung_tag({"interface": "a/b c"}) == "interface-a~b~c" and rung_tag({}) == "defaults"
 
 
 def test_sweep_dry_run_lists_the_runs_and_what_is_done(tmp_path, capsys):
@@ -117,9 +120,9 @@ def test_runs_of_other_parameters_never_overwrite_each_other(tmp_path, monkeypat
     assert main(base + ["--set", "viscosity=0.02"]) == 0
     assert main(base) == 0
     names = sorted(p.name for p in (tmp_path / "results").glob("*.h5"))
-    assert names == ["hydrostatic_dx0.1_t_end0.05-2.h5", "hydrostatic_dx0.1_t_end0.05.h5",
-                     "hydrostatic_dx0.1_t_end0.05_viscosity0.02.h5"]
-    out = tmp_path / "results" / names[1]
+    assert names == ["hydrostatic_dx-0.1_t_end-0.05.h5", "hydrostatic_dx-0.1_t_end-0.05_2.h5",
+                     "hydrostatic_dx-0.1_t_end-0.05_viscosity-0.02.h5"]
+    out = tmp_path / "results" / names[0]
     code, _, err = run_cli(*base, "--out", str(out))
     assert code == EXIT_BAD_INPUT and "exists" in err and "--overwrite" in err and "Traceback" not in err
     assert main(base + ["--out", str(out), "--overwrite"]) == 0

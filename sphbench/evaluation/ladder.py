@@ -6,13 +6,19 @@ shape the command line prints with ``--json``.
 
 from __future__ import annotations
 
+import re
+
 from sphbench.evaluation.scoring import grid_convergence_index, observed_order, richardson
 
 
 def rung_tag(rung: dict) -> str:
-    """File-name tag of a ladder rung from its overrides, e.g. ``alpha45_dx0.05``."""
-    parts = [f"{k}{v:g}" if isinstance(v, float) else f"{k}{v}" for k, v in sorted(rung.items())]
-    return "_".join(parts).replace("/", "-") or "defaults"
+    """File-name tag of a ladder rung from its overrides, e.g. ``alpha-45_dx-0.05``: a ``-`` between each
+    name and its value, so that a name ending in a digit stays apart from its value (``gauge_H1-3.5``, not
+    ``gauge_H13.5``), and anything but letters, digits, ``.``, ``+`` and ``-`` in a value becomes ``~``
+    (a file name on any system)."""
+    def value(v):
+        return re.sub(r"[^A-Za-z0-9.+-]", "~", f"{v:g}" if isinstance(v, float) else str(v))
+    return "_".join(f"{k}-{value(v)}" for k, v in sorted(rung.items())) or "defaults"
 
 
 def ladder_series(summaries):

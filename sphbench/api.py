@@ -1,0 +1,367 @@
+"""The Python interface: what the command line does, as functions that return results instead of printing them
+(``sphbench.cli`` prints what these return, so the two cannot drift apart)::
+
+    import sphbench
+    run = sphbench.run_case("hydrostatic", {"dx": 0.1, "t_end": 0.2}, scheme="delta", out="h.h5")
+    run.verdicts["pressure_error"]              # "pass", "fail" or "reported"
+    t, force = run.probe("left_wall_force")     # numpy arrays
+
+Bad input raises the exception whose one line the command line prints (``UsageError``, ``CaseError``, ...:
+``input_errors()`` lists their types). Notices (a file name taken, a run resumed from its checkpoint) go to
+stderr, as on the command line. Nothing heavy is imported until a function is called.
+"""
+
+from __future__ import annotations
+
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+
+__all__ = ["Ladder", "Run", "UsageError", "case_inputs", "describe_case", "get_case", "input_errors",
+           "list_cases", "plan_sweep", "read_result", "rerun", "run_case", "run_ladder", "score_external",
+           "score_result", "sweep"]
+
+
+class UsageError(ValueError):
+    """Bad input that no other module names: an output path, an unknown probe name, a bad option value."""
+
+
+def _notice(text: str) -> None:
+    print(f"sphbench: {text}", file=sys.stderr)
+
+
+def input_errors() -> tuple:
+    """Every exception type that means bad input (the command line prints its one line and exits 2)."""
+    from sphbench.cases.base import CaseError
+    from sphbench.core.scene import SceneError
+    from sphbench.gpu.backend import DeviceUnavailable
+    from sphbench.run.checkpoint import CheckpointError
+    from sphbench.run.user_probes import ProbeSpecError
+    return UsageError, CaseError, SceneError, CheckpointError, ProbeSpecError, DeviceUnavailable
+
+
+# ------------------------------------------------------------------------------------------------- cases
+
+
+def list_cases() -> dict:
+    """Case name -> one-line summary."""
+    from sphbench.cases import CASES
+    return {name: CASES[name].summary for name in sorted(CASES)}
+
+
+def get_case(name):
+    """The case object (``sphbench.cases.base.Case``); CaseError naming the known cases."""
+    from sphbench.cases import get_case as lookup
+    return lookup(name)
+
+
+def describe_case(case, params=None) -> dict:
+    """A case's parameters, ladders and metrics; each metric's ``tolerance`` is its bar at ``params`` (the
+    defaults where not given), and ``composite`` says whether that bar depends on the parameters."""
+    case = _case(case)
+    resolved = case.resolve(params or {})
+    info = case.describe()
+    info["parameters_used"] = dict(params or {})
+    info["metrics"] = [{**spec.describe(resolved), "composite": callable(spec.tolerance)} for spec in case.metrics]
+    return info
+
+
+def case_inputs(case, params=None) -> list:
+    """What the case's scoring reads from a run at ``params`` (``InputSpec`` records)."""
+    case = _case(case)
+    return case.inputs(case.resolve(params or {}))
+
+
+def _case(case):
+    return get_case(case) if isinstance(case, str) else case
+
+
+def overrides_with_scheme(params=None, scheme=None) -> dict:
+    """``params`` over what the scheme variant (``"delta+visc"``, ``sphbench.core.scheme``) sets: a parameter
+    given explicitly wins, as in a run configuration."""
+    params = dict(params or {})
+    if not scheme:
+        return params
+    from sphbench.core.scheme import Scheme
+    return {**Scheme.variant_overrides(scheme), **params}
+
+
+# -------------------------------------------------------------------------------------------------- runs
+
+
+@dataclass
+class Run:
+    """One run (or a result file scored again): the result as written, its verdicts, its series by name."""
+
+    case: str
+    parameters: dict
+    path: Path
+    result: object = field(repr=False)   # sphbench.run.result.RunResult
+    scoring_error: str = ""       # why a stable run could not be scored ("" when it was)
+    xdmf: Path | None = None      # the snapshots' time series for ParaView, where there are snapshots
+
+    @property
+    def stable(self) -> bool:
+        return self.result.stable
+
+    @property
+    def metrics(self) -> list[dict]:
+        """``Metric.to_dict()`` rows: name, value, reference, error, tolerance, verdict, unit, source."""
+        return self.result.metrics
+
+    @property
+    def verdicts(self) -> dict:
+        """Metric name -> "pass", "fail" or "reported"."""
+        from sphbench.evaluation.scoring import metric_verdict
+        return {m["name"]: metric_verdict(m) for m in self.metrics}
+
+    @property
+    def failed(self) -> bool:
+        """Whether a barred metric failed (a reported one never does)."""
+        return "fail" in self.verdicts.values()
+
+    def metric(self, name) -> dict:
+        for m in self.metrics:
+            if m["name"] == name:
+                return m
+        raise UsageError(f"{self.path}: no metric {name!r}; the run has: "
+                         f"{', '.join(m['name'] for m in self.metrics) or 'none (not scored)'}")
+
+    @property
+    def scene(self) -> dict:
+        """The scene as described in the result file (geometry, probes, particles, scheme)."""
+        return self.result.scene
+
+    @property
+    def probes(self) -> dict:
+        """Probe name -> ``Series`` (``time``, ``values``, ``columns``, ``unit``)."""
+        return self.result.probes
+
+    def probe(self, name):
+        """(time [s], values) of a probe as numpy arrays; values is (n,) or (n, k) for k columns."""
+        return self._series(self.result.probes, "probe", name)
+
+    def diagnostic(self, name):
+        """(time [s], values) of a diagnostic series (energy, momentum, ...) as numpy arrays."""
+        return self._series(self.result.diagnostics, "diagnostic", name)
+
+    def _series(self, table, kind, name):
+        if name not in table:
+            raise UsageError(f"{self.path}: no {kind} {name!r}; known: {', '.join(sorted(table)) or 'none'}")
+        return table[name].time, table[name].values
+
+    def summary(self) -> dict:
+        """What ``sphbench run --json`` prints."""
+        r = self.result
+        return {"case": self.case, "parameters": self.parameters, "particles": r.particles, "ghosts": r.ghosts_mean,
+                "steps": r.steps, "rhs_evaluations": r.rhs_evaluations, "setup_time_s": r.setup_time_s,
+                "compile_time_s": r.compile_time_s, "loop_time_s": r.loop_time_s, "stable": r.stable,
+                "diagnosis": r.diagnosis, "metrics": r.metrics, "output": str(self.path)}
+
+
+def run_name(case, params) -> str:
+    """A run's file stem from every parameter that differs from the case's default (``jet_alpha-70_dx-0.05``),
+    so runs of other parameters never share a name."""
+    from sphbench.evaluation.ladder import rung_tag
+    changed = {p.name: params[p.name] for p in case.parameters if params[p.name] != p.default}
+    return f"{case.name}_{rung_tag(changed)}"
+
+
+def unused_path(path) -> Path:
+    """``path``, or the first of ``stem_2.h5``, ``stem_3.h5``, ... that does not exist. (An interrupted run
+    left no result file, only its checkpoint, so the same command comes back to the same name and resumes.)"""
+    path = Path(path)
+    candidate, k = path, 1
+    while candidate.exists():
+        k += 1
+        candidate = path.with_name(f"{path.stem}_{k}{path.suffix}")
+    if candidate != path:
+        _notice(f"{path} exists; writing {candidate}")
+    return candidate
+
+
+def _check_writable(path: Path) -> None:
+    parent = path.parent if path.parent != Path("") else Path(".")
+    probe = parent
+    while not probe.exists():
+        probe = probe.parent
+    import os
+    if not probe.is_dir() or not os.access(probe, os.W_OK):
+        raise UsageError(f"--out: cannot write to {path} (directory {probe} is not writable)")
+    if path.exists() and path.is_dir():
+        raise UsageError(f"--out: {path} is a directory, expected a .h5 file path")
+
+
+def check_probes(texts) -> None:
+    """Bad probe text fails before anything runs (the probes are placed on the scene when it is built)."""
+    from sphbench.run.user_probes import parse_probe
+    for text in texts:
+        parse_probe(text)
+
+
+def run_case(case, params=None, *, scheme=None, probes=(), out=None, overwrite=False, progress=False,
+        device="cpu") -> Run:
+    """Run a case and score it; the result file is ``out`` or ``results/<name>.h5`` (named by the parameters
+    that differ from the defaults, numbered when the name exists).
+
+    ``params``: the case's parameters (values, or text as ``--set`` gives them); ``scheme``: a variant string
+    (``"delta+visc"``), below ``params``; ``probes``: probe texts (``"gauge:x=2.5"``), recorded, not scored;
+    ``progress``: a progress bar on stderr (None: when stderr is a terminal). An interrupted run's checkpoint
+    beside ``out`` is resumed."""
+    from sphbench.run.runner import run_scored
+    case = _case(case)
+    overrides = overrides_with_scheme(params, scheme)
+    check_probes(probes)
+    resolved = case.resolve(overrides)
+    if out is None:
+        path = unused_path(Path("results") / f"{run_name(case, resolved)}.h5")
+    else:
+        path = Path(out)
+        if path.exists() and not overwrite:
+            raise UsageError(f"--out: {path} exists; choose another path or pass --overwrite to replace it")
+    _check_writable(path)
+    result, scoring_error = run_scored(case, resolved, path, progress=progress, user_probes=tuple(probes),
+                                       device=device)
+    companion = None
+    if result.snapshots:   # the snapshots as a time series ParaView opens
+        from sphbench.run.xdmf import write_xdmf
+        companion = write_xdmf(path)
+    return Run(case.name, resolved, path, result, scoring_error, companion)
+
+
+def read_result(path):
+    """A result file (``RunResult``); UsageError with the reader's one line when it cannot be used."""
+    from sphbench.run.result import ResultFileError, RunResult
+    try:
+        return RunResult.read(path)
+    except ResultFileError as err:
+        raise UsageError(str(err)) from None
+
+
+def rerun(path, *, out=None, overwrite=False, progress=False, device="cpu") -> Run:
+    """Repeat a run from the case, parameters and probes stored in its result file."""
+    from sphbench import __version__
+    result = read_result(path)
+    case = get_case(result.case)
+    known = {p.name for p in case.parameters}
+    dropped = sorted(set(result.parameters) - known)
+    if dropped:
+        _notice(f"{path}: parameters this version no longer has are left out: {', '.join(dropped)}")
+    if result.version != __version__:
+        _notice(f"{path} was made by sphbench {result.version}; this is {__version__}: the rerun may differ")
+    params = {k: v for k, v in result.parameters.items() if k in known}
+    probes = list((result.scene.get("metadata") or {}).get("user_probes", []))
+    return run_case(case, params, probes=probes, out=out, overwrite=overwrite, progress=progress, device=device)
+
+
+def score_result(path) -> Run:
+    """Score a result file again with this version's case, and store the metrics in it."""
+    from sphbench.run.result import RunResult
+    result = read_result(path)
+    case = get_case(result.case)
+    result.metrics = [m.to_dict() for m in case.evaluate(result)]
+    RunResult.write_metrics(path, result.metrics)
+    return Run(result.case, result.parameters, Path(path), result)
+
+
+# ------------------------------------------------------------------------------ ladders and external runs
+
+
+@dataclass
+class Ladder:
+    """Runs of a convergence ladder (or external runs scored together) and their observed orders
+    (``sphbench.evaluation.ladder.ladder_orders``: one entry per metric and series, ``passed`` True, False or
+    None where no order is expected)."""
+
+    case: str
+    runs: list
+    convergence: list = field(default_factory=list)
+
+    @property
+    def summaries(self) -> list[dict]:
+        return [r.summary() for r in self.runs]
+
+    @property
+    def stable(self) -> bool:
+        return all(s["stable"] for s in self.summaries)
+
+    @property
+    def failed(self) -> bool:
+        """Whether a barred metric of any run, or a judged order, failed."""
+        from sphbench.evaluation.scoring import metric_verdict
+        return any(metric_verdict(m) == "fail" for s in self.summaries for m in s["metrics"]) or \
+            any(c["passed"] is False for c in self.convergence)
+
+
+def run_ladder(case, name, params=None, *, scheme=None, probes=(), out=None, progress=False, device="cpu",
+           each=None) -> Ladder:
+    """Run every rung of a case's ladder (``ci``, ``default``, ``paper``) over ``params`` (a rung's own values
+    win) into the folder ``out`` (default ``results/<case>_<ladder>``), each file named by its non-default
+    parameters and never overwritten; ``each(run)`` is called after every run (the command line prints it)."""
+    from sphbench.evaluation.ladder import ladder_orders
+    case = _case(case)
+    base = overrides_with_scheme(params, scheme)
+    check_probes(probes)
+    rungs = case.ladder(name)
+    for rung in rungs:   # bad input fails before the first run
+        case.resolve({**base, **rung})
+    outdir = Path(out) if out else Path("results") / f"{case.name}_{name}"
+    runs = []
+    for rung in rungs:
+        merged = {**base, **rung}
+        # named by every non-default parameter (the user's as well as the rung's), never overwritten
+        target = unused_path(outdir / f"{run_name(case, case.resolve(merged))}.h5")
+        runs.append(run_case(case, merged, probes=probes, out=target, overwrite=True, progress=progress, device=device))
+        if each is not None:
+            each(runs[-1])
+    return Ladder(case.name, runs, ladder_orders(case, [r.summary() for r in runs]))
+
+
+def score_external(case, folders) -> Ladder:
+    """Score other codes' runs of ``case`` (folders of CSV files and a manifest.toml,
+    ``sphbench.evaluation.external``); several folders are a ladder and get observed orders. The runs are
+    ``ExternalRun`` records (``summary()``, ``metrics``, ``manifest``)."""
+    from sphbench.evaluation.external import ExternalInputError, score_external as score_folder
+    from sphbench.evaluation.ladder import ladder_orders
+    case = _case(case)
+    if isinstance(folders, (str, Path)):
+        folders = [folders]
+    runs = []
+    for folder in folders:
+        try:
+            runs.append(score_folder(folder, case))
+        except ExternalInputError as err:
+            raise UsageError(str(err)) from None
+    convergence = ladder_orders(case, [r.summary() for r in runs]) if len(runs) > 1 else []
+    return Ladder(case.name, runs, convergence)
+
+
+# ------------------------------------------------------------------------------------------------ sweeps
+
+
+def plan_sweep(case, *, ladder="ci", schemes=(), params=None, fixed=None, rungs=None, results="results/store",
+               device="cpu") -> list:
+    """The sweep's jobs (``sphbench.campaign.sweep.Job``: overrides, resolved parameters, store path), all
+    validated: ladder rungs x scheme variants x parameter values. ``params``: {key: [values]} or
+    ``["key=v1,v2", ...]`` as ``--param`` gives them; ``fixed``: parameters every run shares."""
+    from sphbench.campaign.store import ResultStore
+    from sphbench.campaign.sweep import plan
+    if isinstance(params, dict):
+        params = [f"{k}={','.join(str(v) for v in values)}" for k, values in params.items()]
+    return plan(_case(case), ResultStore(results), ladder=ladder, schemes=list(schemes), params=list(params or ()),
+                fixed=fixed, rungs=rungs, device=device)
+
+
+def sweep(case, *, ladder="ci", schemes=(), params=None, fixed=None, rungs=None, results="results/store",
+          jobs=1, scheduler=None, device="cpu", log=print) -> dict:
+    """Run the sweep's jobs not yet in the store (``plan_sweep``), on ``jobs`` local processes or a Dask
+    scheduler; returns the counts and timing that are appended to the store's log."""
+    from sphbench.campaign.sweep import run_sweep
+    if not (isinstance(jobs, int) and jobs >= 1):
+        raise UsageError(f"--jobs must be an integer >= 1, got {jobs}")
+    planned = plan_sweep(case, ladder=ladder, schemes=schemes, params=params, fixed=fixed, rungs=rungs,
+                         results=results, device=device)
+    if device == "cuda":
+        from sphbench.gpu.backend import cuda_module
+        cuda_module()   # no device: say so before the first run
+    return run_sweep(planned, workers=jobs, scheduler=scheduler, device=device, log=log)

@@ -1,0 +1,143 @@
+"""The Python interface (sphbench.api, re-exported by sphbench): the README's notebook example, the results it
+returns, the errors it raises, and that the command line goes through it."""
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import sphbench
+from sphbench import api
+from sphbench.cases import get_case
+from sphbench.cases.base import CaseError
+from sphbench.core.scene import SceneError
+from sphbench.run.user_probes import ProbeSpecError
+
+
+def test_the_readme_example(tmp_path, monkeypatch, capsys):
+    """The README's example, verbatim from `import sphbench` to the last line."""
+    monkeypatch.chdir(tmp_path)
+    import sphbench
+
+    run = sphbench.run_case("hydrostatic", {"dx": 0.1, "t_end": 0.2}, scheme="rusanov+visc", out="h.h5")
+    print(run.verdicts)                          # {'pressure_error': 'pass', ...}
+    m = run.metric("wall_force_error")           # value, reference, error, tolerance, unit, source
+    print(f"wall force {m['value']:.1f} {m['unit']} against {m['reference']:.1f}: error {m['error']:.3f}")
+    t, force = run.probe("left_wall_force")      # numpy arrays: time [s]; normal, x, y force [N/m]
+    print(f"{len(t)} samples; normal force at t = {t[-1]:g} s: {force[-1, 0]:.1f} N/m")
+    print(run.scene["particles"], "particles, written to", run.path)
+    again = sphbench.score_result(run.path)      # scored again by this version; metrics stored in the file
+    assert again.verdicts == run.verdicts
+
+    out = capsys.readouterr().out
+    assert "pressure_error" in out and "N/m against" in out and "samples; normal force" in out
+    assert run.parameters["viscosity"] == 0.02 and run.parameters["diffusion"] == "rusanov"
+    assert run.stable and str(run.path) == "h.h5" and (tmp_path / "h.h5").is_file()
+    assert set(run.verdicts) == {"pressure_error", "spurious_speed", "wall_force_error", "surface_error"}
+    assert t.shape == (force.shape[0],) and force.shape[1] == 3 and t[-1] == pytest.approx(0.2)
+    assert np.all(np.isfinite(force)) and m["unit"] == "N/m"
+    stored = sphbench.read_result(run.path)
+    np.testing.assert_array_equal(stored.probes["left_wall_force"].values, force)
+    assert [x["error"] for x in again.metrics] == [x["error"] for x in run.metrics]
+
+
+def test_import_is_cheap_and_exports_the_api():
+    code = "import sys, sphbench; print(json.dumps([m in sys.modules for m in ('sphbench.api', 'sphbench.cases')]))"
+    out = subprocess.run([sys.executable, "-c", "import json; " + code], capture_output=True, text=True, check=True)
+    assert json.loads(out.stdout) == [False, False]   # nothing of the API (or the cases) until it is used
+    assert sorted(sphbench._API) == sorted(api.__all__)
+    assert all(getattr(sphbench, name) is getattr(api, name) for name in api.__all__)
+    with pytest.raises(AttributeError):
+        sphbench.no_such_function
+
+
+def test_cases_and_describe_at_parameters():
+    assert "hydrostatic" in api.list_cases() and api.list_cases()["dambreak"] == get_case("dambreak").summary
+    case = get_case("hydrostatic")
+    default = {m["name"]: m for m in api.describe_case("hydrostatic")["metrics"]}
+    fine = {m["name"]: m for m in api.describe_case("hydrostatic", {"dx": 0.1})["metrics"]}
+    spec = next(s for s in case.metrics if s.name == "pressure_error")
+    assert default["pressure_error"]["tolerance"] == spec.bar(case.resolve({}))
+    assert fine["pressure_error"]["tolerance"] == spec.bar(case.resolve({"dx": 0.1}))
+    assert fine["pressure_error"]["tolerance"] != default["pressure_error"]["tolerance"]
+    assert default["pressure_error"]["composite"] is True
+    assert {s.kind for s in api.case_inputs("hydrostatic")} >= {"probe"}
+
+
+@pytest.mark.parametrize("call,error,needle", [
+    (lambda: api.run_case("nope"), CaseError, "unknown case 'nope'"),
+    (lambda: api.run_case("hydrostatic", {"bogus": 1}), CaseError, "has no parameter 'bogus'"),
+    (lambda: api.run_case("hydrostatic", scheme="rusanov+xsph"), SceneError, "unknown token 'xsph'"),
+    (lambda: api.run_case("hydrostatic", probes=["gauge:y=1"]), ProbeSpecError, "gauge"),
+    (lambda: api.run_case("hydrostatic", out="/dev/null/x.h5"), api.UsageError, "--out: cannot write"),
+    (lambda: api.score_result("/nonexistent/file.h5"), api.UsageError, "/nonexistent/file.h5"),
+    (lambda: api.run_ladder("hydrostatic", "huge"), CaseError, "no ladder 'huge'"),
+    (lambda: api.sweep("hydrostatic", jobs=0), api.UsageError, "--jobs must be an integer >= 1"),
+])
+def test_bad_input_raises_the_command_lines_one_line(call, error, needle, capsys):
+    with pytest.raises(error) as raised:
+        call()
+    assert needle in str(raised.value) and len(str(raised.value).splitlines()) == 1
+    assert isinstance(raised.value, api.input_errors())
+
+
+def test_an_existing_out_is_refused_and_an_unknown_series_named(tmp_path):
+    run = api.run_case("hydrostatic", {"dx": 0.1, "t_end": 0.05}, out=tmp_path / "h.h5")
+    with pytest.raises(api.UsageError, match="exists; choose another path or pass --overwrite"):
+        api.run_case("hydrostatic", {"dx": 0.1, "t_end": 0.05}, out=tmp_path / "h.h5")
+    with pytest.raises(api.UsageError, match="no probe 'nope'; known: left_wall_force, surface"):
+        run.probe("nope")
+    with pytest.raises(api.UsageError, match="no metric 'nope'"):
+        run.metric("nope")
+    t, energy = run.diagnostic("energy")
+    assert len(t) == len(energy) > 1
+    summary = run.summary()
+    assert summary["output"] == str(tmp_path / "h.h5") and summary["compile_time_s"] >= 0
+
+
+def test_ladder_sweep_and_external_runs(tmp_path):
+    seen = []
+    ladder = api.run_ladder("hydrostatic", "ci", {"t_end": 0.02}, out=tmp_path / "ladder", each=seen.append)
+    assert [r.parameters["dx"] for r in ladder.runs] == [0.1, 0.05, 0.025] and seen == ladder.runs
+    assert sorted(p.name for p in (tmp_path / "ladder").glob("*.h5")) == [
+        "hydrostatic_dx-0.025_t_end-0.02.h5", "hydrostatic_dx-0.1_t_end-0.02.h5", "hydrostatic_t_end-0.02.h5"]
+    orders = {c["metric"]: c for c in ladder.convergence}
+    assert "pressure_error" in orders and "observed_order" in orders["pressure_error"]
+    assert ladder.stable
+    assert ladder.failed == (any(r.failed for r in ladder.runs) or any(c["passed"] is False for c in orders.values()))
+
+    store = tmp_path / "store"
+    jobs = api.plan_sweep("hydrostatic", ladder="none", params={"dx": [0.1]}, fixed={"t_end": 0.02},
+                          schemes=["rusanov", "rusanov+visc"], results=store)
+    assert [j.parameters["viscosity"] for j in jobs] == [0.0, 0.02]
+    lines = []
+    summary = api.sweep("hydrostatic", ladder="none", params=["dx=0.1"], fixed={"t_end": 0.02}, results=store,
+                        log=lines.append)
+    assert summary["ran"] == 1 and jobs[0].path.is_file() and "1 to run" in lines[0]
+    assert api.sweep("hydrostatic", ladder="none", params=["dx=0.1"], fixed={"t_end": 0.02}, results=store,
+                     log=lines.append)["ran"] == 0   # already in the store
+
+    from sphbench.evaluation.external import export_external
+    folders = []
+    for run in ladder.runs[:2]:
+        folders.append(tmp_path / f"external_{run.parameters['dx']}")
+        export_external(run.result, folders[-1])
+    one = api.score_external("hydrostatic", folders[0])
+    assert [m.name for m in one.runs[0].metrics] == [m["name"] for m in ladder.runs[0].metrics]
+    assert one.convergence == []
+    two = api.score_external("hydrostatic", folders)
+    assert {c["metric"] for c in two.convergence} >= {"pressure_error"}
+
+
+def test_the_command_line_goes_through_the_api(tmp_path, monkeypatch):
+    from sphbench.cli import main
+    calls = []
+    for name in ("run_case", "score_result", "describe_case"):
+        real = getattr(api, name)
+        monkeypatch.setattr(api, name, lambda *a, _real=real, _name=name, **k: calls.append(_name) or _real(*a, **k))
+    out = tmp_path / "h.h5"
+    assert main(["run", "hydrostatic", "--dx", "0.1", "--t-end", "0.02", "--out", str(out), "--no-progress"]) == 0
+    assert main(["score", str(out)]) == 0 and main(["describe", "hydrostatic"]) == 0
+    assert calls == ["run_case", "score_result", "describe_case"]
