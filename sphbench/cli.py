@@ -74,8 +74,8 @@ def build_parser():
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     sub.add_parser("list", help="list the cases")
     d = sub.add_parser("describe", help="a case's parameters, ladders and metrics")
-    d.add_argument("case")
-    d.add_argument("--json", action="store_true")
+    d.add_argument("case", help="a case name (sphbench list)")
+    d.add_argument("--json", action="store_true", help="print one JSON object instead")
     d.add_argument("--inputs", action="store_true",
                    help="what the case's scoring reads from a run instead: each probe's and diagnostic's "
                         "columns, units and sampling, the particle arrays, the metrics each feeds (what another "
@@ -88,15 +88,15 @@ def build_parser():
     r.add_argument("--config", help="a TOML file with the case, its parameters, scheme, probes and output "
                                     "(sphbench.run.config); command-line parameters override it")
     r.add_argument("--probe", dest="probes", action="append", default=[], metavar="KIND:KEY=VALUE,...",
-                   help="a probe of your own, recorded and exported, not scored: gauge:x=2.5, "
-                        "pressure:x=3.22,y=0.16,size=0.09 (on a wall), point:x=1,y=0.2 (repeatable)")
+                   help="a probe of your own, recorded and exported, not scored; x, y and size in [m]: "
+                        "gauge:x=2.5, pressure:x=3.22,y=0.16,size=0.09 (on a wall), point:x=1,y=0.2 (repeatable)")
     r.add_argument("--dx", type=_positive_float("--dx"), help=_DX_HELP)
     r.add_argument("--cfl", type=_cfl, help=_CFL_HELP)
     r.add_argument("--t-end", dest="t_end", type=_positive_float("--t-end"), help=_T_END_HELP)
     r.add_argument("--set", dest="sets", action="append", default=[], metavar="KEY=VALUE", help=_SET_HELP)
     r.add_argument("--scheme", metavar="VARIANT",
-                   help="a scheme variant, e.g. delta+visc or wendland+rusanov+visc=0.05 (sphbench.core.scheme); "
-                        "--set and --dx win over what it sets")
+                   help="a scheme variant, e.g. delta+visc or wendland+rusanov+visc=0.05 (the artificial "
+                        "viscosity alpha [-]; sphbench.core.scheme); --set and --dx win over what it sets")
     r.add_argument("--ladder", help="run every rung of this ladder (ci, default, paper)")
     r.add_argument("--out", help="result file (.h5); with --ladder, a directory (default: results/, each file "
                                  "named by the run's non-default parameters, numbered if the name exists)")
@@ -107,7 +107,7 @@ def build_parser():
                    help="exit with status 4 when a barred metric or a judged convergence order fails")
     _device_option(r)
     q = sub.add_parser("rerun", help="repeat a run from the parameters and probes stored in its result file")
-    q.add_argument("file")
+    q.add_argument("file", help="a result file (.h5)")
     q.add_argument("--out", help="result file (default: results/, named by the run's non-default parameters, "
                                  "numbered if the name exists)")
     q.add_argument("--overwrite", action="store_true", help="replace an existing --out file")
@@ -125,19 +125,19 @@ def build_parser():
                                                     "were run for")
     s.add_argument("--external", nargs="+", metavar="DIR", help="folders of external runs of CASE (several: a "
                                                                 "ladder, scored with observed orders)")
-    s.add_argument("--json", action="store_true")
+    s.add_argument("--json", action="store_true", help="print one JSON object instead")
     s.add_argument("--strict", action="store_true", help="exit with status 4 when a barred metric (or, for a "
                                                          "ladder, a judged order) fails")
     f = sub.add_parser("falsify", help="score null predictions (zero, flat, delayed, scaled) to show that "
                                        "the case's bars discriminate")
-    f.add_argument("case")
+    f.add_argument("case", help="a case name (sphbench list)")
     f.add_argument("--set", dest="sets", action="append", default=[], metavar="KEY=VALUE", help=_SET_HELP)
     f.add_argument("--dx", type=_positive_float("--dx"), help=_DX_HELP)
     f.add_argument("--cfl", type=_cfl, help=_CFL_HELP)
     f.add_argument("--t-end", dest="t_end", type=_positive_float("--t-end"), help=_T_END_HELP)
-    f.add_argument("--json", action="store_true")
+    f.add_argument("--json", action="store_true", help="print one JSON object instead")
     e = sub.add_parser("export", help="CSV files of a result's probes and diagnostics")
-    e.add_argument("file")
+    e.add_argument("file", help="a result file (.h5)")
     e.add_argument("--out", help="output directory (default: beside the file)")
     e.add_argument("--xdmf", action="store_true", help="also write FILE.xdmf beside the result: its snapshots "
                                                        "as a time series of points for ParaView or VisIt")
@@ -146,7 +146,7 @@ def build_parser():
                                                      "reads, sphbench.evaluation.external): score CASE --external DIR "
                                                      "scores it")
     p = sub.add_parser("plot", help="PNG plots of a result file")
-    p.add_argument("file")
+    p.add_argument("file", help="a result file (.h5)")
     p.add_argument("--out", help="output directory (default: beside the file)")
     p.add_argument("--animate", action="store_true", help="also an animation of the snapshots (MP4 with ffmpeg, "
                                                           "else GIF)")
@@ -157,7 +157,7 @@ def build_parser():
     p.add_argument("--fps", type=_positive_float("--fps"), default=10.0,
                    help="animation frames per second [1/s] (default 10)")
     w = sub.add_parser("sweep", help="runs of ladder x scheme variants x parameters into a results store")
-    w.add_argument("case")
+    w.add_argument("case", help="a case name (sphbench list)")
     w.add_argument("--ladder", default="ci", help="ci, default or paper (default: ci); none: no ladder, "
                                                   "--param dx=... gives the resolutions")
     w.add_argument("--schemes", nargs="+", default=[], metavar="VARIANT",
@@ -178,7 +178,7 @@ def build_parser():
     w.add_argument("--dry-run", action="store_true", help="list the runs and which are done, run nothing")
     _device_option(w)
     t = sub.add_parser("stability", help="largest stable CFL of a case and scheme, by bisection")
-    t.add_argument("case")
+    t.add_argument("case", help="a case name (sphbench list)")
     t.add_argument("--dx", type=_positive_float("--dx"), help=_DX_HELP)
     t.add_argument("--t-end", dest="t_end", type=_positive_float("--t-end"),
                    help="simulated duration [s] of each trial run; a short one suffices: a too-large time step "
@@ -199,8 +199,8 @@ def build_parser():
                                                               "results/store)")
     _device_option(t)
     o = sub.add_parser("report", help="tables, convergence and work-precision plots of a results store")
-    o.add_argument("--results", default="results/store")
-    o.add_argument("--out", default="docs/results")
+    o.add_argument("--results", default="results/store", help="results store (default results/store)")
+    o.add_argument("--out", default="docs/results", help="the report's folder (default %(default)s)")
     o.add_argument("--cases", nargs="+", help="only these cases")
     o.add_argument("--note", default="", help="a paragraph for the index (e.g. how the sweeps were run)")
     o.add_argument("--external", nargs="+", default=[], metavar="DIR",
@@ -222,7 +222,8 @@ def _overrides(args):
     return overrides
 
 
-def _print_metrics(metrics, stream=sys.stdout):
+def _print_metrics(metrics, stream=None):
+    stream = stream or sys.stdout   # at call time: a captured or redirected stdout
     from sphbench.evaluation.scoring import metric_verdict
     for m in metrics:
         unit = f" {m['unit']}" if m.get("unit") else ""
@@ -261,7 +262,8 @@ def _failed_hint(case_name, failed, args) -> None:
               f"bar exit with status {EXIT_FAILED}", file=sys.stderr if args.json else sys.stdout)
 
 
-def _print_orders(convergence, stream=sys.stdout):
+def _print_orders(convergence, stream=None):
+    stream = stream or sys.stdout
     for c in convergence:
         series = ", ".join(f"{k}={v}" for k, v in c["series"].items())
         order = c.get("observed_order")
