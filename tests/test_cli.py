@@ -306,11 +306,13 @@ def test_a_resumed_run_says_from_which_simulated_time(tmp_path, monkeypatch, cap
     capsys.readouterr()
     assert main(argv) == 0
     captured = capsys.readouterr()
-    assert "resuming from checkpoint" in captured.err and "at t = 0.1" in captured.err
-    status = captured.out.splitlines()[0]
-    assert "resumed from its checkpoint at t = 0.1" in status and "67 steps" in status
     from sphbench.run.result import RunResult
-    assert RunResult.read(out).solver["resumed_at"] == pytest.approx(0.1, abs=0.01)
+    resumed_at = RunResult.read(out).solver["resumed_at"]
+    # the last checkpoint (every t_end / 20 = 0.01 s) before step 40 of dt = 0.2 / 67 s, t = 0.119 s
+    assert 0.1 <= resumed_at <= 40 * 0.2 / 67 + 0.01
+    assert f"resuming from checkpoint {out}.checkpoint at t = {resumed_at:.6g} s of 0.2 s" in captured.err
+    status = captured.out.splitlines()[0]
+    assert f"resumed from its checkpoint at t = {resumed_at:.6g} s" in status and "67 steps" in status
 
 
 def test_a_dry_run_names_the_variants_that_repeat_anothers_runs_in_one_line(tmp_path):
