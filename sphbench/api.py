@@ -342,14 +342,19 @@ def score_external(case, folders) -> Ladder:
 def plan_sweep(case, *, ladder="ci", schemes=(), params=None, fixed=None, rungs=None, results="results/store",
                device="cpu") -> list:
     """The sweep's jobs (``sphbench.campaign.sweep.Job``: overrides, resolved parameters, store path), all
-    validated: ladder rungs x scheme variants x parameter values. ``params``: {key: [values]} or
+    validated: ladder rungs x scheme variants x parameter values; a variant whose runs are another's is named
+    on stderr (and in the plan's ``duplicates``) and run once. ``params``: {key: [values]} or
     ``["key=v1,v2", ...]`` as ``--param`` gives them; ``fixed``: parameters every run shares."""
     from sphbench.campaign.store import ResultStore
     from sphbench.campaign.sweep import plan
     if isinstance(params, dict):
         params = [f"{k}={','.join(str(v) for v in values)}" for k, values in params.items()]
-    return plan(_case(case), ResultStore(results), ladder=ladder, schemes=list(schemes), params=list(params or ()),
-                fixed=fixed, rungs=rungs, device=device)
+    jobs = plan(_case(case), ResultStore(results), ladder=ladder, schemes=list(schemes),
+                params=list(params or ()), fixed=fixed, rungs=rungs, device=device)
+    if jobs.duplicates:   # one line, so that a variant left out is not taken for a variant forgotten
+        _notice("scheme variants that repeat another's runs, run once: " + "; ".join(
+            f"{name} = {' / '.join(same)}" for name, same in jobs.duplicates))
+    return jobs
 
 
 def sweep(case, *, ladder="ci", schemes=(), params=None, fixed=None, rungs=None, results="results/store",

@@ -44,6 +44,16 @@ class Job:
     path: Path
 
 
+class Plan(list):
+    """A sweep's jobs; ``duplicates``: (variant, [earlier variants]) for each scheme variant all of whose runs
+    are earlier variants' (on the dam break ``rusanov+visc`` is ``rusanov``: the case's viscosity is already
+    0.02), run once."""
+
+    def __init__(self, jobs=(), duplicates=()):
+        super().__init__(jobs)
+        self.duplicates = list(duplicates)
+
+
 def plan(case, store: ResultStore, ladder="ci", schemes=(), params=(), fixed=None, rungs=None,
          device="cpu") -> list[Job]:
     """Every job of the sweep (validated before anything runs), rungs x schemes x parameter values.
@@ -60,19 +70,27 @@ def plan(case, store: ResultStore, ladder="ci", schemes=(), params=(), fixed=Non
                             f"{ladder!r} ladder, got {rungs}")
         ladder_rungs = ladder_rungs[:rungs]
     fixed = dict(fixed or {})
-    variants = [Scheme.variant_overrides(s) for s in schemes] or [{}]
+    names = list(schemes) or [""]
+    variants = {name: Scheme.variant_overrides(name) for name in names if name} or {"": {}}
     axes = [parse_param(p) for p in params]
     for key, _ in axes:
         case.parameter(key)
-    jobs, seen = [], set()
-    for rung, variant, *values in itertools.product(ladder_rungs, variants, *[v for _, v in axes]):
-        overrides = {**fixed, **variant, **{k: v for (k, _), v in zip(axes, values)}, **rung}
+    jobs, owner = [], {}   # owner: store path -> the variant whose job it is
+    kept, same_as = set(), {}   # variants with a job of their own; variant -> the variants it repeated
+    for rung, name, *values in itertools.product(ladder_rungs, variants, *[v for _, v in axes]):
+        overrides = {**fixed, **variants[name], **{k: v for (k, _), v in zip(axes, values)}, **rung}
         resolved = case.resolve(overrides)
         path = store.path(case.name, resolved, device)
-        if path not in seen:   # a parameter the rung also sets gives the same job twice
-            seen.add(path)
-            jobs.append(Job(case.name, overrides, resolved, path))
-    return jobs
+        if path in owner:   # the same run again: a parameter the rung also sets, or a variant of no effect
+            if owner[path] != name:
+                same_as.setdefault(name, set()).add(owner[path])
+            continue
+        owner[path] = name
+        kept.add(name)
+        jobs.append(Job(case.name, overrides, resolved, path))
+    duplicates = [(name, sorted(same_as[name], key=names.index)) for name in variants
+                  if name in same_as and name not in kept]
+    return Plan(jobs, duplicates)
 
 
 
