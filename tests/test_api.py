@@ -2,8 +2,10 @@
 returns, the errors it raises, and that the command line goes through it."""
 
 import json
+import re
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -16,31 +18,44 @@ from sphbench.core.scene import SceneError
 from sphbench.run.user_probes import ProbeSpecError
 
 
+README = Path(__file__).resolve().parents[1] / "README.md"
+
+
+def readme_example() -> str:
+    """The one ```python block of the README's section "## Python API"."""
+    section = README.read_text(encoding="utf-8").split("\n## Python API\n", 1)[1].split("\n## ", 1)[0]
+    blocks = re.findall(r"^```python\n(.*?)^```$", section, re.S | re.M)
+    assert len(blocks) == 1, "the README's Python API section holds one python block"
+    return blocks[0]
+
+
 def test_the_readme_example(tmp_path, monkeypatch, capsys):
-    """The README's example, verbatim from `import sphbench` to the last line."""
+    """The README's example as written there, run in an empty folder, does what its comments say."""
     monkeypatch.chdir(tmp_path)
-    import sphbench
-
-    run = sphbench.run_case("hydrostatic", {"dx": 0.1, "t_end": 0.2}, scheme="rusanov+visc", out="h.h5")
-    print(run.verdicts)                          # {'pressure_error': 'pass', ...}
-    m = run.metric("wall_force_error")           # value, reference, error, tolerance, unit, source
-    print(f"wall force {m['value']:.1f} {m['unit']} against {m['reference']:.1f}: error {m['error']:.3f}")
-    t, force = run.probe("left_wall_force")      # numpy arrays: time [s]; normal, x, y force [N/m]
-    print(f"{len(t)} samples; normal force at t = {t[-1]:g} s: {force[-1, 0]:.1f} N/m")
-    print(run.scene["particles"], "particles, written to", run.path)
-    again = sphbench.score_result(run.path)      # scored again by this version; metrics stored in the file
-    assert again.verdicts == run.verdicts
-
+    namespace = {}
+    exec(compile(readme_example(), "README.md: Python API", "exec"), namespace)
+    run, again, ladder, done, bars = (namespace[k] for k in ("run", "again", "ladder", "done", "bars"))
     out = capsys.readouterr().out
-    assert "pressure_error" in out and "N/m against" in out and "samples; normal force" in out
+
+    case = get_case("hydrostatic")
+    spec = next(s for s in case.metrics if s.name == "pressure_error")
+    assert bars["pressure_error"] == spec.bar(case.resolve({"dx": 0.1}))
     assert run.parameters["viscosity"] == 0.02 and run.parameters["diffusion"] == "rusanov"
     assert run.stable and str(run.path) == "h.h5" and (tmp_path / "h.h5").is_file()
     assert set(run.verdicts) == {"pressure_error", "spurious_speed", "wall_force_error", "surface_error"}
+    assert "{'pressure_error': 'pass'" in out and "N/m at t = 0.2 s; 100 particles in h.h5" in out
+    t, force = run.probe("left_wall_force")
     assert t.shape == (force.shape[0],) and force.shape[1] == 3 and t[-1] == pytest.approx(0.2)
-    assert np.all(np.isfinite(force)) and m["unit"] == "N/m"
-    stored = sphbench.read_result(run.path)
-    np.testing.assert_array_equal(stored.probes["left_wall_force"].values, force)
-    assert [x["error"] for x in again.metrics] == [x["error"] for x in run.metrics]
+    assert np.all(np.isfinite(force))
+    gauges = [name for name in run.probes if name.startswith("gauge")]   # the probe asked for, recorded
+    assert len(gauges) == 1 and len(run.probe(gauges[0])[0]) > 1
+    np.testing.assert_array_equal(sphbench.read_result("h.h5").probes["left_wall_force"].values, force)
+    assert again.verdicts == run.verdicts and [x["error"] for x in again.metrics] == [x["error"] for x in run.metrics]
+    assert [r.parameters["dx"] for r in ladder.runs] == [0.1, 0.05, 0.025]
+    assert {c["metric"] for c in ladder.convergence} >= {"pressure_error"} and "('pressure_error', " in out
+    assert done["ran"] == 2 and len(list((tmp_path / "store" / "hydrostatic").glob("*.h5"))) == 2
+    assert sphbench.sweep("hydrostatic", ladder="none", params={"dx": [0.1]}, fixed={"t_end": 0.02},
+                          schemes=["rusanov", "delta"], results="store")["ran"] == 0
 
 
 def test_import_is_cheap_and_exports_the_api():
@@ -141,3 +156,20 @@ def test_the_command_line_goes_through_the_api(tmp_path, monkeypatch):
     assert main(["run", "hydrostatic", "--dx", "0.1", "--t-end", "0.02", "--out", str(out), "--no-progress"]) == 0
     assert main(["score", str(out)]) == 0 and main(["describe", "hydrostatic"]) == 0
     assert calls == ["run_case", "score_result", "describe_case"]
+
+
+def test_a_sweep_names_the_variants_that_repeat_anothers_runs(tmp_path, capsys):
+    """On the dam break (viscosity 0.02 by default) +visc adds nothing: those variants run once, and one line
+    says which; on the hydrostatic tank (viscosity 0) it is a run of its own."""
+    jobs = api.plan_sweep("dambreak", schemes=["rusanov", "rusanov+visc", "delta", "delta+visc"],
+                          results=tmp_path)
+    assert jobs.duplicates == [("rusanov+visc", ["rusanov"]), ("delta+visc", ["delta"])]
+    assert len(jobs) == 2 * len(get_case("dambreak").ladder("ci"))
+    err = capsys.readouterr().err.splitlines()
+    assert err == ["sphbench: scheme variants that repeat another's runs, run once: rusanov+visc = rusanov; "
+                   "delta+visc = delta"]
+    jobs = api.plan_sweep("hydrostatic", schemes=["rusanov", "rusanov+visc"], results=tmp_path)
+    assert jobs.duplicates == [] and len(jobs) == 6 and capsys.readouterr().err == ""
+    # a rung that sets a parameter itself repeats a job of the same variant: no variant is named
+    jobs = api.plan_sweep("hydrostatic", params=["dx=0.1,0.05"], results=tmp_path)
+    assert jobs.duplicates == [] and len(jobs) == 3
