@@ -131,6 +131,7 @@ def test_ladder_sweep_and_external_runs(tmp_path):
     summary = api.sweep("hydrostatic", ladder="none", params=["dx=0.1"], fixed={"t_end": 0.02}, results=store,
                         log=lines.append)
     assert summary["ran"] == 1 and jobs[0].path.is_file() and "1 to run" in lines[0]
+    assert re.search(r"setup \d+\.\d s, compile \d+\.\d s, loop \d+\.\d s, stable", lines[1]), lines[1]
     assert api.sweep("hydrostatic", ladder="none", params=["dx=0.1"], fixed={"t_end": 0.02}, results=store,
                      log=lines.append)["ran"] == 0   # already in the store
 

@@ -102,6 +102,8 @@ def run_job(case_name: str, overrides: dict, path: str, device: str = "cpu") -> 
     case = get_case(case_name)
     result, scoring_error = run_scored(case, case.resolve(overrides), path, progress=False, device=device)
     return {"path": str(path), "stable": result.stable, "wall_time_s": result.wall_time_s,
+            "setup_time_s": result.setup_time_s, "compile_time_s": result.compile_time_s,
+            "loop_time_s": result.loop_time_s,
             "particles": result.particles, "steps": result.steps, "scoring_error": scoring_error,
             "failed": [m["name"] for m in result.metrics if metric_verdict(m) == "fail"],
             "reported": [m["name"] for m in result.metrics if metric_verdict(m) == "reported"]}
@@ -145,7 +147,8 @@ def run_sweep(jobs: list[Job], *, workers: int = 1, scheduler: str | None = None
             if outcome["scoring_error"]:
                 failed += f", not scored: {outcome['scoring_error']}"
             log(f"[{done}/{len(todo)}] {job.case} {_describe(job.overrides)}: {outcome['particles']} particles, "
-                f"{outcome['steps']} steps, {outcome['wall_time_s']:.1f} s, {status}{failed}")
+                f"{outcome['steps']} steps, setup {outcome['setup_time_s']:.1f} s, compile "
+                f"{outcome['compile_time_s']:.1f} s, loop {outcome['loop_time_s']:.1f} s, {status}{failed}")
     finally:
         if isinstance(owned, ProcessPoolExecutor):   # an interrupted sweep drops the runs not yet started
             owned.shutdown(wait=True, cancel_futures=True)

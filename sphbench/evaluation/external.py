@@ -460,7 +460,8 @@ class ExternalRun:
         """The shape of ``sphbench run --json``'s summary (feeds ``sphbench.evaluation.ladder.ladder_orders``)."""
         r = self.result
         return {"case": r.case, "parameters": r.parameters, "particles": r.particles, "steps": r.steps,
-                "setup_time_s": r.setup_time_s, "loop_time_s": r.loop_time_s, "wall_time_s": r.wall_time_s,
+                "setup_time_s": r.setup_time_s, "compile_time_s": r.compile_time_s, "loop_time_s": r.loop_time_s,
+                "wall_time_s": r.wall_time_s,
                 "stable": r.stable, "diagnosis": r.diagnosis, "metrics": [m.to_dict() for m in self.metrics],
                 "output": str(self.folder), "external": self.manifest.describe()}
 
