@@ -407,9 +407,8 @@ def _score_external(args):
 
 
 def cmd_falsify(args):
-    from sphbench.cases import get_case
     from sphbench.evaluation.falsify import MIN_NULLS, coverage, falsify
-    case = get_case(args.case)
+    case = api.get_case(args.case)
     overrides = _overrides(args)
     runs = [overrides] if overrides else case.falsification_parameters()
     out = []
@@ -577,10 +576,9 @@ def cmd_sweep(args):
 
 
 def cmd_stability(args):
-    from sphbench.cases import get_case
     from sphbench.campaign.stability import largest_stable_cfl, save_limit
     from sphbench.core.scheme import Scheme
-    case = get_case(args.case)
+    case = api.get_case(args.case)
     base = _overrides(args)
     if not args.low < args.high:
         raise UsageError(f"--low must be below --high, got {args.low:g} >= {args.high:g}")
