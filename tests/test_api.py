@@ -22,8 +22,12 @@ README = Path(__file__).resolve().parents[1] / "README.md"
 
 
 def readme_example() -> str:
-    """The one ```python block of the README's section "## Python API"."""
-    section = README.read_text(encoding="utf-8").split("\n## Python API\n", 1)[1].split("\n## ", 1)[0]
+    """The one ```python block of the README's section "Python API" (a level 2 or 3 heading)."""
+    heading = re.search(r"^(#{2,3}) Python API$", README.read_text(encoding="utf-8"), re.M)
+    assert heading, "README.md has a section 'Python API'"
+    rest = heading.string[heading.end():]
+    following = re.search(rf"^#{{1,{len(heading.group(1))}}} ", rest, re.M)   # the next heading as high
+    section = rest[:following.start()] if following else rest
     blocks = re.findall(r"^```python\n(.*?)^```$", section, re.S | re.M)
     assert len(blocks) == 1, "the README's Python API section holds one python block"
     return blocks[0]
