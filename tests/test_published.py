@@ -11,8 +11,10 @@ MADE_B = {"generated": "2026-02-01 10:00", "versions": {"sphbench": "2"}, "machi
 
 
 def _page(made, case, runs=2):
-    return {"made": made, "runs": runs, "case_line": f"- [{case}]({case}.md): line",
-            "summary_rows": [f"| [{case}]({case}.md) | series |"]}
+    record = {"case": case, "series": "diffusion=delta", "scheme": "delta", "configuration": "", "drift": False,
+              "dx": 0.1, "particles": 10, "steps": 5, "loop_time_s": 1.0, "machine": made["machine"], "runs": runs,
+              "passed": ["a"], "failed": [], "verdicts": {"pass": 1}, "orders": "one run"}
+    return {"made": made, "runs": runs, "case_line": f"- [{case}]({case}.md): line", "finest": [record]}
 
 
 def test_a_later_piece_replaces_only_the_parts_it_has(tmp_path):
@@ -41,7 +43,8 @@ def test_cases_made_alike_share_a_line_and_the_tables_hold_every_case(tmp_path):
     sweeps = [line for line in text.splitlines() if line.startswith("| soliton | 2026") or
               line.startswith("| bubble | 2026")]
     assert [s.split("|")[1].strip() for s in sweeps] == ["soliton", "bubble"]   # by start time
-    assert "| [bubble](bubble.md) | series |" in text and "- [soliton](soliton.md): line" in text
+    assert "| [bubble](bubble.md) | diffusion=delta | `delta` | 0.1 | 10 | 5 | 1 | M1 | a | - | 0 | one run |" in text
+    assert "- [soliton](soliton.md): line" in text and "| [soliton](soliton.md) | [1 / 0 (0)](soliton.md#" in text
 
 
 def test_files_that_are_not_pieces_are_left_alone(tmp_path):

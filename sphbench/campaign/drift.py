@@ -26,14 +26,17 @@ from sphbench.core.scheme import Scheme
 LONG_RUN = 100.0   # t sqrt(g / H) from which a run of a tank at rest is a drift run (the issue's goal: 200)
 
 
+def is_drift_run(case, params: dict) -> bool:
+    """Whether a run of the case with these resolved parameters is a drift run."""
+    return bool(case.at_rest) and params["t_end"] * math.sqrt(G / params[case.rest_depth]) >= LONG_RUN
+
+
 def drift_runs(case, summaries) -> dict:
     """{scheme label: summary} of the case's drift runs, the finest of each scheme."""
-    if not case.at_rest:
-        return {}
     chosen = {}
     for s in summaries:
         p = s["parameters"]
-        if p["t_end"] * math.sqrt(G / p[case.rest_depth]) < LONG_RUN:
+        if not is_drift_run(case, p):
             continue
         label = Scheme.variant_label(p)
         if label not in chosen or p["dx"] < chosen[label]["parameters"]["dx"]:

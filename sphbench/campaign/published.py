@@ -5,7 +5,9 @@ report over a store that holds some cases rewrites those cases' pages and pieces
 case's, and the index is assembled from all the pieces in the folder. A case's piece has up to three parts,
 each replaced only by a report that has something for it:
 
-    page       its row(s) of the summary table, its line in the case list, its run count (with its page)
+    page       its line in the case list, its run count and the finest run of each of its series
+               (``finest``: records, ``sphbench.campaign.finest``; a piece published before records existed
+               has markdown ``summary_rows`` instead, read back by ``finest.records_of_rows``), with its page
     sweeps     its rows of the sweeps' log (replaced with the page: they say how its runs were made)
     stability  its rows of the stability map, each with how it was made (a store with stability limits for the
                case replaces the rows of the configurations it has and keeps the others: ``merge_rows``)
@@ -22,6 +24,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 from sphbench.cases import CASES
+from sphbench.campaign import finest
 from sphbench.run.result import atomic_target
 
 PARTS = ("page", "sweeps", "stability")
@@ -91,16 +94,30 @@ def _made_line(made: dict, cases: list[str]) -> str:
     return line + (f" {made['note']}" if made.get("note") else "")
 
 
+def page_records(case: str, piece: dict) -> list[dict]:
+    """The finest-run records of a case's page part (read back from markdown rows in an older piece)."""
+    page = piece.get("page")
+    if not page:
+        return []
+    if "finest" in page:
+        return page["finest"]
+    return finest.records_of_rows(case, page.get("summary_rows", []), page["made"]["machine"])
+
+
 def assemble_index(out, stability_header: Callable[[], list[str]]) -> Path:
-    """``out/index.md`` from every piece in ``out``: how each piece was made, the sweeps, the summary table,
-    the case list and the stability map (``stability_header()``: its heading and table head, asked for only
-    when there are rows: it computes the linear prediction)."""
+    """``out/index.md`` from every piece in ``out``: the case x scheme matrix of verdicts, the ladders' and the
+    drift runs' tables, the case list, how each piece was made, the sweeps and the stability map
+    (``stability_header()``: its heading and table head, asked for only when there are rows: it computes the
+    linear prediction)."""
     pieces = read_pieces(out)
     runs = sum(p["page"]["runs"] for p in pieces.values() if "page" in p)
     with_page = [n for n, p in pieces.items() if "page" in p]
+    records = [r for n in with_page for r in page_records(n, pieces[n])]
     lines = ["# sphbench results", "",
              f"Assembled {time.strftime('%Y-%m-%d %H:%M')} from the published pages of {len(with_page)} cases "
-             f"({runs} runs); each was made from a results store, as listed below.", "",
+             f"({runs} runs); each was made from a results store, as listed under \"How the pages were made\".",
+             "", *finest.matrix(records), *finest.tables(records),
+             "## Cases", "", *[pieces[n]["page"]["case_line"] for n in with_page], "",
              "## How the pages were made", ""]
     made_of: dict[str, tuple[dict, list[str]]] = {}
     for name, piece in pieces.items():
@@ -119,14 +136,9 @@ def assemble_index(out, stability_header: Callable[[], list[str]]) -> Path:
     sweeps = sorted((row for p in pieces.values() for row in p.get("sweeps", {}).get("rows", [])),
                     key=lambda r: r.split("|")[2])   # by start time
     if sweeps:
-        lines += ["## Sweeps", "", "| case | started | runs | ran | skipped | wall time (min) | workers | machine |",
+        lines += ["## Sweeps", "", "Each sweep's wall time on the machine its row names.", "",
+                  "| case | started | runs | ran | skipped | wall time (min) | workers | machine |",
                   "|---|---|---|---|---|---|---|---|", *sweeps, ""]
-    summary = [row for n in with_page for row in pieces[n]["page"]["summary_rows"]]
-    if summary:
-        lines += ["## Summary (finest run of each series)", "",
-                  "| case | series | dx | particles | steps | loop time (s) | passed | failed | reported | orders |",
-                  "|---|---|---|---|---|---|---|---|---|---|", *summary, ""]
-    lines += ["## Cases", "", *[pieces[n]["page"]["case_line"] for n in with_page], ""]
     # by case and configuration, whichever store each row came from
     entries = [r for p in pieces.values() for r in p.get("stability", {}).get("rows", [])]
     stability = [r["row"] for r in sorted(entries, key=_stability_key)]
