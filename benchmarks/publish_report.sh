@@ -134,4 +134,4 @@ part "beach spread" beach_spread
 
 note="${SPHBENCH_REPORT_NOTE:-}${SPHBENCH_REPORT_NOTE:+ }Wall time of each part of benchmarks/publish_report.sh \
 (runs already in the store are not rerun): ${costs}."
-sphbench report --results "$store" --out docs/results --note "$note"
+sphbench report --results "$store" --publish --note "$note"

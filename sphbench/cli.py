@@ -200,7 +200,11 @@ def build_parser():
     _device_option(t)
     o = sub.add_parser("report", help="tables, convergence and work-precision plots of a results store")
     o.add_argument("--results", default="results/store", help="results store (default results/store)")
-    o.add_argument("--out", default="docs/results", help="the report's folder (default %(default)s)")
+    o.add_argument("--out", help="the report's folder (default results/report; the package's own docs/results "
+                                 "only with --publish)")
+    o.add_argument("--publish", action="store_true", help="write the published report, docs/results")
+    o.add_argument("--from-pieces", action="store_true",
+                   help="no store: re-assemble the index from the pieces (<case>.json) already in the folder")
     o.add_argument("--cases", nargs="+", help="only these cases")
     o.add_argument("--note", default="", help="a paragraph for the index (e.g. how the sweeps were run)")
     o.add_argument("--external", nargs="+", default=[], metavar="DIR",
@@ -600,11 +604,19 @@ def cmd_report(args):
     from sphbench.campaign.store import ResultStore
     from sphbench.campaign.stability import load_limits
     from sphbench.evaluation.external import ExternalInputError
+    from sphbench.campaign.report import ReportFolderError, reassemble, report_folder
+    try:
+        out = report_folder(args.out, args.publish)
+        if args.from_pieces:
+            print(reassemble(out))
+            return 0
+    except ReportFolderError as err:
+        raise UsageError(str(err)) from None
     # a store of stability limits alone (what `sphbench stability --results` writes) is a report too
     if not ResultStore(args.results).cases() and not load_limits(args.results) and not args.external:
         raise UsageError(f"--results: no runs and no stability limits in {args.results}")
     try:
-        print(build_report(args.results, args.out, cases=args.cases, note=args.note, external=args.external))
+        print(build_report(args.results, out, cases=args.cases, note=args.note, external=args.external))
     except (ExternalInputError, FileExistsError) as err:   # FileExistsError: a file where a piece would go
         raise UsageError(str(err)) from None
     return 0

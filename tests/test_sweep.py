@@ -156,7 +156,7 @@ def test_report_of_a_tiny_store(tmp_path, capsys):
     assert "[hydrostatic](hydrostatic.md)" in text and "Stability map" in text and "- hydrostatic: generated " in text
     assert "sphbench " in text and "numba " in text      # the versions it was made with
     # the summary: one row per series, its finest run's verdicts and judged orders; no filesystem path
-    assert "## Summary (finest run of each series)" in text and "| [hydrostatic](hydrostatic.md) | diffusion=" in text
+    assert "## Ladders (finest run of each series)" in text and "| [hydrostatic](hydrostatic.md) | diffusion=" in text
     assert str(store.root) not in text and "cores" in text
     page = (tmp_path / "report" / "hydrostatic.md").read_text()
     # one table row per run and metric, an order per series, the plots linked and written
@@ -169,10 +169,15 @@ def test_report_of_a_tiny_store(tmp_path, capsys):
     assert "](hydrostatic/convergence_pressure_error.png)" in page
     # a case published from another store (another machine) keeps its rows when this store's report is redone
     made = {"generated": "2026-01-01 00:00", "versions": {"sphbench": "0.0"}, "machine": "elsewhere", "note": "a"}
+    # (a piece published before the pieces held records: its markdown summary rows are read back)
+    row = ("| [dambreak](dambreak.md) | diffusion=delta | 0.012 | 5000 | 4515 | 165 | front_error | **H1_error** | 3 "
+           "| none expected |")
     write_piece(tmp_path / "report", "dambreak", {"page": {"made": made, "runs": 3, "case_line": "- [dambreak](x)",
-                                                           "summary_rows": ["| [dambreak](dambreak.md) | row |"]}})
+                                                           "summary_rows": [row]}})
     text = build_report(store.root, tmp_path / "report").read_text()
-    assert "| [dambreak](dambreak.md) | row |" in text and "- [dambreak](x)" in text and "(9 runs)" in text
+    assert ("| [dambreak](dambreak.md) | diffusion=delta | `delta` | 0.012 | 5000 | 4515 | 165 | M2 | front_error | "
+            "**H1_error** | 3 | none expected |") in text
+    assert "- M1: elsewhere" in text and "- [dambreak](x)" in text and "(9 runs)" in text
     assert "- dambreak: generated 2026-01-01 00:00 (sphbench 0.0; machine: elsewhere). a" in text
     assert text.count("| [hydrostatic](hydrostatic.md) | diffusion=") == 2 and text.count("- [hydrostatic]") == 1
 

@@ -15,11 +15,12 @@ from sphbench.core.eos import EquationOfState  # noqa: E402
 from sphbench.run.result import atomic_target  # noqa: E402
 
 
-def save_figure(fig, path: Path) -> Path:
-    """Write a figure as PNG atomically (a reader never sees half a file) and close it."""
+def save_figure(fig, path: Path, tight: bool = False) -> Path:
+    """Write a figure as PNG atomically (a reader never sees half a file) and close it; ``tight``: the image
+    grows to hold what lies outside the axes (a legend beside them, long tick labels)."""
     path = Path(path)
     with atomic_target(path) as tmp:
-        fig.savefig(tmp, dpi=120, format="png")
+        fig.savefig(tmp, dpi=120, format="png", bbox_inches="tight" if tight else None)
     plt.close(fig)
     return path
 

@@ -24,12 +24,52 @@ import numpy as np
 from sphbench.cases import CASES, get_case
 from sphbench.evaluation.ladder import judge_order, ladder_series, metric_statistics
 from sphbench.run.result import atomic_target
-from sphbench.evaluation.scoring import metric_verdict, observed_order
-from sphbench.campaign.drift import drift_section
+from sphbench.evaluation.scoring import metric_verdict
+from sphbench.campaign import finest
+from sphbench.campaign.drift import drift_section, is_drift_run
+from sphbench.campaign.finest import machine_keys, machine_name
 from sphbench.campaign.published import assemble_index, merge_rows, piece_path, read_piece, write_piece
 from sphbench.campaign.stability import load_limits
 from sphbench.campaign.store import ResultStore
 from sphbench.core.limits import RUN_CFL_LIMIT, STABILITY_CFL_LIMIT
+
+
+DEFAULT_OUT = Path("results") / "report"
+PUBLISHED = Path(__file__).resolve().parents[2] / "docs" / "results"   # the package's published report
+
+
+class ReportFolderError(ValueError):
+    """A report folder that may not be written (one line, for the command line)."""
+
+
+def report_folder(out, publish: bool) -> Path:
+    """Where a report goes: ``out`` (default results/report), or with ``publish`` the published report
+    (docs/results), which is written only when asked for: a report of a user's own store must not rewrite the
+    published pages of their clone."""
+    if publish:
+        if out is not None and Path(out).resolve() != PUBLISHED:
+            raise ReportFolderError(f"--publish writes {PUBLISHED}; drop --out {out} or --publish")
+        return PUBLISHED
+    out = DEFAULT_OUT if out is None else Path(out)
+    if out.resolve() == PUBLISHED:
+        raise ReportFolderError(f"--out: {out} is the published report ({PUBLISHED}); write it with --publish, "
+                                f"or give another folder")
+    return out
+
+
+def reassemble(out) -> Path:
+    """The report in ``out`` rendered again without a store, from what it published: each case page from its
+    own tables and piece (``sphbench.campaign.republish``), the index from the pieces: a new layout over
+    pages whose stores are gone."""
+    from sphbench.campaign.published import page_records, read_pieces
+    from sphbench.campaign.republish import republish_page
+    pieces = read_pieces(out)
+    if not pieces:
+        raise ReportFolderError(f"--from-pieces: no published pieces (<case>.json) in {out}")
+    for name, piece in pieces.items():
+        if "page" in piece:
+            republish_page(out, name, page_records(name, piece))
+    return assemble_index(out, _stability_header)
 
 
 def _write_text(path: Path, text: str) -> Path:
@@ -50,18 +90,73 @@ def _label(series: dict) -> str:
     return ", ".join(f"{k}={_fmt(v) if isinstance(v, float) else v}" for k, v in series.items()) or "all runs"
 
 
+def varying_bar_line(bars: set, source: str) -> str:
+    """The sentence of a bar that is a function of the parameters, from the bars of the rows it covers (None:
+    reported for that run): said once where every row has the same."""
+    if bars == {None}:
+        return f"Reported, no bar, for these runs: {source}."
+    if len(bars) == 1:
+        return f"Bar {next(iter(bars)):g} in every row: {source}."
+    return f"Bar of each run in the tolerance column (it depends on the run's parameters): {source}."
+
+
+def _bar_line(spec, rows) -> str:
+    if spec.tolerance is None:
+        return f"Reported, no bar: {spec.source}."
+    if not callable(spec.tolerance):
+        return f"Bar {spec.tolerance:g}: {spec.source}."
+    return varying_bar_line({m.get("tolerance") for m in rows}, spec.source)
+
+
+def order_line(expected: float, band: float, source: str) -> str:
+    return f"Expected order {expected:g} in dx (judged within {band:g} below it); why: {source}."
+
+
+def _order_line(spec) -> list[str]:
+    if spec.expected_order is not None:
+        return [order_line(spec.expected_order, spec.order_band, spec.order_source), ""]
+    return [f"Order: {spec.order_source}.", ""] if spec.order_source else []
+
+
+def falls_monotonically(errors) -> bool:
+    """Whether errors (coarse to fine; None where a metric has no reference) fall at every refinement over
+    the three finest runs."""
+    errors = list(errors)[-3:]
+    if any(e is None or not math.isfinite(e) for e in errors):
+        return True   # no reference: the three-grid estimate itself refuses oscillating values
+    return all(abs(b) < abs(a) for a, b in zip(errors, errors[1:]))
+
+
+NEGATIVE_EXTRAPOLATION = "not meaningful: the extrapolated value is negative, the runs' are not"
+NO_GCI = "- (the errors do not fall monotonically)"
+
+
+def extrapolation_cells(extrapolated, gci, values, errors) -> tuple[str, str]:
+    """The Richardson extrapolation and GCI cells of a series (``values`` and ``errors`` coarse to fine): an
+    extrapolation below zero of a quantity that is never negative (an error norm, a speed) is no result, and a
+    GCI stands only where the errors fall monotonically."""
+    if extrapolated is not None and extrapolated < 0 and all(v is not None and v >= 0 for v in values):
+        extrapolated_cell = NEGATIVE_EXTRAPOLATION
+    else:
+        extrapolated_cell = _fmt(extrapolated, 6)
+    if gci is not None and not falls_monotonically(errors):
+        return extrapolated_cell, NO_GCI
+    return extrapolated_cell, _fmt(gci, 3)
+
+
+def _extrapolation(stats, runs, name) -> tuple[str, str]:
+    rows = [m for r in sorted(runs, key=lambda r: -r["parameters"]["dx"]) for m in r["metrics"] if m["name"] == name]
+    return extrapolation_cells(stats["extrapolated"], stats["gci"], [m.get("value") for m in rows],
+                               [m.get("error") for m in rows])
+
+
 def _metric_table(case, name, groups) -> list[str]:
     spec = next((m for m in case.metrics if m.name == name), None)
     expected = spec.expected_order if spec else None
+    rows = [m for _, runs in groups for r in runs for m in r["metrics"] if m["name"] == name]
     lines = [f"### `{name}`" + (f" ({spec.doc})" if spec else ""), ""]
     if spec:
-        bar = "reported, no bar" if spec.tolerance is None else (
-            "bar depends on the variant" if callable(spec.tolerance) else f"bar {spec.tolerance:g}")
-        lines += [f"{bar.capitalize()}: {spec.source}.", ""]
-        if spec.expected_order is not None:
-            lines += [f"Expected order {spec.expected_order:g}, judged with a {spec.order_source}.", ""]
-        elif spec.order_source:
-            lines += [f"Order: {spec.order_source}.", ""]
+        lines += [_bar_line(spec, rows), "", *_order_line(spec)]
     lines += ["| series | dx | particles | steps | loop time (s) | value | reference | error | tolerance | "
               "verdict |", "|---|---|---|---|---|---|---|---|---|---|"]
     footer = ["", "| series | observed order | expected | verdict | Richardson extrapolation | GCI (fine) | note |",
@@ -80,37 +175,22 @@ def _metric_table(case, name, groups) -> list[str]:
         judged = judge_order(stats["observed_order"], expected, spec.order_band if spec else 0.0) \
             if len(runs) >= 2 else None
         order_verdict = "reported" if judged is None else ("pass" if judged else "**fail**")
+        extrapolated, gci = _extrapolation(stats, runs, name)
         footer.append(f"| {label} | {_fmt(stats['observed_order'], 3)} | {_fmt(expected)} | {order_verdict} | "
-                      f"{_fmt(stats['extrapolated'], 6)} | {_fmt(stats['gci'], 3)} | {stats['note']} |")
+                      f"{extrapolated} | {gci} | {stats['note']} |")
     return lines + footer + [""]
 
 
-def _plot_lines(groups, name, x_of, path: Path, xlabel: str, title: str, fit=False):
-    import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(figsize=(5.5, 4))
-    drawn = 0
-    for label, runs in groups:
-        pts = sorted((x_of(r), m["error"]) for r in runs for m in r["metrics"]
-                     if m["name"] == name and m.get("error") and math.isfinite(m["error"]) and m["error"] > 0)
-        if not pts:
-            continue
-        x, e = map(np.array, zip(*pts))
-        legend = label
-        if fit and len(pts) >= 2:
-            order = observed_order(x, e).order
-            legend += f" (slope {order:.2f})"
-        ax.loglog(x, e, "o-", label=legend)
-        drawn += 1
-    if not drawn:
-        plt.close(fig)
-        return None
-    ax.set_xlabel(xlabel)
-    ax.set_ylabel(f"error of {name}")
-    ax.set_title(title, fontsize=9)
-    ax.grid(alpha=0.3, which="both")
-    ax.legend(fontsize=7)
+def _plot_errors(groups, spec, name, x_of, path: Path, xlabel: str, title: str, convergence: bool):
+    """One error figure (``sphbench.campaign.error_plots``) written to ``path``, with its caption; None where
+    no run has an error of the metric."""
+    from sphbench.campaign.error_plots import caption, error_figure
     from sphbench.campaign.plotting import save_figure
-    return save_figure(fig, path)
+    fig = error_figure(groups, name, x_of, spec, xlabel, title, convergence)
+    if fig is None:
+        return None
+    said = caption(fig)
+    return save_figure(fig, path, tight=True), said
 
 
 def external_groups(folders) -> dict:
@@ -141,25 +221,52 @@ def _external_section(external) -> list[str]:
     return lines + [""]
 
 
+def _by_machine(groups, keys: dict) -> list:
+    """The series split by the machine of their runs, each labelled with its key, where there are several:
+    loop times compare only within one machine."""
+    if len(keys) < 2:
+        return groups
+    out = []
+    for label, runs in groups:
+        for machine, key in keys.items():
+            mine = [r for r in runs if machine_name(r.get("machine", {})) == machine]
+            if mine:
+                out.append((f"{label} [{key}]", mine))
+    return out
+
+
 def _case_page(case, store: ResultStore, out: Path, external=()) -> tuple[str, dict]:
     summaries = store.summaries(case.name)
     stable = [s for s in summaries if s["stable"]]
     groups = [(_label(series), runs) for series, runs in ladder_series(stable)] if stable else []
+    # a drift run (long, at one dx) is in the drift section and its own rows, not on the convergence lines
+    ladder = [(label, runs) for label, runs in groups if not is_drift_run(case, runs[0]["parameters"])]
+    keys = machine_keys([{"machine": machine_name(s.get("machine", {}))} for s in summaries])
     external = list(external)
     # beside other codes, each line of the plots names its code: sphbench's own series say so
-    plotted = ([(f"sphbench: {label}", runs) for label, runs in groups] if external else groups) + external
+    plotted = ([(f"sphbench: {label}", runs) for label, runs in ladder] if external else ladder) + external
+    timed = ([(f"sphbench: {label}", runs) for label, runs in _by_machine(ladder, keys)] if external else
+             _by_machine(ladder, keys)) + external
     clock = ("run time (s): sphbench's time loop, the external codes' wall time" if external else
              "run time of the time loop (s)")
     figures = out / case.name
+    records = _finest_records(case, summaries)
     lines = [f"# {case.name}: {case.summary}", "", f"Reference: {case.reference}.", "",
              f"{len(summaries)} runs in the store ({len(summaries) - len(stable)} unstable), "
              f"{sum(s['wall_time_s'] for s in summaries) / 60:.1f} min of wall time in all.", ""]
+    if len(keys) == 1:
+        lines += [f"Every run of this page ran on one machine: {next(iter(keys))}.", ""]
+    elif keys:
+        lines += ["Its runs ran on several machines; loop times compare only within one (the error against "
+                  "run time plots label each line with its machine):", "",
+                  *[f"- {key}: {machine}" for machine, key in keys.items()], ""]
     unstable = [s for s in summaries if not s["stable"]]
     if unstable:
         lines += ["Unstable runs:", ""]
         lines += [f"- dx = {_fmt(s['parameters']['dx'])}, {_label({k: s['parameters'][k] for k in ('cfl', 'dt')})}:"
                   f" {s['diagnosis']['message'] if s.get('diagnosis') else ''}" for s in unstable]
         lines.append("")
+    lines += finest.page_table(records)
     names = [m.name for m in case.metrics]
     plots = []
     lines += _external_section(external)
@@ -167,22 +274,27 @@ def _case_page(case, store: ResultStore, out: Path, external=()) -> tuple[str, d
         if not any(m["name"] == name for s in stable + [r for _, runs in external for r in runs]
                    for m in s["metrics"]):
             continue
+        spec = next(m for m in case.metrics if m.name == name)
         lines += _metric_table(case, name, groups) if groups else [f"### `{name}`", ""]
+        conv = _plot_errors(plotted, spec, name, lambda r: r["parameters"]["dx"],
+                            figures / f"convergence_{name}.png", "dx (m)", f"{case.name}: {name} against dx",
+                            convergence=True)
         # the time loop only: set-up includes numba's first compilation, which says nothing about the scheme
-        wp = _plot_lines(plotted, name, lambda r: max(r["loop_time_s"], 1e-3),
-                         figures / f"work_precision_{name}.png", clock, f"{case.name}: {name} against run time")
-        conv = _plot_lines(plotted, name, lambda r: r["parameters"]["dx"], figures / f"convergence_{name}.png",
-                           "dx (m)", f"{case.name}: {name} against dx", fit=True)
-        for fig, what in ((conv, "convergence"), (wp, "error against run time")):
-            if fig is not None:
-                lines += [f"![{name}: {what}]({case.name}/{fig.name})", ""]
-                plots.append(fig)
+        wp = _plot_errors(timed, spec, name, lambda r: max(r["loop_time_s"], 1e-3),
+                          figures / f"work_precision_{name}.png", clock, f"{case.name}: {name} against run time",
+                          convergence=False)
+        for drawn, what in ((conv, "convergence"), (wp, "error against run time")):
+            if drawn is not None:
+                path, said = drawn
+                lines += [f"![{name}: {what}]({case.name}/{path.name})", ""]
+                lines += [f"*{said[0].upper()}{said[1:]}.*", ""] if said else []
+                plots.append(path)
     lines += _case_plots(case, groups, figures)
     lines += drift_section(case, stable, figures)
     verdicts = [metric_verdict(m) for s in stable for m in s["metrics"]]
     counts = {v: verdicts.count(v) for v in ("pass", "fail", "reported")}
     return "\n".join(lines) + "\n", {"runs": len(summaries), "unstable": len(unstable), "plots": len(plots),
-                                     "verdicts": counts, "summary_rows": _summary_rows(case, summaries)}
+                                      "verdicts": counts, "finest": records}
 
 
 def _case_plots(case, groups, figures: Path) -> list[str]:
@@ -219,26 +331,25 @@ def _case_plots(case, groups, figures: Path) -> list[str]:
     return lines
 
 
-def _summary_rows(case, summaries) -> list[str]:
-    """One row per series of a case: the finest run's verdicts (barred metrics by name), its cost, and the
-    series' judged convergence orders (``ladder.ladder_orders``)."""
+def _finest_records(case, summaries) -> list[dict]:
+    """One record per series of a case (``sphbench.campaign.finest``): its finest run's verdicts, its cost and
+    machine, and the series' judged convergence orders (``ladder.ladder_orders``)."""
     from sphbench.evaluation.ladder import ladder_orders
     stable = [s for s in summaries if s["stable"]]
     orders = ladder_orders(case, stable) if stable else []
-    rows = []
+    records = []
     for series, runs in ladder_series(stable):
-        finest = min(runs, key=lambda r: r["parameters"]["dx"])
-        by = {v: [m["name"] for m in finest["metrics"] if metric_verdict(m) == v] for v in ("pass", "fail",
-                                                                                         "reported")}
+        finest_run = min(runs, key=lambda r: r["parameters"]["dx"])
+        verdicts = {}
+        for m in finest_run["metrics"]:
+            verdicts.setdefault(metric_verdict(m), []).append(m["name"])
         judged = [o for o in orders if o["series"] == series and o["expected_order"] is not None]
         shown = "; ".join(f"{o['metric']} {_fmt(o['observed_order'], 2)} (expected {o['expected_order']:g}: "
                           f"{'pass' if o['passed'] else '**fail**'})" for o in judged) or \
             ("none expected" if len(runs) > 1 else "one run")
-        rows.append(f"| [{case.name}]({case.name}.md) | {_label(series)} | {_fmt(finest['parameters']['dx'])} | "
-                    f"{finest['particles']} | {finest['steps']} | {finest['loop_time_s']:.0f} | "
-                    f"{', '.join(by['pass']) or '-'} | {', '.join(f'**{n}**' for n in by['fail']) or '-'} | "
-                    f"{len(by['reported'])} | {shown} |")
-    return rows
+        records.append(finest.record(case, series, finest_run, len(runs), verdicts, shown,
+                                     is_drift_run(case, finest_run["parameters"])))
+    return records
 
 
 def _stability_header() -> list[str]:
@@ -330,8 +441,7 @@ def build_report(store_root, out, cases=None, note: str = "", external=()) -> Pa
         line = (f"- [{name}]({name}.md): {case.summary}; {info['runs']} runs, {info['unstable']} unstable; "
                 f"barred metrics {v['pass']} passed, {v['fail']} failed; {v['reported']} reported")
         write_piece(out, name, {
-            "page": {"made": made, "runs": info["runs"], "case_line": line,
-                     "summary_rows": info["summary_rows"]},
+            "page": {"made": made, "runs": info["runs"], "case_line": line, "finest": info["finest"]},
             "sweeps": {"made": made, "rows": [_sweep_row(r) for r in sweeps if r["case"] == name]}})
     limits = [lim for lim in load_limits(store.root) if lim["case"] in CASES and (not cases or lim["case"] in cases)]
     for name in sorted({lim["case"] for lim in limits}):
