@@ -1,0 +1,149 @@
+"""Published case pages re-rendered from their own tables, for pages whose results store is gone.
+
+A case page (``sphbench.campaign.report``) prints, per metric, every run's dx, particles, steps, loop time,
+value, reference, error and bar: all that its convergence and work-precision plots draw. ``republish_page``
+reads those tables back and rewrites, in place, what a later layout of the report changed: the metric's bar
+said once where every row has the same, the expected order's sentence, a negative extrapolation of a quantity
+that is never negative and a GCI over errors that do not fall monotonically (both withdrawn), the two error
+plots with their caption, and the finest-rung table the index's matrix links to (from the case's piece).
+Everything else on the page (its case plots, its drift section) stays as it was published. The observed
+orders, extrapolations and GCIs stay the published ones: the tables' rounded values would shift them.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+from sphbench.campaign import finest
+from sphbench.campaign.report import (extrapolation_cells, order_line, varying_bar_line, _plot_errors,
+                                      _write_text)
+from sphbench.cases import get_case
+
+RUNS_HEAD = "| series | dx | particles | steps | loop time (s) | value | reference | error | tolerance | verdict |"
+ORDERS_HEAD = "| series | observed order | expected | verdict | Richardson extrapolation | GCI (fine) | note |"
+OLD_BAR = "Bar depends on the variant: "
+OLD_ORDER = ", judged with a "
+MACHINE_LINE = "Every run of this page ran on one machine: "
+
+
+def _number(cell: str):
+    return None if cell == "-" else float(cell)
+
+
+def _cells(line: str) -> list[str]:
+    return [c.strip() for c in line.strip().strip("|").split("|")]
+
+
+def _runs(lines: list[str], name: str) -> list[dict]:
+    """The metric's runs-table rows as run summaries (one metric each), in page order."""
+    out = []
+    for line in lines:
+        series, dx, particles, steps, loop, value, reference, error, tolerance, verdict = _cells(line)
+        out.append({"series": series, "parameters": {"dx": float(dx)}, "particles": int(particles),
+                    "steps": int(steps), "loop_time_s": float(loop),
+                    "metrics": [{"name": name, "value": _number(value), "reference": _number(reference),
+                                 "error": _number(error), "tolerance": _number(tolerance),
+                                 "passed": verdict == "pass"}]})
+    return out
+
+
+def _table(section: list[str], head: str) -> tuple[int, int]:
+    """The [start, end) line range of the table rows under ``head`` in a section (empty where none)."""
+    if head not in section:
+        return 0, 0
+    start = section.index(head) + 2
+    end = start
+    while end < len(section) and section[end].startswith("|"):
+        end += 1
+    return start, end
+
+
+def _section(case, name: str, section: list[str], drift: set[str], figures: Path) -> list[str]:
+    spec = next((m for m in case.metrics if m.name == name), None)
+    start, end = _table(section, RUNS_HEAD)
+    runs = _runs(section[start:end], name)
+    out = []
+    for line in section:
+        if line.startswith(OLD_BAR):
+            out.append(varying_bar_line({r["metrics"][0]["tolerance"] for r in runs}, line[len(OLD_BAR):].rstrip(".")))
+        elif line.startswith("Expected order ") and OLD_ORDER in line:
+            expected, source = line[len("Expected order "):].split(OLD_ORDER, 1)
+            band = spec.order_band if spec is not None else 0.0
+            out.append(order_line(float(expected), band, source.rstrip(".")))
+        elif line.startswith("![") or line.startswith("*Dashed") or line.startswith("*Dotted") or \
+                line.startswith("*Open") or line.startswith("*Black"):
+            continue   # the plots are drawn again below, with their captions
+        else:
+            out.append(line)
+    start, end = _table(out, ORDERS_HEAD)
+    for k in range(start, end):
+        cells = _cells(out[k])
+        mine = [r["metrics"][0] for r in runs if r["series"] == cells[0]]
+        extrapolated = _number(cells[4]) if _is_number(cells[4]) else None
+        gci = _number(cells[5]) if _is_number(cells[5]) else None
+        extrapolated_cell, gci_cell = extrapolation_cells(extrapolated, gci, [m["value"] for m in mine],
+                                                          [m["error"] for m in mine])
+        if extrapolated is not None:
+            cells[4] = extrapolated_cell
+        if gci is not None:
+            cells[5] = gci_cell
+        out[k] = "| " + " | ".join(cells) + " |"
+    while out and out[-1] == "":
+        out.pop()
+    out.append("")
+    groups = {}
+    for r in runs:
+        if r["series"] not in drift:   # a drift run is no point of a convergence line
+            groups.setdefault(r["series"], []).append(r)
+    groups = list(groups.items())
+    drawn = [(_plot_errors(groups, spec, name, lambda r: r["parameters"]["dx"],
+                           figures / f"convergence_{name}.png", "dx (m)", f"{case.name}: {name} against dx",
+                           convergence=True), "convergence"),
+             (_plot_errors(groups, spec, name, lambda r: max(r["loop_time_s"], 1e-3),
+                           figures / f"work_precision_{name}.png", "run time of the time loop (s)",
+                           f"{case.name}: {name} against run time", convergence=False), "error against run time")]
+    for plotted, what in drawn:
+        if plotted is not None:
+            path, said = plotted
+            out += [f"![{name}: {what}]({case.name}/{path.name})", ""]
+            out += [f"*{said[0].upper()}{said[1:]}.*", ""] if said else []
+    return out
+
+
+def _is_number(cell: str) -> bool:
+    try:
+        return math.isfinite(float(cell))
+    except ValueError:
+        return False
+
+
+def republish_page(out, case_name: str, records: list[dict]) -> Path | None:
+    """Rewrite ``out/<case>.md`` in the current layout from its own tables and the case's finest-run
+    ``records`` (None where there is no page)."""
+    path = Path(out) / f"{case_name}.md"
+    if not path.is_file():
+        return None
+    case = get_case(case_name)
+    lines = path.read_text(encoding="utf-8").splitlines()
+    drift = {r["series"] for r in records if r["drift"]}
+    # the page in sections: its head, then one per heading (### a metric, ## case plots, drift, ...)
+    starts = [k for k, line in enumerate(lines) if line.startswith("## ") or line.startswith("### ")] + [len(lines)]
+    head, sections = lines[:starts[0]], [lines[a:b] for a, b in zip(starts, starts[1:])]
+    sections = [s for s in sections if s[0] != "## Verdicts at the finest rung"]   # drawn again below
+    head = [line for line in head if not line.startswith(MACHINE_LINE)]   # said again below
+    while head and head[-1] == "":
+        head.pop()
+    machines = finest.machine_keys(records)
+    page = [*head, ""]
+    if len(machines) == 1:
+        page += [f"{MACHINE_LINE}{next(iter(machines))}.", ""]
+    page += finest.page_table(records)
+    figures = Path(out) / case_name
+    for section in sections:
+        heading = section[0]
+        if heading.startswith("### `") and any(line == RUNS_HEAD for line in section):
+            page += _section(case, heading[len("### `"):].split("`", 1)[0], section, drift, figures)
+        else:
+            page += section
+    return _write_text(path, "\n".join(page).rstrip("\n") + "\n")
