@@ -358,14 +358,14 @@ def test_the_report_draws_external_runs_beside_the_store(tmp_path, monkeypatch):
         export_external(case._synthetic(case.resolve({"dx": dx}), speed=0.5 * dx), folder, code=code,
                         version="2.0", hardware="NVIDIA H100", wall_time_s=10.0 / dx)
         folders.append(str(folder))
-    from sphbench.campaign import report
+    from sphbench.campaign import error_plots
     drawn = []
-    real = report._plot_lines
+    real = error_plots.error_figure
 
     def spy(groups, name, *args, **kwargs):
         drawn.append((name, [label for label, _ in groups]))
         return real(groups, name, *args, **kwargs)
-    monkeypatch.setattr(report, "_plot_lines", spy)
+    monkeypatch.setattr(error_plots, "error_figure", spy)
     assert cli.main(["report", "--results", str(tmp_path / "empty"), "--out", str(tmp_path / "report"),
                      "--external", *folders]) == 0
     page = (tmp_path / "report" / "hydrostatic.md").read_text()
