@@ -204,7 +204,8 @@ def build_parser():
                                  "only with --publish)")
     o.add_argument("--publish", action="store_true", help="write the published report, docs/results")
     o.add_argument("--from-pieces", action="store_true",
-                   help="no store: re-assemble the index from the pieces (<case>.json) already in the folder")
+                   help="no store: re-render the folder's case pages from their own tables and its index from "
+                        "the pieces (<case>.json) already there")
     o.add_argument("--cases", nargs="+", help="only these cases")
     o.add_argument("--note", default="", help="a paragraph for the index (e.g. how the sweeps were run)")
     o.add_argument("--external", nargs="+", default=[], metavar="DIR",

@@ -13,8 +13,12 @@ matplotlib.use("Agg")
 
 from sphbench.cases import get_case  # noqa: E402
 from sphbench.campaign import finest  # noqa: E402
-from sphbench.campaign.error_plots import ZERO_LABEL, ZERO_MARKER, caption, error_figure  # noqa: E402
-from sphbench.campaign.report import PUBLISHED, _metric_table, build_report, report_folder  # noqa: E402
+from sphbench.campaign import error_plots  # noqa: E402
+from sphbench.campaign.error_plots import ZERO_LABEL, ZERO_MARKER, caption, error_figure, error_unit  # noqa: E402
+from sphbench.campaign.published import write_piece  # noqa: E402
+from sphbench.campaign.report import (NEGATIVE_EXTRAPOLATION, PUBLISHED, _metric_table, build_report,  # noqa: E402
+                                      report_folder)
+from sphbench.campaign.republish import republish_page  # noqa: E402
 from sphbench.campaign.store import ResultStore  # noqa: E402
 from sphbench.campaign.sweep import plan, run_sweep  # noqa: E402
 from sphbench.cli import main  # noqa: E402
@@ -58,9 +62,10 @@ def test_the_matrix_counts_the_finest_runs_verdicts(tiny_store, tmp_path):
         shown = f"{verdicts.count('pass')} / {f'**{failed}**' if failed else 0} ({verdicts.count('reported')})"
         assert cells[scheme] == f"[{shown}](hydrostatic.md#verdicts-at-the-finest-rung)"
     page = (tmp_path / "report" / "hydrostatic.md").read_text()
-    assert "## Verdicts at the finest rung" in page and "Every run of this page ran on one machine: " in page
+    assert "## Verdicts at the finest rung" in page
+    assert "Every run of this page ran on one machine (M1 in the tables' column `on`): " in page
     # every loop time of the index's table was measured on one machine, which it names
-    assert "Every loop time of this table was measured on one machine: " in index
+    assert "Every loop time of this table was measured on one machine (M1 in column `on`): " in index
     assert "## Drift runs" not in index   # none in this store
 
 
@@ -94,7 +99,7 @@ def test_drift_runs_and_ladder_rungs_have_separate_tables_with_their_machines():
     assert "- M2: arm64, 8 cores, Darwin" in lines[ladder_at:drift_at]
     assert [(row.split("|")[3].strip(), row.split("|")[8].strip()) for row in ladder_rows] == \
         [("`delta`", "M1"), ("`rusanov`", "M2")]
-    assert "Every loop time of this table was measured on one machine: x86_64" in "\n".join(lines[drift_at:])
+    assert "measured on one machine (M1 in column `on`): x86_64" in "\n".join(lines[drift_at:])
     matrix = "\n".join(finest.matrix(records))
     assert "t_end=64" not in matrix and "[1 / 0 (0)]" in matrix and "[0 / **1** (0)]" in matrix
 
@@ -119,7 +124,12 @@ def test_the_convergence_plot_draws_the_bar_the_expected_slope_and_its_units():
     assert math.log(y[-1] / y[0]) / math.log(x[-1] / x[0]) == pytest.approx(1.5)
     legend = ax.get_legend()
     assert legend.get_bbox_to_anchor().x0 > ax.get_window_extent().x1 - 1   # beside the axes, not on the points
-    assert "rusanov (slope 1.50)" in [t.get_text() for t in legend.get_texts()]
+    # the series first, then what is drawn beside them
+    assert [t.get_text() for t in legend.get_texts()] == ["rusanov (slope 1.50)", "bar 0.1",
+                                                          "expected order 1.5 (slope)"]
+    # the x ticks are the runs' own dx
+    fig.canvas.draw()
+    assert [t.get_text() for t in ax.get_xticklabels()] == ["0.025", "0.05", "0.1"]
     assert caption(fig) == "dashed line: the bar; dotted line: the expected order 1.5"
     # a bar that depends on dx: a tick at each run, no single line
     fig = _figure([("rusanov", [_run(dx, 0.01, tolerance=dx) for dx in (0.1, 0.05)])], spec)
@@ -132,13 +142,35 @@ def test_a_zero_error_is_drawn_on_the_axis_floor_with_its_own_marker():
     spec = next(m for m in get_case("hydrostatic").metrics if m.name == "surface_error")
     fig = _figure([("rusanov", [_run(0.1, 0.02, tolerance=0.5), _run(0.05, 0.0, tolerance=0.5)])], spec)
     ax = fig.axes[0]
-    zero = next(line for line in ax.get_lines() if line.get_label() == ZERO_LABEL)
-    assert zero.get_marker() == ZERO_MARKER and list(zero.get_xdata()) == [0.05]
+    (zero,) = [line for line in ax.get_lines() if line.get_marker() == ZERO_MARKER]
+    assert list(zero.get_xdata()) == [0.05] and not zero.get_clip_on()
     assert zero.get_ydata()[0] == pytest.approx(ax.get_ylim()[0])   # on the floor, not below it
     assert ZERO_LABEL in [t.get_text() for t in ax.get_legend().get_texts()]
     assert "open triangles on the axis floor" in caption(fig)
+    # a bar of 0 (only an error 0 passes) lies on the floor too, and says so
+    fig = _figure([("rusanov", [_run(0.1, 0.02, tolerance=0.0), _run(0.05, 0.0, tolerance=0.0)])], spec)
+    ax = fig.axes[0]
+    (bar,) = [line for line in ax.get_lines() if line.get_label().startswith("bar 0")]
+    assert set(bar.get_ydata()) == {ax.get_ylim()[0]} and "only an error 0 passes" in bar.get_label()
+    assert caption(fig).startswith("dashed line on the axis floor: the bar, 0")
     # a series whose every error is 0 is drawn too (before, it vanished)
     assert _figure([("delta", [_run(0.1, 0.0, tolerance=0.5)])], spec) is not None
+
+
+def test_the_error_axis_has_the_error_s_unit_not_the_value_s():
+    # the run-up is in m, its error |R - R_ref| / R_ref is not; the onset is in s, and so is its error
+    runup = next(m for m in get_case("soliton").metrics if m.name == "runup")
+    runs = [_run(dx, abs(r - 0.05) / 0.05, value=r, reference=0.05, name="runup") for dx, r in ((0.02, 0.06),
+                                                                                             (0.01, 0.052))]
+    assert runup.unit == "m" and error_unit(runup, runs, "runup") == "dimensionless"
+    fig = error_figure([("delta", runs)], "runup", lambda r: r["parameters"]["dx"], runup, "dx (m)", "t", True)
+    assert fig.axes[0].get_ylabel() == "error of runup (dimensionless)"
+    onset = next(m for m in get_case("beach").metrics if m.name == "onset")
+    runs = [_run(dx, abs(t - 8.88), value=t, reference=8.88, tolerance=None, name="onset")
+            for dx, t in ((0.05, 8.95), (0.025, 8.9))]
+    assert error_unit(onset, runs, "onset") == "s"
+    fig = error_figure([("delta", runs)], "onset", lambda r: r["parameters"]["dx"], onset, "dx (m)", "t", True)
+    assert fig.axes[0].get_ylabel() == "error of onset (s)"
 
 
 def test_a_negative_extrapolation_of_an_error_norm_is_not_a_result():
@@ -183,3 +215,90 @@ def test_the_published_pieces_re_render_the_index(tmp_path, capsys):
     capsys.readouterr()
     assert main(["report", "--from-pieces", "--out", str(tmp_path / "empty")]) == 2
     assert "no published pieces" in capsys.readouterr().err
+
+
+OLD_PAGE = """# hydrostatic: a tank at rest
+
+Reference: exact.
+
+4 runs in the store (0 unstable), 1.0 min of wall time in all.
+
+### `spurious_speed` (max particle speed at t_end / sqrt(g H))
+
+Bar depends on the variant: derivation: g eps / c0.
+
+Expected order 1, judged with a g eps / c0 is first order in dx.
+
+| series | dx | particles | steps | loop time (s) | value | reference | error | tolerance | verdict |
+|---|---|---|---|---|---|---|---|---|---|
+| diffusion=rusanov | 0.1 | 100 | 10 | 1.0 | 0.01 | - | 0.01 | 0.05 | pass |
+| diffusion=rusanov | 0.05 | 400 | 20 | 4.0 | 0.006 | - | 0.006 | 0.05 | pass |
+| diffusion=rusanov | 0.025 | 1600 | 40 | 16.0 | 0.003 | - | 0.003 | 0.05 | pass |
+| diffusion=rusanov, t_end=64 | 0.05 | 400 | 9000 | 60.0 | 0.02 | - | 0.02 | 0.05 | pass |
+
+| series | observed order | expected | verdict | Richardson extrapolation | GCI (fine) | note |
+|---|---|---|---|---|---|---|
+| diffusion=rusanov | 0.87 | 1 | pass | -0.0015 | 0.5 |  |
+| diffusion=rusanov, t_end=64 | - | 1 | reported | - | - |  |
+
+![spurious_speed: convergence](hydrostatic/convergence_spurious_speed.png)
+
+*Dashed line: the bar.*
+
+![spurious_speed: error against run time](hydrostatic/work_precision_spurious_speed.png)
+
+## Case plots (finest run of each series)
+
+kept as published
+"""
+
+OLD_ROWS = ["| [hydrostatic](hydrostatic.md) | diffusion=rusanov | 0.025 | 1600 | 40 | 16 | spurious_speed | - | 0 | "
+            "spurious_speed 0.87 (expected 1: pass) |",
+            "| [hydrostatic](hydrostatic.md) | diffusion=rusanov, t_end=64 | 0.05 | 400 | 9000 | 60 | spurious_speed | - "
+            "| 0 | one run |"]
+
+
+def test_a_published_page_is_re_rendered_from_its_own_tables(tmp_path, monkeypatch):
+    (tmp_path / "hydrostatic.md").write_text(OLD_PAGE)
+    made = {"generated": "2026-01-01 00:00", "versions": {}, "machine": "x86_64, 2 cores, Linux-old"}
+    write_piece(tmp_path, "hydrostatic", {"page": {"made": made, "runs": 4, "case_line": "- x",
+                                                   "summary_rows": OLD_ROWS}})
+    drawn = []
+    real = error_plots.error_figure
+
+    def recording(groups, *args, **kwargs):
+        drawn.append([label for label, _ in groups])
+        return real(groups, *args, **kwargs)
+    monkeypatch.setattr(error_plots, "error_figure", recording)
+    assert main(["report", "--from-pieces", "--out", str(tmp_path)]) == 0
+    page = (tmp_path / "hydrostatic.md").read_text()
+    # the bar said once, the expected order's sentence whole, the negative extrapolation withdrawn
+    assert "Bar 0.05 in every row: derivation: g eps / c0." in page and "depends on the variant" not in page
+    assert "Expected order 1 in dx (judged within 0.5 below it); why: g eps / c0 is first order in dx." in page
+    assert "judged with a" not in page
+    assert f"| diffusion=rusanov | 0.87 | 1 | pass | {NEGATIVE_EXTRAPOLATION} | 0.5 |  |" in page
+    # the plots drawn again without the drift run, each once with its caption; the rest of the page kept
+    assert drawn == [["diffusion=rusanov"], ["diffusion=rusanov"]]
+    for plot in ("convergence_spurious_speed", "work_precision_spurious_speed"):
+        assert page.count(f"(hydrostatic/{plot}.png)") == 1 and (tmp_path / "hydrostatic" / f"{plot}.png").is_file()
+    assert page.count("*Dashed line: the bar; dotted line: the expected order 1.*") == 1
+    assert page.count("*Dashed line: the bar.*") == 1
+    assert page.endswith("## Case plots (finest run of each series)\n\nkept as published\n")
+    # the finest-rung table the index links to, ladders and drift runs apart, on the page's machine
+    assert "Every run of this page ran on one machine (M1 in the tables' column `on`): x86_64, 2 cores, " \
+           "Linux-old." in page
+    ladder, drift = page.split("## Verdicts at the finest rung")[1].split("### `")[0].split("Drift runs")
+    assert "| diffusion=rusanov | `rusanov` | 0.025 |" in ladder and "t_end=64" not in ladder
+    assert "| diffusion=rusanov, t_end=64 | `rusanov` | 0.05 |" in drift
+    # rendering it again changes nothing
+    assert republish_page(tmp_path, "hydrostatic", finest.records_of_rows("hydrostatic", OLD_ROWS, made["machine"]))
+    assert (tmp_path / "hydrostatic.md").read_text() == page
+
+
+def test_an_installed_copy_has_no_published_report_to_write(tmp_path, capsys, monkeypatch):
+    from sphbench.campaign import report
+    monkeypatch.setattr(report, "PUBLISHED", tmp_path / "site-packages" / "docs" / "results")
+    assert main(["report", "--publish", "--from-pieces"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "no source checkout" in err and "--out" in err
+    assert not (tmp_path / "site-packages").exists()

@@ -175,7 +175,7 @@ def test_report_of_a_tiny_store(tmp_path, capsys):
     write_piece(tmp_path / "report", "dambreak", {"page": {"made": made, "runs": 3, "case_line": "- [dambreak](x)",
                                                            "summary_rows": [row]}})
     text = build_report(store.root, tmp_path / "report").read_text()
-    assert ("| [dambreak](dambreak.md) | diffusion=delta | `delta` | 0.012 | 5000 | 4515 | 165 | M2 | front_error | "
+    assert ("| [dambreak](dambreak.md) | diffusion=delta | `delta+visc` | 0.012 | 5000 | 4515 | 165 | M1 | front_error | "
             "**H1_error** | 3 | none expected |") in text
     assert "- M1: elsewhere" in text and "- [dambreak](x)" in text and "(9 runs)" in text
     assert "- dambreak: generated 2026-01-01 00:00 (sphbench 0.0; machine: elsewhere). a" in text

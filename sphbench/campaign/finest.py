@@ -151,8 +151,8 @@ def machine_keys(records: list[dict]) -> dict[str, str]:
 
 def _machine_legend(keys: dict[str, str]) -> list[str]:
     if len(keys) == 1:
-        (machine,) = keys
-        return [f"Every loop time of this table was measured on one machine: {machine}.", ""]
+        ((machine, key),) = keys.items()
+        return [f"Every loop time of this table was measured on one machine ({key} in column `on`): {machine}.", ""]
     return ["Loop times compare only between rows of the same machine (column `on`):", "",
             *[f"- {key}: {machine}" for machine, key in keys.items()], ""]
 
@@ -185,12 +185,27 @@ def tables(records: list[dict]) -> list[str]:
     return lines
 
 
-def page_table(records: list[dict]) -> list[str]:
-    """The case page's own finest-rung tables, ladders then drift runs (the matrix's cells link here)."""
+ONE_MACHINE = "Every run of this page ran on one machine"
+SEVERAL_MACHINES = ("Its runs ran on several machines; loop times compare only within one (the finest-rung "
+                    "table's column `on` and the error against run time plots name each run's):")
+
+
+def page_machines(keys: dict[str, str]) -> list[str]:
+    """The case page's sentence on the machines its runs ran on (``keys``: ``machine_keys`` of its runs)."""
+    if len(keys) == 1:
+        ((machine, key),) = keys.items()
+        return [f"{ONE_MACHINE} ({key} in the tables' column `on`): {machine}.", ""]
+    if keys:
+        return [SEVERAL_MACHINES, "", *[f"- {key}: {machine}" for machine, key in keys.items()], ""]
+    return []
+
+
+def page_table(records: list[dict], keys: dict[str, str]) -> list[str]:
+    """The case page's own finest-rung tables, ladders then drift runs (the matrix's cells link here);
+    ``keys``: the page's machine keys, which its head names (``page_machines``)."""
     if not records:
         return []
-    keys = machine_keys(records)
-    lines = ["## Verdicts at the finest rung", "", *_machine_legend(keys)]
+    lines = ["## Verdicts at the finest rung", ""]
     for drift, what in ((False, "Ladders: the finest run of each series."),
                         (True, "Drift runs (long-time runs of the tank at rest), apart from the ladders:")):
         chosen = sorted((r for r in records if r["drift"] == drift),

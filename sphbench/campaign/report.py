@@ -49,6 +49,9 @@ def report_folder(out, publish: bool) -> Path:
     if publish:
         if out is not None and Path(out).resolve() != PUBLISHED:
             raise ReportFolderError(f"--publish writes {PUBLISHED}; drop --out {out} or --publish")
+        if not (PUBLISHED.parents[1] / "pyproject.toml").is_file():   # an installed copy has no docs to publish
+            raise ReportFolderError(f"--publish: {PUBLISHED.parents[1]} is no source checkout of sphbench; "
+                                    "give --out instead")
         return PUBLISHED
     out = DEFAULT_OUT if out is None else Path(out)
     if out.resolve() == PUBLISHED:
@@ -254,19 +257,14 @@ def _case_page(case, store: ResultStore, out: Path, external=()) -> tuple[str, d
     lines = [f"# {case.name}: {case.summary}", "", f"Reference: {case.reference}.", "",
              f"{len(summaries)} runs in the store ({len(summaries) - len(stable)} unstable), "
              f"{sum(s['wall_time_s'] for s in summaries) / 60:.1f} min of wall time in all.", ""]
-    if len(keys) == 1:
-        lines += [f"Every run of this page ran on one machine: {next(iter(keys))}.", ""]
-    elif keys:
-        lines += ["Its runs ran on several machines; loop times compare only within one (the error against "
-                  "run time plots label each line with its machine):", "",
-                  *[f"- {key}: {machine}" for machine, key in keys.items()], ""]
+    lines += finest.page_machines(keys)
     unstable = [s for s in summaries if not s["stable"]]
     if unstable:
         lines += ["Unstable runs:", ""]
         lines += [f"- dx = {_fmt(s['parameters']['dx'])}, {_label({k: s['parameters'][k] for k in ('cfl', 'dt')})}:"
                   f" {s['diagnosis']['message'] if s.get('diagnosis') else ''}" for s in unstable]
         lines.append("")
-    lines += finest.page_table(records)
+    lines += finest.page_table(records, keys)
     names = [m.name for m in case.metrics]
     plots = []
     lines += _external_section(external)

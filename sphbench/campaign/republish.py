@@ -13,6 +13,7 @@ orders, extrapolations and GCIs stay the published ones: the tables' rounded val
 from __future__ import annotations
 
 import math
+import re
 from pathlib import Path
 
 from sphbench.campaign import finest
@@ -24,7 +25,6 @@ RUNS_HEAD = "| series | dx | particles | steps | loop time (s) | value | referen
 ORDERS_HEAD = "| series | observed order | expected | verdict | Richardson extrapolation | GCI (fine) | note |"
 OLD_BAR = "Bar depends on the variant: "
 OLD_ORDER = ", judged with a "
-MACHINE_LINE = "Every run of this page ran on one machine: "
 
 
 def _number(cell: str):
@@ -64,16 +64,20 @@ def _section(case, name: str, section: list[str], drift: set[str], figures: Path
     start, end = _table(section, RUNS_HEAD)
     runs = _runs(section[start:end], name)
     out = []
+    after_plot = False   # the caption under a plot goes with it, whatever its wording
     for line in section:
+        if line.startswith(f"![{name}: "):
+            after_plot = True
+            continue   # the plots are drawn again below, with their captions
+        if after_plot and (line == "" or (line.startswith("*") and line.endswith(".*"))):
+            continue
+        after_plot = False
         if line.startswith(OLD_BAR):
             out.append(varying_bar_line({r["metrics"][0]["tolerance"] for r in runs}, line[len(OLD_BAR):].rstrip(".")))
         elif line.startswith("Expected order ") and OLD_ORDER in line:
             expected, source = line[len("Expected order "):].split(OLD_ORDER, 1)
             band = spec.order_band if spec is not None else 0.0
             out.append(order_line(float(expected), band, source.rstrip(".")))
-        elif line.startswith("![") or line.startswith("*Dashed") or line.startswith("*Dotted") or \
-                line.startswith("*Open") or line.startswith("*Black"):
-            continue   # the plots are drawn again below, with their captions
         else:
             out.append(line)
     start, end = _table(out, ORDERS_HEAD)
@@ -131,14 +135,13 @@ def republish_page(out, case_name: str, records: list[dict]) -> Path | None:
     starts = [k for k, line in enumerate(lines) if line.startswith("## ") or line.startswith("### ")] + [len(lines)]
     head, sections = lines[:starts[0]], [lines[a:b] for a, b in zip(starts, starts[1:])]
     sections = [s for s in sections if s[0] != "## Verdicts at the finest rung"]   # drawn again below
-    head = [line for line in head if not line.startswith(MACHINE_LINE)]   # said again below
+    # the machines are said again below (a page republished before says them already)
+    head = [line for line in head if not (line.startswith(finest.ONE_MACHINE) or line == finest.SEVERAL_MACHINES
+                                          or re.match(r"- M\d+: ", line))]
     while head and head[-1] == "":
         head.pop()
-    machines = finest.machine_keys(records)
-    page = [*head, ""]
-    if len(machines) == 1:
-        page += [f"{MACHINE_LINE}{next(iter(machines))}.", ""]
-    page += finest.page_table(records)
+    keys = finest.machine_keys(records)
+    page = [*head, "", *finest.page_machines(keys), *finest.page_table(records, keys)]
     figures = Path(out) / case_name
     for section in sections:
         heading = section[0]
