@@ -162,9 +162,13 @@ def test_the_error_axis_has_the_error_s_unit_not_the_value_s():
     runup = next(m for m in get_case("soliton").metrics if m.name == "runup")
     runs = [_run(dx, abs(r - 0.05) / 0.05, value=r, reference=0.05, name="runup") for dx, r in ((0.02, 0.06),
                                                                                              (0.01, 0.052))]
-    assert runup.unit == "m" and error_unit(runup, runs, "runup") == "dimensionless"
+    assert runup.unit == "m" and error_unit(runup, runs, "runup") == "relative to the reference: dimensionless"
     fig = error_figure([("delta", runs)], "runup", lambda r: r["parameters"]["dx"], runup, "dx (m)", "t", True)
-    assert fig.axes[0].get_ylabel() == "error of runup (dimensionless)"
+    assert fig.axes[0].get_ylabel() == "error of runup (relative to the reference: dimensionless)"
+    # the beach's band errors: the distance outside the experiment's band / the value, neither of the two
+    band = next(m for m in get_case("beach").metrics if m.name == "first_peak_P10")
+    runs = [_run(0.05, 0.12, value=26.4, reference=20.0, tolerance=0.0, name="first_peak_P10")]   # band 20 +- 20 %
+    assert band.unit and error_unit(band, runs, "first_peak_P10") == "dimensionless"
     onset = next(m for m in get_case("beach").metrics if m.name == "onset")
     runs = [_run(dx, abs(t - 8.88), value=t, reference=8.88, tolerance=None, name="onset")
             for dx, t in ((0.05, 8.95), (0.025, 8.9))]

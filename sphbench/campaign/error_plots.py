@@ -6,7 +6,7 @@ bar of each run as a tick at its point where the bar depends on dx or the varian
 the expected order as a slope line, and a run whose error is exactly 0 (a pass that a log axis cannot show)
 as an open triangle on the axis floor. Its y axis names the unit of the error (``error_unit``: the metric's
 unit where the error is the value's distance to the reference, dimensionless where the case normalises it; the
-title says how), its legend sits outside the axes, the series first.
+title says how, the axis where it is relative to the reference), its legend sits outside the axes, the series first.
 """
 
 from __future__ import annotations
@@ -18,16 +18,17 @@ import numpy as np
 ZERO_LABEL = "error 0 (drawn at the axis floor)"
 ZERO_MARKER = "v"
 DIMENSIONLESS = "dimensionless"
+RELATIVE = "relative to the reference: dimensionless"
 
 
 def error_unit(spec, runs, name) -> str:
     """The unit of the metric's error: ``MetricSpec.unit`` is its value's, which the error keeps only where it
     is the value's distance to the reference (an onset time in s); a case that divides it by a scale (the
     reference, a depth, dx) makes it dimensionless. Read from the runs, whose value, reference and error say
-    which (to the pages' printed digits)."""
+    which (to the pages' printed digits), and whether it is relative to the reference."""
     if spec is None or not spec.unit:
         return DIMENSIONLESS
-    absolute = []
+    absolute, relative = [], []
     for r in runs:
         for m in r["metrics"]:
             value, reference, error = m.get("value"), m.get("reference"), m.get("error")
@@ -38,7 +39,11 @@ def error_unit(spec, runs, name) -> str:
             if distance == 0 and error == 0:
                 continue   # either reading fits
             absolute.append(math.isclose(error, distance, rel_tol=5e-3, abs_tol=1e-12))
-    return spec.unit if absolute and all(absolute) else DIMENSIONLESS
+            relative.append(reference != 0 and math.isclose(error, distance / abs(reference), rel_tol=5e-3,
+                                                            abs_tol=1e-12))
+    if absolute and all(absolute):
+        return spec.unit
+    return RELATIVE if relative and all(relative) else DIMENSIONLESS
 
 
 def _dx_ticks(ax, dx) -> None:
