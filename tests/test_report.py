@@ -155,6 +155,8 @@ def test_a_zero_error_is_drawn_on_the_axis_floor_with_its_own_marker():
     assert caption(fig).startswith("dashed line on the axis floor: the bar, 0")
     # a series whose every error is 0 is drawn too (before, it vanished)
     assert _figure([("delta", [_run(0.1, 0.0, tolerance=0.5)])], spec) is not None
+    # but errors all 0 against a bar of 0 leave a log axis nothing to show
+    assert _figure([("delta", [_run(0.1, 0.0, tolerance=0.0), _run(0.05, 0.0, tolerance=0.0)])], spec) is None
 
 
 def test_the_error_axis_has_the_error_s_unit_not_the_value_s():

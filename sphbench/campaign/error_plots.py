@@ -69,7 +69,8 @@ def _points(runs, name, x_of):
 
 
 def error_figure(groups, name, x_of, spec, xlabel: str, title: str, convergence: bool):
-    """The figure (or None when no run has an error of ``name``): ``groups`` [(label, summaries)],
+    """The figure (or None when no run has an error of ``name``, or every error and bar is 0: the page's table
+    says so plainly): ``groups`` [(label, summaries)],
     ``x_of(summary)`` its abscissa, ``spec`` the case's MetricSpec (None: an unknown metric)."""
     import matplotlib.pyplot as plt
     from matplotlib.lines import Line2D
@@ -82,7 +83,9 @@ def error_figure(groups, name, x_of, spec, xlabel: str, title: str, convergence:
     every = [p for _, pts in series for p in pts]
     bars = sorted({tol for _, _, tol in every if tol is not None})
     positive = [e for _, e, _ in every if e > 0] + [b for b in bars if b > 0]
-    floor = min(positive) / 3.0 if positive else 1e-12
+    if not positive:   # every error 0 against a bar of 0 (or none): nothing for a log axis to show
+        return None
+    floor = min(positive) / 3.0
     fig, ax = plt.subplots(figsize=(8, 4.2))
     ax.set_xscale("log")
     ax.set_yscale("log")
@@ -121,8 +124,7 @@ def error_figure(groups, name, x_of, spec, xlabel: str, title: str, convergence:
             (slope,) = ax.plot(dx, anchor * (dx / dx[-1]) ** spec.expected_order, ":", color="0.4", lw=1.5,
                                label=f"expected order {spec.expected_order:g} (slope)")
             extras.append(slope)
-    top = max(positive) * 3.0 if positive else 1.0
-    ax.set_ylim(floor, max(top, floor * 10))
+    ax.set_ylim(floor, max(max(positive) * 3.0, floor * 10))
     xs = [x for x, _, _ in every]
     ax.set_xlim(min(xs) / 1.25, max(xs) * 1.25)
     for axis in (ax.xaxis, ax.yaxis):   # under a decade the minor ticks carry the labels
