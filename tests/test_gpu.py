@@ -26,6 +26,8 @@ HERE = Path(__file__).parent
 RATES = 1e-12
 STATE = 1e-10
 POWER = 1e-10
+# numba-cuda's simulator and NVVM (the gpu-sim extra): without them these are skipped (conftest.py)
+gpu_sim = pytest.mark.gpu_sim
 
 
 @pytest.fixture(scope="module")
@@ -45,6 +47,7 @@ def _scenes():
     return sorted(CHOSEN)
 
 
+@gpu_sim
 @pytest.mark.parametrize("label", _scenes())
 def test_simulated_gpu_rates_agree_with_the_cpu(simulated, label):
     got = simulated[label]
@@ -55,6 +58,7 @@ def test_simulated_gpu_rates_agree_with_the_cpu(simulated, label):
         assert got["reinitialised"] < RATES, got
 
 
+@gpu_sim
 def test_simulated_gpu_run_stops_with_the_cpu_runs_diagnosis(simulated):
     got = simulated["diagnosis"]
     assert got["stable"] == [False, False], got
@@ -63,10 +67,12 @@ def test_simulated_gpu_run_stops_with_the_cpu_runs_diagnosis(simulated):
     assert got["last_good_x"] < STATE   # the state before the failed step, kept on both
 
 
+@gpu_sim
 def test_simulated_prefix_sums_are_exact(simulated):
     assert all(simulated["prefix sums"].values()), simulated["prefix sums"]
 
 
+@gpu_sim
 @pytest.mark.parametrize("label", [s for s in _scenes() if "piston" in s or s.startswith("hydrostatic")])
 def test_simulated_gpu_steps_agree_with_the_cpu(simulated, label):
     got = simulated[label]
@@ -157,6 +163,7 @@ PTX_SCENES = {   # between them every feature the kernels prune
 }
 
 
+@gpu_sim
 @pytest.mark.parametrize("label", sorted(PTX_SCENES))
 def test_every_kernel_compiles_to_ptx_for_an_h100(label):
     _toolkit_or_skip()
