@@ -24,6 +24,7 @@ from sphbench.run.probes import BUDGET_COLUMNS, DIAGNOSTIC_COLUMNS, ProbeContext
 from sphbench.run.result import RunResult, Series, machine_info
 from sphbench.core.solver import Solver
 from sphbench.run.user_probes import add_user_probes
+from sphbench.run.compile_notice import announce_compilation
 from sphbench.gpu.backend import check_device, cuda_module, device_name
 from sphbench.run.steppers import DeviceSteps, HostSteps
 
@@ -124,6 +125,8 @@ def simulate(scene, *, case="", parameters=None, progress=None, checkpoint=None,
     solver = Solver(scene)
     if device == "cuda":
         cuda_module()   # no device: stop before any work
+    if progress is not False:
+        announce_compilation()   # a cold numba cache compiles for minutes before the bar shows: say so
     monitor = StabilityMonitor(scene, solver.walls)
     p = scene.particles
     dt = scene.time_step()

@@ -1,0 +1,44 @@
+"""The line a cold numba cache prints while the kernels compile, and its absence on a warm cache."""
+
+import os
+import subprocess
+import sys
+import textwrap
+
+NOTICE = "compiling the solver's kernels"
+
+# a small cached kernel of the solver, compiled (cold cache) or loaded (warm), and another package's function
+SCRIPT = textwrap.dedent("""
+    import numba
+    import numpy as np
+    from sphbench.core import kernels
+    from sphbench.run.compile_notice import announce_compilation
+
+    announce_compilation()
+    numba.njit(lambda x: x + 1.0)(1.0)
+    kernels._w_array(np.array([0.1]), 0.2, kernels.WENDLAND)
+""")
+
+
+def _run(tmp_path):
+    script = tmp_path / "demo.py"
+    script.write_text(SCRIPT)
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "cache")}
+    done = subprocess.run([sys.executable, str(script)], env=env, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    return done.stderr
+
+
+def test_a_cold_cache_says_once_that_it_compiles_and_a_warm_one_says_nothing(tmp_path):
+    first = _run(tmp_path)
+    assert first.count(NOTICE) == 1, first
+    assert str(tmp_path / "cache") in first   # where the compiled code goes
+    assert _run(tmp_path).count(NOTICE) == 0
+
+
+def test_other_code_compiling_prints_nothing(tmp_path):
+    script = tmp_path / "other.py"
+    script.write_text("import numba\nfrom sphbench.run.compile_notice import announce_compilation\n"
+                      "announce_compilation()\nnumba.njit(lambda x: x + 1.0)(1.0)\n")
+    done = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0 and NOTICE not in done.stderr, done.stderr
