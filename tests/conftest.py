@@ -18,12 +18,16 @@ os.environ.setdefault("MPLBACKEND", "Agg")
 # the GPU tests without a GPU run on numba-cuda's simulator and its NVVM (the gpu-sim extra); the light install
 # leaves it out
 HAVE_NUMBA_CUDA = importlib.util.find_spec("numba_cuda") is not None
+# the quick tier (``pytest -m quick``): every test but the ci validation runs, the CUDA simulator's and the slow
+# reference solves
+NOT_QUICK = ("validation", "gpu_sim", "slow")
 
 
+@pytest.hookimpl(tryfirst=True)   # before ``-m`` selects: the quick marker must be on the items by then
 def pytest_collection_modifyitems(config, items):
-    if HAVE_NUMBA_CUDA:
-        return
     skip = pytest.mark.skip(reason='needs numba-cuda: pip install -e ".[test,gpu-sim]"')
     for item in items:
-        if "gpu_sim" in item.keywords:
+        if not any(name in item.keywords for name in NOT_QUICK):
+            item.add_marker(pytest.mark.quick)
+        if "gpu_sim" in item.keywords and not HAVE_NUMBA_CUDA:
             item.add_marker(skip)
