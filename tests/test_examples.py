@@ -1,5 +1,6 @@
 """The shipped example folder of another code's run (examples/external/dambreak-vof): it is what its script
-writes from the packaged data, and README's command scores it to the errors the dam break states."""
+writes from the packaged data, README's command scores it to the errors the dam break states, and prints
+what README shows."""
 
 import importlib.util
 import json
@@ -10,8 +11,10 @@ import pytest
 from sphbench import cli
 from sphbench.cases.dambreak import VOF_ERRORS
 
-EXTERNAL = Path(__file__).resolve().parent.parent / "examples" / "external"
+ROOT = Path(__file__).resolve().parent.parent
+EXTERNAL = ROOT / "examples" / "external"
 FOLDER = EXTERNAL / "dambreak-vof"
+COMMAND = "$ sphbench score dambreak --external examples/external/dambreak-vof"
 
 
 def _maker():
@@ -40,3 +43,24 @@ def test_the_shipped_vof_folder_scores_to_the_errors_the_case_states(capsys):
     assert metrics["front_error"]["verdict"] == "reported"
     assert got["external"]["code"]["name"] == "Fluent"
     assert sorted(p.name for p in FOLDER.iterdir()) == before   # scoring writes nothing into the folder
+
+
+def _readme_output():
+    """The lines README shows under its score command (indented four spaces, up to the blank line)."""
+    lines = (ROOT / "README.md").read_text(encoding="utf-8").splitlines()
+    start = [k for k, line in enumerate(lines) if line.strip() == COMMAND]
+    assert len(start) == 1, f"README.md shows '{COMMAND}' once"
+    shown = []
+    for line in lines[start[0] + 1:]:
+        if not line.strip():
+            break
+        shown.append(line[4:])
+    return shown
+
+
+@pytest.mark.data
+def test_readme_shows_what_the_score_command_prints(capsys, monkeypatch):
+    monkeypatch.chdir(ROOT)   # the command as README gives it, from the repository's root
+    capsys.readouterr()
+    assert cli.main(COMMAND.split()[2:]) == 0
+    assert capsys.readouterr().out.rstrip("\n").splitlines() == _readme_output()
