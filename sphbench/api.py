@@ -230,10 +230,14 @@ def run_case(case, params=None, *, scheme=None, probes=(), out=None, overwrite=F
 
 
 def read_result(path):
-    """A result file (``RunResult``); UsageError with the reader's one line when it cannot be used."""
+    """A result file (``RunResult``) checked against its layout and its case (what scoring, plotting, export
+    and rerun need); UsageError with the reader's one line when it cannot be used."""
     from sphbench.run.result import ResultFileError, RunResult
+    from sphbench.run.schema import check_result_case
     try:
-        return RunResult.read(path)
+        result = RunResult.read(path)
+        check_result_case(result, path)
+        return result
     except ResultFileError as err:
         raise UsageError(str(err)) from None
 

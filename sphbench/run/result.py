@@ -34,6 +34,7 @@ scores survive the round trip.
 from __future__ import annotations
 
 import contextlib
+import copy
 import csv
 import io
 import json
@@ -51,6 +52,8 @@ from typing import Any, Iterator
 
 import h5py
 import numpy as np
+
+from sphbench.run.schema import Checks
 
 __all__ = [
     "FORMAT",
@@ -184,18 +187,6 @@ def _write_array(group: h5py.Group, name: str, data: Any) -> None:
                              compression_opts=_GZIP_LEVEL)
     else:
         group.create_dataset(name, data=arr)
-
-
-def _read_arrays(group: h5py.Group) -> dict[str, np.ndarray]:
-    return {name: np.asarray(ds[()]) for name, ds in group.items()
-            if isinstance(ds, h5py.Dataset)}
-
-
-def _attr_str(attrs: h5py.AttributeManager, name: str, default: str = "") -> str:
-    value = attrs.get(name, default)
-    if isinstance(value, bytes):
-        return value.decode("utf-8")
-    return str(value)
 
 
 def safe_file_name(text: str) -> str:
@@ -435,89 +426,27 @@ class RunResult:
 
     @classmethod
     def read(cls, path: str | os.PathLike) -> "RunResult":
-        """Load a result file; raises ResultFileError if it is not one."""
+        """Load a result file, checked against its layout (``_ResultReader``: every attribute and dataset of
+        its type and shape); raises ResultFileError, one line naming the file and what is wrong, if it is not
+        one. ``sphbench.run.schema.check_result_case`` checks it against its case."""
         path = Path(path)
         with cls.open_file(path) as f:
             try:
-                return cls._from_h5(f)
-            except ResultFileError:
-                raise
-            except (KeyError, ValueError, TypeError, OSError) as exc:
+                result = _ResultReader(f, path).result(cls)
+            except (KeyError, OSError) as exc:   # a dataset h5py cannot read back (damaged, not edited)
                 msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
                 raise ResultFileError(f"{path}: malformed sphbench result ({msg})") from None
+        return result
 
     @classmethod
     def read_summary(cls, path: str | os.PathLike) -> dict:
         """The run's scalars and JSON attributes only (no arrays): what tables and indexes need, fast."""
         path = Path(path)
         with cls.open_file(path) as f:
-            a = f.attrs
-            out = {"case": _attr_str(a, "case"), "version": _attr_str(a, "version"),
-                   "created": _attr_str(a, "created"), "stable": bool(a.get("stable", True)), "path": str(path)}
-            for name in ("wall_time_s", "setup_time_s", "compile_time_s", "loop_time_s", "ghosts_mean",
-                         "t_reached"):
-                out[name] = float(a.get(name, 0.0))
-            for name in ("particles", "steps", "rhs_evaluations"):
-                out[name] = int(a.get(name, 0))
-            for name, default in (("parameters", {}), ("diagnosis", None), ("metrics", []), ("machine", {})):
-                out[name] = json.loads(_attr_str(a, name)) if name in a else default
-            return out
-
-    @classmethod
-    def _from_h5(cls, f: h5py.File) -> "RunResult":
-        a = f.attrs
-
-        def js(name: str, default: Any) -> Any:
-            return json.loads(_attr_str(a, name)) if name in a else default
-
-        def series_table(name: str) -> dict[str, Series]:
-            table: dict[str, Series] = {}
-            for key, g in f.get(name, {}).items():
-                table[key] = Series(
-                    name=_attr_str(g.attrs, "name", key),
-                    time=g["time"][()],
-                    values=g["values"][()],
-                    columns=json.loads(_attr_str(g.attrs, "columns", "null")),
-                    unit=_attr_str(g.attrs, "unit"),
-                    description=_attr_str(g.attrs, "description"),
-                )
-            return table
-
-        snapshots = []
-        if "snapshots" in f:
-            for key in sorted((k for k in f["snapshots"] if k.isdigit()), key=int):
-                g = f["snapshots"][key]
-                arrays = _read_arrays(g)
-                if "xy" in arrays:   # format 2 stores the positions as one (n, 2) dataset
-                    xy = arrays.pop("xy")
-                    arrays = {"x": xy[:, 0].copy(), "y": xy[:, 1].copy(), **arrays}
-                snapshots.append(Snapshot(time=float(g.attrs["time"]), arrays=arrays))
-
-        return cls(
-            case=_attr_str(a, "case"),
-            parameters=js("parameters", {}),
-            scene=js("scene", {}),
-            solver=js("solver", {}),
-            version=_attr_str(a, "version"),
-            created=_attr_str(a, "created"),
-            wall_time_s=float(a.get("wall_time_s", 0.0)),
-            setup_time_s=float(a.get("setup_time_s", 0.0)),
-            compile_time_s=float(a.get("compile_time_s", 0.0)),   # 0 in files written before it was kept
-            loop_time_s=float(a.get("loop_time_s", 0.0)),
-            particles=int(a.get("particles", 0)),
-            ghosts_mean=float(a.get("ghosts_mean", 0.0)),
-            steps=int(a.get("steps", 0)),
-            rhs_evaluations=int(a.get("rhs_evaluations", 0)),
-            t_reached=float(a.get("t_reached", 0.0)),
-            stable=bool(a.get("stable", True)),
-            diagnosis=js("diagnosis", None),
-            probes=series_table("probes"),
-            diagnostics=series_table("diagnostics"),
-            snapshots=snapshots,
-            final_state=_read_arrays(f["final_state"]) if "final_state" in f else {},
-            metrics=js("metrics", []),
-            machine=js("machine", {}),
-        )
+            reader = _ResultReader(f, path)
+            return {"case": reader.text("case"), "version": reader.text("version"), "created": reader.text("created"),
+                    **reader.scalars(), "path": str(path),
+                    **{name: reader.json_attr(name) for name in ("parameters", "diagnosis", "metrics", "machine")}}
 
     # ----------------------------------------------------------------- export
 
@@ -624,3 +553,125 @@ def _write_csv(path: Path, comments: list[str], header: list[str],
     with atomic_target(path) as tmp:
         with open(tmp, "w", encoding="utf-8", newline="") as fh:
             fh.write(buf.getvalue())
+
+
+# --------------------------------------------------------------------------- #
+# reading: the file's declared layout, checked
+# --------------------------------------------------------------------------- #
+
+_FLOAT_ATTRS = ("wall_time_s", "setup_time_s", "compile_time_s", "loop_time_s", "ghosts_mean", "t_reached")
+_INT_ATTRS = ("particles", "steps", "rhs_evaluations")
+_JSON_DEFAULTS = {"parameters": {}, "scene": {}, "solver": {}, "diagnosis": None, "machine": {}, "metrics": []}
+
+
+class _ResultReader:
+    """A result file read by its layout (module docstring): every attribute and dataset checked for its type
+    and shape as it is read (``sphbench.run.schema``), ResultFileError naming the file otherwise."""
+
+    def __init__(self, f: h5py.File, path: Path):
+        self.f = f
+        self.check = Checks(path, ResultFileError)
+
+    def text(self, name: str, attrs=None, where: str = "attribute") -> str:
+        attrs = self.f.attrs if attrs is None else attrs
+        return self.check.text(f"{where} {name!r}", attrs[name]) if name in attrs else ""
+
+    def scalars(self) -> dict:
+        a, c = self.f.attrs, self.check
+        out = {name: c.number(f"attribute {name!r}", a[name], low=0.0) if name in a else 0.0
+               for name in _FLOAT_ATTRS}
+        out.update({name: c.number(f"attribute {name!r}", a[name], integer=True, low=0) if name in a else 0
+                    for name in _INT_ATTRS})
+        out["stable"] = c.flag("attribute 'stable'", a["stable"]) if "stable" in a else True
+        return out
+
+    def json_attr(self, name: str):
+        if name not in self.f.attrs:
+            return copy.deepcopy(_JSON_DEFAULTS[name])
+        where = f"attribute {name!r}"
+        value = self.check.json(where, self.f.attrs[name])
+        if name == "metrics":
+            return self.check.listing(where, value, of=dict, of_name="a metric (a JSON object)")
+        if name == "diagnosis" and value is None:
+            return None
+        return self.check.mapping(where, value)
+
+    def group(self, name: str, parent=None) -> h5py.Group | None:
+        parent = self.f if parent is None else parent
+        if name not in parent:
+            return None
+        g = parent[name]
+        if not isinstance(g, h5py.Group):
+            self.check.fail(f"{g.name} must be a group, not a dataset")
+        return g
+
+    def dataset(self, group: h5py.Group, name: str):
+        if name not in group:
+            self.check.fail(f"{group.name} lacks its dataset {name!r}")
+        ds = group[name]
+        if not isinstance(ds, h5py.Dataset):
+            self.check.fail(f"{ds.name} must be a dataset, not a group")
+        return ds[()]
+
+    def series_table(self, name: str) -> dict[str, Series]:
+        table: dict[str, Series] = {}
+        group = self.group(name)
+        for key in (group or {}):
+            g = self.group(key, group)
+            where = g.name
+            time = self.check.times(f"{where}/time", self.dataset(g, "time"))
+            values = self.check.array(f"{where}/values", self.dataset(g, "values"), ndim=(1, 2),
+                                      length=time.shape[0])
+            columns = None
+            if "columns" in g.attrs:
+                columns = self.check.listing(f"{where} attribute 'columns'",
+                                             self.check.json(f"{where} attribute 'columns'", g.attrs["columns"]),
+                                             of=str, of_name="a string")
+                k = 1 if values.ndim == 1 else values.shape[1]
+                if len(columns) != k:
+                    self.check.fail(f"{where} attribute 'columns' has {len(columns)} labels but its values "
+                                    f"{k} column(s)")
+            table[key] = Series(name=self.text("name", g.attrs, f"{where} attribute") or key, time=time,
+                                values=values, columns=columns, unit=self.text("unit", g.attrs, f"{where} attribute"),
+                                description=self.text("description", g.attrs, f"{where} attribute"))
+        return table
+
+    def particle_arrays(self, g: h5py.Group, n: int | None = None, skip=()) -> dict[str, np.ndarray]:
+        """The arrays of a particle group but ``skip``, each (n,) with one n (``n`` given: that one)."""
+        arrays = {}
+        for name in g:
+            if name in skip:
+                continue
+            a = self.check.array(f"{g.name}/{name}", self.dataset(g, name), length=n)
+            n = a.shape[0]
+            arrays[name] = a
+        return arrays
+
+    def snapshots(self) -> list[Snapshot]:
+        group = self.group("snapshots")
+        if group is None:
+            return []
+        out = []
+        for key in sorted((k for k in group if k.isdigit()), key=int):
+            g = self.group(key, group)
+            if "time" not in g.attrs:
+                self.check.fail(f"{g.name} has no attribute 'time'")
+            t = self.check.number(f"{g.name} attribute 'time'", g.attrs["time"])
+            if "xy" in g:   # format 2 stores the positions as one (n, 2) dataset
+                xy = self.check.array(f"{g.name}/xy", self.dataset(g, "xy"), ndim=(2,), width=2)
+                arrays = {"x": xy[:, 0].copy(), "y": xy[:, 1].copy(), **self.particle_arrays(g, xy.shape[0], skip=("xy",))}
+            else:
+                arrays = self.particle_arrays(g)
+            out.append(Snapshot(time=t, arrays=arrays))
+        if out and "vertices" in group:
+            n = next(iter(out[0].arrays.values()), np.empty(0)).shape[0]
+            self.check.array("/snapshots/vertices", self.dataset(group, "vertices"), length=n, integer=True)
+        return out
+
+    def result(self, cls) -> "RunResult":
+        final = self.group("final_state")
+        return cls(case=self.text("case"), version=self.text("version"), created=self.text("created"),
+                   **self.scalars(), **{name: self.json_attr(name) for name in _JSON_ATTRS},
+                   probes=self.series_table("probes"), diagnostics=self.series_table("diagnostics"),
+                   snapshots=self.snapshots(), final_state=self.particle_arrays(final) if final else {})
+

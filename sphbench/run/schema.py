@@ -1,0 +1,167 @@
+"""What a file read from disk must hold, checked where it is read.
+
+A :class:`Checks` names one file and the one-line error type of the module reading it (``ResultFileError``,
+``CheckpointError``, ``ConfigError``, ``ExternalInputError``); each check returns the value in the type the
+code downstream expects, or raises that error as ``"<file>: <what> must be <allowed>, got <value>"``. So a
+hand-edited file is refused at its boundary in one line instead of failing deep in scoring or plotting.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from typing import Any, NoReturn
+
+import numpy as np
+
+
+def _plain(value: Any) -> Any:
+    """A numpy scalar as the Python value it holds; bytes decoded (h5py returns either for attributes)."""
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, bytes):
+        return value.decode("utf-8", "replace")
+    return value
+
+
+def _shown(value: Any) -> str:
+    text = repr(_plain(value))
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+class Checks:
+    """Checks of the contents of one file, each failing as ``error(f"{where}: ...")``."""
+
+    def __init__(self, where, error: type[Exception]):
+        self.where = str(where)
+        self.error = error
+
+    def fail(self, what: str) -> NoReturn:
+        raise self.error(f"{self.where}: {what}")
+
+    # ------------------------------------------------------------------ scalars
+    def number(self, name: str, value: Any, *, integer: bool = False, low: float | None = None,
+               high: float | None = None) -> float | int:
+        """A finite number (an integer with ``integer``) in [low, high]; a bool or a string is not one."""
+        v = _plain(value)
+        ok = isinstance(v, int) if integer else isinstance(v, (int, float))
+        ok = ok and not isinstance(v, bool) and math.isfinite(v)
+        ok = ok and (low is None or v >= low) and (high is None or v <= high)
+        if not ok:
+            kind = "an integer" if integer else "a finite number"
+            bounds = ([] if low is None else [f">= {low:g}"]) + ([] if high is None else [f"<= {high:g}"])
+            self.fail(f"{name} must be {kind}{' ' + ' and '.join(bounds) if bounds else ''}, got {_shown(value)}")
+        return int(v) if integer else float(v)
+
+    def flag(self, name: str, value: Any) -> bool:
+        v = _plain(value)
+        if not isinstance(v, bool):
+            self.fail(f"{name} must be true or false, got {_shown(value)}")
+        return v
+
+    def text(self, name: str, value: Any) -> str:
+        v = _plain(value)
+        if not isinstance(v, str):
+            self.fail(f"{name} must be a string, got {_shown(value)}")
+        return v
+
+    # ------------------------------------------------------------------ containers
+    def json(self, name: str, text: Any) -> Any:
+        """A JSON document stored as a string (NaN and Infinity allowed, as the writer stores them)."""
+        try:
+            return json.loads(self.text(name, text))
+        except json.JSONDecodeError as err:
+            self.fail(f"{name} is not valid JSON ({err.msg} at character {err.pos})")
+
+    def mapping(self, name: str, value: Any) -> dict:
+        if not isinstance(value, dict):
+            self.fail(f"{name} must be a mapping (a JSON object), got {type(value).__name__}")
+        return value
+
+    def listing(self, name: str, value: Any, of: type | tuple | None = None, of_name: str = "") -> list:
+        """A list, each item of type ``of`` (``of_name`` says what that is)."""
+        if not isinstance(value, list):
+            self.fail(f"{name} must be a list, got {type(value).__name__}")
+        if of is not None:
+            for k, item in enumerate(value):
+                if not isinstance(item, of):
+                    self.fail(f"{name}[{k}] must be {of_name or getattr(of, '__name__', of)}, got {_shown(item)}")
+        return value
+
+    # ------------------------------------------------------------------ arrays
+    def array(self, name: str, value: Any, *, ndim: tuple = (1,), length: int | None = None,
+              width: int | None = None, finite: bool = False, integer: bool = False) -> np.ndarray:
+        """A numeric array (its dtype kept) of ``ndim`` dimensions; ``length`` rows, ``width`` columns (2-D),
+        ``finite`` values, ``integer`` values."""
+        a = np.asarray(value)
+        if a.dtype.kind not in "biuf":
+            self.fail(f"{name} must hold numbers, got {a.dtype} data")
+        if a.ndim not in ndim:
+            shapes = " or ".join({1: "(n,)", 2: "(n, k)" if width is None else f"(n, {width})"}.get(d, f"{d}-D")
+                                 for d in ndim)
+            self.fail(f"{name} must have shape {shapes}, got {a.shape}")
+        if width is not None and a.ndim == 2 and a.shape[1] != width:
+            self.fail(f"{name} must have shape (n, {width}), got {a.shape}")
+        if length is not None and a.shape[0] != length:
+            self.fail(f"{name} has {a.shape[0]} rows where {length} are expected")
+        if finite and a.size and not np.isfinite(a).all():
+            self.fail(f"{name} must be finite (holds {np.count_nonzero(~np.isfinite(a))} non-finite values)")
+        if integer and a.dtype.kind == "f" and a.size and not np.array_equal(a, np.round(a)):
+            self.fail(f"{name} must hold integers")
+        return a
+
+    def times(self, name: str, value: Any) -> np.ndarray:
+        """Sample times: 1-D, finite, strictly increasing."""
+        t = self.array(name, value, finite=True)
+        back = np.nonzero(np.diff(t) <= 0.0)[0]
+        if back.size:
+            k = back[0] + 1
+            self.fail(f"{name} must increase strictly; sample {k} ({float(t[k])!r} s) follows {float(t[k - 1])!r} s")
+        return t
+
+
+def check_result_case(result, path) -> None:
+    """What a result must hold for its case's commands (score, plot, export, rerun): a known case, parameters
+    its case accepts (each within its range, of its type), a scene whose probe list export reads, and every
+    input the case's scoring reads (``Case.inputs``) present with samples; ResultFileError naming ``path``."""
+    from sphbench import __version__
+    from sphbench.cases import get_case
+    from sphbench.cases.base import CaseError
+    from sphbench.run.result import ResultFileError
+
+    check = Checks(path, ResultFileError)
+    try:
+        case = get_case(result.case)
+    except CaseError as err:
+        check.fail(f"attribute 'case': {err}")
+    known = {p.name: p for p in case.parameters}
+    unknown = sorted(set(result.parameters) - set(known))
+    # a file of another version may hold a parameter since dropped (rerun leaves it out); of this one, never
+    if unknown and result.version == __version__:
+        check.fail(f"parameter {unknown[0]!r} is not one of case {case.name!r}'s (sphbench describe "
+                   f"{case.name} lists them)")
+    try:
+        params = case.resolve({key: known[key].check(value) for key, value in result.parameters.items()
+                               if key in known})
+    except CaseError as err:
+        check.fail(f"parameters: {err}")
+    probes = result.scene.get("probes", [])
+    for k, probe in enumerate(check.listing("scene 'probes'", probes, of=dict, of_name="a probe (a JSON object)")):
+        if "points" in probe:
+            check.array(f"scene probe {probe.get('name', k)!r} points", probe["points"], ndim=(2,), width=2)
+    metadata = check.mapping("scene 'metadata'", result.scene.get("metadata") or {})
+    check.listing("scene metadata 'user_probes'", metadata.get("user_probes", []), of=str, of_name="a probe text")
+    for spec in case.inputs(params):
+        if spec.optional:
+            continue
+        feeds = ", ".join(spec.metrics)
+        if spec.kind in ("probe", "diagnostic"):
+            series = (result.probes if spec.kind == "probe" else result.diagnostics).get(spec.name)
+            if series is None:
+                check.fail(f"no {spec.kind} {spec.name!r} (case {case.name!r} scores {feeds} from it)")
+            if not series.time.size:
+                check.fail(f"{spec.kind} {spec.name!r} holds no sample (case {case.name!r} scores {feeds} from it)")
+        elif spec.kind == "final_state":
+            missing = [c.name for c in spec.columns if c.required and c.name not in result.final_state]
+            if missing:
+                check.fail(f"no final_state {' or '.join(missing)} (case {case.name!r} scores {feeds} from it)")

@@ -1,0 +1,215 @@
+"""Every file a command reads is checked where it is read (``sphbench.run.schema``): a hand-edited result file,
+checkpoint, configuration or store is refused in one line naming the file and what is wrong, exit status 2,
+never a traceback nor a silent wrong answer."""
+
+import json
+
+import h5py
+import numpy as np
+import pytest
+
+from sphbench import cli
+from sphbench.cases import get_case
+from sphbench.run.result import ResultFileError, RunResult, Snapshot
+from sphbench.run.schema import Checks
+
+
+def _refused(capsys, args, *needles):
+    """``args`` exits with status 2 and one line of stderr holding each needle."""
+    capsys.readouterr()
+    assert cli.main(args) == cli.EXIT_BAD_INPUT, args
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1, err
+    assert "Traceback" not in err
+    for needle in needles:
+        assert needle in err, (needle, err)
+    return err
+
+
+# ------------------------------------------------------------------------------------------ result files
+@pytest.fixture(scope="module")
+def good_result(tmp_path_factory):
+    """The hydrostatic tank's exact solution written as a run, with two snapshots (a real result's layout)."""
+    case = get_case("hydrostatic")
+    params = case.resolve(case.falsification_parameters()[0])
+    result = case.reference_prediction(params).result
+    n = next(iter(result.final_state.values())).shape[0]
+    result.snapshots = [Snapshot(time=t, arrays={k: np.asarray(v) for k, v in result.final_state.items()})
+                        for t in (0.0, float(params["t_end"]))]
+    assert n > 0
+    path = tmp_path_factory.mktemp("good") / "hydrostatic.h5"
+    result.write(path)
+    return path
+
+
+def _set_attr(name, value):
+    def edit(f):
+        f.attrs[name] = value
+    return edit
+
+
+def _set_parameter(name, value):
+    def edit(f):
+        params = json.loads(f.attrs["parameters"])
+        params[name] = value
+        f.attrs["parameters"] = json.dumps(params)
+    return edit
+
+
+def _delete(name):
+    def edit(f):
+        del f[name]
+    return edit
+
+
+def _replace(name, data):
+    def edit(f):
+        del f[name]
+        f[name] = data
+    return edit
+
+
+def _first_probe(f):
+    return f"probes/{next(iter(f['probes']))}"
+
+
+def _empty_probe(f):
+    g = _first_probe(f)
+    _replace(f"{g}/time", np.empty(0))(f)
+    _replace(f"{g}/values", np.empty((0,) + f[f"{g}/values"].shape[1:]))(f)
+
+
+def _short_values(f):
+    g = _first_probe(f)
+    _replace(f"{g}/values", f[f"{g}/values"][()][:-3])(f)
+
+
+def _backward_time(f):
+    g = _first_probe(f)
+    t = f[f"{g}/time"][()]
+    t[2] = t[0]
+    _replace(f"{g}/time", t)(f)
+
+
+def _nan_time(f):
+    g = _first_probe(f)
+    t = f[f"{g}/time"][()].astype(float)
+    t[1] = np.nan
+    _replace(f"{g}/time", t)(f)
+
+
+def _wrong_xy(f):
+    xy = f["snapshots/000000/xy"][()]
+    _replace("snapshots/000000/xy", np.column_stack([xy, xy[:, :1]]))(f)
+
+
+def _short_snapshot_array(f):
+    rho = f["snapshots/000001/rho"][()]
+    _replace("snapshots/000001/rho", rho[:-1])(f)
+
+
+def _short_final_state(f):
+    x = f["final_state/x"][()]
+    _replace("final_state/x", x[:-1])(f)
+
+
+def _columns_too_many(f):
+    f[_first_probe(f)].attrs["columns"] = json.dumps(["a", "b"])
+
+
+CORRUPTIONS = {
+    "parameters as a list": (_set_attr("parameters", "[0.1, 2.0]"), "attribute 'parameters' must be a mapping"),
+    "parameters not JSON": (_set_attr("parameters", "{dx: 0.1"), "attribute 'parameters' is not valid JSON"),
+    "dx a string": (_set_parameter("dx", "0.1"), "'dx'"),
+    "dx negative": (_set_parameter("dx", -0.1), "'dx'"),
+    "dx NaN": (_set_parameter("dx", float("nan")), "'dx'"),
+    "an unknown parameter": (_set_parameter("bogus", 1.0), "parameter 'bogus' is not one of case 'hydrostatic'"),
+    "no probes": (_delete("probes"), "no probe"),
+    "no final state": (_delete("final_state"), "no final_state"),
+    "an empty probe": (_empty_probe, "holds no sample"),
+    "values shorter than time": (_short_values, "rows where"),
+    "time going back": (_backward_time, "must increase strictly"),
+    "a NaN time": (_nan_time, "must be finite"),
+    "xy of three columns": (_wrong_xy, "xy must have shape (n, 2)"),
+    "a snapshot array one short": (_short_snapshot_array, "rho has"),
+    "a final state array one short": (_short_final_state, "/final_state/"),
+    "columns not matching values": (_columns_too_many, "has 2 labels"),
+    "scene as a list": (_set_attr("scene", "[1, 2]"), "attribute 'scene' must be a mapping"),
+    "scene probes not a list": (_set_attr("scene", '{"probes": 3}'), "scene 'probes' must be a list"),
+    "metrics as a mapping": (_set_attr("metrics", "{}"), "attribute 'metrics' must be a list"),
+    "stable as a string": (_set_attr("stable", "yes"), "attribute 'stable' must be true or false"),
+    "steps negative": (_set_attr("steps", -4), "attribute 'steps' must be an integer >= 0"),
+    "an unknown case": (_set_attr("case", "nope"), "unknown case 'nope'"),
+    "another case's name": (_set_attr("case", "dambreak"), "dambreak"),
+    "probes a dataset": (_replace("probes", np.zeros(3)), "/probes must be a group"),
+}
+
+
+@pytest.fixture(scope="module")
+def corrupted(good_result, tmp_path_factory):
+    """{corruption: a copy of the good result edited with h5py}."""
+    folder = tmp_path_factory.mktemp("corrupted")
+    out = {}
+    for k, (name, (edit, _)) in enumerate(CORRUPTIONS.items()):
+        path = folder / f"c{k:02d}.h5"
+        path.write_bytes(good_result.read_bytes())
+        with h5py.File(path, "r+") as f:
+            edit(f)
+        out[name] = path
+    return out
+
+
+def test_the_uncorrupted_result_is_scored_and_exported(good_result, tmp_path, capsys):
+    """The base every corruption edits is a usable result: each refusal below is the corruption's doing."""
+    copy = tmp_path / "h.h5"
+    copy.write_bytes(good_result.read_bytes())
+    assert cli.main(["score", str(copy), "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["metrics"]
+    assert cli.main(["export", str(copy), "--out", str(tmp_path / "csv")]) == 0
+    assert list((tmp_path / "csv").glob("*.csv"))
+
+
+@pytest.mark.parametrize("command", ["score", "plot", "export", "rerun"])
+@pytest.mark.parametrize("corruption", sorted(CORRUPTIONS))
+def test_a_corrupted_result_is_one_line_for_every_command(corruption, command, corrupted, tmp_path, capsys):
+    path = corrupted[corruption]
+    before = path.read_bytes()
+    extra = {"plot": ["--out", str(tmp_path / "plots")], "export": ["--out", str(tmp_path / "csv")],
+             "rerun": ["--out", str(tmp_path / "again.h5")]}.get(command, [])
+    _refused(capsys, [command, str(path), *extra], str(path), CORRUPTIONS[corruption][1])
+    assert path.read_bytes() == before                       # score never rewrote its metrics
+    assert not (tmp_path / "again.h5").exists() and not (tmp_path / "plots").exists()
+
+
+def test_a_corrupted_result_is_skipped_by_the_store_with_its_reason(corrupted):
+    from sphbench.campaign.store import ResultStore
+    path = corrupted["parameters as a list"]
+    with pytest.raises(ResultFileError, match="attribute 'parameters' must be a mapping"):
+        RunResult.read_summary(path)
+    store_root = path.parent.parent / "store"
+    (store_root / "hydrostatic").mkdir(parents=True)
+    (store_root / "hydrostatic" / "bad.h5").write_bytes(path.read_bytes())
+    store = ResultStore(store_root)
+    assert store.summaries("hydrostatic") == []
+    assert len(store.skipped) == 1 and "bad.h5" in store.skipped[0] and "must be a mapping" in store.skipped[0]
+
+
+# ------------------------------------------------------------------------------------------ the checks
+def test_checks_name_the_file_the_value_and_the_allowed_range():
+    c = Checks("f.json", ValueError)
+    assert c.number("dx", np.float32(0.5), low=0.0) == 0.5
+    with pytest.raises(ValueError, match=r"^f.json: dx must be a finite number >= 0 and <= 1, got 2$"):
+        c.number("dx", 2, low=0.0, high=1.0)
+    for bad in (True, "0.5", float("inf"), None):
+        with pytest.raises(ValueError, match="dx must be a finite number"):
+            c.number("dx", bad)
+    with pytest.raises(ValueError, match="n must be an integer"):
+        c.number("n", 1.5, integer=True)
+    with pytest.raises(ValueError, match=r"a must have shape \(n, 2\), got \(4, 3\)"):
+        c.array("a", np.zeros((4, 3)), ndim=(2,), width=2)
+    with pytest.raises(ValueError, match="a must hold numbers"):
+        c.array("a", np.array(["x"]))
+    with pytest.raises(ValueError, match=r"t must increase strictly; sample 2 \(1.0 s\) follows 2.0 s"):
+        c.times("t", [0.0, 2.0, 1.0])
+    assert c.times("t", [0.0, 1.0]).tolist() == [0.0, 1.0]
+
