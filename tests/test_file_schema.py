@@ -213,3 +213,77 @@ def test_checks_name_the_file_the_value_and_the_allowed_range():
         c.times("t", [0.0, 2.0, 1.0])
     assert c.times("t", [0.0, 1.0]).tolist() == [0.0, 1.0]
 
+
+# ------------------------------------------------------------------------------------------ checkpoints
+@pytest.fixture(scope="module")
+def checkpointed(tmp_path_factory):
+    """A hydrostatic run interrupted after 30 steps: its scene and the checkpoint it left behind."""
+    import sphbench.run.runner as runner
+    import sphbench.run.steppers as steppers
+    from sphbench.core.integrate import rk4_step
+
+    case = get_case("hydrostatic")
+    params = case.resolve({"dx": 0.1, "t_end": 0.2, "snapshots": 2})
+    path = tmp_path_factory.mktemp("checkpoint") / "run.checkpoint"
+    calls = {"n": 0}
+
+    class Stop(Exception):
+        pass
+
+    def step(*args):
+        calls["n"] += 1
+        if calls["n"] > 30:
+            raise Stop
+        return rk4_step(*args)
+
+    with pytest.MonkeyPatch.context() as m:
+        m.setattr(steppers, "rk4_step", step)
+        with pytest.raises(Stop):
+            runner.simulate(case.build(params), progress=False, checkpoint=path, checkpoint_interval=0.01)
+    return case, params, path
+
+
+def _edited_checkpoint(source, tmp_path, edit):
+    path = tmp_path / "edited.checkpoint"
+    path.write_bytes(source.read_bytes())
+    with h5py.File(path, "r+") as f:
+        edit(f)
+    return path
+
+
+def _state_one_short(f):
+    state = f["state"][()]
+    del f["state"]
+    f.create_dataset("state", data=state[:, :-1]).attrs["kind"] = "array"
+
+
+@pytest.mark.parametrize("edit,needle", [
+    (_set_attr("t", 99.0), "t must be a finite number >= 0 and <= 0.2, got 99.0"),
+    (lambda f: f.attrs.__setitem__("t", f.attrs["t"] * 0.5), "steps of dt"),
+    (lambda f: f.attrs.__setitem__("step", 1), "steps of dt"),
+    (_set_attr("step", -1), "step must be an integer >= 0"),
+    (_state_one_short, "state holds"),
+    (_set_attr("next_output", 7.0), "next_output must be"),
+], ids=["t past t_end", "t half its steps", "step 1", "step negative", "state one short", "next_output far"])
+def test_an_edited_checkpoint_with_a_valid_fingerprint_is_refused(checkpointed, tmp_path, edit, needle):
+    from sphbench.run import checkpoint as checkpoints
+    from sphbench.run.checkpoint import CheckpointError
+    case, params, source = checkpointed
+    scene = case.build(params)
+    assert checkpoints.load(source, scene).step > 0          # the unedited checkpoint resumes
+    path = _edited_checkpoint(source, tmp_path, edit)
+    with pytest.raises(CheckpointError) as err:
+        checkpoints.load(path, scene)
+    message = str(err.value)
+    assert message.startswith(f"checkpoint {path}: ") and needle in message and "\n" not in message
+    assert message.endswith("delete it to start afresh")
+
+
+def test_run_refuses_an_edited_checkpoint_in_one_line_instead_of_a_stable_result(checkpointed, tmp_path, capsys):
+    """A checkpoint at t = 99 s would end the loop at once with a 'stable' result of some 30 steps."""
+    case, params, source = checkpointed
+    out = tmp_path / "h.h5"
+    _edited_checkpoint(source, tmp_path, _set_attr("t", 99.0)).rename(tmp_path / "h.h5.checkpoint")
+    _refused(capsys, ["run", "hydrostatic", "--dx", "0.1", "--t-end", "0.2", "--set", "snapshots=2",
+                      "--out", str(out)], "h.h5.checkpoint", "t must be")
+    assert not out.exists()

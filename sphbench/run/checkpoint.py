@@ -21,6 +21,7 @@ import numpy as np
 
 from sphbench.run.loop_state import LoopState
 from sphbench.run.result import Snapshot, atomic_target
+from sphbench.run.schema import Checks
 
 FORMAT = 2    # 1 was a pickle, refused (it could run code)
 _NONE = "none"
@@ -116,6 +117,67 @@ def load(path, scene) -> LoopState | None:
             raise CheckpointError(f"checkpoint {path} belongs to another scene or version of sphbench (different "
                                   "parameters or code); delete it or choose another checkpoint path")
         try:
-            return _read(f)
+            loop = _read(f)
         except (KeyError, TypeError, ValueError) as err:
             raise CheckpointError(f"checkpoint {path}: incomplete ({err}); delete it to start afresh") from None
+    return _checked(loop, scene, Checks(f"checkpoint {path}", _Refused))
+
+
+class _Refused(CheckpointError):
+    """A checkpoint whose fingerprint matches but whose contents the scene cannot continue from."""
+
+    def __init__(self, message):
+        super().__init__(f"{message}; delete it to start afresh")
+
+
+def _checked(loop: LoopState, scene, check: Checks) -> LoopState:
+    """``loop`` if the scene can go on from it: the fingerprint says which scene a checkpoint belongs to, not
+    that its contents were left as written (a time past t_end would end the run at once, "stable")."""
+    n, t_end = scene.particles.count, scene.t_end
+    loop.t = check.number("t", loop.t, low=0.0, high=t_end)
+    for name in ("step", "outputs", "reflections", "rhs_evaluations"):
+        setattr(loop, name, check.number(name, getattr(loop, name), integer=True, low=0))
+    for name in ("ghosts_total", "loop_time"):
+        setattr(loop, name, check.number(name, getattr(loop, name), low=0.0))
+    # every step is dt long but those cut short to land on a snapshot time (and the last, on t_end)
+    dt = scene.time_step()
+    tiny = 1e-9 * dt
+    short = len(scene.snapshot_times) + 1
+    if not (loop.step - short) * dt - tiny <= loop.t <= loop.step * dt + tiny:
+        check.fail(f"t = {loop.t:g} s is not a time {loop.step} steps of dt = {dt:g} s reach")
+    loop.reflection_energy = check.number("reflection_energy", loop.reflection_energy)
+    loop.next_output = check.number("next_output", loop.next_output, low=loop.t - tiny,
+                                    high=loop.t + scene.output_interval + tiny)
+    loop.state = check.array("state", loop.state, ndim=(2,), length=5, finite=True).astype(np.float64)
+    if loop.state.shape[1] != n:
+        check.fail(f"state holds {loop.state.shape[1]} particles, the scene {n}")
+    ids = check.array("ids", loop.ids, length=n, integer=True)
+    if not np.array_equal(np.sort(ids), np.arange(n)):
+        check.fail(f"ids must be each particle index 0 ... {n - 1} once")
+    loop.ids = ids.astype(np.int64)
+    if loop.budget_work is not None:
+        loop.budget_work = check.array("budget_work", loop.budget_work, length=3, finite=True)
+    for k, time in enumerate(check.listing("pending_snapshots", loop.pending_snapshots)):
+        check.number(f"pending_snapshots[{k}]", time, low=0.0, high=t_end)
+    for k, snap in enumerate(check.listing("snapshots", loop.snapshots, of=Snapshot, of_name="a snapshot")):
+        check.number(f"snapshots[{k}] time", snap.time, low=0.0, high=loop.t)
+        for key, arr in snap.arrays.items():
+            check.array(f"snapshots[{k}] {key}", arr, length=n)
+    times = check.listing("output_times", loop.output_times)
+    if len(times) != loop.outputs:
+        check.fail(f"output_times has {len(times)} samples, outputs says {loop.outputs}")
+    if times:
+        check.times("output_times", times)
+        check.number("the last of output_times", times[-1], low=0.0, high=loop.t)
+    for table in ("probe_rows", "diagnostic_rows"):
+        rows = check.mapping(table, getattr(loop, table))
+        for key, samples in rows.items():
+            if len(samples) != len(times):
+                check.fail(f"{table} {key!r} has {len(samples)} rows for {len(times)} output_times")
+            if samples and len({np.shape(r) for r in samples}) > 1:
+                check.fail(f"{table} {key!r} has rows of different lengths")
+    names = sorted(p.name for p in scene.probes)
+    if loop.probe_rows and sorted(loop.probe_rows) != names:
+        check.fail(f"probe_rows are of probes {', '.join(sorted(loop.probe_rows))}, the scene's "
+                   f"{', '.join(names) or 'none'}")
+    return loop
