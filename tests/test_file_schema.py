@@ -287,3 +287,23 @@ def test_run_refuses_an_edited_checkpoint_in_one_line_instead_of_a_stable_result
     _refused(capsys, ["run", "hydrostatic", "--dx", "0.1", "--t-end", "0.2", "--set", "snapshots=2",
                       "--out", str(out)], "h.h5.checkpoint", "t must be")
     assert not out.exists()
+
+
+# ------------------------------------------------------------------------------------------ configurations
+@pytest.mark.parametrize("content,needle", [
+    ('case = "hydrostatic"\nnote = "Br\u00e8che"\n'.encode("latin-1"), "not UTF-8 text (line 2: byte 31 is 0xe8)"),
+    (bytes(range(256)), "not UTF-8 text (line 2: byte 128 is 0x80)"),
+    (b'case = "hydrostatic"\x00\n', "not valid TOML"),
+], ids=["latin-1", "binary", "a NUL byte"])
+def test_run_config_in_another_encoding_is_one_line(tmp_path, capsys, content, needle):
+    path = tmp_path / "run.toml"
+    path.write_bytes(content)
+    _refused(capsys, ["run", "--config", str(path), "--out", str(tmp_path / "r.h5")], f"--config {path}", needle)
+
+
+def test_run_config_with_a_byte_order_mark_is_read(tmp_path):
+    from sphbench.run.config import load_run_config
+    path = tmp_path / "run.toml"
+    path.write_bytes('\ufeffcase = "hydrostatic"\n[parameters]\ndx = 0.1\n'.encode("utf-8"))
+    config = load_run_config(path)
+    assert config.case == "hydrostatic" and config.parameters == {"dx": 0.1}
