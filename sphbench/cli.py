@@ -606,6 +606,7 @@ def cmd_report(args):
     from sphbench.campaign.stability import load_limits
     from sphbench.evaluation.external import ExternalInputError
     from sphbench.campaign.report import ReportFolderError, reassemble, report_folder
+    from sphbench.run.schema import StoreFileError
     try:
         out = report_folder(args.out, args.publish)
         if args.from_pieces:
@@ -613,12 +614,12 @@ def cmd_report(args):
             return 0
     except ReportFolderError as err:
         raise UsageError(str(err)) from None
-    # a store of stability limits alone (what `sphbench stability --results` writes) is a report too
-    if not ResultStore(args.results).cases() and not load_limits(args.results) and not args.external:
-        raise UsageError(f"--results: no runs and no stability limits in {args.results}")
     try:
+        # a store of stability limits alone (what `sphbench stability --results` writes) is a report too
+        if not ResultStore(args.results).cases() and not load_limits(args.results) and not args.external:
+            raise UsageError(f"--results: no runs and no stability limits in {args.results}")
         print(build_report(args.results, out, cases=args.cases, note=args.note, external=args.external))
-    except (ExternalInputError, FileExistsError) as err:   # FileExistsError: a file where a piece would go
+    except (ExternalInputError, StoreFileError, FileExistsError) as err:   # FileExistsError: a piece's place taken
         raise UsageError(str(err)) from None
     return 0
 

@@ -307,3 +307,65 @@ def test_run_config_with_a_byte_order_mark_is_read(tmp_path):
     path.write_bytes('\ufeffcase = "hydrostatic"\n[parameters]\ndx = 0.1\n'.encode("utf-8"))
     config = load_run_config(path)
     assert config.case == "hydrostatic" and config.parameters == {"dx": 0.1}
+
+
+# ------------------------------------------------------------------------------------------ results stores
+def _stability_store(root):
+    from sphbench.campaign.stability import StabilityLimit, StabilityProbe, save_limit
+    limit = StabilityLimit("hydrostatic", {"dx": 0.05}, 1.41, 1.45,
+                           [StabilityProbe(0.25, True, 10), StabilityProbe(1.45, False, 5, "blew up")])
+    return save_limit(root, limit)
+
+
+_SWEEP = {"case": "hydrostatic", "runs": 2, "ran": 2, "skipped": 0, "started": "2026-01-01T00:00:00",
+          "wall_time_s": 60.0, "workers": 1, "scheduler": None, "machine": {"hostname": "m", "cpu_count": 2}}
+
+
+def test_report_skips_a_torn_last_line_of_the_sweep_log_naming_it(tmp_path, capsys):
+    store = tmp_path / "store"
+    _stability_store(store)
+    log = store / "sweeps.jsonl"
+    log.write_text(json.dumps(_SWEEP) + "\n" + json.dumps(_SWEEP)[:40])   # an append cut short
+    capsys.readouterr()
+    assert cli.main(["report", "--results", str(store), "--out", str(tmp_path / "report")]) == 0
+    err = capsys.readouterr().err
+    assert f"{log} line 2: skipping a last line cut short" in err and "Traceback" not in err
+    from sphbench.campaign.sweep import read_sweep_log
+    assert read_sweep_log(store) == [json.loads(json.dumps(_SWEEP))]
+
+
+@pytest.mark.parametrize("text,needle", [
+    ("{broken\n" + json.dumps(_SWEEP) + "\n", "line 1: not valid JSON"),
+    (json.dumps(_SWEEP) + "\n{broken\n", "line 2: not valid JSON"),         # ended by its newline: not torn
+    ("[1, 2]\n", "line 1: the sweep must be a mapping"),
+    (json.dumps({**_SWEEP, "runs": "two"}) + "\n", "line 1: 'runs' must be an integer >= 0"),
+    (json.dumps({k: v for k, v in _SWEEP.items() if k != "wall_time_s"}) + "\n", "line 1: has no 'wall_time_s'"),
+    (b"\xff\xfe{}\n", "not UTF-8 text"),
+], ids=["first line", "last line with its newline", "a list", "runs a string", "no wall time", "UTF-16"])
+def test_report_on_a_broken_sweep_log_is_one_line_naming_the_file_and_line(tmp_path, capsys, text, needle):
+    store = tmp_path / "store"
+    _stability_store(store)
+    log = store / "sweeps.jsonl"
+    log.write_bytes(text if isinstance(text, bytes) else text.encode())
+    _refused(capsys, ["report", "--results", str(store), "--out", str(tmp_path / "report")], str(log), needle)
+
+
+@pytest.mark.parametrize("edit,needle", [
+    (lambda text: text[: len(text) // 2], "not valid JSON"),
+    (lambda text: "[]", "the limit must be a mapping"),
+    (lambda text: text.replace('"low": 1.41', '"low": "1.41"'), "'low' must be a finite number >= 0"),
+    (lambda text: text.replace('"stable": true', '"stable": 1'), "probes[0] 'stable' must be true or false"),
+    (lambda text: text.replace('"probes"', '"probs"'), "no 'probes'"),
+], ids=["half written", "a list", "low a string", "stable a number", "no probes"])
+def test_report_on_a_broken_stability_limit_is_one_line_naming_the_file(tmp_path, capsys, edit, needle):
+    store = tmp_path / "store"
+    path = _stability_store(store)
+    path.write_text(edit(path.read_text()))
+    _refused(capsys, ["report", "--results", str(store), "--out", str(tmp_path / "report")], str(path), needle)
+
+
+def test_a_stability_limit_with_no_stable_cfl_is_read(tmp_path):
+    from sphbench.campaign.stability import StabilityLimit, StabilityProbe, load_limits, save_limit
+    save_limit(tmp_path, StabilityLimit("hydrostatic", {}, float("nan"), 0.25, [StabilityProbe(0.25, False, 3)]))
+    (lim,) = load_limits(tmp_path)
+    assert np.isnan(lim["low"]) and lim["high"] == 0.25

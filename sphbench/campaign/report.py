@@ -13,7 +13,6 @@ apart.
 
 from __future__ import annotations
 
-import json
 import math
 import platform
 import time
@@ -30,6 +29,7 @@ from sphbench.campaign.drift import drift_section, is_drift_run
 from sphbench.campaign.finest import machine_keys, machine_name
 from sphbench.campaign.published import assemble_index, merge_rows, piece_path, read_piece, write_piece
 from sphbench.campaign.stability import load_limits
+from sphbench.campaign.sweep import read_sweep_log
 from sphbench.campaign.store import ResultStore
 from sphbench.core.limits import RUN_CFL_LIMIT, STABILITY_CFL_LIMIT
 
@@ -429,8 +429,7 @@ def build_report(store_root, out, cases=None, note: str = "", external=()) -> Pa
     machine = machine_info()
     made = {"generated": time.strftime("%Y-%m-%d %H:%M"), "versions": _versions(), "note": note,
             "machine": f"{machine['machine']}, {machine['cpu_count']} cores, {machine['platform']}"}
-    log = store.root / "sweeps.jsonl"
-    sweeps = [json.loads(line) for line in log.read_text().splitlines() if line] if log.is_file() else []
+    sweeps = read_sweep_log(store.root)
     for name in names:
         case = get_case(name)
         page, info = _case_page(case, store, out, outside.get(name, ()))

@@ -17,6 +17,7 @@ from pathlib import Path
 
 from sphbench.campaign.store import config_key
 from sphbench.core.limits import RUN_CFL_LIMIT, STABILITY_CFL_LIMIT
+from sphbench.run.schema import Checks, StoreFileError, read_json
 
 
 @dataclass
@@ -99,5 +100,29 @@ def save_limit(root, limit: StabilityLimit) -> Path:
 
 
 def load_limits(root) -> list[dict]:
+    """The limits stored under ``root`` (``StabilityLimit.to_dict``), each checked against that layout;
+    StoreFileError naming the file and what is wrong otherwise."""
     folder = Path(root) / "stability"
-    return [json.loads(p.read_text()) for p in sorted(folder.glob("*.json"))] if folder.is_dir() else []
+    return [_checked_limit(read_json(p), Checks(p, StoreFileError))
+            for p in sorted(folder.glob("*.json"))] if folder.is_dir() else []
+
+
+def _checked_limit(data, check: Checks) -> dict:
+    lim = check.mapping("the limit", data)
+    for key in ("case", "overrides", "low", "high", "probes"):
+        if key not in lim:
+            check.fail(f"no {key!r} (a stability limit holds case, overrides, low, high and probes)")
+    check.text("'case'", lim["case"])
+    check.mapping("'overrides'", lim["overrides"])
+    for key in ("low", "high"):   # NaN: no stable (low) or no unstable (high) CFL in the bracket
+        if not (isinstance(lim[key], float) and math.isnan(lim[key])):
+            check.number(f"{key!r}", lim[key], low=0.0)
+    for k, probe in enumerate(check.listing("'probes'", lim["probes"], of=dict, of_name="a probe (a JSON object)")):
+        missing = sorted({"cfl", "stable", "steps"} - set(probe))
+        if missing:
+            check.fail(f"probes[{k}] has no {missing[0]!r}")
+        check.number(f"probes[{k}] 'cfl'", probe["cfl"], low=0.0)
+        check.flag(f"probes[{k}] 'stable'", probe["stable"])
+        check.number(f"probes[{k}] 'steps'", probe["steps"], integer=True, low=0)
+        check.text(f"probes[{k}] 'message'", probe.get("message", ""))
+    return lim

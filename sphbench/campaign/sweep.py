@@ -23,6 +23,7 @@ from pathlib import Path
 from sphbench.cases.base import CaseError
 from sphbench.campaign.store import ResultStore
 from sphbench.core.scheme import Scheme
+from sphbench.run.schema import Checks, StoreFileError, read_json_lines
 from sphbench.evaluation.scoring import metric_verdict
 
 def parse_param(text: str) -> tuple[str, list[str]]:
@@ -165,6 +166,29 @@ def run_sweep(jobs: list[Job], *, workers: int = 1, scheduler: str | None = None
         with open(log_path, "a") as fh:   # one line per sweep: appending cannot corrupt earlier lines
             fh.write(json.dumps({**summary, "machine": machine_info()}) + "\n")
     return summary
+
+
+def read_sweep_log(root) -> list[dict]:
+    """The sweeps logged in ``<root>/sweeps.jsonl`` (none without one), each checked for what a report shows of
+    it; a last line cut short by an interrupted append is skipped with a warning, another bad line is
+    StoreFileError naming the file and the line."""
+    path = Path(root) / "sweeps.jsonl"
+    if not path.is_file():
+        return []
+    rows = []
+    for k, row in read_json_lines(path):
+        check = Checks(f"{path} line {k}", StoreFileError)
+        check.mapping("the sweep", row)
+        for key, integer in (("runs", True), ("ran", True), ("skipped", True), ("wall_time_s", False)):
+            if key not in row:
+                check.fail(f"has no {key!r}")
+            check.number(repr(key), row[key], integer=integer, low=0)
+        if row.get("case") is not None:
+            check.text("'case'", row["case"])
+        check.text("'started'", row.get("started", ""))
+        check.mapping("'machine'", row.get("machine", {}))
+        rows.append(row)
+    return rows
 
 
 def _describe(overrides: dict) -> str:

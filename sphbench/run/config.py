@@ -19,6 +19,8 @@ import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from sphbench.run.schema import read_utf8
+
 KEYS = ("case", "scheme", "probes", "out", "parameters")
 
 
@@ -47,26 +49,10 @@ def parameter_table(data: dict, where: str, error=ConfigError) -> dict:
     return dict(params)
 
 
-def read_utf8(path: Path, where: str, error=ConfigError) -> str:
-    """The text of a file that must be UTF-8 (TOML is; a leading byte-order mark is dropped); ``error`` names
-    ``where`` and, for another encoding or a binary file, the line and offset of the first byte that is not
-    UTF-8."""
-    try:
-        data = path.read_bytes()
-    except OSError as err:
-        raise error(f"{where}: cannot read it ({err.strerror or err})") from None
-    try:
-        return data.decode("utf-8").removeprefix("\ufeff")
-    except UnicodeDecodeError as err:
-        line = data.count(b"\n", 0, err.start) + 1
-        raise error(f"{where}: not UTF-8 text (line {line}: byte {err.start} is 0x{data[err.start]:02x}); save it "
-                    "as UTF-8") from None
-
-
 def load_run_config(path) -> RunConfig:
     path = Path(path)
     try:
-        data = tomllib.loads(read_utf8(path, f"--config {path}", ConfigError))
+        data = tomllib.loads(read_utf8(path, ConfigError, f"--config {path}"))
     except tomllib.TOMLDecodeError as err:
         raise ConfigError(f"--config {path}: not valid TOML: {err}") from None
     unknown = sorted(set(data) - set(KEYS))

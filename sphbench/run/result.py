@@ -659,7 +659,8 @@ class _ResultReader:
             t = self.check.number(f"{g.name} attribute 'time'", g.attrs["time"])
             if "xy" in g:   # format 2 stores the positions as one (n, 2) dataset
                 xy = self.check.array(f"{g.name}/xy", self.dataset(g, "xy"), ndim=(2,), width=2)
-                arrays = {"x": xy[:, 0].copy(), "y": xy[:, 1].copy(), **self.particle_arrays(g, xy.shape[0], skip=("xy",))}
+                others = self.particle_arrays(g, xy.shape[0], skip=("xy",))
+                arrays = {"x": xy[:, 0].copy(), "y": xy[:, 1].copy(), **others}
             else:
                 arrays = self.particle_arrays(g)
             out.append(Snapshot(time=t, arrays=arrays))

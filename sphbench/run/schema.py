@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import json
 import math
+import sys
+from pathlib import Path
 from typing import Any, NoReturn
 
 import numpy as np
@@ -118,6 +120,61 @@ class Checks:
             k = back[0] + 1
             self.fail(f"{name} must increase strictly; sample {k} ({float(t[k])!r} s) follows {float(t[k - 1])!r} s")
         return t
+
+
+class StoreFileError(ValueError):
+    """A file of a results store (``sweeps.jsonl``, a stability limit) that is not what its writer writes."""
+
+
+def read_json(path, error: type[Exception] = StoreFileError) -> Any:
+    """A JSON file's document; ``error`` naming the file and the line and column where it breaks."""
+    path = Path(path)
+    text = read_utf8(path, error)
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as err:
+        raise error(f"{path}: not valid JSON ({err.msg} at line {err.lineno}, column {err.colno})") from None
+
+
+def read_json_lines(path, error: type[Exception] = StoreFileError, warn=None) -> list[tuple[int, Any]]:
+    """(line number, document) of each line of an append-only log of one JSON document per line. A last line
+    without its newline that does not parse is an append cut short: skipped, with ``warn`` (stderr by
+    default) naming it; any other line that does not parse is ``error`` naming the file and the line."""
+    path = Path(path)
+    lines = read_utf8(path, error).split("\n")
+    out = []
+    for k, line in enumerate(lines, 1):
+        if not line.strip():
+            continue
+        try:
+            out.append((k, json.loads(line)))
+        except json.JSONDecodeError as err:
+            if k == len(lines):   # no newline after it: the writer stopped mid-line
+                (warn or _to_stderr)(f"sphbench: {path} line {k}: skipping a last line cut short ({err.msg})")
+                continue
+            raise error(f"{path} line {k}: not valid JSON ({err.msg} at column {err.colno})") from None
+    return out
+
+
+def read_utf8(path, error: type[Exception], where: str | None = None) -> str:
+    """The text of a file that must be UTF-8 (a leading byte-order mark dropped); ``error`` naming ``where``
+    (the path by default) and, for another encoding or a binary file, the line and offset of the first byte
+    that is not UTF-8."""
+    where = str(path) if where is None else where
+    try:
+        data = Path(path).read_bytes()
+    except OSError as err:
+        raise error(f"{where}: cannot read it ({err.strerror or err})") from None
+    try:
+        return data.decode("utf-8").removeprefix("\ufeff")
+    except UnicodeDecodeError as err:
+        line = data.count(b"\n", 0, err.start) + 1
+        raise error(f"{where}: not UTF-8 text (line {line}: byte {err.start} is 0x{data[err.start]:02x}); save "
+                    "it as UTF-8") from None
+
+
+def _to_stderr(message: str) -> None:
+    print(message, file=sys.stderr)
 
 
 def check_result_case(result, path) -> None:
