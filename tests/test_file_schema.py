@@ -3,6 +3,7 @@ checkpoint, configuration or store is refused in one line naming the file and wh
 never a traceback nor a silent wrong answer."""
 
 import json
+from pathlib import Path
 
 import h5py
 import numpy as np
@@ -369,3 +370,107 @@ def test_a_stability_limit_with_no_stable_cfl_is_read(tmp_path):
     save_limit(tmp_path, StabilityLimit("hydrostatic", {}, float("nan"), 0.25, [StabilityProbe(0.25, False, 3)]))
     (lim,) = load_limits(tmp_path)
     assert np.isnan(lim["low"]) and lim["high"] == 0.25
+
+
+# ------------------------------------------------------------------------------------------ external folders
+@pytest.fixture(scope="module")
+def dambreak_folder(tmp_path_factory):
+    """The dam break's reference (to t_end = 2.1 s, every 0.005 s) written as another code's folder."""
+    from sphbench.evaluation.external import export_external
+    case = get_case("dambreak")
+    params = case.resolve(case.falsification_parameters()[0])
+    folder = tmp_path_factory.mktemp("external") / "dambreak"
+    export_external(case.reference_prediction(params).result, folder, code="othercode", version="1",
+                    hardware="1 GPU")
+    return folder
+
+
+def _copy_folder(source, tmp_path):
+    import shutil
+    return Path(shutil.copytree(source, tmp_path / "run"))
+
+
+def _edit_rows(path, keep_row):
+    """Rewrite a series CSV keeping the data rows (t, values...) that ``keep_row`` returns (edited)."""
+    head, rows = [], []
+    for line in path.read_text().splitlines():
+        if line.startswith("#") or not rows and not line[:1].isdigit() and not line.startswith("-"):
+            head.append(line)
+        else:
+            rows.append([float(v) for v in line.split(",")])
+    kept = [r for r in (keep_row(k, row) for k, row in enumerate(rows)) if r is not None]
+    path.write_text("\n".join(head + [",".join(repr(v) for v in r) for r in kept]) + "\n")
+
+
+def _score(capsys, folder):
+    capsys.readouterr()
+    assert cli.main(["score", "dambreak", "--external", str(folder), "--json"]) == 0
+    return {m["name"]: m for m in json.loads(capsys.readouterr().out)["metrics"]}
+
+
+ZHOU = ("H1_error", "H2_error", "P2_error", "clock_shift")
+
+
+def test_the_exported_reference_scores_every_zhou_metric(dambreak_folder, capsys):
+    metrics = _score(capsys, dambreak_folder)
+    assert all(metrics[name]["verdict"] != "reported" for name in ZHOU)
+
+
+@pytest.mark.parametrize("edit,reason", [
+    (lambda k, row: row if row[0] <= 1.0 + 1e-9 else None, "H1.csv ends at 1 s; the case scores it up to 2.1 s"),
+    (lambda k, row: row if row[0] >= 0.5 else None, "H1.csv starts at 0.5 s; the case scores it from 0 s"),
+    (lambda k, row: row if k % 20 == 0 else None, "H1.csv is sampled every 0.1 s (median); the case needs every "
+                                                  "0.03 s or finer"),
+    (lambda k, row: [row[0], float("nan")], "H1.csv holds no value but NaN"),
+], ids=["stops at 1 s", "starts at 0.5 s", "every 0.1 s", "all NaN"])
+def test_an_external_series_the_case_cannot_score_leaves_its_metrics_not_scored(dambreak_folder, tmp_path, capsys,
+                                                                                edit, reason):
+    folder = _copy_folder(dambreak_folder, tmp_path)
+    _edit_rows(folder / "H1.csv", edit)
+    metrics = _score(capsys, folder)
+    for name in ZHOU:   # H1 sets Zhou's clock: every score on it goes
+        assert metrics[name]["verdict"] == "reported", name
+        assert metrics[name]["description"] == f"not scored: {reason}", name
+    assert metrics["front_error"]["verdict"] != "reported"           # the front does not read H1
+
+
+def test_an_infinite_value_in_an_external_series_is_one_line(dambreak_folder, tmp_path, capsys):
+    folder = _copy_folder(dambreak_folder, tmp_path)
+    _edit_rows(folder / "P2.csv", lambda k, row: [row[0], float("inf")] if k == 7 else row)
+    _refused(capsys, ["score", "dambreak", "--external", str(folder)], str(folder / "P2.csv"),
+             "column 'P2' is inf; values must be finite or NaN (missing)")
+
+
+def test_the_manifest_keeps_the_codes_scheme_apart_from_the_cases_parameters(dambreak_folder, tmp_path, capsys):
+    folder = _copy_folder(dambreak_folder, tmp_path)
+    manifest = folder / "manifest.toml"
+    text, written = manifest.read_text().split("[scheme]\n")   # export states sphbench's scheme there
+    assert 'kernel = "gaussian"' in written and "kernel" not in text
+    manifest.write_text(text + '[scheme]\nkernel = "Wendland C2"\ndiffusion = "delta-SPH"\ncfl = 0.2\n')
+    capsys.readouterr()
+    assert cli.main(["score", "dambreak", "--external", str(folder), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["external"]["scheme"] == {"kernel": "Wendland C2", "diffusion": "delta-SPH", "cfl": 0.2}
+    from sphbench.evaluation.external import score_external
+    summary = score_external(folder).summary()
+    assert not {"kernel", "diffusion", "cfl", "viscosity", "delta", "dt"} & set(summary["parameters"])
+    assert summary["parameters"]["dx"] > 0 and "t_end" in summary["parameters"]
+
+    manifest.write_text(text.replace("[parameters]", '[parameters]\nkernel = "wendland"'))
+    _refused(capsys, ["score", "dambreak", "--external", str(folder)], str(manifest),
+             "[parameters] kernel is sphbench's numerical scheme, not the case's; give the code's own in [scheme]")
+
+
+def test_a_sphbench_runs_manifest_states_its_scheme_in_the_scheme_table():
+    from sphbench.evaluation.external import manifest_text
+    text = manifest_text("hydrostatic", {"dx": 0.1, "t_end": 1.0, "kernel": "gaussian", "cfl": 1.0}, "sphbench",
+                         "1", 0.1, 100, 1.0, "CPU")
+    parameters, scheme = text.split("[parameters]\n")[1].split("[scheme]\n")
+    assert parameters.strip() == "t_end = 1.0" and scheme.split() == ["kernel", "=", '"gaussian"', "cfl", "=", "1.0"]
+
+
+def test_a_manifest_in_latin_1_is_one_line(dambreak_folder, tmp_path, capsys):
+    folder = _copy_folder(dambreak_folder, tmp_path)
+    manifest = folder / "manifest.toml"
+    manifest.write_bytes(manifest.read_text().replace('"1 GPU"', '"1 GPU, caf\u00e9"').encode("latin-1"))
+    _refused(capsys, ["score", "dambreak", "--external", str(folder)], str(manifest), "not UTF-8 text (line")

@@ -203,7 +203,9 @@ class InputSpec:
 
     ``kind`` is a probe or diagnostic time series (``name`` is its key), the final particle state or the
     snapshots (their particle arrays are the ``columns``). ``metrics`` are the metrics it feeds; ``sampling``
-    says what the scoring needs of its samples. ``series_unit`` is the unit a sphbench series states for all
+    says what the scoring needs of its samples, and for a time series ``every`` (s: its typical interval at most
+    this) and ``span`` ((t0, t1) s: its samples from t0 or before to t1 or after) say it for a program to check
+    (``sphbench.evaluation.external``; None: any). ``series_unit`` is the unit a sphbench series states for all
     its columns together where they differ (``"m, m/s, m^2"``), accepted beside each column's own. ``points``:
     one column per sensor point, any number of them, located by ``<name>_points.csv``. ``optional``: ``score()``
     scores without it (the metrics it feeds are then reported, or not scored, by the case itself)."""
@@ -217,17 +219,22 @@ class InputSpec:
     series_unit: str = ""
     points: bool = False
     optional: bool = False
+    every: float | None = None
+    span: tuple | None = None
 
     def __post_init__(self):
         if self.kind not in INPUT_KINDS:
             raise ValueError(f"input {self.name!r}: kind must be one of {', '.join(INPUT_KINDS)}")
         if not self.metrics:
             raise ValueError(f"input {self.name!r}: name the metrics it feeds")
+        if (self.every is not None or self.span is not None) and self.kind not in ("probe", "diagnostic"):
+            raise ValueError(f"input {self.name!r}: every and span are for time series")
 
     def describe(self) -> dict:
         return {"kind": self.kind, "name": self.name, "columns": [c.describe() for c in self.columns],
                 "metrics": list(self.metrics), "sampling": self.sampling, "doc": self.doc,
-                "series_unit": self.series_unit, "points": self.points, "optional": self.optional}
+                "series_unit": self.series_unit, "points": self.points, "optional": self.optional,
+                "every": self.every, "span": None if self.span is None else list(self.span)}
 
 
 def probe_input(name, columns, metrics, sampling="", doc="", **kw) -> InputSpec:

@@ -269,13 +269,14 @@ class BeachCase(Case):
         sampling = (f"every {params['output_interval']:g} s or finer (impact peaks last about 1 ms) from before the "
                     "impact to at least onset + 0.04 s")
         sensors = []
+        every = params["output_interval"]
         for name, height in kimmoun.SENSORS.items():
             feeds = ("onset", *clocked, "spurious_peaks", "impact_type") if name == "P10" else \
                 tuple(n for n, r in records.items() if r.sensor == name)
             sensors.append(probe_input(name, "Pa", feeds, sampling,
                                        f"mean pressure over the sensor's {params['sensor_diameter']:g} m face on "
                                        f"the wall x = {LENGTH:g} m, centred {height:g} m above the end of the slope"
-                                       + ("; it sets the impact clock" if name == "P10" else "")))
+                                       + ("; it sets the impact clock" if name == "P10" else ""), every=every))
         return (
             *sensors,
             probe_input("runup", "m", ("runup_over_a",), "the whole run (its maximum is scored)",
@@ -283,7 +284,7 @@ class BeachCase(Case):
             probe_input("crest", (Column("crest_x", "m", required=False), Column("crest_y", "m", required=False),
                                   Column("max_speed_near_wall", "m/s")), ("crest_speed",), sampling,
                         "the highest water particle (x, y) and the largest water speed within 0.5 m of the wall "
-                        "(its maximum within 0.01 s of the onset is scored)", series_unit="m, m, m/s"),
+                        "(its maximum within 0.01 s of the onset is scored)", series_unit="m, m, m/s", every=every),
             particles_input("snapshots", ("x", "y"), ("impact_type",),
                             f"snapshots from shape_from ({params['shape_from']:g} s) every shape_interval "
                             f"({params['shape_interval']:g} s): the last one at or before the onset is classified",

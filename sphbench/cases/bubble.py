@@ -221,7 +221,8 @@ class BubbleCase(Case):
                         "sqrt(g/R) <= 0.6; the first and last samples give the area ratio, offset and rise",
                         "the bubble (the connected sets of air particles, links < 1.5 dx, holding >= 10 % of "
                         "the air): centroid, mean vertical velocity, area (its particles' volume m / rho) and the "
-                        "fraction of air particles outside it", series_unit="m, m/s, m^2"),
+                        "fraction of air particles outside it", series_unit="m, m/s, m^2",
+                        every=0.02 * math.sqrt(params["radius"] / G), span=(0.0, params["t_end"])),
             particles_input("final_state", ("x", "y", "phase"), ("mirror_distance",), "the particles at t_end",
                             "phase 0 water, 1 air"),
         )

@@ -61,6 +61,8 @@ CLOCK_BOUND = 0.05
 # the clock bound.
 DELAY = 0.25
 T_END = 2.1   # s: the scored windows end 4.032 + 1.4 - 3.385 + 0.05 = 2.097 s after the release
+SAMPLING = 0.005   # s: sphbench's probe interval
+COARSEST = 0.03    # s: the coarsest sampling scored, about the digitised records' (Zhou's H1 0.030 s, VoF P2 0.028 s)
 
 # Bars: the reference's own uncertainty, as the error of a prediction that is right up to it, scored the same
 # way (windows, norm). Two parts, added in quadrature: (1) timing: once one clock is fitted, a record's events
@@ -299,26 +301,31 @@ class DamBreakCase(Case):
         return Scene(name=self.name, particles=particles, eos=eos, dx=dx, t_end=params["t_end"],
                      domain=(-0.2, tank_x + 0.2, -0.2, 3.0 * tank_y), walls=walls, gravity=(0.0, -G),
                      scheme=Scheme.from_parameters(params), probes=gauge_probes(params), snapshot_times=snapshot_times(params),
-                     output_interval=0.005, metadata=tank_metadata(params))
+                     output_interval=SAMPLING, metadata=tank_metadata(params))
 
     # ------------------------------------------------------------------------------------------- scoring
     def inputs(self, params):
         """The gauges H1, H2 and the sensor P2 set one clock together, so each feeds all of Zhou's scores."""
         zhou = ("H1_error", "H2_error", "P2_error", "clock_shift", "H1_top_error", "H2_top_error")
-        sampling = ("from the release (t = 0) to t_end, every 0.005 s or finer; Zhou's windows need t_end >= "
+        sampling = (f"from the release (t = 0) to t_end, every {SAMPLING:g} s (sphbench's) or finer, "
+                    f"{COARSEST:g} s at most (the digitised experiment's spacing); Zhou's windows need t_end >= "
                     f"{T_END:g} s (NaN, no water, reads as 0)")
         where = {name: f"x = {params[f'gauge_{name}']:g} m" for name in GAUGES}
+        clocked = {"every": COARSEST, "span": (0.0, params["t_end"])}
         return (
             *(probe_input(name, "m", zhou, sampling, f"wire gauge at {where[name]}: the wetted length of the "
-                          "vertical line (the sum of the wet segments; an air cavity under a jet does not count)")
+                          "vertical line (the sum of the wet segments; an air cavity under a jet does not count)",
+                          **clocked)
               for name in GAUGES),
             probe_input("P2", "Pa", zhou, sampling, f"mean pressure over the sensor ({params['sensor_size']:g} m "
-                        f"across, centred {params['sensor_height']:g} m above the floor) on the right wall"),
+                        f"across, centred {params['sensor_height']:g} m above the floor) on the right wall",
+                        **clocked),
             *(probe_input(f"{name}_top", "m", (f"{name}_top_error",), sampling,
-                          f"top of the water on the gauge line at {where[name]}", optional=True)
+                          f"top of the water on the gauge line at {where[name]}", optional=True, **clocked)
               for name in GAUGES),
-            probe_input("front", "m", ("front_error",), "from the release (t = 0), every 0.005 s or finer, up to "
-                        "the wall", "x of the surge front along the floor"),
+            probe_input("front", "m", ("front_error",), f"from the release (t = 0), every {SAMPLING:g} s or finer "
+                        f"({COARSEST:g} s at most), up to the wall", "x of the surge front along the floor",
+                        every=COARSEST, span=(0.0, None)),
         )
 
     def clock(self, result):

@@ -144,7 +144,8 @@ class DamBreak2Case(DamBreakCase):
                                                     Column("internal", "J/m", required=False),
                                                     Column("total", "J/m")), ("energy_gain", "energy_loss"),
                            "from t = 0 to t_end: the largest rise above the first sample and the last sample",
-                           "energy of both phases per unit width: kinetic + potential + internal (the EOS's)")
+                           "energy of both phases per unit width: kinetic + potential + internal (the EOS's)",
+                           span=(0.0, params["t_end"]))
         return (*super().inputs(params), energy)
 
     def score(self, result):

@@ -172,9 +172,11 @@ class HydrostaticCase(Case):
                                             Column("left_wall_force_x", "N/m", required=False),
                                             Column("left_wall_force_y", "N/m", required=False)),
                         ("wall_force_error",), "its last sample, at t_end, is scored",
-                        "force per unit width of the water on the left wall x = 0, normal to it"),
+                        "force per unit width of the water on the left wall x = 0, normal to it",
+                        span=(None, params["t_end"])),
             probe_input("surface", "m", ("surface_error",), "its last sample, at t_end, is scored",
-                        "height of the free surface at mid-tank (NaN where no water is found)"),
+                        "height of the free surface at mid-tank (NaN where no water is found)",
+                        span=(None, params["t_end"])),
             particles_input("final_state", ("y", "u", "v", "rho"), ("pressure_error", "spurious_speed"),
                             "the particles at t_end",
                             "pressure from rho by the case's equation of state (Tait, rho0 1000 kg/m^3, gamma 7 "

@@ -475,7 +475,8 @@ class JetCase(Case):
                         "t_end / 200); the self-similarity check takes the samples nearest 0.5, 0.75 and 1 t_end",
                         "pressure at points on the wall x = 0, one column per point, located by "
                         "wall_pressure_points.csv (x [m], y [m], one row per column, in order); sphbench samples "
-                        "every dx / 2 from y = 0 up past the jet's root", points=True),
+                        "every dx / 2 from y = 0 up past the jet's root", points=True,
+                        span=(0.5 * params["t_end"], params["t_end"])),
             particles_input("final_state", ("x", "y"), ("free_surface_distance",), "the particles at t_reached",
                             "the whole jet in the case's axes (wall x = 0, liquid in x > 0, symmetry plane y = 0); "
                             "S = u0 t_reached"),
@@ -483,12 +484,13 @@ class JetCase(Case):
                                                Column("potential", "J/m", required=False),
                                                Column("internal", "J/m", required=False), Column("total", "J/m")),
                       energy, "from t = 0 to t_end, on the energy budget's clock", "energy of the fluid per unit "
-                      "width", optional=True),
+                      "width", optional=True, span=(0.0, params["t_end"])),
             InputSpec("diagnostic", "energy_budget", tuple(Column(c, "J/m") for c in
                                                            ("wall_work", "viscous_work", "diffusion_work",
                                                             "reflection_work")),
                       energy, "from t = 0 to t_end, on the energy's clock", "cumulative work of the walls, the "
-                      "viscosity, the density diffusion and the wall reflections, per unit width", optional=True),
+                      "viscosity, the density diffusion and the wall reflections, per unit width", optional=True,
+                      span=(0.0, params["t_end"])),
         )
 
     def score(self, result):

@@ -411,21 +411,24 @@ class SolitonCase(Case):
         needs = _record_needs(params)
         sampling = "from t = 0, every 0.01 s or finer, to t_end (t_end >= {:.3g} s for {})"
         crest = ("amplitude_error", "arrival_error", "elevation_l2")
+        clocked = {"every": 0.01, "span": (0.0, params["t_end"])}
         out = []
         for x in gauges:
             feeds = (crest if x == _x_ref(params) else ()) + ("amplitude_loss",) + \
                 (("reflection_loss",) if x == gauges[-1] else ())
             out.append(probe_input(f"gauge_{x:g}", "m", feeds, sampling.format(needs["loss"], "its crest"),
-                                   f"water height (from the bottom) at x = {x:g} m; NaN, no water, reads as h"))
+                                   f"water height (from the bottom) at x = {x:g} m; NaN, no water, reads as h",
+                                   **clocked))
         wall = sampling.format(needs["wall"], "the crest's meeting with the wall")
         return (*out,
                 probe_input("runup", "m", ("runup",), wall, "height (from the bottom) of the water on the end "
-                            "wall x = flume_length"),
+                            "wall x = flume_length", **clocked),
                 probe_input("wall_pressure", "Pa", ("wall_pressure_max",), wall,
-                            "pressure on the end wall 0.5 dx above the bottom (the maximum is scored)"),
+                            "pressure on the end wall 0.5 dx above the bottom (the maximum is scored)", **clocked),
                 InputSpec("diagnostic", "max_speed", (Column("max_speed", "m/s"),), ("broke",),
                           sampling.format(needs["approach"], "the approach to the wall"),
-                          "largest particle speed (the wave broke if it exceeds the celerity c)", optional=True))
+                          "largest particle speed (the wave broke if it exceeds the celerity c)", optional=True,
+                          **clocked))
 
     def score(self, result):
         params = result.parameters

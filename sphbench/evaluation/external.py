@@ -39,14 +39,19 @@ The folder (the interchange format; what each case reads is declared once, ``Cas
     [parameters]                    # the case's parameters the run used (sphbench describe CASE); the rest
     t_end = 2.1                     # are the case's defaults, and all are checked against its ranges
 
+    [scheme]                        # optional: the code's own numerical scheme, recorded as given (sphbench's
+    kernel = "Wendland C2"          # kernel, diffusion, viscosity, cfl... are not the run's: they go here,
+    cfl = 0.2                       # never in [parameters])
+
 Columns are found by their labels (``describe --inputs``); a file with one value column for an input of one
 may label it freely, and a column the case does not read may be left out (optional ones: NaN). Units are never
 converted: a column must be in exactly the unit the case reads, a sphbench series' combined unit (``"m, m/s,
 m^2"``) is accepted for each of its columns, and a dimensionless column has no unit (or ``[-]``). Time must be
 finite and strictly increasing; NaN in a value column is kept and scored as the case scores NaN (a gauge that
-finds no water); an empty cell is NaN. An omitted input is scored as zeros and the metrics it feeds are then
-reported as not scored. Every problem is an :class:`ExternalInputError`, one line naming the file and what is
-wrong.
+finds no water); an empty cell is NaN; inf is refused. An omitted input is scored as zeros and the metrics it
+feeds are then reported as not scored; so are those of a series that cannot be scored as given (with the
+reason): one that does not cover the span the case scores (``InputSpec.span``), is sampled more coarsely than
+the case needs (``InputSpec.every``: its median interval), or holds no value but NaN. Every other problem is an :class:`ExternalInputError`, one line naming the file and what is wrong.
 
 :func:`export_external` writes a sphbench result (or any :class:`RunResult`) as such a folder.
 """
@@ -66,6 +71,7 @@ import numpy as np
 
 from sphbench.run.config import parameter_table
 from sphbench.run.result import RunResult, Series, Snapshot, safe_file_name, atomic_target
+from sphbench.run.schema import read_utf8
 
 MANIFEST = "manifest.toml"
 FINAL_STATE = "final_state.csv"
@@ -74,7 +80,9 @@ DIAGNOSTICS = "diagnostics.csv"
 POINTS_SUFFIX = "_points.csv"
 SNAPSHOT_TIME = "time_s"   # the comment key of a snapshot's time: ``# time_s: 1.25``
 
-TOP_KEYS = ("case", "code", "run", "parameters", "omit")
+TOP_KEYS = ("case", "code", "run", "parameters", "scheme", "omit")
+# sphbench's numerical choices among a case's parameters: another code's scheme is its own ([scheme])
+SCHEME_KEYS = ("kernel", "diffusion", "delta", "viscosity", "cfl", "dt", "reinit_every", "snapshots")
 RUN_KEYS = ("dx", "particles", "wall_time_s", "hardware", "cores", "gpus", "t_reached")
 RUN_REQUIRED = ("dx", "particles", "wall_time_s", "hardware")
 DIMENSIONLESS = ("", "-", "1")
@@ -98,6 +106,7 @@ class Manifest:
     code: dict
     run: dict
     omit: tuple = ()
+    scheme: dict = field(default_factory=dict)
 
     @property
     def label(self) -> str:
@@ -106,7 +115,7 @@ class Manifest:
 
     def describe(self) -> dict:
         return {"manifest": str(self.path), "code": dict(self.code), "run": dict(self.run),
-                "omit": list(self.omit), "label": self.label}
+                "scheme": dict(self.scheme), "omit": list(self.omit), "label": self.label}
 
 
 def _number(path, key, value, kind=float, low=None, inclusive=True):
@@ -132,9 +141,7 @@ def read_manifest(folder) -> Manifest:
     if not path.is_file():
         raise ExternalInputError(f"{path}: no such file (every external run folder needs its manifest)")
     try:
-        data = tomllib.loads(path.read_text(encoding="utf-8-sig"))
-    except (OSError, UnicodeDecodeError) as err:
-        raise ExternalInputError(f"{path}: cannot read it ({err})") from None
+        data = tomllib.loads(read_utf8(path, ExternalInputError))
     except tomllib.TOMLDecodeError as err:
         raise ExternalInputError(f"{path}: not valid TOML: {err}") from None
     unknown = sorted(set(data) - set(TOP_KEYS))
@@ -167,6 +174,13 @@ def read_manifest(folder) -> Manifest:
     if "t_reached" in run:
         run["t_reached"] = _number(path, "[run] t_reached", run["t_reached"], low=0.0, inclusive=False)
     params = parameter_table(data, str(path), ExternalInputError)
+    numerical = [k for k in SCHEME_KEYS if k in params]
+    if numerical:
+        raise ExternalInputError(f"{path}: [parameters] {numerical[0]} is sphbench's numerical scheme, not the "
+                                 "case's; give the code's own in [scheme]")
+    scheme = data.get("scheme", {})
+    if not isinstance(scheme, dict) or not all(isinstance(v, (str, int, float, bool, list)) for v in scheme.values()):
+        raise ExternalInputError(f"{path}: [scheme] must be a table of plain values (kernel = \"...\", cfl = 0.2)")
     if "dx" in params:
         if isinstance(params["dx"], bool) or not isinstance(params["dx"], (int, float)) or \
                 not math.isclose(float(params["dx"]), run["dx"], rel_tol=1e-12):
@@ -176,7 +190,7 @@ def read_manifest(folder) -> Manifest:
     omit = data.get("omit", [])
     if not isinstance(omit, list) or not all(isinstance(o, str) for o in omit):
         raise ExternalInputError(f"{path}: 'omit' must be a list of input names such as [\"front\"]")
-    return Manifest(path, data["case"], params, code, run, tuple(omit))
+    return Manifest(path, data["case"], params, code, run, tuple(omit), dict(scheme))
 
 
 # ------------------------------------------------------------------------------------------------ tables
@@ -207,10 +221,7 @@ def read_table(path, time=True) -> Table:
     """A CSV file of the interchange format; with ``time``, its first column must be ``time_s`` (finite,
     strictly increasing, at least one row)."""
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8-sig")   # a spreadsheet's byte-order mark dropped
-    except (OSError, UnicodeDecodeError) as err:
-        raise ExternalInputError(f"{path}: cannot read it ({err})") from None
+    text = read_utf8(path, ExternalInputError)   # a spreadsheet's byte-order mark dropped
     comments, header, rows, lines = [], None, [], []
     for number, line in enumerate(text.splitlines(), start=1):
         stripped = line.strip()
@@ -239,6 +250,11 @@ def read_table(path, time=True) -> Table:
             raise ExternalInputError(f"{path}: column {label!r} appears twice in the header")
         seen.add(label)
     data = _numbers(path, rows, lines, len(header))
+    inf = np.argwhere(np.isinf(data))
+    if inf.size:   # NaN is a missing value; inf is no measurement
+        i, j = inf[0]
+        raise ExternalInputError(f"{path}: line {lines[i]}: column {labels[j]!r} is {float(data[i, j])!r}; values "
+                                 "must be finite or NaN (missing)")
     table = Table(path, comments, labels, units, data, lines)
     if time:
         first = (labels[0], units[0])
@@ -426,6 +442,31 @@ def _snapshots(directory, spec) -> list:
     return [s for _, _, s in snaps]
 
 
+def _why_unscorable(series, spec, where) -> str | None:
+    """Why the case cannot score ``series`` (from the file ``where``) as given, or None: it holds no value but
+    NaN, is sampled more coarsely than ``spec.every`` (its median interval) or misses part of the span the
+    case scores (``spec.span``, to within one such interval: the case's windows are set by its t_end, so a
+    run that stopped early is not scored on them)."""
+    values = series.as_2d()
+    required = [k for k, c in enumerate(spec.columns) if c.required] if not spec.points else None
+    held = values if required is None or values.shape[1] != len(spec.columns) else values[:, required]
+    if not np.isfinite(held).any():
+        return f"{where} holds no value but NaN"
+    t = series.time
+    interval = float(np.median(np.diff(t))) if t.size > 1 else math.inf
+    if spec.every is not None and interval > spec.every * (1.0 + 1e-6):
+        return (f"{where} is sampled every {interval:.4g} s (median); the case needs every {spec.every:g} s or "
+                "finer")
+    start, end = spec.span or (None, None)
+    slack = spec.every if spec.every is not None else (interval if math.isfinite(interval) else 0.0)
+    slack += 1e-9 * max(1.0, abs(t[-1]))
+    if start is not None and t[0] > start + slack:
+        return f"{where} starts at {float(t[0]):g} s; the case scores it from {start:g} s"
+    if end is not None and t[-1] < end - slack:
+        return f"{where} ends at {float(t[-1]):g} s; the case scores it up to {end:g} s"
+    return None
+
+
 def _placeholder(spec, t_reached, dx):
     """What stands for an omitted input while the case scores (its metrics are then reported as not
     scored): zeros over the run, two particles (one of each phase)."""
@@ -455,11 +496,14 @@ class ExternalRun:
     result: RunResult
     omitted: tuple = ()
     metrics: list = field(default_factory=list)
+    unscored: dict = field(default_factory=dict)   # input name -> why its series cannot be scored as given
 
     def summary(self) -> dict:
         """The shape of ``sphbench run --json``'s summary (feeds ``sphbench.evaluation.ladder.ladder_orders``)."""
         r = self.result
-        return {"case": r.case, "parameters": r.parameters, "particles": r.particles, "steps": r.steps,
+        # the case's parameters, not sphbench's numerical scheme the scoring filled in (the code's: [scheme])
+        params = {k: v for k, v in r.parameters.items() if k not in SCHEME_KEYS}
+        return {"case": r.case, "parameters": params, "particles": r.particles, "steps": r.steps,
                 "setup_time_s": r.setup_time_s, "compile_time_s": r.compile_time_s, "loop_time_s": r.loop_time_s,
                 "wall_time_s": r.wall_time_s,
                 "stable": r.stable, "diagnosis": r.diagnosis, "metrics": [m.to_dict() for m in self.metrics],
@@ -494,7 +538,7 @@ def read_external(folder, case=None) -> ExternalRun:
                                      f"inputs: {', '.join(names)}")
     t_reached = manifest.run.get("t_reached", params["t_end"])
     probes, diagnostics, final_state, snapshots, points = {}, {}, {}, [], []
-    omitted = []
+    omitted, unscored = [], {}
     shared = None
     for spec in specs:
         if spec.name in manifest.omit:
@@ -525,6 +569,12 @@ def read_external(folder, case=None) -> ExternalRun:
                 points.append({"name": spec.name, "kind": "external", "unit": series.unit, "points": xy})
             else:
                 series = _series_from(table, spec, prefixes, drop)
+            why = _why_unscorable(series, spec, table.path.name if not drop else
+                                  f"{table.path.name}'s {spec.name} columns")
+            if why is not None:
+                if not spec.optional:
+                    unscored[spec.name] = why
+                continue
             (probes if spec.kind == "probe" else diagnostics)[spec.name] = series
         elif spec.kind == "final_state":
             path = _find(folder, case.name, FINAL_STATE[:-4])
@@ -545,7 +595,7 @@ def read_external(folder, case=None) -> ExternalRun:
             snapshots = _snapshots(directory, spec)
     # what an omitted input leaves out is scored as zeros and then reported as not scored
     for spec in specs:
-        if spec.name in omitted:
+        if spec.name in omitted or spec.name in unscored:
             stand_in = _placeholder(spec, t_reached, params["dx"])
             if spec.kind == "probe":
                 probes[spec.name] = stand_in
@@ -560,27 +610,34 @@ def read_external(folder, case=None) -> ExternalRun:
     run = manifest.run
     result = RunResult(case=case.name, parameters=params, scene={"probes": points, "external": str(folder)},
                        solver={"code": manifest.code["name"], "code_version": manifest.code["version"],
-                               **{k: v for k, v in manifest.code.items() if k not in ("name", "version")}},
+                               **{k: v for k, v in manifest.code.items() if k not in ("name", "version")},
+                               "scheme": dict(manifest.scheme)},
                        wall_time_s=run["wall_time_s"], loop_time_s=run["wall_time_s"], particles=run["particles"],
                        t_reached=t_reached, stable=True, probes=probes, diagnostics=diagnostics,
                        snapshots=snapshots, final_state=final_state,
                        machine={k: run[k] for k in ("hardware", "cores", "gpus") if k in run})
-    return ExternalRun(folder, manifest, result, tuple(omitted))
+    return ExternalRun(folder, manifest, result, tuple(omitted), unscored=unscored)
 
 
-def evaluate_omitting(case, result, omitted=()) -> list:
-    """``case.evaluate(result)``, the metrics fed by an ``omitted`` input reported as not scored."""
-    if not omitted:
+def evaluate_omitting(case, result, omitted=(), unscored=None) -> list:
+    """``case.evaluate(result)``, the metrics fed by an ``omitted`` input, or by one ``unscored`` names
+    (input -> why), reported as not scored."""
+    unscored = unscored or {}
+    if not omitted and not unscored:
         return case.evaluate(result)
     with np.errstate(invalid="ignore", divide="ignore"):   # the stand-ins' zeros: 0 / 0, discarded below
         metrics = case.evaluate(result)
     specs = {s.name: s for s in case.inputs(result.parameters)}
     lost = {}
-    for name in omitted:
+    for name in (*omitted, *unscored):
         for metric in specs[name].metrics:
             lost.setdefault(metric, []).append(name)
-    return [case.not_scored(m.name, f"the run does not provide {', '.join(lost[m.name])} (omitted)")
-            if m.name in lost else m for m in metrics]
+
+    def why(metric):
+        gone = [n for n in lost[metric] if n in omitted]
+        reasons = [f"the run does not provide {', '.join(gone)} (omitted)"] if gone else []
+        return "; ".join(reasons + [unscored[n] for n in lost[metric] if n in unscored])
+    return [case.not_scored(m.name, why(m.name)) if m.name in lost else m for m in metrics]
 
 
 def score_external(folder, case=None) -> ExternalRun:
@@ -589,12 +646,13 @@ def score_external(folder, case=None) -> ExternalRun:
     from sphbench.cases import get_case
     case = get_case(run.result.case)
     try:
-        run.metrics = evaluate_omitting(case, run.result, run.omitted)
+        run.metrics = evaluate_omitting(case, run.result, run.omitted, run.unscored)
     except (ValueError, KeyError, IndexError, ZeroDivisionError, FloatingPointError, np.linalg.LinAlgError) as err:
         msg = str(err).splitlines()[0] if str(err) else type(err).__name__
-        if run.omitted:
+        if run.omitted or run.unscored:
             raise ExternalInputError(f"{run.manifest.path}: the case cannot score without "
-                                     f"{', '.join(run.omitted)} (omit): {msg}") from None
+                                     f"{', '.join((*run.omitted, *run.unscored))} (omitted or not scorable): "
+                                     f"{msg}") from None
         raise ExternalInputError(f"{folder}: the case's scoring cannot use these files: {msg}") from None
     return run
 
@@ -620,8 +678,9 @@ def _toml_value(value) -> str:
 
 
 def manifest_text(case, parameters, code, version, dx, particles, wall_time_s, hardware, cores=None, gpus=None,
-                  t_reached=None, omit=(), code_extra=None) -> str:
-    """The text of a ``manifest.toml``."""
+                  t_reached=None, omit=(), code_extra=None, scheme=None) -> str:
+    """The text of a ``manifest.toml``. ``parameters`` that are sphbench's numerical scheme (``SCHEME_KEYS``:
+    a sphbench run's) go to [scheme], beside ``scheme``."""
     lines = ["# an external run for sphbench score CASE --external DIR (sphbench.evaluation.external)",
              f"case = {_toml_value(case)}"]
     if omit:
@@ -636,7 +695,10 @@ def manifest_text(case, parameters, code, version, dx, particles, wall_time_s, h
     if t_reached is not None:
         lines.append(f"t_reached = {_toml_value(float(t_reached))}")
     lines += ["", "[parameters]"]
-    lines += [f"{k} = {_toml_value(v)}" for k, v in parameters.items() if k != "dx"]
+    lines += [f"{k} = {_toml_value(v)}" for k, v in parameters.items() if k != "dx" and k not in SCHEME_KEYS]
+    scheme = {**{k: v for k, v in parameters.items() if k in SCHEME_KEYS}, **(scheme or {})}
+    if scheme:
+        lines += ["", "[scheme]"] + [f"{k} = {_toml_value(v)}" for k, v in scheme.items()]
     return "\n".join(lines) + "\n"
 
 
