@@ -433,7 +433,9 @@ class RunResult:
         with cls.open_file(path) as f:
             try:
                 result = _ResultReader(f, path).result(cls)
-            except (KeyError, OSError) as exc:   # a dataset h5py cannot read back (damaged, not edited)
+            except ResultFileError:
+                raise
+            except (KeyError, OSError, ValueError, TypeError) as exc:   # h5py cannot read it back (damaged)
                 msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
                 raise ResultFileError(f"{path}: malformed sphbench result ({msg})") from None
         return result
