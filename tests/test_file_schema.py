@@ -109,6 +109,12 @@ def _short_snapshot_array(f):
     _replace("snapshots/000001/rho", rho[:-1])(f)
 
 
+def _snapshot_one_short(f):
+    g = f["snapshots/000001"]
+    for name in list(g):
+        _replace(f"snapshots/000001/{name}", g[name][()][:-1])(f)
+
+
 def _short_final_state(f):
     x = f["final_state/x"][()]
     _replace("final_state/x", x[:-1])(f)
@@ -133,6 +139,7 @@ CORRUPTIONS = {
     "a NaN time": (_nan_time, "must be finite"),
     "xy of three columns": (_wrong_xy, "xy must have shape (n, 2)"),
     "a snapshot array one short": (_short_snapshot_array, "rho has"),
+    "a snapshot of fewer particles": (_snapshot_one_short, "snapshot 1 holds"),
     "a final state array one short": (_short_final_state, "/final_state/"),
     "columns not matching values": (_columns_too_many, "has 2 labels"),
     "scene as a list": (_set_attr("scene", "[1, 2]"), "attribute 'scene' must be a mapping"),
@@ -413,7 +420,8 @@ ZHOU = ("H1_error", "H2_error", "P2_error", "clock_shift")
 
 def test_the_exported_reference_scores_every_zhou_metric(dambreak_folder, capsys):
     metrics = _score(capsys, dambreak_folder)
-    assert all(metrics[name]["verdict"] != "reported" for name in ZHOU)
+    assert not [name for name in ZHOU if metrics[name]["description"].startswith("not scored")]
+    assert {metrics[name]["verdict"] for name in ZHOU[:3]} == {"pass"}
 
 
 @pytest.mark.parametrize("edit,reason", [
@@ -431,7 +439,7 @@ def test_an_external_series_the_case_cannot_score_leaves_its_metrics_not_scored(
     for name in ZHOU:   # H1 sets Zhou's clock: every score on it goes
         assert metrics[name]["verdict"] == "reported", name
         assert metrics[name]["description"] == f"not scored: {reason}", name
-    assert metrics["front_error"]["verdict"] != "reported"           # the front does not read H1
+    assert metrics["front_error"]["verdict"] == "pass"               # the front does not read H1
 
 
 def test_an_infinite_value_in_an_external_series_is_one_line(dambreak_folder, tmp_path, capsys):

@@ -666,9 +666,12 @@ class _ResultReader:
             else:
                 arrays = self.particle_arrays(g)
             out.append(Snapshot(time=t, arrays=arrays))
+        counts = [next(iter(s.arrays.values()), np.empty(0)).shape[0] for s in out]
+        if len(set(counts)) > 1:   # one particle set throughout (XDMF's one topology, the animation's frames)
+            k = next(k for k, c in enumerate(counts) if c != counts[0])
+            self.check.fail(f"snapshot {k} holds {counts[k]} particles, snapshot 0 {counts[0]}")
         if out and "vertices" in group:
-            n = next(iter(out[0].arrays.values()), np.empty(0)).shape[0]
-            self.check.array("/snapshots/vertices", self.dataset(group, "vertices"), length=n, integer=True)
+            self.check.array("/snapshots/vertices", self.dataset(group, "vertices"), length=counts[0], integer=True)
         return out
 
     def result(self, cls) -> "RunResult":

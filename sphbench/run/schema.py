@@ -4,6 +4,11 @@ A :class:`Checks` names one file and the one-line error type of the module readi
 ``CheckpointError``, ``ConfigError``, ``ExternalInputError``); each check returns the value in the type the
 code downstream expects, or raises that error as ``"<file>: <what> must be <allowed>, got <value>"``. So a
 hand-edited file is refused at its boundary in one line instead of failing deep in scoring or plotting.
+
+The readers: :func:`read_utf8` (a text file in another encoding or binary: the line and byte), :func:`read_json`
+and :func:`read_json_lines` (an append-only log whose last line was cut short: skipped with a warning), and
+:func:`check_result_case` (a result file against its case, for the commands that score, plot, export or rerun
+it).
 """
 
 from __future__ import annotations
