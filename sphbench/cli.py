@@ -606,6 +606,7 @@ def cmd_report(args):
     from sphbench.campaign.stability import load_limits
     from sphbench.evaluation.external import ExternalInputError
     from sphbench.campaign.report import ReportFolderError, reassemble, report_folder
+    from sphbench.run.result import ResultFileError
     from sphbench.run.schema import StoreFileError
     try:
         out = report_folder(args.out, args.publish)
@@ -619,7 +620,8 @@ def cmd_report(args):
         if not ResultStore(args.results).cases() and not load_limits(args.results) and not args.external:
             raise UsageError(f"--results: no runs and no stability limits in {args.results}")
         print(build_report(args.results, out, cases=args.cases, note=args.note, external=args.external))
-    except (ExternalInputError, StoreFileError, FileExistsError) as err:   # FileExistsError: a piece's place taken
+    # a run the store's index lists but cannot be read whole; FileExistsError: a file where a piece would go
+    except (ExternalInputError, StoreFileError, ResultFileError, FileExistsError) as err:
         raise UsageError(str(err)) from None
     return 0
 

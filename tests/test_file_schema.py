@@ -482,3 +482,12 @@ def test_a_manifest_in_latin_1_is_one_line(dambreak_folder, tmp_path, capsys):
     manifest = folder / "manifest.toml"
     manifest.write_bytes(manifest.read_text().replace('"1 GPU"', '"1 GPU, caf\u00e9"').encode("latin-1"))
     _refused(capsys, ["score", "dambreak", "--external", str(folder)], str(manifest), "not UTF-8 text (line")
+
+
+def test_report_on_a_store_with_a_corrupted_run_is_one_line_naming_it(corrupted, tmp_path, capsys):
+    """Its summary (the attributes) reads; its probe, read for the case's plots, does not."""
+    store = tmp_path / "store"
+    (store / "hydrostatic").mkdir(parents=True)
+    run = store / "hydrostatic" / "run.h5"
+    run.write_bytes(corrupted["values shorter than time"].read_bytes())
+    _refused(capsys, ["report", "--results", str(store), "--out", str(tmp_path / "report")], str(run), "rows where")
