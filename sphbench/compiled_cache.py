@@ -12,6 +12,8 @@ from __future__ import annotations
 import hashlib
 import os
 import shutil
+import sys
+import tempfile
 from pathlib import Path
 
 KEEP = 3
@@ -43,21 +45,56 @@ def cache_root() -> Path:
     return Path(base) / "sphbench" / "numba"
 
 
+def temporary_root() -> Path | None:
+    """The fallback where the user's cache folder cannot be written: one per user in the temporary folder
+    (None where there is no usable temporary folder either)."""
+    try:
+        base = tempfile.gettempdir()
+    except OSError:   # FileNotFoundError: "no usable temporary directory"
+        return None
+    return Path(base) / f"sphbench-numba-{os.getuid() if hasattr(os, 'getuid') else 'user'}"
+
+
+def _usable(folder: Path) -> bool:
+    """The folder exists (made if need be) and takes a new file: numba writes its index files there."""
+    try:
+        folder.mkdir(parents=True, exist_ok=True, mode=0o700)
+        os.utime(folder)   # most recently used
+        with tempfile.TemporaryFile(dir=folder):
+            pass
+    except OSError:
+        return False
+    return True
+
+
 def configure() -> Path | None:
     """Point numba's cache at the folder of the current sources (before any kernel is decorated); returns it,
-    or None where the user chose NUMBA_CACHE_DIR or the folder cannot be made (numba's default then)."""
+    or None where the user chose NUMBA_CACHE_DIR or no folder can be written.
+
+    Where the user's cache folder is read-only the temporary folder serves; where that fails too the kernels
+    are compiled afresh in every process (numba would otherwise refuse to decorate them: "cannot cache
+    function"), and one line says so."""
     if os.environ.get("NUMBA_CACHE_DIR"):
         return None
-    folder = cache_root() / source_key(jitted_sources())
-    try:
-        folder.mkdir(parents=True, exist_ok=True)
-        os.utime(folder)   # most recently used
-    except OSError:
-        return None
-    from numba.core import config
-    config.CACHE_DIR = str(folder)
-    _prune(folder.parent, keep=folder)
-    return folder
+    key = source_key(jitted_sources())
+    roots = [root for root in (cache_root(), temporary_root()) if root is not None]
+    for root in roots:
+        folder = root / key
+        if _usable(folder):
+            from numba.core import config
+            config.CACHE_DIR = str(folder)
+            _prune(folder.parent, keep=folder)
+            return folder
+    _disable_caching()
+    print(f"sphbench: warning: no writable folder for compiled kernels ({', '.join(map(str, roots))} "
+          "tried): they are compiled afresh in every run", file=sys.stderr)
+    return None
+
+
+def _disable_caching():
+    """``cache=True`` kernels compiled without an on-disk cache: the dispatcher keeps its null cache."""
+    from numba.core.dispatcher import Dispatcher
+    Dispatcher.enable_caching = lambda self: None
 
 
 def _prune(root: Path, keep: Path):
