@@ -223,6 +223,9 @@ def _overrides(args):
         overrides[key.strip()] = value.strip()
     for key in ("dx", "cfl", "t_end"):
         if getattr(args, key, None) is not None:
+            if key in overrides:
+                raise UsageError(f"--set {key}={overrides[key]} and --{key.replace('_', '-')} both give {key}; "
+                                 "give one of them")
             overrides[key] = getattr(args, key)
     return overrides
 

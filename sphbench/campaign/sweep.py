@@ -74,8 +74,10 @@ def plan(case, store: ResultStore, ladder="ci", schemes=(), params=(), fixed=Non
     names = list(schemes) or [""]
     variants = {name: Scheme.variant_overrides(name) for name in names if name} or {"": {}}
     axes = [parse_param(p) for p in params]
-    for key, _ in axes:
-        case.parameter(key)
+    case.checked_values(fixed)   # a rung that sets the same parameter replaces it, but a bad value is refused
+    for key, values in axes:
+        for value in values:
+            case.checked_values({key: value})
     jobs, owner = [], {}   # owner: store path -> the variant whose job it is
     kept, same_as = set(), {}   # variants with a job of their own; variant -> the variants it repeated
     for rung, name, *values in itertools.product(ladder_rungs, variants, *[v for _, v in axes]):
@@ -92,8 +94,6 @@ def plan(case, store: ResultStore, ladder="ci", schemes=(), params=(), fixed=Non
     duplicates = [(name, sorted(same_as[name], key=names.index)) for name in variants
                   if name in same_as and name not in kept]
     return Plan(jobs, duplicates)
-
-
 
 
 def run_job(case_name: str, overrides: dict, path: str, device: str = "cpu") -> dict:

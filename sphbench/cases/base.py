@@ -284,11 +284,19 @@ class Case:
     def resolve(self, overrides=None) -> dict:
         """All parameters, defaults replaced by the validated overrides (values or command-line strings)."""
         params = {p.name: p.default for p in self.parameters}
-        for key, value in (overrides or {}).items():
-            p = self.parameter(key)
-            params[key] = p.parse(value) if isinstance(value, str) and p.kind is not str else p.check(value)
+        params.update(self.checked_values(overrides))
         self.check(params)
         return params
+
+    def checked_values(self, overrides) -> dict:
+        """Each override validated on its own (no cross-parameter checks): for values that a later one may
+        replace (a sweep's --param or --set under a ladder rung that sets the same parameter), which must be
+        valid all the same."""
+        out = {}
+        for key, value in (overrides or {}).items():
+            p = self.parameter(key)
+            out[key] = p.parse(value) if isinstance(value, str) and p.kind is not str else p.check(value)
+        return out
 
     def stored_parameters(self, result) -> dict:
         """A result's parameters over the case's defaults: a file written before a parameter existed ran

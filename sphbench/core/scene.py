@@ -14,6 +14,7 @@ import numpy as np
 
 from sphbench.core.eos import EquationOfState
 from sphbench.core.errors import SceneError, require, require_finite_positive
+from sphbench.core.limits import RUN_CFL_LIMIT
 from sphbench.core.phases import Phase
 from sphbench.core.scheme import Scheme
 from sphbench.core.walls import Wall
@@ -112,6 +113,12 @@ class Scene:
         require(not (self.energy_budget and (cohesive or chen)),
                 "energy_budget is only available with the symmetric pressure gradient, no density "
                 "re-initialisation and no cohesion (their work is not in the budget)")
+        if self.scheme.dt is not None:   # a given time step is held to the CFL range a CFL number is
+            cfl, c0 = self.scheme.dt * self.max_sound_speed / self.eps, self.max_sound_speed
+            require(cfl <= RUN_CFL_LIMIT,
+                    f"dt = {self.scheme.dt:g} s gives the CFL number dt c0 / eps = {cfl:.3g} (c0 = {c0:.4g} m/s, "
+                    f"eps = {self.eps:.4g} m), above {RUN_CFL_LIMIT:g}, the limit of --cfl; choose dt <= "
+                    f"{RUN_CFL_LIMIT * self.eps / c0:.3g} s, or dt = 0 to take it from the CFL number")
 
     @property
     def eps(self) -> float:
