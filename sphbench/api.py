@@ -180,16 +180,10 @@ def unused_path(path) -> Path:
     return candidate
 
 
-def _check_writable(path: Path) -> None:
-    parent = path.parent if path.parent != Path("") else Path(".")
-    probe = parent
-    while not probe.exists():
-        probe = probe.parent
-    import os
-    if not probe.is_dir() or not os.access(probe, os.W_OK):
-        raise UsageError(f"--out: cannot write to {path} (directory {probe} is not writable)")
-    if path.exists() and path.is_dir():
-        raise UsageError(f"--out: {path} is a directory, expected a .h5 file path")
+def _check_writable(path: Path) -> Path:
+    """A folder there, a read-only folder, a name too long for the file system: said before the run."""
+    from sphbench.user_paths import writable_file
+    return writable_file("--out", path)
 
 
 def check_probes(texts) -> None:
@@ -216,7 +210,7 @@ def run_case(case, params=None, *, scheme=None, probes=(), out=None, overwrite=F
     if out is None:
         path = unused_path(Path("results") / f"{run_name(case, resolved)}.h5")
     else:
-        path = Path(out)
+        path = _check_writable(Path(out))   # first: exists() fails on a name too long for the file system
         if path.exists() and not overwrite:
             raise UsageError(f"--out: {path} exists; choose another path or pass --overwrite to replace it")
     _check_writable(path)
@@ -309,7 +303,8 @@ def run_ladder(case, name, params=None, *, scheme=None, probes=(), out=None, pro
     rungs = case.ladder(name)
     for rung in rungs:   # bad input fails before the first run
         case.resolve({**base, **rung})
-    outdir = Path(out) if out else Path("results") / f"{case.name}_{name}"
+    from sphbench.user_paths import writable_folder
+    outdir = writable_folder("--out", Path(out) if out else Path("results") / f"{case.name}_{name}")
     runs = []
     for rung in rungs:
         merged = {**base, **rung}

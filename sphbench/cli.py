@@ -19,6 +19,7 @@ from sphbench import __version__, api
 from sphbench.api import UsageError
 from sphbench.core.limits import RUN_CFL_LIMIT, STABILITY_CFL_LIMIT
 from sphbench.gpu.backend import DEVICES, cuda_module
+from sphbench.user_paths import check_scheduler, os_error_line, writable_file, writable_folder
 
 EXIT_BAD_INPUT = 2
 EXIT_UNSTABLE = 3
@@ -379,6 +380,7 @@ def _json_default(obj):
 def cmd_score(args):
     if args.external:
         return _score_external(args)
+    writable_file("score", args.file)   # the metrics are stored in the file
     run = api.score_result(args.file)
     if args.json:
         print(json.dumps({"case": run.case, "metrics": run.metrics, "output": args.file}, default=_json_default))
@@ -453,7 +455,7 @@ def cmd_plot(args):
             args.format = writer_kind(args.format)
         except ValueError as err:
             raise UsageError(str(err)) from None
-    outdir = Path(args.out) if args.out else Path(args.file).with_suffix("")
+    outdir = _output_folder(args)
     for path in plot_result(result, outdir):
         print(path)
     if args.animate:
@@ -466,17 +468,30 @@ def cmd_plot(args):
     return 0
 
 
+def _output_folder(args) -> Path:
+    """plot's and export's folder: --out, or the result's name without its suffix (checked writable)."""
+    if args.out:
+        return writable_folder("--out", args.out)
+    outdir = Path(args.file).with_suffix("")
+    if outdir == Path(args.file):
+        raise UsageError(f"{args.file} has no suffix such as .h5, so its default output folder would be the "
+                         "file itself; give --out DIR")
+    return writable_folder("--out (default: beside the file)", outdir)
+
+
 def cmd_export(args):
     result = api.read_result(args.file)
+    if args.xdmf:   # written beside the result
+        writable_folder("--xdmf", Path(args.file).parent)
     if args.external:
+        writable_folder("--external", args.external)
         from sphbench.evaluation.external import export_external
         try:
             paths = export_external(result, args.external)
         except ValueError as err:
             raise UsageError(f"{args.file}: {err}") from None
     else:
-        outdir = Path(args.out) if args.out else Path(args.file).with_suffix("")
-        paths = result.to_csv(outdir)
+        paths = result.to_csv(_output_folder(args))
     for path in paths:
         print(path)
     if args.xdmf:
@@ -570,6 +585,12 @@ def cmd_describe(args):
 def cmd_sweep(args):
     if args.jobs < 1:   # before planning: nothing of a bad sweep runs
         raise UsageError(f"--jobs must be an integer >= 1, got {args.jobs}")
+    if Path(args.results).exists() and not Path(args.results).is_dir():
+        raise UsageError(f"--results: {args.results} is a file; expected a results store folder")
+    if not args.dry_run:   # before the first run, not after it
+        writable_folder("--results", args.results)
+        if args.scheduler:
+            check_scheduler(args.scheduler)
     if args.dry_run:
         jobs = api.plan_sweep(args.case, ladder=args.ladder, schemes=args.schemes, params=args.params,
                               fixed=_overrides(args), rungs=args.rungs, results=args.results, device=args.device)
@@ -590,6 +611,7 @@ def cmd_stability(args):
     base = _overrides(args)
     if not args.low < args.high:
         raise UsageError(f"--low must be below --high, got {args.low:g} >= {args.high:g}")
+    writable_folder("--results", args.results)
     if args.device == "cuda":
         cuda_module()   # no device: say so before the first run
     for variant in args.schemes:
@@ -640,6 +662,12 @@ def main(argv=None):
         return COMMANDS[args.command](args)
     except api.input_errors() as err:
         print(f"sphbench: error: {err}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except BrokenPipeError:   # the reader of stdout left (| head): nothing more to say to it
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141
+    except OSError as err:   # a user's path that cannot be read or written: one line naming it
+        print(f"sphbench: error: {os_error_line(err)}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
         print("sphbench: interrupted; finished result files are complete", file=sys.stderr)
