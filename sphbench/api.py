@@ -186,6 +186,14 @@ def _check_writable(path: Path) -> Path:
     return writable_file("--out", path)
 
 
+def _check_sizes(case, overrides_list) -> None:
+    """Each run of a sweep or ladder fits in memory: refused before the first starts, not when its turn comes
+    (each run announces its own size when it starts)."""
+    from sphbench.run.estimate import check_run_size
+    for overrides in overrides_list:
+        check_run_size(case, case.resolve(overrides), announce=False)
+
+
 def check_probes(texts) -> None:
     """Bad probe text fails before anything runs (the probes are placed on the scene when it is built)."""
     from sphbench.run.user_probes import parse_probe
@@ -303,6 +311,7 @@ def run_ladder(case, name, params=None, *, scheme=None, probes=(), out=None, pro
     rungs = case.ladder(name)
     for rung in rungs:   # bad input fails before the first run
         case.resolve({**base, **rung})
+    _check_sizes(case, [{**base, **rung} for rung in rungs])
     from sphbench.user_paths import writable_folder
     outdir = writable_folder("--out", Path(out) if out else Path("results") / f"{case.name}_{name}")
     runs = []
@@ -368,4 +377,5 @@ def sweep(case, *, ladder="ci", schemes=(), params=None, fixed=None, rungs=None,
     if device == "cuda":
         from sphbench.gpu.backend import cuda_module
         cuda_module()   # no device: say so before the first run
+    _check_sizes(_case(case), [job.overrides for job in planned if not job.path.is_file()])
     return run_sweep(planned, workers=jobs, scheduler=scheduler, device=device, log=log)

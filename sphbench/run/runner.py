@@ -25,6 +25,7 @@ from sphbench.run.result import RunResult, Series, machine_info
 from sphbench.core.solver import Solver
 from sphbench.run.user_probes import add_user_probes
 from sphbench.run.compile_notice import announce_compilation
+from sphbench.run.estimate import check_run_size
 from sphbench.gpu.backend import check_device, cuda_module, device_name
 from sphbench.run.steppers import DeviceSteps, HostSteps
 
@@ -259,6 +260,7 @@ def run_scored(case, params, path, progress=None, user_probes=(), device="cpu") 
     fails (e.g. its data set is missing) is still written, to be scored later with ``sphbench score``.
     """
     checkpoint = Path(path).with_name(Path(path).name + ".checkpoint")
+    check_run_size(case, params)   # before any particle array: refuse what cannot fit, announce what is large
     scene = case.build(params)
     add_user_probes(scene, user_probes)
     result = simulate(scene, case=case.name, parameters=params, progress=progress, checkpoint=checkpoint,
