@@ -658,18 +658,25 @@ COMMANDS = {"list": cmd_list, "describe": cmd_describe, "run": cmd_run, "rerun":
 
 def main(argv=None):
     args = build_parser().parse_args(argv)
+    from sphbench.run.interrupt import Interrupted
     try:
         return COMMANDS[args.command](args)
     except api.input_errors() as err:
         print(f"sphbench: error: {err}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except Interrupted as err:   # the time loop stopped after a whole step and kept it in its checkpoint
+        print(f"sphbench: {err}", file=sys.stderr)
+        return err.exit_status
     except BrokenPipeError:   # the reader of stdout left (| head): nothing more to say to it
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 141
     except OSError as err:   # a user's path that cannot be read or written: one line naming it
         print(f"sphbench: error: {os_error_line(err)}", file=sys.stderr)
         return EXIT_BAD_INPUT
-    except KeyboardInterrupt:
+    except (KeyboardInterrupt, SystemError) as err:
+        cause = err.__cause__ or err.__context__
+        if isinstance(err, SystemError) and not isinstance(cause, KeyboardInterrupt):
+            raise   # a real SystemError is a bug: keep its traceback
         print("sphbench: interrupted; finished result files are complete", file=sys.stderr)
         return 130
 

@@ -26,6 +26,7 @@ from sphbench.core.solver import Solver
 from sphbench.run.user_probes import add_user_probes
 from sphbench.run.compile_notice import announce_compilation
 from sphbench.run.estimate import check_run_size
+from sphbench.run.interrupt import Interrupted, StopRequests
 from sphbench.gpu.backend import check_device, cuda_module, device_name
 from sphbench.run.steppers import DeviceSteps, HostSteps
 
@@ -120,7 +121,15 @@ def simulate(scene, *, case="", parameters=None, progress=None, checkpoint=None,
     simulated seconds (default t_end / 20), and a run that finds a checkpoint of the same scene there resumes
     from it, repeating exactly the steps the interrupted run would have taken. The caller removes the file
     once the result is safe (``run_scored`` does).
+
+    SIGINT or SIGTERM (``sphbench.run.interrupt``) ends the step in flight, saves the checkpoint and raises
+    ``Interrupted``, which says where the checkpoint is.
     """
+    with StopRequests() as stop:
+        return _simulate(scene, case, parameters, progress, checkpoint, checkpoint_interval, device, stop)
+
+
+def _simulate(scene, case, parameters, progress, checkpoint, checkpoint_interval, device, stop) -> RunResult:
     check_device(device)
     wall0 = time.perf_counter()
     solver = Solver(scene)
@@ -188,9 +197,17 @@ def simulate(scene, *, case="", parameters=None, progress=None, checkpoint=None,
         loop.loop_time = earlier_loop_time + time.perf_counter() - loop0
         checkpoints.save(checkpoint, scene, loop)
 
+    def stop_here(signum):
+        """A signal arrived: the last step is complete; keep it in the checkpoint and say where."""
+        if checkpoint:
+            save_checkpoint()
+        raise Interrupted(signum, loop.t, loop.step, checkpoint)
+
     try:
         monitor.check(loop.state, loop.step, loop.t, phase=solver.phase)  # a bad initial (or resumed) state too
         while loop.t < scene.t_end - tiny:
+            if stop.requested:
+                stop_here(stop.requested)
             t = loop.t
             h = min(dt, scene.t_end - t)
             if loop.pending_snapshots and loop.pending_snapshots[0] - t > tiny:
@@ -216,6 +233,8 @@ def simulate(scene, *, case="", parameters=None, progress=None, checkpoint=None,
         diagnosis = err.renumbered(loop.ids).to_dict()
     finally:
         bar.close(loop.t)
+    if stop.requested and diagnosis is None:   # it came during the last step: keep it, still say so
+        stop_here(stop.requested)
     if diagnosis is None:
         steps.sync(loop)
     loop_time = earlier_loop_time + time.perf_counter() - loop0
