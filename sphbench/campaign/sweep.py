@@ -116,7 +116,12 @@ def _executor(jobs: int, scheduler: str | None) -> tuple[Executor | None, object
             from dask.distributed import Client
         except ImportError:
             raise CaseError("--scheduler needs dask.distributed: pip install 'sphbench[cluster]'") from None
-        client = Client(scheduler)
+        from sphbench.user_paths import CONNECT_TIMEOUT_S
+        try:   # distributed's own default waits 30 s for an address that does not answer
+            client = Client(scheduler, timeout=CONNECT_TIMEOUT_S)
+        except (OSError, TimeoutError, ValueError) as err:
+            raise CaseError(f"--scheduler {scheduler}: {str(err).splitlines()[0] if str(err) else type(err).__name__}"
+                            ) from None
         return client.get_executor(), client
     if jobs > 1:
         import multiprocessing
