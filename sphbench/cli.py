@@ -634,7 +634,7 @@ def cmd_report(args):
     from sphbench.run.result import ResultFileError
     from sphbench.run.schema import StoreFileError
     try:
-        out = report_folder(args.out, args.publish)
+        out = writable_folder("--out", report_folder(args.out, args.publish))   # before the pages are built
         if args.from_pieces:
             print(reassemble(out))
             return 0

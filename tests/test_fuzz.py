@@ -83,6 +83,8 @@ ROWS = [
         EXIT_BAD_INPUT, "--results: cannot write to {ro}/store", read_only=("{ro}",)),
     Row("read-only --out (report)", ("report", "--results", "{tmp}/store", "--out", "{ro}/report"), EXIT_BAD_INPUT,
         "--out: cannot write to {ro}/report", read_only=("{ro}",)),
+    Row("read-only working folder (report's default --out)", ("report", "--results", "{tmp}/store"),
+        EXIT_BAD_INPUT, "--out: cannot write to results/report", read_only=("{tmp}",)),
     Row("no writable cache folder", ("list",), EXIT_OK, "no writable folder for compiled kernels",
         read_only=("{home}", "{checkout}", "/tmp", "/var/tmp"),
         env={"HOME": "{home}", "XDG_CACHE_HOME": None, "TMPDIR": None, "NUMBA_CACHE_DIR": None}),
@@ -150,9 +152,10 @@ def _namespace_available() -> bool:
 
 
 NAMESPACE = _namespace_available()
-# binds each place onto itself read-only in a private mount namespace, then runs the command
+# binds each place onto itself read-only in a private mount namespace, enters the working folder again (the
+# old one is the writable mount underneath), then runs the command
 READ_ONLY_MOUNTS = ('while [ "$1" != -- ]; do mount --bind "$1" "$1" && mount -o remount,bind,ro "$1" || exit 97; '
-                    'shift; done; shift; exec "$@"')
+                    'shift; done; shift; cd "$PWD" && exec "$@"')
 
 
 def _command(row, places):
