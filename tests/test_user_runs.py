@@ -236,3 +236,76 @@ def test_a_result_written_before_a_parameter_existed_scores_with_its_default(oth
                                       "sensor_size")}
     names = [m.name for m in case.evaluate(result)]
     assert result.parameters["tank_length"] == 3.22 and "H1_error" in names
+
+
+def _read_at_start(scene, names):
+    """The named probes' readings on the scene's initial state (what a run records at t = 0)."""
+    from sphbench.core.solver import Solver
+    from sphbench.run.probes import ProbeContext
+    solver = Solver(scene)
+    p = scene.particles
+    state = np.stack((p.x, p.y, p.u, p.v, p.rho)).astype(np.float64)
+    ctx = ProbeContext.of(0.0, state, solver.neighbourhood(0.0, state), solver)
+    return {probe.name: float(probe.evaluate(ctx)[0]) for probe in scene.probes if probe.name in names}
+
+
+def test_a_user_gauge_reads_a_resting_column_from_the_floor_not_from_the_domain_bottom():
+    from sphbench.run.user_probes import add_user_probes
+    case = get_case("hydrostatic")
+    params = case.resolve(case.ladder("ci")[0])
+    scene = case.build(params)
+    depth = float(scene.particles.y.max() + 0.5 * params["dx"])
+    x = next(p.x for p in scene.probes if p.name == "surface")
+    add_user_probes(scene, [f"gauge:x={x:g},name=mine"])
+    mine = next(p for p in scene.probes if p.name == "mine")
+    assert mine.y_bottom == 0.0 and mine.y_top == scene.domain[3]   # the floor, and no lid over an open tank
+    read = _read_at_start(scene, ("mine", "surface"))
+    # the case's own gauge reads the top of the water; the user's wire its wetted length, from the floor
+    assert abs(read["mine"] - depth) <= abs(read["surface"] - depth) + 0.1 * params["dx"]
+    # the line the user gauge had before (from the domain's bottom, through the floor's ghosts) reads high
+    mine.y_bottom = scene.domain[2]
+    assert _read_at_start(scene, ("mine",))["mine"] > depth + 0.5 * params["dx"]
+
+
+def test_a_user_gauge_over_the_beach_slope_reads_the_depth_above_the_slope():
+    from sphbench.cases.beach import RISE, SLOPE, TOE
+    from sphbench.run.user_probes import add_user_probes
+    case = get_case("beach")
+    params = case.resolve(case.ladder("ci")[0])
+    scene = case.build(params)
+    x = TOE + 0.5 * (params["depth"] - 0.2) / SLOPE   # over the slope, where the slope is 0.1 m under water
+    floor = (x - TOE) * SLOPE
+    assert floor < RISE
+    add_user_probes(scene, [f"gauge:x={x:g},name=slope_gauge"])
+    gauge = next(p for p in scene.probes if p.name == "slope_gauge")
+    assert gauge.y_bottom == pytest.approx((gauge.x - TOE) * SLOPE, abs=1e-12)
+    read = _read_at_start(scene, ("slope_gauge",))["slope_gauge"]
+    # the water the particles hold on the line: the lattice leaves a staircase over the slope (its lowest
+    # particles up to a spacing above the floor), which the gauge reads as it is
+    dx, p = params["dx"], scene.particles
+    column = p.y[np.abs(p.x - gauge.x) < 0.5 * dx]
+    held = column.max() - column.min() + dx
+    assert held < params["depth"] - floor - 0.5 * dx
+    assert read == pytest.approx(held, abs=0.25 * dx)
+    gauge.y_bottom = scene.domain[2]   # the line from the domain's bottom crosses the slope and its ghosts
+    assert _read_at_start(scene, ("slope_gauge",))["slope_gauge"] > held + dx
+
+
+@pytest.mark.parametrize("text,needle", [
+    ("gauge:x=0.5,x=0.6", "x is given twice ('0.5' and '0.6')"),
+    ("gauge:x=1,name=" + "a" * 5000, "the name is 5000 characters long; at most 64"),
+    ("point:x=1,y=1,name=a/b", "must start with a letter and hold only"),
+])
+def test_probe_text_keys_once_and_names_short_and_plain(text, needle):
+    with pytest.raises(ProbeSpecError, match=needle.replace("(", r"\(").replace(")", r"\)")) as err:
+        parse_probe(text)
+    assert "\n" not in str(err.value)
+
+
+def test_a_far_gauge_is_refused_for_the_domain_not_for_its_generated_name(capsys, tmp_path):
+    assert parse_probe("gauge:x=1e9").name == "gauge_x1e09"
+    code = main(["run", "dambreak", "--dx", "0.1", "--t-end", "0.01", "--probe", "gauge:x=1e9", "--no-progress",
+                 "--out", str(tmp_path / "x.h5")])
+    err = capsys.readouterr().err.strip()
+    assert code == EXIT_BAD_INPUT and "x = 1e+09 m is outside the scene's domain x in [-0.2, 3.42]" in err
+    assert len(err.splitlines()) == 1

@@ -1,14 +1,17 @@
 """Probes a user adds to any case, written as text: recorded in the result file and exported, never scored.
 
     gauge:x=2.5                          water height at x (a wire gauge: the wetted length of the vertical
-                                         line across the scene's domain), m
+                                         line from the floor under x up to the lid over it, or to the
+                                         domain's top), m
     pressure:x=3.22,y=0.16,size=0.09     mean pressure over a sensor of that size (m, along the wall) centred
                                          at (x, y), which must lie on one of the scene's walls, Pa
     point:x=1,y=0.2                      velocity, pressure and density at (x, y) by SPH interpolation
 
-Every kind takes an optional ``name=`` (default: the kind and coordinates, e.g. ``gauge_x2.5``). A text that
-cannot be read (unknown kind or key, missing coordinate, a number that is not one, a point outside the
-domain, a pressure point off every wall) raises ``ProbeSpecError``, one line naming the probe.
+Every kind takes an optional ``name=`` (default: the kind and coordinates, e.g. ``gauge_x2.5``): a letter, then
+letters, digits, '_', '.' or '-', at most NAME_LENGTH characters in all, so that the file names ``export`` and
+``plot`` make of it always work. A text that cannot be read (unknown kind or key, a key given twice, missing
+coordinate, a number that is not one, a point outside the domain, a gauge over no floor, a pressure point
+off every wall) raises ``ProbeSpecError``, one line naming the probe.
 """
 
 from __future__ import annotations
@@ -27,6 +30,7 @@ KINDS = {
     "pressure": (("x", "y"), ("size", "name")),
     "point": (("x", "y"), ("name",)),
 }
+NAME_LENGTH = 64   # a point probe adds "_velocity" and export "CASE_" + ".csv": far below a file name's 255
 _NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_.-]*$")
 
 
@@ -59,6 +63,9 @@ def parse_probe(text: str) -> ProbeSpec:
             raise ProbeSpecError(f"{where}: {item!r} is not KEY=VALUE")
         if key not in required + optional:
             raise ProbeSpecError(f"{where}: unknown key {key!r}; {kind} takes {', '.join(required + optional)}")
+        if key in fields:
+            raise ProbeSpecError(f"{where}: {key} is given twice ({fields[key]!r} and {value.strip()!r}); give "
+                                 "it once")
         fields[key] = value.strip()
     missing = [k for k in required if k not in fields]
     if missing:
@@ -74,7 +81,11 @@ def parse_probe(text: str) -> ProbeSpec:
                 raise ProbeSpecError(f"{where}: {key} must be finite, got {fields[key]!r}")
     if "size" in values and values["size"] <= 0:
         raise ProbeSpecError(f"{where}: size must be > 0 m, got {values['size']:g}")
-    name = fields.get("name") or kind + "_" + "_".join(f"{k}{values[k]:g}" for k in required)
+    # a generated name drops the exponent's '+' (1e+09 -> 1e09): a number far off is refused by the domain,
+    # not by its name
+    name = fields.get("name") or kind + "_" + "_".join(f"{k}{values[k]:g}".replace("+", "") for k in required)
+    if len(name) > NAME_LENGTH:
+        raise ProbeSpecError(f"{where}: the name is {len(name)} characters long; at most {NAME_LENGTH}")
     if not _NAME.match(name):
         raise ProbeSpecError(f"{where}: name {name!r} must start with a letter and hold only letters, digits, "
                              "'_', '.' and '-'")
@@ -133,13 +144,37 @@ def _wall_at(scene, spec):
     return best[0], best[1]
 
 
+def _height_on(wall, x):
+    """y of ``wall`` at abscissa x, or None where the wall is vertical or does not span x."""
+    (x0, y0), (x1, y1) = wall.start, wall.end
+    if x0 == x1 or not min(x0, x1) <= x <= max(x0, x1):
+        return None
+    return y0 + (x - x0) / (x1 - x0) * (y1 - y0)
+
+
+def gauge_line(scene, spec):
+    """(bottom, top) of a gauge's vertical line at x: from the floor under x (the highest wall there with the
+    fluid above it) up to the lowest wall above the floor with the fluid below it (a lid), or to the domain's
+    top. The line never enters a wall or the ghosts behind it, which would read as water."""
+    x = spec.values["x"]
+    _, _, _, ymax = scene.domain
+    crossings = [(y, wall.normal[1]) for wall in scene.walls if (y := _height_on(wall, x)) is not None]
+    floors = [y for y, up in crossings if up > 0.0]
+    if not floors:
+        raise ProbeSpecError(f"--probe {spec.text!r}: there is no floor under x = {x:g} m (no wall there with "
+                             "the fluid above it)")
+    bottom = max(floors)
+    lids = [y for y, up in crossings if up < 0.0 and y > bottom]
+    return bottom, min(lids, default=ymax)
+
+
 def build_probes(spec: ProbeSpec, scene) -> list[Probe]:
     """The probe objects of one spec on ``scene`` (checked against its domain and walls)."""
     v = spec.values
     if spec.kind == "gauge":
         _inside(scene, spec, v["x"])
-        _, _, ymin, ymax = scene.domain
-        return [WireGauge(spec.name, v["x"], ymin, ymax, 0.1 * scene.dx)]
+        bottom, top = gauge_line(scene, spec)
+        return [WireGauge(spec.name, v["x"], bottom, top, 0.1 * scene.dx)]
     _inside(scene, spec, v["x"], v["y"])
     if spec.kind == "pressure":
         wall, centre = _wall_at(scene, spec)
