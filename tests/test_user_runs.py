@@ -309,3 +309,22 @@ def test_a_far_gauge_is_refused_for_the_domain_not_for_its_generated_name(capsys
     err = capsys.readouterr().err.strip()
     assert code == EXIT_BAD_INPUT and "x = 1e+09 m is outside the scene's domain x in [-0.2, 3.42]" in err
     assert len(err.splitlines()) == 1
+
+
+def test_probe_interval_samples_built_in_and_user_probes_and_refuses_coarser_than_the_scoring(capsys, tmp_path):
+    out = tmp_path / "fine.h5"
+    # a step of 0.5 ms (a run samples at most once a step)
+    assert main(["run", "dambreak", "--dx", "0.1", "--t-end", "0.02", "--set", "dt=0.0005",
+                 "--set", "probe_interval=0.001", "--probe", "gauge:x=0.6", "--no-progress", "--out", str(out)]) == 0
+    result = RunResult.read(out)
+    for name in ("H1", "P2", "front", "gauge_x0.6"):
+        np.testing.assert_allclose(np.diff(result.probes[name].time), 0.001, rtol=1e-6, err_msg=name)
+    assert result.diagnostics["energy"].time.size == result.probes["H1"].time.size == 21
+    assert result.scene["output_interval"] == 0.001
+    capsys.readouterr()
+    code = main(["run", "dambreak", "--dx", "0.1", "--t-end", "0.02", "--set", "probe_interval=0.01",
+                 "--no-progress", "--out", str(tmp_path / "coarse.h5")])
+    err = capsys.readouterr().err.strip()
+    assert code == EXIT_BAD_INPUT and len(err.splitlines()) == 1
+    assert "'probe_interval' must be <= 0.005 s, the case's own sampling, which its scoring reads" in err
+    assert get_case("hydrostatic").resolve({"probe_interval": 0.0})["probe_interval"] == 0.0   # 0: the case's own

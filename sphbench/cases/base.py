@@ -120,6 +120,10 @@ def scheme_parameters(dx: float, cfl: float, t_end: float, diffusion="rusanov", 
         Parameter("linear_eos", False, "", "linearised Tait EOS (the delta-SPH variant's choice)"),
         Parameter("snapshots", 0, "", "number of particle snapshots stored, evenly spaced in (0, t_end]",
                   low=0, high=10000),
+        Parameter("probe_interval", 0.0, "s", "probe sampling interval, built-in and user probes alike; 0 = the "
+                  "case's own (sphbench describe CASE shows it in the inputs' sampling); finer only, and at most once a "
+                  "time step",
+                  low=0.0, low_inclusive=True),
     )
 
 
@@ -286,6 +290,7 @@ class Case:
         params = {p.name: p.default for p in self.parameters}
         params.update(self.checked_values(overrides))
         self.check(params)
+        self.check_probe_interval(params)
         return params
 
     def checked_values(self, overrides) -> dict:
@@ -297,6 +302,25 @@ class Case:
             p = self.parameter(key)
             out[key] = p.parse(value) if isinstance(value, str) and p.kind is not str else p.check(value)
         return out
+
+    def own_probe_interval(self, params) -> float:
+        """The probes' sampling interval the case's scoring is written for (s; override in a case)."""
+        return params["t_end"] / 200.0
+
+    def probe_interval(self, params) -> float:
+        """The interval the scene samples its probes at: the ``probe_interval`` parameter, else the case's own."""
+        return params.get("probe_interval") or self.own_probe_interval(params)
+
+    def check_probe_interval(self, params):
+        """A given interval is at most the case's own: coarser would undersample what the scoring reads (an
+        impact peak, a clock fitted to records sampled every few ms), and the metrics would change meaning."""
+        given = params.get("probe_interval")
+        if not given:
+            return
+        own = self.own_probe_interval(params)
+        if given > own * (1.0 + 1e-9):
+            raise CaseError(f"parameter 'probe_interval' must be <= {own:g} s, the case's own sampling, which its "
+                            f"scoring reads (0 = that sampling), got {given:g}")
 
     def stored_parameters(self, result) -> dict:
         """A result's parameters over the case's defaults: a file written before a parameter existed ran

@@ -93,7 +93,7 @@ def _beach_case():
         Parameter("shape_from", 7.5, "s", "first instant of the shape snapshots", low=0.0, low_inclusive=True),
         Parameter("shape_interval", 0.02, "s", "interval of the shape snapshots", low=0.0),
         Parameter("output_interval", 0.001, "s", "probe sampling interval (impact peaks last ~1 ms)", low=0.0),
-        *[p for p in scheme_parameters(dx=0.05, cfl=1.0, t_end=9.5) if p.name != "snapshots"],
+        *[p for p in scheme_parameters(dx=0.05, cfl=1.0, t_end=9.5) if p.name not in ("snapshots", "probe_interval")],
         *two_phase_parameters(air_density=1.29, top=None),   # model = two_phase: the top is closed at 3 m
     )
     return BeachCase(
@@ -205,6 +205,9 @@ class BeachCase(Case):
         p = np.where(phase == WATER, rho_air * G * (TOP - h) + 1000.0 * G * (h - y), rho_air * G * (TOP - y))
         rho = rest_densities(p, phase, phases)
         return Particles(x, y, np.zeros(x.size), np.zeros(x.size), rho, rho * dx * dx, phase)
+
+    def own_probe_interval(self, params):
+        return params["output_interval"]   # the beach's own name for the probes' interval, kept for its results
 
     def build(self, params):
         dx = params["dx"]

@@ -170,6 +170,9 @@ class BubbleCase(Case):
         top = HEIGHT * R
         return 1000.0 * G * (top - y)
 
+    def own_probe_interval(self, params):
+        return 0.02 * math.sqrt(params["radius"] / G)   # 0.02 of the time scale sqrt(R / g)
+
     def build(self, params):
         R, dx = params["radius"], params["dx"]
         phases = self.phases(params)
@@ -186,7 +189,7 @@ class BubbleCase(Case):
         return Scene(name=self.name, particles=particles, eos=phases[0].eos, dx=dx, t_end=params["t_end"],
                      domain=(-R, (WIDTH + 1.0) * R, -R, 2.5 * HEIGHT * R), walls=walls, gravity=(0.0, -G),
                      scheme=Scheme.from_parameters(params), probes=[BubbleProbe("bubble", dx)],
-                     snapshot_times=shots, output_interval=0.02 * t_scale, phases=phases,
+                     snapshot_times=shots, output_interval=self.probe_interval(params), phases=phases,
                      metadata={"case": self.name, **describe_sound_speeds(phases),
                                "bubble_centre": [cx, cy], "time_scale": t_scale})
 

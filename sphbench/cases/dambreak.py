@@ -291,6 +291,9 @@ class DamBreakCase(Case):
             raise CaseError("parameter 'dx' must be <= a quarter of the column height and width, "
                             f"got {params['dx']:g} m")
 
+    def own_probe_interval(self, params):
+        return SAMPLING
+
     def build(self, params):
         H, L, dx = params["column_height"], params["column_width"], params["dx"]
         c0 = self.sound_speed(params)
@@ -301,7 +304,7 @@ class DamBreakCase(Case):
         return Scene(name=self.name, particles=particles, eos=eos, dx=dx, t_end=params["t_end"],
                      domain=(-0.2, tank_x + 0.2, -0.2, 3.0 * tank_y), walls=walls, gravity=(0.0, -G),
                      scheme=Scheme.from_parameters(params), probes=gauge_probes(params), snapshot_times=snapshot_times(params),
-                     output_interval=SAMPLING, metadata=tank_metadata(params))
+                     output_interval=self.probe_interval(params), metadata=tank_metadata(params))
 
     # ------------------------------------------------------------------------------------------- scoring
     def inputs(self, params):

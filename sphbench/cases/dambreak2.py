@@ -129,7 +129,7 @@ class DamBreak2Case(DamBreakCase):
         return Scene(name=self.name, particles=particles, eos=phases[0].eos, dx=dx, t_end=params["t_end"],
                      domain=(-0.2, tank_x + 0.2, -0.2, 3.0 * tank_y), walls=walls, gravity=(0.0, -G),
                      scheme=Scheme.from_parameters(params), probes=gauge_probes(params), snapshot_times=shots,
-                     output_interval=0.005, phases=phases,
+                     output_interval=self.probe_interval(params), phases=phases,
                      metadata={"case": self.name, **describe_sound_speeds(phases), **tank_metadata(params)})
 
     def released_energy(self, params):

@@ -128,6 +128,9 @@ class HydrostaticCase(Case):
             if params[side] < 4 * params["dx"]:
                 raise CaseError(f"parameter 'dx' must be <= {side}/4 = {params[side] / 4:g} m, got {params['dx']:g}")
 
+    def own_probe_interval(self, params):
+        return params["t_end"] / 100.0
+
     def build(self, params):
         H, W, dx = params["depth"], params["width"], params["dx"]
         ref = self.reference_for(params)
@@ -137,7 +140,7 @@ class HydrostaticCase(Case):
         return Scene(name=self.name, particles=particles, eos=water(self.sound_speed(params), params), dx=dx,
                      t_end=params["t_end"], domain=(-0.5 * W, 1.5 * W, -0.5 * H, 3.0 * H), walls=walls,
                      gravity=(0.0, -G), scheme=Scheme.from_parameters(params), probes=probes, snapshot_times=snapshot_times(params),
-                     output_interval=params["t_end"] / 100.0, metadata={"case": self.name})
+                     output_interval=self.probe_interval(params), metadata={"case": self.name})
 
     def exact_wall_force(self, params):
         """Integral of the exact pressure over the depth (N/m)."""

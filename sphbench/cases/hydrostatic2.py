@@ -168,7 +168,7 @@ class Hydrostatic2Case(Case):
         return Scene(name=self.name, particles=particles, eos=phases[0].eos, dx=dx, t_end=params["t_end"],
                      domain=(-0.5 * L, 1.5 * L, -0.5 * Hw, 3.0 * (Hw + Ha)), walls=walls, gravity=(0.0, -G),
                      scheme=Scheme.from_parameters(params), probes=probes, snapshot_times=snapshot_times(params),
-                     output_interval=params["t_end"] / 200.0, phases=phases,
+                     output_interval=self.probe_interval(params), phases=phases,
                      metadata={"case": self.name, **describe_sound_speeds(phases),
                                "exact_interface_force": self.exact_force(params)})
 

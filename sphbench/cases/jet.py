@@ -296,7 +296,7 @@ class JetCase(Case):
         eos = water(params["c0"], params)
         return Scene(name=self.name, particles=particles, eos=eos, dx=dx, t_end=params["t_end"],
                      domain=(-0.5, Lx + 1.0, -0.5, top + 1.0), walls=walls, gravity=(0.0, 0.0),
-                     scheme=Scheme.from_parameters(params), probes=probes, output_interval=params["t_end"] / 200.0,
+                     scheme=Scheme.from_parameters(params), probes=probes, output_interval=self.probe_interval(params),
                      snapshot_times=tuple(sorted(set(snapshot_times(params)) | {params["t_end"]})),
                      metadata={"volume_error": self.volume_error(params, particles.count)}, energy_budget=True)
 
@@ -327,7 +327,7 @@ class JetCase(Case):
         return Scene(name=self.name, particles=particles, eos=water(params["c0"], params), dx=dx,
                      t_end=params["t_end"], domain=(-Lx - 1.0, Lx + 1.0, -height, height), walls=[],
                      gravity=(0.0, 0.0), scheme=Scheme.from_parameters(params), probes=probes,
-                     output_interval=params["t_end"] / 200.0,
+                     output_interval=self.probe_interval(params),
                      snapshot_times=tuple(sorted(set(snapshot_times(params)) | {params["t_end"]})),
                      metadata={"volume_error": self.volume_error(params, particles.count)}, energy_budget=True)
 

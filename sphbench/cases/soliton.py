@@ -338,6 +338,9 @@ class SolitonCase(Case):
             length = round(length + 0.01, 2)
         return length
 
+    def own_probe_interval(self, params):
+        return 0.01
+
     def build(self, params):
         h, dx, L = params["depth"], params["dx"], params["flume_length"]
         c0 = self.sound_speed(params)
@@ -354,7 +357,7 @@ class SolitonCase(Case):
                    WallForce("wall_force", "end_wall", 0.5 * dx)]
         return Scene(name=self.name, particles=particles, eos=water(c0, params), dx=dx, t_end=params["t_end"],
                      domain=(-1.0, L + 0.5, -0.5 * h, top), walls=walls, gravity=(0.0, -G),
-                     scheme=Scheme.from_parameters(params), probes=probes, output_interval=0.01,
+                     scheme=Scheme.from_parameters(params), probes=probes, output_interval=self.probe_interval(params),
                      snapshot_times=snapshot_times(params),
                      metadata={"stroke": piston.stroke, "k_lambda": piston.k_lambda,
                                "wave": {"a": piston.wave.a, "h": h, "c": piston.wave.celerity, "k": piston.wave.k}})
