@@ -190,3 +190,43 @@ def test_a_result_written_before_a_parameter_existed_is_scored_and_plotted(ci_ru
     del old.parameters["tank_length"]
     assert sorted(case.reference_curves(old)) == sorted(case.reference_curves(result))
     assert [m.value for m in case.evaluate(old)] == [m.value for m in case.evaluate(result)]
+
+
+SMALL_TANK = {"dx": 0.075, "tank_length": 1.61, "tank_height": 0.6, "column_height": 0.3, "column_width": 0.6}
+
+
+def test_instruments_none_leaves_zhous_out_frees_their_names_and_says_so(tmp_path, capsys):
+    case = get_case("dambreak")
+    with pytest.raises(Exception, match="'gauge_H1' must be inside the tank"):   # Zhou's H1 is at 2.725 m
+        case.resolve(SMALL_TANK)
+    params = case.resolve({**SMALL_TANK, "instruments": "none"})
+    scene = case.build(params)
+    assert [p.name for p in scene.probes] == ["front"]
+    assert [i.name for i in case.inputs(params)] == ["front"]
+    assert case.describe()["name"] == "dambreak" and params["top"] == "open"
+    out = tmp_path / "small.h5"
+    args = ["run", "dambreak", "--t-end", "0.05", "--no-progress", "--out", str(out),
+            "--probe", "gauge:x=1.2,name=H1",
+            "--probe", "pressure:x=1.61,y=0.1,size=0.05,name=P2"]
+    for key, value in {**SMALL_TANK, "instruments": "none"}.items():
+        args += ["--set", f"{key}={value}"]
+    assert cli.main(args) == 0
+    from sphbench.run.result import RunResult
+    result = RunResult.read(out)
+    assert {"H1", "P2", "front"} <= set(result.probes)
+    metrics = {m["name"]: m for m in result.metrics}
+    for name in ("H1_error", "H2_error", "P2_error", "H1_top_error", "H2_top_error", "clock_shift"):
+        assert metrics[name]["description"] == "not scored: instruments=none" and metrics[name]["passed"] is None
+    assert "instruments" not in metrics["front_error"]["description"]   # the front is the case's, always there
+
+
+def test_the_top_closes_and_an_escape_over_the_open_wall_is_named_overtopping():
+    from sphbench.core.integrate import overtopped_wall
+    case = get_case("dambreak")
+    open_walls = case.build(case.resolve({"dx": 0.1})).walls
+    assert [w.name for w in open_walls] == ["bottom", "right", "left"]   # today's scene, unchanged
+    closed = case.build(case.resolve({"dx": 0.1, "top": "closed"})).walls
+    assert [w.name for w in closed] == ["bottom", "right", "top", "left"] and closed[2].start == (3.22, 1.8)
+    wall, end = overtopped_wall(open_walls, 3.3, 0.4)   # beyond the right wall, where the domain goes on
+    assert wall.name == "right" and end == (3.22, 1.8)
+    assert overtopped_wall(closed, 3.3, 0.4) is None

@@ -174,15 +174,27 @@ def test_monitor_speed():
     assert err.value == pytest.approx(math.hypot(6, 6) / 20.0)
 
 
-@pytest.mark.parametrize("where", ((2.0, 0.5), (0.5, -0.6), (-0.6, 0.2), (0.5, 1.7)))
-def test_monitor_particle_outside_domain(where):
+@pytest.mark.parametrize("where,over", (((2.0, 0.5), "'right' at x = 1 m (its top, y = 1 m)"), ((0.5, -0.6), None),
+                                        ((-0.6, 0.2), "'left' at x = 0 m (its top, y = 1 m)"), ((0.5, 1.7), None)))
+def test_monitor_particle_outside_domain(where, over):
+    """Out of the open box beside a side wall it went over that wall's top; below the floor (whose ends are
+    the corners) or above the tank it just left the domain."""
     scene, monitor = monitor_scene()
     state = good_state(scene)
     state[0, 4], state[1, 4] = where
     err = _raises(monitor, state)
-    assert err.what == "particle left the domain"
+    assert err.what == ("particle left the domain" if over is None else
+                        f"particle overtopped the wall {over} and left the domain")
     assert err.particle == 4
     assert err.position == pytest.approx(where)
+
+
+def test_a_closed_box_is_never_overtopped():
+    from sphbench.core.integrate import overtopped_wall
+    closed = box_walls(0.0, 1.0, 0.0, 1.0, top=True)
+    assert all(overtopped_wall(closed, *where) is None for where in ((2.0, 0.5), (-0.6, 0.2), (0.5, 1.7)))
+    wall, end = overtopped_wall(box_walls(0.0, 1.0, 0.0, 1.0), 2.0, 0.5)
+    assert wall.name == "right" and end == (1.0, 1.0)
 
 
 @pytest.mark.parametrize("where,wall", (((0.5, -0.04), "bottom"), ((1.03, 0.5), "right"), ((-0.1, 0.3), "left")))

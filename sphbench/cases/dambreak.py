@@ -44,6 +44,7 @@ TANK_HEIGHT = 1.8
 GAUGES = {"H1": 2.725, "H2": 2.228}
 SENSOR_CENTRE = 0.160
 SENSOR_DIAMETER = 0.090
+INSTRUMENTS = ("zhou", "none")
 ZHOU_COLUMN = (0.6, 1.2)   # (H, L) of Zhou's experiment: its records score only that column
 WINDOW = 1.4          # s of record scored after the water reaches each instrument (from 0.1 s before)
 MIN_WINDOW = 0.5      # s: a run that simulates less of a record's window than this leaves the record unscored
@@ -109,7 +110,7 @@ def _zhou_spec(name, where, unit_word, scale_word):
 
 def _zhou_bar(name, params):
     """The bar of a Zhou record, for Zhou's set-up only (another column or tank is not scored against Zhou)."""
-    return None if differs_from_zhou(params) else BARS[name]
+    return None if differs_from_zhou(params) or not has_instruments(params) else BARS[name]
 
 
 DAMBREAK_METRICS = (
@@ -148,6 +149,10 @@ def tank_parameters():
                   "(Zhou: 0.160)", low=0.0, high=100.0),
         Parameter("sensor_size", SENSOR_DIAMETER, "m", "diameter of the sensor P2 (Zhou: 0.090)", low=0.0,
                   high=10.0),
+        Parameter("instruments", "zhou", "", "the built-in instruments: zhou (the gauges H1, H2 with their tops "
+                  "H1_top, H2_top, and the sensor P2, at the parameters above) or none (left out, their names "
+                  "free for --probe, Zhou's metrics not scored; the front is always recorded)",
+                  choices=INSTRUMENTS),
     )
 
 
@@ -161,14 +166,21 @@ def differs_from_zhou(params) -> list[str]:
     return [k for k, v in ZHOU_SETUP.items() if not math.isclose(params[k], v, rel_tol=1e-9)]
 
 
+def has_instruments(params) -> bool:
+    """Whether the run records Zhou's instruments (a result written before ``instruments`` existed did)."""
+    return params.get("instruments", "zhou") != "none"
+
+
 def check_tank(params):
-    """The column, the gauges and the sensor inside the tank."""
+    """The column, the gauges and the sensor (unless left out) inside the tank."""
     L, H = params["tank_length"], params["tank_height"]
     if params["column_width"] >= L:
         raise CaseError(f"parameter 'column_width' must be < tank_length ({L:g} m), got {params['column_width']:g}")
     if params["column_height"] >= H:
         raise CaseError(f"parameter 'column_height' must be < tank_height ({H:g} m), got "
                         f"{params['column_height']:g}")
+    if not has_instruments(params):
+        return
     for name in GAUGES:
         if not 0.0 < params[f"gauge_{name}"] < L:
             raise CaseError(f"parameter 'gauge_{name}' must be inside the tank, in (0, {L:g}) m, got "
@@ -181,8 +193,11 @@ def check_tank(params):
 
 def gauge_probes(params):
     """The instruments: wire gauges H1 and H2 (wetted length, scored) with the top of the water on the same
-    lines beside them (H1_top, H2_top, reported), the wall sensor P2, and the surge front."""
+    lines beside them (H1_top, H2_top, reported), the wall sensor P2 (these four unless instruments=none), and
+    the surge front."""
     dx, top = params["dx"], params["tank_height"]
+    if not has_instruments(params):
+        return [FrontPosition("front", dx)]
     gauges = {name: params[f"gauge_{name}"] for name in GAUGES}
     probes = [WireGauge(name, x, 0.0, top, 0.1 * dx) for name, x in gauges.items()]
     probes += [WaveGauge(f"{name}_top", x, 0.0, top, 0.1 * dx) for name, x in gauges.items()]
@@ -191,6 +206,8 @@ def gauge_probes(params):
 
 
 def tank_metadata(params):
+    if not has_instruments(params):
+        return {"tank": [params["tank_length"], params["tank_height"]], "gauges": {}, "sensor": None}
     return {"tank": [params["tank_length"], params["tank_height"]],
             "gauges": {name: params[f"gauge_{name}"] for name in GAUGES},
             "sensor": {"wall": "right", "centre": params["sensor_height"], "diameter": params["sensor_size"]}}
@@ -201,6 +218,9 @@ def _dambreak_case():
         Parameter("column_height", 0.6, "m", "initial water column height H", low=0.0, high=100.0),
         Parameter("column_width", 1.2, "m", "initial water column width L", low=0.0, high=100.0),
         *tank_parameters(),
+        Parameter("top", "open", "", "top of the tank: open (the walls end at tank_height; water that runs up "
+                  "over them leaves the domain, diagnosed as overtopping) or closed (a slip wall at tank_height)",
+                  choices=("open", "closed")),
         # Rusanov with artificial viscosity, the scheme the thesis keeps (chapter 3): without viscosity the
         # wall pressure of a coarse run is dominated by acoustic noise
         *scheme_parameters(dx=0.03, cfl=1.0, t_end=T_END, viscosity=0.02),
@@ -300,7 +320,7 @@ class DamBreakCase(Case):
         eos = water(c0, params)
         particles = water_column(L, H, dx, water_at_rest(H, c0, params))
         tank_x, tank_y = params["tank_length"], params["tank_height"]
-        walls = box_walls(0.0, tank_x, 0.0, tank_y)
+        walls = box_walls(0.0, tank_x, 0.0, tank_y, top=params["top"] == "closed")
         return Scene(name=self.name, particles=particles, eos=eos, dx=dx, t_end=params["t_end"],
                      domain=(-0.2, tank_x + 0.2, -0.2, 3.0 * tank_y), walls=walls, gravity=(0.0, -G),
                      scheme=Scheme.from_parameters(params), probes=gauge_probes(params), snapshot_times=snapshot_times(params),
@@ -315,6 +335,11 @@ class DamBreakCase(Case):
                     f"{T_END:g} s (NaN, no water, reads as 0)")
         where = {name: f"x = {params[f'gauge_{name}']:g} m" for name in GAUGES}
         clocked = {"every": COARSEST, "span": (0.0, params["t_end"])}
+        front = probe_input("front", "m", ("front_error",), f"from the release (t = 0), every {SAMPLING:g} s or "
+                            f"finer ({COARSEST:g} s at most), up to the wall", "x of the surge front along the floor",
+                            every=COARSEST, span=(0.0, None))
+        if not has_instruments(params):
+            return (front,)
         return (
             *(probe_input(name, "m", zhou, sampling, f"wire gauge at {where[name]}: the wetted length of the "
                           "vertical line (the sum of the wet segments; an air cavity under a jet does not count)",
@@ -326,14 +351,14 @@ class DamBreakCase(Case):
             *(probe_input(f"{name}_top", "m", (f"{name}_top_error",), sampling,
                           f"top of the water on the gauge line at {where[name]}", optional=True, **clocked)
               for name in GAUGES),
-            probe_input("front", "m", ("front_error",), f"from the release (t = 0), every {SAMPLING:g} s or finer "
-                        f"({COARSEST:g} s at most), up to the wall", "x of the surge front along the floor",
-                        every=COARSEST, span=(0.0, None)),
+            front,
         )
 
     def clock(self, result):
         """(shift, {probe: Errors}, windows) of Zhou's common clock for this result, or (None, why, None)."""
         params = self.stored_parameters(result)
+        if not has_instruments(params):
+            return None, "instruments=none", None
         other = differs_from_zhou(params)
         if other:
             return None, ("Zhou's records score his set-up only; this run's " + ", ".join(

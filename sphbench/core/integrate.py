@@ -120,6 +120,28 @@ def _scan(x, y, u, v, rho, phase, table, band_lo, band_hi, max_mach, xmin, xmax,
     return 0, -1, 0.0
 
 
+def overtopped_wall(walls, x, y):
+    """(wall, its free end) that a particle out of the domain at (x, y) went over: a wall whose line it is
+    behind (the side away from the fluid), which it can only have reached around an end not joined to another
+    wall (a crossing through a wall is caught as such); the higher such end. None if no wall is behind it.
+    The walls' positions at t = 0: a moving wall's top is not where one overtops a tank."""
+    ends = [p for w in walls for p in (w.start, w.end)]
+
+    def joined(point):
+        return sum(math.isclose(point[0], q[0], abs_tol=1e-9) and math.isclose(point[1], q[1], abs_tol=1e-9)
+                   for q in ends) > 1
+
+    best = None
+    for w in walls:
+        behind = (x - w.start[0]) * w.normal[0] + (y - w.start[1]) * w.normal[1] < 0.0
+        free = [p for p in (w.start, w.end) if not joined(p)]
+        if behind and free:
+            end = max(free, key=lambda p: p[1])
+            if best is None or end[1] > best[1][1]:
+                best = (w, end)
+    return best
+
+
 class StabilityMonitor:
     """Checks a state against the scene's limits: finite values, density band, Mach number, domain, walls."""
 
@@ -153,7 +175,13 @@ class StabilityMonitor:
         if code:
             limit = {DENSITY: list(sc.density_band), SPEED: sc.max_mach}.get(code)
             shown = value if code in (DENSITY, SPEED) else None
-            raise InstabilityError(_WHAT[code], k, (x[k], y[k]), step, t, shown, limit)
+            what = _WHAT[code]
+            over = overtopped_wall(self.walls.walls, x[k], y[k]) if code == ESCAPED else None
+            if over is not None:
+                wall, (xt, yt) = over
+                what = (f"particle overtopped the wall {wall.name or '?'!r} at x = {xt:.6g} m (its top, y = "
+                        f"{yt:.6g} m) and left the domain")
+            raise InstabilityError(what, k, (x[k], y[k]), step, t, shown, limit)
         if self.walls.walls and previous is not None:
             origin0, _, _ = self.walls.state(t_previous)
             origin, _, _ = self.walls.state(t)
