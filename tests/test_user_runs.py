@@ -328,3 +328,26 @@ def test_probe_interval_samples_built_in_and_user_probes_and_refuses_coarser_tha
     assert code == EXIT_BAD_INPUT and len(err.splitlines()) == 1
     assert "'probe_interval' must be <= 0.005 s, the case's own sampling, which its scoring reads" in err
     assert get_case("hydrostatic").resolve({"probe_interval": 0.0})["probe_interval"] == 0.0   # 0: the case's own
+
+
+def test_every_case_takes_a_probe_interval_no_coarser_than_its_own():
+    from sphbench.cases import CASES
+    for name, case in CASES.items():
+        params = case.resolve(case.ladder("ci")[0])
+        own = case.own_probe_interval(params)
+        assert case.build(case.resolve({**case.ladder("ci")[0], "probe_interval": own / 2})).output_interval == \
+            pytest.approx(own / 2), name
+        with pytest.raises(Exception, match="'probe_interval' must be <= "):
+            case.resolve({**case.ladder("ci")[0], "probe_interval": own * 2})
+    beach = get_case("beach")   # its own interval is its output_interval
+    assert beach.own_probe_interval(beach.resolve({"output_interval": 0.004})) == 0.004
+
+
+def test_a_gauge_in_a_scene_without_walls_spans_the_domain():
+    from sphbench.run.user_probes import add_user_probes
+    case = get_case("jet")
+    scene = case.build(case.resolve({"dx": 0.2, "layout": "double_symmetric", "Lx": 7.0}))
+    assert not scene.walls
+    add_user_probes(scene, ["gauge:x=1,name=across"])
+    gauge = next(p for p in scene.probes if p.name == "across")
+    assert (gauge.y_bottom, gauge.y_top) == (scene.domain[2], scene.domain[3])

@@ -93,7 +93,7 @@ def _beach_case():
         Parameter("shape_from", 7.5, "s", "first instant of the shape snapshots", low=0.0, low_inclusive=True),
         Parameter("shape_interval", 0.02, "s", "interval of the shape snapshots", low=0.0),
         Parameter("output_interval", 0.001, "s", "probe sampling interval (impact peaks last ~1 ms)", low=0.0),
-        *[p for p in scheme_parameters(dx=0.05, cfl=1.0, t_end=9.5) if p.name not in ("snapshots", "probe_interval")],
+        *[p for p in scheme_parameters(dx=0.05, cfl=1.0, t_end=9.5) if p.name != "snapshots"],
         *two_phase_parameters(air_density=1.29, top=None),   # model = two_phase: the top is closed at 3 m
     )
     return BeachCase(
@@ -207,7 +207,7 @@ class BeachCase(Case):
         return Particles(x, y, np.zeros(x.size), np.zeros(x.size), rho, rho * dx * dx, phase)
 
     def own_probe_interval(self, params):
-        return params["output_interval"]   # the beach's own name for the probes' interval, kept for its results
+        return params["output_interval"]   # the beach's older name for its own interval, kept for its results
 
     def build(self, params):
         dx = params["dx"]
@@ -227,7 +227,7 @@ class BeachCase(Case):
         scheme = Scheme.from_parameters(params if two else {**params, "interface": "none"})  # air only in two phase
         return Scene(name=self.name, particles=self.particles(params, phases or None), eos=eos, dx=dx,
                      t_end=params["t_end"], domain=(-1.5, LENGTH + 0.5, -0.5, TOP + 0.5), walls=self.walls(params),
-                     gravity=(0.0, -G), scheme=scheme, probes=probes, output_interval=params["output_interval"],
+                     gravity=(0.0, -G), scheme=scheme, probes=probes, output_interval=self.probe_interval(params),
                      snapshot_times=tuple(float(t) for t in shots if t <= params["t_end"]), phases=phases,
                      metadata={"case": self.name, "toe": TOE, "rise": RISE, "x_wall": LENGTH,
                                "sensors": dict(kimmoun.SENSORS), "sensor_diameter": params["sensor_diameter"],

@@ -155,9 +155,12 @@ def _height_on(wall, x):
 def gauge_line(scene, spec):
     """(bottom, top) of a gauge's vertical line at x: from the floor under x (the highest wall there with the
     fluid above it) up to the lowest wall above the floor with the fluid below it (a lid), or to the domain's
-    top. The line never enters a wall or the ghosts behind it, which would read as water."""
+    top; across the whole domain in a scene without walls. The line never enters a wall or the ghosts behind
+    it, which would read as water."""
     x = spec.values["x"]
-    _, _, _, ymax = scene.domain
+    _, _, ymin, ymax = scene.domain
+    if not scene.walls:   # a free jet: no floor, and no ghosts to read through
+        return ymin, ymax
     crossings = [(y, wall.normal[1]) for wall in scene.walls if (y := _height_on(wall, x)) is not None]
     floors = [y for y, up in crossings if up > 0.0]
     if not floors:
