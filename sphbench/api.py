@@ -37,7 +37,9 @@ def input_errors() -> tuple:
     from sphbench.gpu.backend import DeviceUnavailable
     from sphbench.run.checkpoint import CheckpointError
     from sphbench.run.user_probes import ProbeSpecError
-    return UsageError, CaseError, SceneError, CheckpointError, ProbeSpecError, DeviceUnavailable
+    from sphbench.evaluation.user_reference import UserReferenceError
+    return (UsageError, CaseError, SceneError, CheckpointError, ProbeSpecError, DeviceUnavailable,
+            UserReferenceError)
 
 
 # ------------------------------------------------------------------------------------------------- cases
@@ -202,18 +204,21 @@ def check_probes(texts) -> None:
 
 
 def run_case(case, params=None, *, scheme=None, probes=(), out=None, overwrite=False, progress=False,
-        device="cpu") -> Run:
+        device="cpu", references=()) -> Run:
     """Run a case and score it; the result file is ``out`` or ``results/<name>.h5`` (named by the parameters
     that differ from the defaults, numbered when the name exists).
 
     ``params``: the case's parameters (values, or text as ``--set`` gives them); ``scheme``: a variant string
     (``"delta+visc"``), below ``params``; ``probes``: probe texts (``"gauge:x=2.5"``), recorded, not scored;
-    ``progress``: a progress bar on stderr (None: when stderr is a terminal). An interrupted run's checkpoint
-    beside ``out`` is resumed."""
+    ``progress``: a progress bar on stderr (None: when stderr is a terminal); ``references``: measured series
+    of probes (``"P2=tank.csv@shift=0.01"`` or ``user_reference.Reference``), scored beside the case's metrics.
+    An interrupted run's checkpoint beside ``out`` is resumed."""
+    from sphbench.evaluation.user_reference import references_of
     from sphbench.run.runner import run_scored
     case = _case(case)
     overrides = overrides_with_scheme(params, scheme)
     check_probes(probes)
+    references = references_of(references)
     resolved = case.resolve(overrides)
     if out is None:
         path = unused_path(Path("results") / f"{run_name(case, resolved)}.h5")
@@ -223,7 +228,7 @@ def run_case(case, params=None, *, scheme=None, probes=(), out=None, overwrite=F
             raise UsageError(f"--out: {path} exists; choose another path or pass --overwrite to replace it")
     _check_writable(path)
     result, scoring_error = run_scored(case, resolved, path, progress=progress, user_probes=tuple(probes),
-                                       device=device)
+                                       device=device, references=references)
     companion = None
     if result.snapshots:   # the snapshots as a time series ParaView opens
         from sphbench.run.xdmf import write_xdmf
@@ -257,16 +262,22 @@ def rerun(path, *, out=None, overwrite=False, progress=False, device="cpu") -> R
         _notice(f"{path} was made by sphbench {result.version}; this is {__version__}: the rerun may differ")
     params = {k: v for k, v in result.parameters.items() if k in known}
     probes = list((result.scene.get("metadata") or {}).get("user_probes", []))
-    return run_case(case, params, probes=probes, out=out, overwrite=overwrite, progress=progress, device=device)
+    from sphbench.evaluation.user_reference import stored
+    return run_case(case, params, probes=probes, out=out, overwrite=overwrite, progress=progress, device=device,
+                    references=stored(result))
 
 
-def score_result(path) -> Run:
-    """Score a result file again with this version's case, and store the metrics in it."""
+def score_result(path, references=()) -> Run:
+    """Score a result file again with this version's case, and store the metrics in it; with the user
+    references stored in it and ``references`` (texts as ``--reference`` takes, stored in it too)."""
+    from sphbench.evaluation.user_reference import score_given
     from sphbench.run.result import RunResult
     result = read_result(path)
     case = get_case(result.case)
     result.metrics = [m.to_dict() for m in case.evaluate(result)]
-    RunResult.write_metrics(path, result.metrics)
+    extra, scene = score_given(result, references)
+    result.metrics += extra
+    RunResult.write_metrics(path, result.metrics, scene=scene)
     return Run(result.case, result.parameters, Path(path), result)
 
 
@@ -300,7 +311,7 @@ class Ladder:
 
 
 def run_ladder(case, name, params=None, *, scheme=None, probes=(), out=None, progress=False, device="cpu",
-           each=None) -> Ladder:
+           each=None, references=()) -> Ladder:
     """Run every rung of a case's ladder (``ci``, ``default``, ``paper``) over ``params`` (a rung's own values
     win) into the folder ``out`` (default ``results/<case>_<ladder>``), each file named by its non-default
     parameters and never overwritten; ``each(run)`` is called after every run (the command line prints it)."""
@@ -319,7 +330,8 @@ def run_ladder(case, name, params=None, *, scheme=None, probes=(), out=None, pro
         merged = {**base, **rung}
         # named by every non-default parameter (the user's as well as the rung's), never overwritten
         target = unused_path(outdir / f"{run_name(case, case.resolve(merged))}.h5")
-        runs.append(run_case(case, merged, probes=probes, out=target, overwrite=True, progress=progress, device=device))
+        runs.append(run_case(case, merged, probes=probes, out=target, overwrite=True, progress=progress, device=device,
+                             references=references))
         if each is not None:
             each(runs[-1])
     return Ladder(case.name, runs, ladder_orders(case, [r.summary() for r in runs]))

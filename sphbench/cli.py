@@ -31,6 +31,16 @@ def _device_option(parser):
                         help="cpu (default), or cuda: the state resident on a GPU (pip install -e '.[cuda]')")
 
 
+def _reference_option(parser):
+    parser.add_argument("--reference", dest="references", action="append", default=[],
+                        metavar="PROBE=FILE.csv[@KEY=VALUE,...]",
+                        help="a measured series of a probe, in export's CSV layout, scored on the run's clock "
+                             "(sphbench.evaluation.user_reference): RMS error, peak and its time, impulse, "
+                             "reported unless barred; keys shift=S (s; the file's clock = the run's + S), "
+                             "window=T0:T1 (s), column=LABEL, rms_bar, peak_bar, peak_time_bar, impulse_bar "
+                             "(repeatable)")
+
+
 def _positive_float(name):
     def parse(text):
         try:
@@ -107,6 +117,7 @@ def build_parser():
     r.add_argument("--strict", action="store_true",
                    help="exit with status 4 when a barred metric or a judged convergence order fails")
     _device_option(r)
+    _reference_option(r)
     q = sub.add_parser("rerun", help="repeat a run from the parameters and probes stored in its result file")
     q.add_argument("file", help="a result file (.h5)")
     q.add_argument("--out", help="result file (default: results/, named by the run's non-default parameters, "
@@ -126,6 +137,7 @@ def build_parser():
                                                     "were run for")
     s.add_argument("--external", nargs="+", metavar="DIR", help="folders of external runs of CASE (several: a "
                                                                 "ladder, scored with observed orders)")
+    _reference_option(s)
     s.add_argument("--json", action="store_true", help="print one JSON object instead")
     s.add_argument("--strict", action="store_true", help="exit with status 4 when a barred metric (or, for a "
                                                          "ladder, a judged order) fails")
@@ -311,9 +323,12 @@ def _from_config(args):
     """(case name, overrides) from --config, --scheme and the command line (the command line wins)."""
     scheme = getattr(args, "scheme", None)
     cli = {**api.overrides_with_scheme({}, scheme), **_overrides(args)}
+    from sphbench.evaluation.user_reference import merged, parse_reference
+    args.references = [parse_reference(text) for text in args.references]
     if not args.config:
         if not args.case:
             raise UsageError("run: give a case (sphbench list) or --config FILE.toml")
+        args.references = merged((), args.references)
         return args.case, cli
     from sphbench.run.config import ConfigError, load_run_config
     try:
@@ -323,6 +338,7 @@ def _from_config(args):
     if args.case and args.case != config.case:
         raise UsageError(f"run: the case {args.case!r} differs from {config.case!r} in --config {args.config}")
     args.probes = config.probes + args.probes
+    args.references = merged(config.references, args.references)   # the command line's over the file's
     if args.out is None:
         args.out = config.out
     return config.case, {**config.parameters, **cli}
@@ -333,10 +349,11 @@ def cmd_run(args):
     case = api.get_case(name)
     if not args.ladder:
         run = api.run_case(case, overrides, probes=args.probes, out=args.out, overwrite=args.overwrite,
-                           progress=_progress(args), device=args.device)
+                           progress=_progress(args), device=args.device, references=args.references)
         return _after_single_run(run, args)
     ladder = api.run_ladder(case, args.ladder, overrides, probes=args.probes, out=args.out,
-                            progress=_progress(args), device=args.device, each=lambda run: _print_run(run, args))
+                            progress=_progress(args), device=args.device, each=lambda run: _print_run(run, args),
+                            references=args.references)
     if args.json:
         print(json.dumps({"case": case.name, "ladder": args.ladder, "runs": ladder.summaries,
                           "convergence": ladder.convergence}, default=_json_default))
@@ -378,10 +395,12 @@ def _json_default(obj):
 
 
 def cmd_score(args):
+    if args.external and args.references:
+        raise UsageError("--reference: scores a result file's probe (score FILE.h5 --reference ...), not --external")
     if args.external:
         return _score_external(args)
     writable_file("score", args.file)   # the metrics are stored in the file
-    run = api.score_result(args.file)
+    run = api.score_result(args.file, references=args.references)
     if args.json:
         print(json.dumps({"case": run.case, "metrics": run.metrics, "output": args.file}, default=_json_default))
     else:
@@ -491,7 +510,10 @@ def cmd_export(args):
         except ValueError as err:
             raise UsageError(f"{args.file}: {err}") from None
     else:
-        paths = result.to_csv(_output_folder(args))
+        outdir = _output_folder(args)
+        paths = result.to_csv(outdir)
+        from sphbench.evaluation.user_reference import export as export_references
+        paths += export_references(result, outdir, taken=paths)   # the user references' scores
     for path in paths:
         print(path)
     if args.xdmf:

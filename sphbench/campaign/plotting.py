@@ -36,6 +36,10 @@ def plot_result(result, outdir) -> list[Path]:
         references = case.reference_curves(result)
     except Exception as err:  # data unavailable: plot the run alone, say why
         print(f"sphbench: reference curves unavailable: {err}")
+    from sphbench.evaluation.user_reference import curves as user_curves
+    references = dict(references)
+    for name, drawn in user_curves(result).items():   # the user's measured series, over the probe
+        references[name] = [*references.get(name, []), *drawn]
     paths = []
     for name, series in result.probes.items():
         fig, ax = plt.subplots(figsize=(7, 4))

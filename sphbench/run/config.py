@@ -5,6 +5,10 @@
     probes = ["gauge:x=2.5", "pressure:x=4,y=0.2,size=0.05"]   # optional: sphbench.run.user_probes
     out = "results/long_tank.h5"     # optional: the result file
 
+    [references]                     # optional: measured series of probes (sphbench.evaluation.user_reference)
+    H1 = "h1_measured.csv"
+    P2 = { file = "p2_measured.csv", shift = 0.02, rms_bar = 500.0 }
+
     [parameters]                     # any of the case's parameters (sphbench describe CASE)
     dx = 0.03
     tank_length = 4.0
@@ -21,7 +25,7 @@ from pathlib import Path
 
 from sphbench.run.schema import read_utf8
 
-KEYS = ("case", "scheme", "probes", "out", "parameters")
+KEYS = ("case", "scheme", "probes", "out", "parameters", "references")
 
 
 class ConfigError(ValueError):
@@ -34,6 +38,7 @@ class RunConfig:
     parameters: dict = field(default_factory=dict)
     probes: list = field(default_factory=list)
     out: str | None = None
+    references: list = field(default_factory=list)
 
 
 def parameter_table(data: dict, where: str, error=ConfigError) -> dict:
@@ -74,4 +79,11 @@ def load_run_config(path) -> RunConfig:
         raise ConfigError(f"--config {path}: 'out' must be a path string")
     if out is not None and not Path(out).is_absolute():
         out = str(path.parent / out)   # relative to the file, as a user reading it expects
-    return RunConfig(data["case"], params, list(probes), out)
+    references = []
+    if "references" in data:   # file paths relative to the configuration, as ``out``
+        from sphbench.evaluation.user_reference import UserReferenceError, from_table
+        try:
+            references = from_table(data["references"], f"--config {path}", path.parent)
+        except UserReferenceError as err:
+            raise ConfigError(str(err)) from None
+    return RunConfig(data["case"], params, list(probes), out, references)

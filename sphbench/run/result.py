@@ -369,8 +369,9 @@ class RunResult:
             _write_array(group, "vertices", np.arange(np.asarray(first).shape[0], dtype=np.int64))
 
     @classmethod
-    def write_metrics(cls, path: str | os.PathLike, metrics: list[dict]) -> None:
-        """Replace the metrics of an existing result file, atomically.
+    def write_metrics(cls, path: str | os.PathLike, metrics: list[dict], scene: dict | None = None) -> None:
+        """Replace the metrics of an existing result file (and its scene description, when given: the
+        references a score adds), atomically.
 
         The file is checked (``ResultFileError`` as for :meth:`read`), copied
         next to itself, modified, and renamed back over the original.
@@ -385,6 +386,8 @@ class RunResult:
                 shutil.copymode(path, tmp)
             with h5py.File(tmp, "r+") as f:
                 f.attrs["metrics"] = text
+                if scene is not None:
+                    f.attrs["scene"] = _dumps(scene)
 
     # ------------------------------------------------------------------- read
 

@@ -27,6 +27,7 @@ from sphbench.run.user_probes import add_user_probes
 from sphbench.run.compile_notice import announce_compilation
 from sphbench.run.estimate import check_run_size
 from sphbench.run.interrupt import Interrupted, StopRequests
+from sphbench.evaluation import user_reference
 from sphbench.gpu.backend import check_device, cuda_module, device_name
 from sphbench.run.steppers import DeviceSteps, HostSteps
 
@@ -270,10 +271,13 @@ def _simulate(scene, case, parameters, progress, checkpoint, checkpoint_interval
     )
 
 
-def run_scored(case, params, path, progress=None, user_probes=(), device="cpu") -> tuple[RunResult, str]:
+def run_scored(case, params, path, progress=None, user_probes=(), device="cpu",
+               references=()) -> tuple[RunResult, str]:
     """Build the case's scene, simulate it, score a stable run and write the result file (atomically).
 
     ``user_probes``: probe texts (``sphbench.run.user_probes``) added to the scene: recorded, not scored.
+    ``references``: a user's measured series of probes (``sphbench.evaluation.user_reference.Reference``),
+    checked before the run and scored after it beside the case's metrics.
 
     Returns the result and why it could not be scored ("" when scored, or unstable): a run whose scoring
     fails (e.g. its data set is missing) is still written, to be scored later with ``sphbench score``.
@@ -282,6 +286,7 @@ def run_scored(case, params, path, progress=None, user_probes=(), device="cpu") 
     check_run_size(case, params)   # before any particle array: refuse what cannot fit, announce what is large
     scene = case.build(params)
     add_user_probes(scene, user_probes)
+    user_reference.attach(scene, references)
     result = simulate(scene, case=case.name, parameters=params, progress=progress, checkpoint=checkpoint,
                       device=device)
     scoring_error = ""
@@ -293,6 +298,10 @@ def run_scored(case, params, path, progress=None, user_probes=(), device="cpu") 
             raise
         except Exception as err:   # a missing data set must not lose the run
             scoring_error = str(err)
+        try:   # checked before the run; a file changed meanwhile must not lose it either
+            result.metrics += [m.to_dict() for m in user_reference.score(result)[0]]
+        except user_reference.UserReferenceError as err:
+            scoring_error = "; ".join(filter(None, (scoring_error, str(err))))
     result.write(path)
     checkpoint.unlink(missing_ok=True)   # the result is on disk: nothing left to resume
     return result, scoring_error
