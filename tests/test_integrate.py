@@ -195,6 +195,10 @@ def test_a_closed_box_is_never_overtopped():
     assert all(overtopped_wall(closed, *where) is None for where in ((2.0, 0.5), (-0.6, 0.2), (0.5, 1.7)))
     wall, end = overtopped_wall(box_walls(0.0, 1.0, 0.0, 1.0), 2.0, 0.5)
     assert wall.name == "right" and end == (1.0, 1.0)
+    # round the free end of a floor (the jet's symmetry plane) is not over a wall's top
+    from sphbench.core.walls import Wall
+    floor = [Wall((-1.0, 0.0), (2.0, 0.0), name="symmetry")]
+    assert overtopped_wall(floor, 0.5, -0.6) is None and overtopped_wall(floor, 0.5, 0.6) is None
 
 
 @pytest.mark.parametrize("where,wall", (((0.5, -0.04), "bottom"), ((1.03, 0.5), "right"), ((-0.1, 0.3), "left")))

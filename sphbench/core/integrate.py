@@ -123,8 +123,8 @@ def _scan(x, y, u, v, rho, phase, table, band_lo, band_hi, max_mach, xmin, xmax,
 def overtopped_wall(walls, x, y):
     """(wall, its free end) that a particle out of the domain at (x, y) went over: a wall whose line it is
     behind (the side away from the fluid), which it can only have reached around an end not joined to another
-    wall (a crossing through a wall is caught as such); the higher such end. None if no wall is behind it.
-    The walls' positions at t = 0: a moving wall's top is not where one overtops a tank."""
+    wall (a crossing through a wall is caught as such) and above the wall's other end (its top: going round
+    the end of a floor is not overtopping); the highest such top. None if no wall is behind it. The walls' positions at t = 0: a moving wall's top is not where one overtops a tank."""
     ends = [p for w in walls for p in (w.start, w.end)]
 
     def joined(point):
@@ -134,9 +134,10 @@ def overtopped_wall(walls, x, y):
     best = None
     for w in walls:
         behind = (x - w.start[0]) * w.normal[0] + (y - w.start[1]) * w.normal[1] < 0.0
-        free = [p for p in (w.start, w.end) if not joined(p)]
+        low = min(w.start[1], w.end[1])
+        free = [p for p in (w.start, w.end) if not joined(p) and p[1] > low + 1e-9]   # a top, not a floor's end
         if behind and free:
-            end = max(free, key=lambda p: p[1])
+            end = free[0]
             if best is None or end[1] > best[1][1]:
                 best = (w, end)
     return best
