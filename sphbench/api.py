@@ -262,9 +262,9 @@ def rerun(path, *, out=None, overwrite=False, progress=False, device="cpu") -> R
         _notice(f"{path} was made by sphbench {result.version}; this is {__version__}: the rerun may differ")
     params = {k: v for k, v in result.parameters.items() if k in known}
     probes = list((result.scene.get("metadata") or {}).get("user_probes", []))
-    from sphbench.evaluation.user_reference import stored
+    from sphbench.evaluation.user_reference import still_there
     return run_case(case, params, probes=probes, out=out, overwrite=overwrite, progress=progress, device=device,
-                    references=stored(result))
+                    references=still_there(result))
 
 
 def score_result(path, references=()) -> Run:

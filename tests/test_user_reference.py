@@ -33,7 +33,8 @@ def synthetic(tmp_path, values=None):
 
 
 def write_series(path, t, v, header="time_s,P [Pa]"):
-    path.write_text("# measured\n" + header + "\n" + "".join(f"{a!r},{b!r}\n" for a, b in zip(np.asarray(t).tolist(), np.asarray(v).tolist())))
+    rows = zip(np.asarray(t).tolist(), np.asarray(v).tolist())
+    path.write_text("# measured\n" + header + "\n" + "".join(f"{a!r},{b!r}\n" for a, b in rows))
     return path
 
 
@@ -93,7 +94,8 @@ def test_the_window_limits_what_is_scored(tmp_path):
 
 def test_an_empty_cell_is_a_missing_sample_and_another_column_can_be_named(tmp_path):
     result, _ = synthetic(tmp_path)
-    rows = "".join(f"{t!r},{'' if k == 100 else repr(float(v))},7\n" for k, (t, v) in enumerate(zip(T.tolist(), pulse(T).tolist())))
+    pairs = enumerate(zip(T.tolist(), pulse(T).tolist()))
+    rows = "".join(f"{t!r},{'' if k == 100 else repr(v)},7\n" for k, (t, v) in pairs)   # row 100: the peak
     path = tmp_path / "lab.csv"
     path.write_text("time_s,p1 [Pa],other [Pa]\n" + rows)
     m = metrics_of(result, parse_reference(f"P={path}@column=p1"))
@@ -245,6 +247,10 @@ def test_a_run_scores_its_references_from_the_configuration_and_the_command_line
     again = tmp_path / "again.h5"
     assert main(["rerun", str(out), "--no-progress", "--out", str(again)]) == 0
     assert stored(RunResult.read(again)) == stored(RunResult.read(out))
+    (tmp_path / "dry.csv").unlink()   # a rerun without it
+    assert main(["rerun", str(out), "--no-progress", "--out", str(tmp_path / "third.h5")]) == 0
+    assert "reference P2=" in capfd.readouterr().err
+    assert [r.probe for r in stored(RunResult.read(tmp_path / "third.h5"))] == ["gauge_x0.3"]
 
 
 @pytest.mark.parametrize("reference,needle", [

@@ -249,19 +249,22 @@ def _read_at_start(scene, names):
     return {probe.name: float(probe.evaluate(ctx)[0]) for probe in scene.probes if probe.name in names}
 
 
-def test_a_user_gauge_reads_a_resting_column_from_the_floor_not_from_the_domain_bottom():
+@pytest.mark.parametrize("overrides", ({}, {"depth": 0.3, "width": 0.3, "dx": 0.02}))
+def test_a_user_gauge_reads_a_resting_column_from_the_floor_not_from_the_domain_bottom(overrides):
     from sphbench.run.user_probes import add_user_probes
     case = get_case("hydrostatic")
-    params = case.resolve(case.ladder("ci")[0])
+    params = case.resolve({**case.ladder("ci")[0], **overrides})
     scene = case.build(params)
     depth = float(scene.particles.y.max() + 0.5 * params["dx"])
+    assert depth == pytest.approx(params["depth"])
     x = next(p.x for p in scene.probes if p.name == "surface")
     add_user_probes(scene, [f"gauge:x={x:g},name=mine"])
     mine = next(p for p in scene.probes if p.name == "mine")
     assert mine.y_bottom == 0.0 and mine.y_top == scene.domain[3]   # the floor, and no lid over an open tank
     read = _read_at_start(scene, ("mine", "surface"))
     # the case's own gauge reads the top of the water; the user's wire its wetted length, from the floor
-    assert abs(read["mine"] - depth) <= abs(read["surface"] - depth) + 0.1 * params["dx"]
+    assert read["mine"] == pytest.approx(depth, abs=0.01 * params["dx"])
+    assert abs(read["mine"] - depth) <= abs(read["surface"] - depth) + 0.01 * params["dx"]
     # the line the user gauge had before (from the domain's bottom, through the floor's ghosts) reads high
     mine.y_bottom = scene.domain[2]
     assert _read_at_start(scene, ("mine",))["mine"] > depth + 0.5 * params["dx"]

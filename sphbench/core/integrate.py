@@ -124,7 +124,8 @@ def overtopped_wall(walls, x, y):
     """(wall, its free end) that a particle out of the domain at (x, y) went over: a wall whose line it is
     behind (the side away from the fluid), which it can only have reached around an end not joined to another
     wall (a crossing through a wall is caught as such) and above the wall's other end (its top: going round
-    the end of a floor is not overtopping); the highest such top. None if no wall is behind it. The walls' positions at t = 0: a moving wall's top is not where one overtops a tank."""
+    the end of a floor is not overtopping); the highest such top. None if no wall is behind it. The walls'
+    positions at t = 0: a moving wall's top is not where one overtops a tank."""
     ends = [p for w in walls for p in (w.start, w.end)]
 
     def joined(point):

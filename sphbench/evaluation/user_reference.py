@@ -301,6 +301,20 @@ def stored(result) -> list[Reference]:
     return [Reference.from_dict(d) for d in (result.scene.get("metadata") or {}).get("user_references", [])]
 
 
+def still_there(result, warn=None) -> list[Reference]:
+    """The stored references whose files are still there (a rerun's); a note on ``warn`` (stderr) for each
+    one left out."""
+    import sys
+    out = []
+    for ref in stored(result):
+        if ref.path.is_file():
+            out.append(ref)
+        else:
+            print(f"sphbench: reference {ref.probe}={ref.path}: the file is gone; left out of the rerun",
+                  file=warn or sys.stderr)
+    return out
+
+
 def store(result, references) -> dict:
     """The result's scene description with ``references`` as its user references (for the file)."""
     metadata = {**(result.scene.get("metadata") or {}), "user_references": [r.describe() for r in references]}
