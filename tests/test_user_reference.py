@@ -281,3 +281,14 @@ def test_export_never_writes_the_scores_over_a_probes_csv(tmp_path, capfd):
     err = capfd.readouterr().err.strip()
     assert "where the references' scores go; rename the probe" in err and len(err.splitlines()) == 1
     assert (tmp_path / "export" / "dambreak_user_references.csv").read_text().count("time_s") == 1   # the probe's
+
+
+def test_score_prints_the_references_scores_and_refuses_them_with_external(tmp_path, capsys):
+    _, path = synthetic(tmp_path)
+    late = write_series(tmp_path / "late.csv", T + 0.03, pulse(T))
+    assert main(["score", str(path), "--reference", f"P={late}@peak_time_bar=0.01"]) == 0
+    out = capsys.readouterr().out
+    assert "reported  P_user_rms" in out and "FAIL      P_user_peak_time" in out
+    assert main(["score", "dambreak", "--external", str(tmp_path), "--reference", f"P={late}"]) == EXIT_BAD_INPUT
+    err = capsys.readouterr().err.strip()
+    assert "--reference: scores a result file's probe" in err and len(err.splitlines()) == 1
