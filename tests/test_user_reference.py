@@ -112,6 +112,8 @@ def test_an_empty_cell_is_a_missing_sample_and_another_column_can_be_named(tmp_p
     ("time_s,P\n0,1\n1,2\n", "P={f}", "is without a unit"),
     ("time_s,P [Pa]\n5,1\n6,2\n", "P={f}", "share fewer than 2 of the file's samples"),
     ("time_s,P [Pa]\n0,1\n1,2\n", "P={f}@window=2:3", "in the window 2-3 s"),
+    ("time_s,P [Pa]\n0,1\n0.501,2\n0.502,2\n1,2\n", "P={f}@window=0.5005:0.5025",
+     "the run has fewer than 2 samples of P in t = 0.5005-0.5025 s (it samples every 0.005 s)"),
     ("time_s\n0\n1\n", "P={f}", "has no column beside time_s"),
     ("time_s,P [Pa]\n0,1\n1,2\n", "Q={f}", "the result has no probe 'Q'; its probes: front, P, g"),
 ])

@@ -344,8 +344,12 @@ def score_one(result, ref: Reference) -> list[Metric]:
         raise UserReferenceError(f"{ref.where}: the probe has fewer than 2 finite samples")
     window = _span(ref.where, ref, t_run, t_file)
     lo, hi = max(window[0], t_run[0], t_file[0]), min(window[1], t_run[-1], t_file[-1])
-    rms = series_errors(t_run, run, t_file, measured, window=(lo, hi)).l2
     run_in = (t_run >= lo - 1e-12) & (t_run <= hi + 1e-12)
+    if run_in.sum() < 2:
+        raise UserReferenceError(f"{ref.where}: the run has fewer than 2 samples of {ref.probe} in t = "
+                                 f"{lo:g}-{hi:g} s (it samples every {np.median(np.diff(t_run)):g} s); widen the "
+                                 "window")
+    rms = series_errors(t_run, run, t_file, measured, window=(lo, hi)).l2
     file_in = (t_file >= lo - 1e-12) & (t_file <= hi + 1e-12)
     tr, vr, tf, vf = t_run[run_in], run[run_in], t_file[file_in], measured[file_in]
     k, m = int(np.argmax(vr)), int(np.argmax(vf))
