@@ -106,7 +106,8 @@ def test_an_empty_cell_is_a_missing_sample_and_another_column_can_be_named(tmp_p
 @pytest.mark.parametrize("content,text,needle", [
     ("time_s,x [Pa]\n0,1\n1,2\n", "P={f}", "has no column named as the probe's (P); its columns: x"),
     ("time_s,P [Pa]\n0,1\n0.5,2\n0.4,3\n", "P={f}", "line 4: time_s 0.4 after 0.5; times must be strictly"),
-    ("time_s,P [Pa]\n0,1\n0.5,inf\n1,3\n", "P={f}", "line 3: P is 'inf'; values must be finite"),
+    ("time_s,P [Pa]\n0,1\n0.5,inf\n1,3\n", "P={f}", "line 3: column 'P' is inf; values must be finite"),
+    ("time_s,P [Pa]\n0,1\n0.5,nan\n1,\n", "P={f}", "column 'P' has fewer than 2 values"),
     ("time_s,P [Pa]\n0,1\nnan,2\n", "P={f}", "times must be finite"),
     ("time_s,P [kPa]\n0,1\n1,2\n", "P={f}", "column 'P' of {f} is in 'kPa'; the probe records 'Pa'"),
     ("time_s,P\n0,1\n1,2\n", "P={f}", "is without a unit"),
@@ -294,3 +295,11 @@ def test_score_prints_the_references_scores_and_refuses_them_with_external(tmp_p
     assert main(["score", "dambreak", "--external", str(tmp_path), "--reference", f"P={late}"]) == EXIT_BAD_INPUT
     err = capsys.readouterr().err.strip()
     assert "--reference: scores a result file's probe" in err and len(err.splitlines()) == 1
+
+
+@pytest.mark.parametrize("entry", ({"path": "/x.csv"}, {"probe": "P", "path": "/x.csv", "shift": "soon"}, "P=x.csv"))
+def test_a_hand_edited_stored_reference_is_one_line(entry):
+    result = RunResult(case="dambreak", scene={"metadata": {"user_references": [entry]}})
+    with pytest.raises(UserReferenceError, match="scene metadata 'user_references' cannot be read") as err:
+        stored(result)
+    assert "\n" not in str(err.value)

@@ -14,7 +14,7 @@ or, in a run configuration (``sphbench.run.config``)::
 The file is in ``sphbench export``'s layout (``RunResult.to_csv``; read by ``evaluation.external.read_table``):
 ``#`` comments, a header ``time_s,<column> [<unit>],...``, strictly increasing finite times. The column scored
 is the probe's own column label (``column=`` names another), in the probe's unit (units are not converted);
-its values are finite, an empty cell being a missing sample. Scored on the run's clock, over the window
+its values are finite, NaN or an empty cell being a missing sample. Scored on the run's clock, over the window
 (default: where the shifted file and the run overlap): the RMS error (the run's samples against the file
 interpolated there), the peak (the largest value) and its time, simulated beside measured, and the impulse
 (the time integral). Each is reported, with no verdict, unless the user gives its bar (``rms_bar``,
@@ -216,7 +216,7 @@ def _read(where, path):
 
 def _column(where, table, ref, columns, unit):
     """The values of the file's column scored against the probe (its label ``ref.column`` or one of the
-    probe's ``columns``), checked: in the probe's unit, finite or empty (a missing sample, NaN here)."""
+    probe's ``columns``), checked: in the probe's unit, with at least 2 values (NaN: a missing sample)."""
     wanted = [ref.column] if ref.column else list(columns)
     j = next((table.labels.index(c) for c in wanted if c in table.labels), None)
     if j is None or j == 0:
@@ -231,23 +231,10 @@ def _column(where, table, ref, columns, unit):
         shown = f"in {table.units[j]!r}" if table.units[j] else "without a unit"
         raise UserReferenceError(f"{where}: column {label!r} of {table.path} is {shown}; the probe records "
                                  f"{unit!r} (write the header as '{label} [{unit}]'; units are not converted)")
-    values = table.data[:, j]
-    bad = np.nonzero(~np.isfinite(values))[0]
-    if bad.size:
-        written = _written_cells(table, bad, j)
-        for k, cell in zip(bad, written):
-            if cell:   # an empty cell is a missing sample; 'nan' or 'inf' written out is not a measurement
-                raise UserReferenceError(f"{where}: {table.path}: line {table.lines[k]}: {label} is {cell!r}; "
-                                         "values must be finite (leave the cell empty for a missing sample)")
-        if np.isfinite(values).sum() < 2:
-            raise UserReferenceError(f"{where}: {table.path}: column {label!r} has fewer than 2 values")
+    values = table.data[:, j]   # the reader refuses inf; NaN (or an empty cell) is a missing sample
+    if np.isfinite(values).sum() < 2:
+        raise UserReferenceError(f"{where}: {table.path}: column {label!r} has fewer than 2 values")
     return label, values
-
-
-def _written_cells(table, rows, j):
-    """The text of column ``j`` in the given rows of the file, as written."""
-    lines = Path(table.path).read_text(encoding="utf-8-sig").splitlines()
-    return [next(csv.reader([lines[table.lines[k] - 1]]))[j].strip() for k in rows]
 
 
 def _measured(where, ref, columns, unit):
@@ -298,7 +285,13 @@ def check_against(result, references) -> None:
 
 
 def stored(result) -> list[Reference]:
-    return [Reference.from_dict(d) for d in (result.scene.get("metadata") or {}).get("user_references", [])]
+    """The references a result file carries; a hand-edited entry that cannot be read is one line."""
+    entries = (result.scene.get("metadata") or {}).get("user_references", [])
+    try:
+        return [Reference.from_dict(d) for d in entries]
+    except (KeyError, TypeError, ValueError, AttributeError) as err:
+        raise UserReferenceError(f"the result's scene metadata 'user_references' cannot be read ({type(err).__name__}: "
+                                 f"{err}); each entry needs probe, path, shift, window, column, bars") from None
 
 
 def still_there(result, warn=None) -> list[Reference]:
