@@ -167,19 +167,6 @@ def run_name(case, params) -> str:
     return f"{case.name}_{rung_tag(changed)}"
 
 
-def unused_path(path) -> Path:
-    """``path``, or the first of ``stem_2.h5``, ``stem_3.h5``, ... that does not exist. (An interrupted run
-    left no result file, only its checkpoint, so the same command comes back to the same name and resumes.)"""
-    path = Path(path)
-    candidate, k = path, 1
-    while candidate.exists():
-        k += 1
-        candidate = path.with_name(f"{path.stem}_{k}{path.suffix}")
-    if candidate != path:
-        _notice(f"{path} exists; writing {candidate}")
-    return candidate
-
-
 def _check_writable(path: Path) -> Path:
     """A folder there, a read-only folder, a name too long for the file system: said before the run."""
     from sphbench.user_paths import writable_file
@@ -204,30 +191,41 @@ def check_probes(texts) -> None:
 def run_case(case, params=None, *, scheme=None, probes=(), out=None, overwrite=False, progress=False,
         device="cpu") -> Run:
     """Run a case and score it; the result file is ``out`` or ``results/<name>.h5`` (named by the parameters
-    that differ from the defaults, numbered when the name exists).
+    that differ from the defaults, numbered when the name exists or another run is writing it; an ``out`` that
+    another run is writing is refused, one that exists unless ``overwrite`` and it is a sphbench result).
 
     ``params``: the case's parameters (values, or text as ``--set`` gives them); ``scheme``: a variant string
     (``"delta+visc"``), below ``params``; ``probes``: probe texts (``"gauge:x=2.5"``), recorded, not scored;
     ``progress``: a progress bar on stderr (None: when stderr is a terminal). An interrupted run's checkpoint
     beside ``out`` is resumed."""
-    from sphbench.run.runner import run_scored
     case = _case(case)
     overrides = overrides_with_scheme(params, scheme)
     check_probes(probes)
     resolved = case.resolve(overrides)
     if out is None:
-        path = unused_path(Path("results") / f"{run_name(case, resolved)}.h5")
-    else:
-        path = _check_writable(Path(out))   # first: exists() fails on a name too long for the file system
-        if path.exists() and not overwrite:
-            raise UsageError(f"--out: {path} exists; choose another path or pass --overwrite to replace it")
-    _check_writable(path)
-    result, scoring_error = run_scored(case, resolved, path, progress=progress, user_probes=tuple(probes),
-                                       device=device)
-    companion = None
-    if result.snapshots:   # the snapshots as a time series ParaView opens
-        from sphbench.run.xdmf import write_xdmf
-        companion = write_xdmf(path)
+        return _run_to(case, resolved, Path("results") / f"{run_name(case, resolved)}.h5", True, False, probes,
+                       progress, device)
+    return _run_to(case, resolved, Path(out), False, overwrite, probes, progress, device)
+
+
+def _run_to(case, resolved, path, numbered, overwrite, probes, progress, device) -> Run:
+    """Run to ``path``, claimed first (``sphbench.run.outputs``) and held until the result is written: a
+    concurrent run to a ``numbered`` name takes the next number, to another path is refused."""
+    from sphbench.run.outputs import OutputError, claim_output
+    from sphbench.run.runner import run_scored
+    path = _check_writable(path)   # first: exists() fails on a name too long for the file system
+    try:
+        claim, notice = claim_output(path, numbered=numbered, overwrite=overwrite)
+    except OutputError as err:
+        raise UsageError(str(err)) from None
+    with claim:
+        path = claim.path
+        result, scoring_error = run_scored(case, resolved, path, progress=progress, user_probes=tuple(probes),
+                                           device=device, announce=(lambda: _notice(notice)) if notice else None)
+        companion = None
+        if result.snapshots:   # the snapshots as a time series ParaView opens
+            from sphbench.run.xdmf import write_xdmf
+            companion = write_xdmf(path)
     return Run(case.name, resolved, path, result, scoring_error, companion)
 
 
@@ -317,9 +315,10 @@ def run_ladder(case, name, params=None, *, scheme=None, probes=(), out=None, pro
     runs = []
     for rung in rungs:
         merged = {**base, **rung}
-        # named by every non-default parameter (the user's as well as the rung's), never overwritten
-        target = unused_path(outdir / f"{run_name(case, case.resolve(merged))}.h5")
-        runs.append(run_case(case, merged, probes=probes, out=target, overwrite=True, progress=progress, device=device))
+        resolved = case.resolve(merged)
+        # named by every non-default parameter (the user's as well as the rung's), numbered, never overwritten
+        target = outdir / f"{run_name(case, resolved)}.h5"
+        runs.append(_run_to(case, resolved, target, True, False, probes, progress, device))
         if each is not None:
             each(runs[-1])
     return Ladder(case.name, runs, ladder_orders(case, [r.summary() for r in runs]))

@@ -165,8 +165,9 @@ def atomic_target(path: str | os.PathLike) -> Iterator[Path]:
     """
     final = Path(path)
     final.parent.mkdir(parents=True, exist_ok=True)
-    # the final suffix kept last: writers that choose a format by extension (ffmpeg, pillow) see the right one
-    tmp = final.parent / f".{final.stem}.tmp-{os.getpid()}-{secrets.token_hex(4)}{final.suffix}"
+    # the final suffix kept last: writers that choose a format by extension (ffmpeg, pillow) see the right one;
+    # host and pid in the name: what a killed process left is removed by a later run (run.outputs.remove_stale)
+    tmp = final.parent / f".{final.stem}.tmp-{host_tag()}-{os.getpid()}-{secrets.token_hex(4)}{final.suffix}"
     try:
         yield tmp
         with open(tmp, "rb+") as fh:
@@ -192,6 +193,11 @@ def _write_array(group: h5py.Group, name: str, data: Any) -> None:
 def safe_file_name(text: str) -> str:
     """``text`` with every character but letters, digits, '_', '.' and '-' replaced by '_' (a file name)."""
     return re.sub(r"[^A-Za-z0-9_.-]", "_", text)
+
+
+def host_tag() -> str:
+    """This host's name as it goes into temporary file names (no '-': the name's fields are '-'-separated)."""
+    return safe_file_name(socket.gethostname()).replace("-", "_")[:32] or "host"
 
 
 # --------------------------------------------------------------------------- #
@@ -373,9 +379,10 @@ class RunResult:
         """Replace the metrics of an existing result file, atomically.
 
         The file is checked (``ResultFileError`` as for :meth:`read`), copied
-        next to itself, modified, and renamed back over the original.
+        next to itself, modified, and renamed back over the original. A symbolic
+        link is written through (its target is replaced, the link stays).
         """
-        path = Path(path)
+        path = Path(os.path.realpath(path))
         text = _dumps(list(metrics))
         with cls.open_file(path):
             pass  # validates existence, HDF5-ness, format and version

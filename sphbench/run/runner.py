@@ -270,10 +270,12 @@ def _simulate(scene, case, parameters, progress, checkpoint, checkpoint_interval
     )
 
 
-def run_scored(case, params, path, progress=None, user_probes=(), device="cpu") -> tuple[RunResult, str]:
+def run_scored(case, params, path, progress=None, user_probes=(), device="cpu",
+               announce=None) -> tuple[RunResult, str]:
     """Build the case's scene, simulate it, score a stable run and write the result file (atomically).
 
     ``user_probes``: probe texts (``sphbench.run.user_probes``) added to the scene: recorded, not scored.
+    ``announce``: called once the scene is built, as the run starts (what the caller says only then).
 
     Returns the result and why it could not be scored ("" when scored, or unstable): a run whose scoring
     fails (e.g. its data set is missing) is still written, to be scored later with ``sphbench score``.
@@ -282,6 +284,8 @@ def run_scored(case, params, path, progress=None, user_probes=(), device="cpu") 
     check_run_size(case, params)   # before any particle array: refuse what cannot fit, announce what is large
     scene = case.build(params)
     add_user_probes(scene, user_probes)
+    if announce:
+        announce()
     result = simulate(scene, case=case.name, parameters=params, progress=progress, checkpoint=checkpoint,
                       device=device)
     scoring_error = ""

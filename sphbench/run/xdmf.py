@@ -57,10 +57,20 @@ def xdmf_tree(result_path) -> ET.ElementTree:
     return ET.ElementTree(root)
 
 
-def write_xdmf(result_path, out=None) -> Path:
-    """Write ``RESULT.xdmf`` beside the result (or at ``out``, which must be in the same folder)."""
+def companion_path(result_path) -> Path:
+    """``RESULT.xdmf`` beside the result; never the result's own name (a result named ``r.xdmf``: ``r.xdmf.xdmf``)."""
     result_path = Path(result_path)
-    out = Path(out) if out else result_path.with_suffix(".xdmf")
+    out = result_path.with_suffix(".xdmf")
+    return result_path.with_name(result_path.name + ".xdmf") if out.name == result_path.name else out
+
+
+def write_xdmf(result_path, out=None) -> Path:
+    """Write ``RESULT.xdmf`` beside the result (or at ``out``, which must be in the same folder and is not the
+    result itself)."""
+    result_path = Path(result_path)
+    out = Path(out) if out else companion_path(result_path)
+    if out.resolve() == result_path.resolve():
+        raise ValueError(f"--xdmf: {out} is the result file itself; the XDMF goes beside it")
     if out.resolve().parent != result_path.resolve().parent:
         raise ValueError(f"--xdmf: {out} must be in the result's folder ({result_path.parent}): the XDMF "
                          "refers to the HDF5 file by name")
