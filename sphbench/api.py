@@ -301,8 +301,10 @@ def run_ladder(case, name, params=None, *, scheme=None, probes=(), out=None, pro
            each=None) -> Ladder:
     """Run every rung of a case's ladder (``ci``, ``default``, ``paper``) over ``params`` (a rung's own values
     win) into the folder ``out`` (default ``results/<case>_<ladder>``), each file named by its non-default
-    parameters and never overwritten; ``each(run)`` is called after every run (the command line prints it)."""
+    parameters and never overwritten (a rung whose file a run of the ladder finished earlier is rescored, not
+    run again); ``each(run)`` is called after every run (the command line prints it)."""
     from sphbench.evaluation.ladder import ladder_orders
+    from sphbench.run.resume import reuse_finished
     case = _case(case)
     base = overrides_with_scheme(params, scheme)
     check_probes(probes)
@@ -318,7 +320,12 @@ def run_ladder(case, name, params=None, *, scheme=None, probes=(), out=None, pro
         resolved = case.resolve(merged)
         # named by every non-default parameter (the user's as well as the rung's), numbered, never overwritten
         target = outdir / f"{run_name(case, resolved)}.h5"
-        runs.append(_run_to(case, resolved, target, True, False, probes, progress, device))
+        finished = reuse_finished(case, resolved, target, probes, device)
+        if finished:   # a rerun of the ladder: a rung already written is rescored, not run again
+            _notice(f"{finished[1]} was finished earlier with these parameters: rescored, not rerun")
+            runs.append(Run(case.name, resolved, finished[1], finished[0]))
+        else:
+            runs.append(_run_to(case, resolved, target, True, False, probes, progress, device))
         if each is not None:
             each(runs[-1])
     return Ladder(case.name, runs, ladder_orders(case, [r.summary() for r in runs]))

@@ -1,5 +1,5 @@
 """What ``sphbench run`` writes: result names and their companions, claims against concurrent runs, what
---overwrite may replace, and what interrupted runs leave behind (sphbench.run.outputs)."""
+--overwrite may replace, ladder reruns, and what interrupted runs leave behind (sphbench.run.outputs)."""
 
 import os
 import re
@@ -162,6 +162,29 @@ def test_the_numbered_notice_comes_only_when_the_run_starts(tmp_path, capsys, mo
     assert "already a probe" in err and "writing" not in err and len(err.strip().splitlines()) == 1
     assert main(BASE) == 0
     assert f"{NAME} exists; writing" in capsys.readouterr().err
+
+
+# ------------------------------------------------------------------------------------------------ ladder
+def test_a_ladder_rerun_resumes_its_finished_rungs(tmp_path, capsys, monkeypatch):
+    """``run --ladder ci`` again: the rungs already written are rescored, not run into _2 files; a rung whose
+    file is missing (interrupted) runs again under its own name."""
+    from sphbench.run import runner
+    out = tmp_path / "ladder"
+    cmd = ["run", "hydrostatic", "--ladder", "ci", "--t-end", "0.05", "--out", str(out), "--no-progress"]
+    assert main(cmd) == 0
+    first = sorted(p.name for p in out.glob("*.h5"))
+    assert len(first) == 3
+    real, ran = runner.simulate, []
+    monkeypatch.setattr(runner, "simulate", lambda scene, **kw: ran.append(scene) or real(scene, **kw))
+    capsys.readouterr()
+    (out / first[0]).unlink()
+    assert main(cmd) == 0
+    said = capsys.readouterr()
+    assert sorted(p.name for p in out.glob("*.h5")) == first and len(ran) == 1
+    assert said.err.count("rescored, not rerun") == 2 and said.out.count("verdicts:") == 3
+    # another parameter is another run: not reused
+    assert main(cmd[:-1] + ["--set", "viscosity=0.01", "--no-progress"]) == 0
+    assert len(ran) == 4
 
 
 # ------------------------------------------------------------------------------------- interrupted runs
