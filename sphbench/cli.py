@@ -594,8 +594,9 @@ def cmd_sweep(args):
     if args.dry_run:
         jobs = api.plan_sweep(args.case, ladder=args.ladder, schemes=args.schemes, params=args.params,
                               fixed=_overrides(args), rungs=args.rungs, results=args.results, device=args.device)
-        for job in jobs:
-            print(f"{'done' if job.path.is_file() else 'todo'}  {job.path}  {job.overrides}")
+        from sphbench.campaign.store import ResultStore
+        for job in jobs:   # done: verified by its checksum (campaign.store)
+            print(f"{ResultStore.status(job.path)[0]:<7}  {job.path}  {job.overrides}")
         return 0
     summary = api.sweep(args.case, ladder=args.ladder, schemes=args.schemes, params=args.params,
                         fixed=_overrides(args), rungs=args.rungs, results=args.results, jobs=args.jobs,

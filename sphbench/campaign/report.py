@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import math
 import platform
+import sys
 import time
 from pathlib import Path
 
@@ -73,6 +74,10 @@ def reassemble(out) -> Path:
         if "page" in piece:
             republish_page(out, name, page_records(name, piece))
     return assemble_index(out, _stability_header)
+
+
+def _warn(line: str) -> None:
+    print(f"sphbench: report: {line}", file=sys.stderr)
 
 
 def _write_text(path: Path, text: str) -> Path:
@@ -258,6 +263,9 @@ def _case_page(case, store: ResultStore, out: Path, external=()) -> tuple[str, d
              f"{len(summaries)} runs in the store ({len(summaries) - len(stable)} unstable), "
              f"{sum(s['wall_time_s'] for s in summaries) / 60:.1f} min of wall time in all.", ""]
     lines += finest.page_machines(keys)
+    if store.skipped:   # corrupt or unreadable files: named on the page, not silently dropped
+        lines += [f"{len(store.skipped)} files of the store left out (not complete results):", ""]
+        lines += [f"- {why}" for why in store.skipped] + [""]
     unstable = [s for s in summaries if not s["stable"]]
     if unstable:
         lines += ["Unstable runs:", ""]
@@ -433,6 +441,8 @@ def build_report(store_root, out, cases=None, note: str = "", external=()) -> Pa
     for name in names:
         case = get_case(name)
         page, info = _case_page(case, store, out, outside.get(name, ()))
+        for why in store.skipped:
+            _warn(f"left out {why}")
         _write_text(out / f"{name}.md", page)
         v = info["verdicts"]
         line = (f"- [{name}]({name}.md): {case.summary}; {info['runs']} runs, {info['unstable']} unstable; "

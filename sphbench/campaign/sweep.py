@@ -21,7 +21,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from sphbench.cases.base import CaseError
-from sphbench.campaign.store import ResultStore
+from sphbench.campaign.store import CORRUPT, DONE, SWEEP_LOG, ResultStore
 from sphbench.core.scheme import Scheme
 from sphbench.run.schema import Checks, StoreFileError, read_json_lines
 from sphbench.evaluation.scoring import metric_verdict
@@ -97,11 +97,24 @@ def plan(case, store: ResultStore, ladder="ci", schemes=(), params=(), fixed=Non
 
 
 def run_job(case_name: str, overrides: dict, path: str, device: str = "cpu") -> dict:
-    """Run, score and write one job (a top-level function: it travels to worker processes and Dask)."""
+    """Run, score and write one job, and its checksum (a top-level function: it travels to worker processes
+    and Dask). The job's file is claimed first (``sphbench.run.outputs``): a job that another sweep is running,
+    or has finished meanwhile, is not run twice (``busy``: why)."""
     from sphbench.cases import get_case
+    from sphbench.run import checksum, outputs
     from sphbench.run.runner import run_scored
     case = get_case(case_name)
-    result, scoring_error = run_scored(case, case.resolve(overrides), path, progress=False, device=device)
+    path = Path(path)
+    outputs.remove_stale(path.parent)
+    claim = outputs.try_claim(path)
+    if claim is None:
+        return {"path": str(path), "busy": "being run by another sweep"}
+    with claim:
+        if ResultStore.status(path)[0] == DONE:
+            return {"path": str(path), "busy": "finished by another sweep meanwhile"}
+        checksum.sidecar(path).unlink(missing_ok=True)   # a corrupt file's: it is rerun
+        result, scoring_error = run_scored(case, case.resolve(overrides), path, progress=False, device=device)
+        checksum.record(path)
     return {"path": str(path), "stable": result.stable, "wall_time_s": result.wall_time_s,
             "setup_time_s": result.setup_time_s, "compile_time_s": result.compile_time_s,
             "loop_time_s": result.loop_time_s,
@@ -131,30 +144,50 @@ def _executor(jobs: int, scheduler: str | None) -> tuple[Executor | None, object
 
 def run_sweep(jobs: list[Job], *, workers: int = 1, scheduler: str | None = None, executor: Executor | None = None,
               log=print, device: str = "cpu") -> dict:
-    """Run the jobs not yet in the store; returns counts and timing, and appends them to the store's log."""
-    todo = [j for j in jobs if not j.path.is_file()]
+    """Run the jobs whose file is not in the store, or is corrupt; returns counts and timing, and appends them
+    to the store's log, also when the sweep is interrupted (``interrupted``: true, ``ran``: the runs
+    finished)."""
+    from sphbench.run.outputs import sigterm_raises
+    states = {j.path: ResultStore.status(j.path) for j in jobs}
+    todo = [j for j in jobs if states[j.path][0] != DONE]
+    corrupt = [j for j in todo if states[j.path][0] == CORRUPT]
     start = time.time()
-    log(f"{len(jobs)} runs, {len(jobs) - len(todo)} already in the store, {len(todo)} to run")
+    log(f"{len(jobs)} runs, {len(jobs) - len(todo)} already in the store, {len(todo)} to run"
+        + (f" ({len(corrupt)} corrupt, rerun)" if corrupt else ""))
+    for job in corrupt:
+        log(f"  corrupt: {job.path}: {states[job.path][1]}")
+    finished, interrupted = [], True
+    try:
+        with sigterm_raises():
+            _run_jobs(todo, workers, scheduler, executor, log, device, finished)
+        interrupted = False
+    finally:
+        summary = {"case": jobs[0].case if jobs else None, "runs": len(jobs), "ran": len(finished),
+                   "skipped": len(jobs) - len(todo),
+                   "started": time.strftime("%Y-%m-%dT%H:%M:%S", time.localtime(start)),
+                   "wall_time_s": time.time() - start, "workers": workers, "scheduler": scheduler}
+        if interrupted:
+            summary["interrupted"] = True
+        if jobs:
+            _append_log(jobs[0].path.parent.parent, summary)
+    return summary
+
+
+def _run_jobs(todo, workers, scheduler, executor, log, device, finished: list) -> None:
+    """Run the jobs inline or on the executor, appending each one run to ``finished`` (which the caller reads
+    when interrupted too)."""
     owned, client = (None, None) if executor is not None else _executor(workers, scheduler)
     pool = executor or owned
-    done = 0
     try:
         if pool is None:
             outcomes = ((job, run_job(job.case, job.overrides, str(job.path), device)) for job in todo)
         else:
             futures = {pool.submit(run_job, job.case, job.overrides, str(job.path), device): job for job in todo}
             outcomes = ((futures[f], f.result()) for f in as_completed(futures))
-        for job, outcome in outcomes:
-            done += 1
-            status = "stable" if outcome["stable"] else "UNSTABLE"
-            failed = f", failed: {', '.join(outcome['failed'])}" if outcome["failed"] else ""
-            if outcome.get("reported"):
-                failed += f", reported (no bar): {len(outcome['reported'])}"
-            if outcome["scoring_error"]:
-                failed += f", not scored: {outcome['scoring_error']}"
-            log(f"[{done}/{len(todo)}] {job.case} {_describe(job.overrides)}: {outcome['particles']} particles, "
-                f"{outcome['steps']} steps, setup {outcome['setup_time_s']:.1f} s, compile "
-                f"{outcome['compile_time_s']:.1f} s, loop {outcome['loop_time_s']:.1f} s, {status}{failed}")
+        for k, (job, outcome) in enumerate(outcomes, 1):
+            if not outcome.get("busy"):
+                finished.append(job)
+            _log_outcome(job, outcome, k, len(todo), log)
     finally:
         if isinstance(owned, ProcessPoolExecutor):   # an interrupted sweep drops the runs not yet started
             owned.shutdown(wait=True, cancel_futures=True)
@@ -162,15 +195,29 @@ def run_sweep(jobs: list[Job], *, workers: int = 1, scheduler: str | None = None
             owned.shutdown(wait=True)
         if client is not None:
             client.close()
-    summary = {"case": jobs[0].case if jobs else None, "runs": len(jobs), "ran": done,
-               "skipped": len(jobs) - len(todo), "started": time.strftime("%Y-%m-%dT%H:%M:%S", time.localtime(start)),
-               "wall_time_s": time.time() - start, "workers": workers, "scheduler": scheduler}
-    if jobs:
-        from sphbench.run.result import machine_info
-        log_path = jobs[0].path.parent.parent / "sweeps.jsonl"
-        with open(log_path, "a") as fh:   # one line per sweep: appending cannot corrupt earlier lines
-            fh.write(json.dumps({**summary, "machine": machine_info()}) + "\n")
-    return summary
+
+
+def _log_outcome(job, outcome, done, total, log) -> None:
+    if outcome.get("busy"):
+        log(f"[{done}/{total}] {job.case} {_describe(job.overrides)}: not run, {outcome['busy']}")
+        return
+    status = "stable" if outcome["stable"] else "UNSTABLE"
+    failed = f", failed: {', '.join(outcome['failed'])}" if outcome["failed"] else ""
+    if outcome.get("reported"):
+        failed += f", reported (no bar): {len(outcome['reported'])}"
+    if outcome["scoring_error"]:
+        failed += f", not scored: {outcome['scoring_error']}"
+    log(f"[{done}/{total}] {job.case} {_describe(job.overrides)}: {outcome['particles']} particles, "
+        f"{outcome['steps']} steps, setup {outcome['setup_time_s']:.1f} s, compile "
+        f"{outcome['compile_time_s']:.1f} s, loop {outcome['loop_time_s']:.1f} s, {status}{failed}")
+
+
+def _append_log(root: Path, summary: dict) -> None:
+    from sphbench.run.result import machine_info
+    # one line per sweep, written with one call: appending cannot corrupt earlier lines
+    line = json.dumps({**summary, "machine": machine_info()}) + "\n"
+    with open(root / SWEEP_LOG, "a", encoding="utf-8") as fh:
+        fh.write(line)
 
 
 def read_sweep_log(root) -> list[dict]:

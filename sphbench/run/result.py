@@ -380,18 +380,23 @@ class RunResult:
 
         The file is checked (``ResultFileError`` as for :meth:`read`), copied
         next to itself, modified, and renamed back over the original. A symbolic
-        link is written through (its target is replaced, the link stays).
+        link is written through (its target is replaced, the link stays), and a
+        store's checksum of the file (``sphbench.run.checksum``) is renewed.
         """
+        from sphbench.run import checksum
         path = Path(os.path.realpath(path))
         text = _dumps(list(metrics))
         with cls.open_file(path):
             pass  # validates existence, HDF5-ness, format and version
+        recorded = checksum.sidecar(path).is_file()
         with atomic_target(path) as tmp:
             shutil.copyfile(path, tmp)
             with contextlib.suppress(OSError):
                 shutil.copymode(path, tmp)
             with h5py.File(tmp, "r+") as f:
                 f.attrs["metrics"] = text
+        if recorded:
+            checksum.record(path)
 
     # ------------------------------------------------------------------- read
 

@@ -1,0 +1,129 @@
+"""A results store lists only what it verified: checksums, corrupt files rerun and named, the sweeps' log when
+interrupted."""
+
+import json
+import os
+import shutil
+import signal
+
+import h5py
+import pytest
+
+from sphbench.campaign import sweep
+from sphbench.campaign.store import ResultStore
+from sphbench.campaign.sweep import plan, run_sweep
+from sphbench.cases import get_case
+from sphbench.cli import main
+from sphbench.run import checksum
+from sphbench.run.result import RunResult
+
+QUICK = ["t_end=0.05"]
+
+
+def _quiet(*_):
+    pass
+
+
+@pytest.fixture(scope="module")
+def built(tmp_path_factory):
+    """A store of the tank's three ci rungs (copied by each test)."""
+    root = tmp_path_factory.mktemp("store") / "store"
+    jobs = plan(get_case("hydrostatic"), ResultStore(root), "ci", params=QUICK)
+    assert run_sweep(jobs, log=_quiet)["ran"] == 3
+    return root
+
+
+@pytest.fixture
+def store(built, tmp_path):
+    root = tmp_path / "store"
+    shutil.copytree(built, root)
+    return root
+
+
+def _jobs(root):
+    return plan(get_case("hydrostatic"), ResultStore(root), "ci", params=QUICK)
+
+
+def _cut(path):
+    size = path.stat().st_size
+    with open(path, "r+b") as fh:
+        fh.truncate(size // 2)
+
+
+def _dry_run(root, capsys):
+    assert main(["sweep", "hydrostatic", "--param", QUICK[0], "--results", str(root), "--dry-run"]) == 0
+    return [line.split()[0] for line in capsys.readouterr().out.splitlines()]
+
+
+def test_every_file_carries_a_checksum_that_sha256sum_reads(store):
+    for job in _jobs(store):
+        digest, name = checksum.sidecar(job.path).read_text().split()
+        assert name == job.path.name and digest == checksum.digest(job.path)
+
+
+@pytest.mark.parametrize("legacy", [False, True])
+def test_a_file_cut_short_is_corrupt_rerun_and_named(store, capsys, monkeypatch, legacy):
+    """A file truncated to half (with its checksum, or in a store made before checksums) is 'corrupt' in the
+    dry run, left out of the report with its name (one line, and on the page), and rerun by the sweep."""
+    jobs = _jobs(store)
+    if legacy:
+        for job in jobs:
+            checksum.sidecar(job.path).unlink()
+    _cut(jobs[1].path)
+    assert _dry_run(store, capsys) == ["done", "corrupt", "done"]
+    if legacy:   # a store without checksums: the files that read in full are checksummed on the way
+        assert [checksum.sidecar(j.path).is_file() for j in jobs] == [True, False, True]
+    out = store.parent / "report"
+    assert main(["report", "--results", str(store), "--out", str(out)]) == 0
+    err = [line for line in capsys.readouterr().err.splitlines() if "left out" in line]
+    assert len(err) == 1 and str(jobs[1].path) in err[0] and "corrupt" in err[0]
+    page = (out / "hydrostatic.md").read_text()
+    assert "2 runs in the store" in page and str(jobs[1].path) in page
+    ran, real = [], sweep.run_job
+    monkeypatch.setattr(sweep, "run_job", lambda *a: ran.append(a[2]) or real(*a))
+    summary = run_sweep(jobs, log=_quiet)
+    assert summary["ran"] == 1 and ran == [str(jobs[1].path)]
+    assert _dry_run(store, capsys) == ["done"] * 3
+    RunResult.read(jobs[1].path)
+
+
+def test_a_changed_file_fails_its_checksum(store):
+    path = _jobs(store)[0].path
+    data = bytearray(path.read_bytes())
+    data[-1] ^= 0xFF   # one flipped bit that HDF5 may not notice
+    path.write_bytes(bytes(data))
+    state, why = ResultStore.status(path)
+    assert state == "corrupt" and "checksum" in why
+
+
+def test_score_renews_a_stored_files_checksum(store):
+    """``score`` rewrites a file's metrics: its checksum follows, so the file stays listed as done."""
+    path = _jobs(store)[0].path
+    with h5py.File(path, "r+") as f:   # scores to be replaced
+        f.attrs["metrics"] = "[]"
+    checksum.record(path)
+    before = checksum.recorded(path)
+    assert main(["score", str(path)]) == 0
+    assert checksum.recorded(path) != before and ResultStore.status(path)[0] == "done"
+
+
+# ------------------------------------------------------------------------------------------ sweeps' log
+@pytest.mark.parametrize("how", ["ctrl-c", "sigterm"])
+def test_an_interrupted_sweep_still_logs_its_line(tmp_path, monkeypatch, how):
+    jobs = plan(get_case("hydrostatic"), ResultStore(tmp_path), "ci", params=QUICK)
+    real, calls = sweep.run_job, []
+
+    def killed_after_one(*args):
+        if calls:
+            if how == "ctrl-c":
+                raise KeyboardInterrupt
+            os.kill(os.getpid(), signal.SIGTERM)
+        calls.append(args)
+        return real(*args)
+
+    monkeypatch.setattr(sweep, "run_job", killed_after_one)
+    with pytest.raises(KeyboardInterrupt if how == "ctrl-c" else SystemExit):
+        run_sweep(jobs, log=_quiet)
+    rows = [json.loads(line) for line in (tmp_path / "sweeps.jsonl").read_text().splitlines()]
+    assert len(rows) == 1 and rows[0]["interrupted"] is True and rows[0]["ran"] == 1
+    assert not list(tmp_path.rglob(".*"))   # no temporary file, no claim left
