@@ -680,6 +680,14 @@ def main(argv=None):
             raise   # a real SystemError is a bug: keep its traceback
         print("sphbench: interrupted; finished result files are complete", file=sys.stderr)
         return 130
+    except SystemError as err:   # SIGTERM's exit raised inside compiled calls comes back wrapped in them
+        from sphbench.run.outputs import Terminated
+        cause = err
+        while isinstance(cause, SystemError) and cause.__cause__ is not None:
+            cause = cause.__cause__
+        if isinstance(cause, Terminated):
+            raise cause from None
+        raise
 
 
 if __name__ == "__main__":
