@@ -1,5 +1,5 @@
 """A results store lists only what it verified: checksums, corrupt files rerun and named, the sweeps' log when
-interrupted."""
+interrupted; stability limits cut short."""
 
 import json
 import os
@@ -105,6 +105,21 @@ def test_score_renews_a_stored_files_checksum(store):
     before = checksum.recorded(path)
     assert main(["score", str(path)]) == 0
     assert checksum.recorded(path) != before and ResultStore.status(path)[0] == "done"
+
+
+def test_a_stability_limit_cut_short_is_left_out_and_named(tmp_path, capsys):
+    from sphbench.campaign.stability import StabilityLimit, StabilityProbe, load_limits, save_limit
+    probes = [StabilityProbe(1.0, True, 3), StabilityProbe(1.5, False, 2, "NaN")]
+    kept = save_limit(tmp_path, StabilityLimit("hydrostatic", {}, 1.0, 1.5, probes))
+    cut = save_limit(tmp_path, StabilityLimit("hydrostatic", {"viscosity": 0.02}, 1.0, 1.5, probes))
+    assert checksum.sidecar(cut).is_file()
+    _cut(cut)
+    skipped = []
+    assert [lim["overrides"] for lim in load_limits(tmp_path, skipped)] == [{}] and kept.is_file()
+    assert len(skipped) == 1 and str(cut) in skipped[0] and "checksum" in skipped[0]
+    assert main(["report", "--results", str(tmp_path), "--out", str(tmp_path / "report")]) == 0
+    err = [line for line in capsys.readouterr().err.splitlines() if "left out" in line]
+    assert len(err) == 1 and str(cut) in err[0]
 
 
 # ------------------------------------------------------------------------------------------ sweeps' log

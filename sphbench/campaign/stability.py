@@ -17,6 +17,7 @@ from pathlib import Path
 
 from sphbench.campaign.store import config_key
 from sphbench.core.limits import RUN_CFL_LIMIT, STABILITY_CFL_LIMIT
+from sphbench.run import checksum
 from sphbench.run.schema import Checks, StoreFileError, read_json
 
 
@@ -96,15 +97,24 @@ def save_limit(root, limit: StabilityLimit) -> Path:
     path = stability_path(root, limit.case, limit.overrides)
     with atomic_target(path) as tmp:
         tmp.write_text(json.dumps(limit.to_dict(), indent=1), encoding="utf-8")
+    checksum.record(path)   # as the store's runs: a file changed or cut short is not read as a limit
     return path
 
 
-def load_limits(root) -> list[dict]:
+def load_limits(root, skipped=None) -> list[dict]:
     """The limits stored under ``root`` (``StabilityLimit.to_dict``), each checked against that layout;
-    StoreFileError naming the file and what is wrong otherwise."""
+    StoreFileError naming the file and what is wrong otherwise. One that does not match its checksum (changed
+    or cut short) is left out, and named in ``skipped`` (a list) where given."""
     folder = Path(root) / "stability"
-    return [_checked_limit(read_json(p), Checks(p, StoreFileError))
-            for p in sorted(folder.glob("*.json"))] if folder.is_dir() else []
+    limits = []
+    for path in sorted(folder.glob("*.json")) if folder.is_dir() else ():
+        why = checksum.mismatch(path)
+        if why:
+            if skipped is not None:
+                skipped.append(f"{path}: corrupt: {why}")
+            continue
+        limits.append(_checked_limit(read_json(path), Checks(path, StoreFileError)))
+    return limits
 
 
 def _checked_limit(data, check: Checks) -> dict:

@@ -49,20 +49,26 @@ def recorded(path) -> str | None:
     return text[0] if text and len(text[0]) == 64 else None
 
 
+def mismatch(path) -> str:
+    """Why ``path`` does not match its recorded checksum ("" where it does, or where none is recorded)."""
+    expected = recorded(path)
+    if expected is None:
+        return ""
+    try:
+        actual = digest(path)
+    except OSError as err:
+        return f"cannot read it ({err.strerror})"
+    return "" if actual == expected else f"its content does not match its checksum {sidecar(path).name}"
+
+
 def verify(path) -> tuple[str, str]:
     """(``ok`` or ``corrupt``, why) for a result file; one without a checksum is read in full and, when it
     reads, checksummed (best effort: a read-only store stays as it is)."""
     from sphbench.run.result import ResultFileError, RunResult
     path = Path(path)
-    expected = recorded(path)
-    if expected is not None:
-        try:
-            actual = digest(path)
-        except OSError as err:
-            return CORRUPT, f"cannot read it ({err.strerror})"
-        if actual != expected:
-            return CORRUPT, f"its content does not match its checksum {sidecar(path).name}"
-        return OK, ""
+    if recorded(path) is not None:
+        why = mismatch(path)
+        return (CORRUPT, why) if why else (OK, "")
     try:
         RunResult.read(path)
     except ResultFileError as err:
