@@ -146,6 +146,8 @@ def build_parser():
                                                      "folder (manifest.toml and the files the case's scoring "
                                                      "reads, sphbench.evaluation.external): score CASE --external DIR "
                                                      "scores it")
+    e.add_argument("--overwrite", action="store_true", help="with --external: also replace another result's "
+                                                            "export in DIR (another code's files never)")
     p = sub.add_parser("plot", help="PNG plots of a result file")
     p.add_argument("file", help="a result file (.h5)")
     p.add_argument("--out", help="output directory (default: beside the file)")
@@ -487,7 +489,7 @@ def cmd_export(args):
         writable_folder("--external", args.external)
         from sphbench.evaluation.external import export_external
         try:
-            paths = export_external(result, args.external)
+            paths = export_external(result, args.external, overwrite=args.overwrite)
         except ValueError as err:
             raise UsageError(f"{args.file}: {err}") from None
     else:

@@ -1,5 +1,5 @@
 """A results store lists only what it verified: checksums, corrupt files rerun and named, the sweeps' log when
-interrupted; stability limits cut short."""
+interrupted; stability limits cut short; and export --external's folders, never written over."""
 
 import json
 import os
@@ -142,3 +142,42 @@ def test_an_interrupted_sweep_still_logs_its_line(tmp_path, monkeypatch, how):
     rows = [json.loads(line) for line in (tmp_path / "sweeps.jsonl").read_text().splitlines()]
     assert len(rows) == 1 and rows[0]["interrupted"] is True and rows[0]["ran"] == 1
     assert not list(tmp_path.rglob(".*"))   # no temporary file, no claim left
+
+
+# ------------------------------------------------------------------------------------- export --external
+def test_export_external_never_writes_over_another_codes_folder(store, tmp_path, capsys):
+    """Another code's folder is refused, with --overwrite too, and stays as it was; this result's own export
+    is replaced (what the new one does not write removed); another result's export only with --overwrite,
+    which keeps the files no export wrote."""
+    first, second = (str(job.path) for job in _jobs(store)[:2])
+    foreign = tmp_path / "foreign"
+    foreign.mkdir()
+    (foreign / "manifest.toml").write_text('case = "hydrostatic"\n[code]\nname = "MySPH"\n')
+    (foreign / "pressure.csv").write_text("time_s,p [Pa]\n0,1\n")
+    for extra in ([], ["--overwrite"]):
+        assert main(["export", first, "--external", str(foreign), *extra]) == 2
+        err = capsys.readouterr().err
+        assert "no sphbench export wrote" in err and len(err.strip().splitlines()) == 1
+    assert (foreign / "manifest.toml").read_text() == 'case = "hydrostatic"\n[code]\nname = "MySPH"\n'
+    assert (foreign / "pressure.csv").read_text() == "time_s,p [Pa]\n0,1\n"
+    assert sorted(p.name for p in foreign.iterdir()) == ["manifest.toml", "pressure.csv"]
+
+    mine = tmp_path / "mine"
+    assert main(["export", first, "--external", str(mine)]) == 0
+    head = (mine / "manifest.toml").read_text().splitlines(keepends=True)[0]
+    (mine / "old_probe.csv").write_text(head + "time_s\n0\n")   # as an earlier export of it wrote
+    assert main(["export", first, "--external", str(mine)]) == 0
+    assert not (mine / "old_probe.csv").exists()
+    capsys.readouterr()
+    assert main(["export", second, "--external", str(mine)]) == 2
+    assert "export of another result" in capsys.readouterr().err
+    (mine / "notes.txt").write_text("mine")
+    assert main(["export", first, "--external", str(mine)]) == 2 and (mine / "notes.txt").read_text() == "mine"
+    assert main(["export", second, "--external", str(mine), "--overwrite"]) == 0
+    assert (mine / "notes.txt").read_text() == "mine"
+    assert main(["score", "hydrostatic", "--external", str(mine)]) == 0
+    linked = tmp_path / "linked"   # a link at a name the export writes: not followed, even with --overwrite
+    linked.mkdir()
+    (linked / "manifest.toml").symlink_to(foreign / "manifest.toml")
+    assert main(["export", first, "--external", str(linked), "--overwrite"]) == 2
+    assert (foreign / "manifest.toml").read_text() == 'case = "hydrostatic"\n[code]\nname = "MySPH"\n'

@@ -59,6 +59,7 @@ the case needs (``InputSpec.every``: its median interval), or holds no value but
 from __future__ import annotations
 
 import csv
+import hashlib
 import io
 import json
 import math
@@ -736,18 +737,82 @@ def _label(name, unit) -> str:
     return f"{name} [{unit}]" if unit else name
 
 
+#: the first comment line of every file export_external writes says so, and of which result
+EXPORT_MARK = "written by sphbench"
+EXPORT_OF = "export of result"
+
+
+def export_id(result: RunResult) -> str:
+    """A result's identity in its export's files (case, creation time, parameters, steps), so that exporting
+    the same result again replaces its own files and nothing else."""
+    key = json.dumps([result.case, str(result.created), result.parameters, result.steps], sort_keys=True,
+                     default=str)
+    return hashlib.sha256(key.encode()).hexdigest()[:16]
+
+
+def _export_of(path: Path) -> str | None:
+    """The result id an exported file names ("" for an export without one), None for a file no sphbench
+    export wrote (another code's, the user's) or a symbolic link."""
+    if path.is_symlink() or not path.is_file():
+        return None
+    try:
+        with open(path, encoding="utf-8") as fh:
+            head = fh.readline()
+    except (OSError, UnicodeDecodeError):
+        return None
+    if not (head.startswith("#") and EXPORT_MARK in head):
+        return None
+    return head.split(f"{EXPORT_OF} ", 1)[1].strip() if EXPORT_OF in head else ""
+
+
+def _check_export_folder(folder: Path, names: set, ident: str, overwrite: bool) -> list[Path]:
+    """The files of an earlier export in ``folder`` that the new one replaces or removes; a ValueError,
+    before anything is written, for a folder holding anything else: without ``overwrite`` anything but this
+    result's own export, with it a file at one of ``names`` (the paths to write) that no sphbench export
+    wrote (another code's run is never written over)."""
+    if not folder.exists() and not folder.is_symlink():
+        return []
+    if folder.is_symlink() or not folder.is_dir():
+        raise ValueError(f"--external {folder}: not a directory")
+    earlier, needed = [], names | {name.parent for name in names}   # a link at a folder written into: refused
+    for entry in sorted(folder.rglob("*")):
+        inside = entry.relative_to(folder)
+        if inside == Path(SNAPSHOTS) and entry.is_dir() and not entry.is_symlink():
+            continue
+        of = _export_of(entry) if len(inside.parts) == 1 or inside.parts[0] == SNAPSHOTS else None
+        if of == ident:
+            earlier.append(entry)
+            continue
+        if of is None and (entry in needed or not overwrite):
+            raise ValueError(f"--external {folder}: holds {inside}, which no sphbench export wrote; export into "
+                             "a new or empty folder (another code's files are never written over)")
+        if of is not None and not overwrite:
+            raise ValueError(f"--external {folder}: holds {inside}, an export of another result; pass "
+                             "--overwrite to replace it, or export into a new or empty folder")
+        if of is not None:
+            earlier.append(entry)
+    return earlier
+
+
 def export_external(result: RunResult, folder, code="sphbench", version=None, hardware=None, cores=None,
-                    gpus=None, wall_time_s=None, particles=None) -> list[Path]:
+                    gpus=None, wall_time_s=None, particles=None, overwrite=False) -> list[Path]:
     """Write ``result`` as an external run's folder (the interchange format above): the inputs its case
     reads (``Case.inputs``), each column in the unit the case declares, and a ``manifest.toml`` naming the
-    code (sphbench by default, its version and this machine). Returns the paths written."""
+    code (sphbench by default, its version and this machine). Returns the paths written.
+
+    The folder is new, empty, or this result's earlier export, whose files the new one replaces (those it does
+    not write again are removed); ``overwrite`` also replaces what other sphbench exports wrote there. Files
+    no sphbench export wrote are never written over: such a folder is refused (ValueError) before anything is
+    written (with ``overwrite``: where one has a name the export writes; the others stay)."""
     from sphbench import __version__
     from sphbench.cases import get_case
     case = get_case(result.case)
     params = {**{p.name: p.default for p in case.parameters}, **result.parameters}
     folder = Path(folder)
-    written = []
-    head = [f"{code} run of {case.name}, written by sphbench {__version__} (sphbench.evaluation.external)"]
+    files = {}   # path: text, checked against the folder before any is written
+    ident = export_id(result)
+    head = [f"{code} run of {case.name}, {EXPORT_MARK} {__version__} (sphbench.evaluation.external), "
+            f"{EXPORT_OF} {ident}"]
     for spec in case.inputs(params):
         if spec.kind in ("probe", "diagnostic"):
             table = result.probes if spec.kind == "probe" else result.diagnostics
@@ -765,9 +830,9 @@ def export_external(result: RunResult, folder, code="sphbench", version=None, ha
                 pts = next((p for p in result.scene.get("probes", []) if p.get("name") == spec.name), None) or \
                     next(p for p in result.scene.get("probes", []) if len(p.get("points", ())) == values.shape[1])
                 xy = np.asarray(pts["points"], dtype=float).reshape(-1, 2)
-                written.append(_write_text(folder / safe_file_name(spec.name + POINTS_SUFFIX),
-                                           _csv_text(head + [f"sensor points of {spec.name}.csv, one per column"],
-                                                     ["x [m]", "y [m]"], [xy[:, 0], xy[:, 1]])))
+                files[folder / safe_file_name(spec.name + POINTS_SUFFIX)] = _csv_text(
+                    head + [f"sensor points of {spec.name}.csv, one per column"], ["x [m]", "y [m]"],
+                    [xy[:, 0], xy[:, 1]])
             else:
                 header, columns = ["time_s"], [series.time]
                 if len(series.columns) == len(spec.columns) and not set(series.columns) & \
@@ -784,15 +849,15 @@ def export_external(result: RunResult, folder, code="sphbench", version=None, ha
                     columns.append(series.column(column.name))
             comments = head + [f"{spec.kind}: {spec.name}"] + \
                 [f"description: {line}" for line in (series.description or spec.doc).splitlines()]
-            written.append(_write_text(folder / safe_file_name(f"{spec.name}.csv"), _csv_text(comments, header, columns)))
+            files[folder / safe_file_name(f"{spec.name}.csv")] = _csv_text(comments, header, columns)
         elif spec.kind == "final_state":
-            written.append(_write_text(folder / FINAL_STATE, _particle_csv(result.final_state, spec, head)))
+            files[folder / FINAL_STATE] = _particle_csv(result.final_state, spec, head)
         elif spec.kind == "snapshots":
             if not result.snapshots and spec.optional:
                 continue
             for k, snap in enumerate(result.snapshots):
-                written.append(_write_text(folder / SNAPSHOTS / f"{k:03d}.csv", _particle_csv(
-                    snap.arrays, spec, head + [f"{SNAPSHOT_TIME}: {_fmt(snap.time)}"])))
+                files[folder / SNAPSHOTS / f"{k:03d}.csv"] = _particle_csv(
+                    snap.arrays, spec, head + [f"{SNAPSHOT_TIME}: {_fmt(snap.time)}"])
     machine = result.machine or {}
     if hardware is None:
         hardware = f"{machine.get('machine', 'unknown')} CPU, {machine.get('cpu_count', '?')} cores " \
@@ -803,7 +868,11 @@ def export_external(result: RunResult, folder, code="sphbench", version=None, ha
                          result.wall_time_s - result.compile_time_s if wall_time_s is None else wall_time_s,
                          hardware, cores=cores,
                          gpus=gpus, t_reached=result.t_reached if result.t_reached > 0 else None)
-    written.append(_write_text(folder / MANIFEST, text))
+    files[folder / MANIFEST] = "".join(f"# {line}\n" for line in head) + text
+    earlier = _check_export_folder(folder, set(files), ident, overwrite)
+    written = [_write_text(path, text) for path, text in files.items()]
+    for stale in set(earlier) - set(written):   # the earlier export's files this one does not have
+        stale.unlink(missing_ok=True)
     return written
 
 
