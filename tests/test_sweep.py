@@ -72,7 +72,8 @@ def test_an_interrupted_sweep_resumes_with_only_the_missing_runs(tmp_path, monke
     assert all(j.path.is_file() for j in jobs)
     assert run_sweep(jobs, log=lambda *_: None)["ran"] == 0
     log = [json.loads(line) for line in (tmp_path / "sweeps.jsonl").read_text().splitlines()]
-    assert [row["ran"] for row in log] == [2, 0] and log[0]["machine"]["cpu_count"] >= 1
+    assert [row["ran"] for row in log] == [1, 2, 0] and log[0]["machine"]["cpu_count"] >= 1
+    assert [row.get("interrupted", False) for row in log] == [True, False, False]   # the killed sweep's line too
 
 
 def test_local_process_pool_runs_the_jobs(tmp_path):
