@@ -485,9 +485,14 @@ def test_a_manifest_in_latin_1_is_one_line(dambreak_folder, tmp_path, capsys):
 
 
 def test_report_on_a_store_with_a_corrupted_run_is_one_line_naming_it(corrupted, tmp_path, capsys):
-    """Its summary (the attributes) reads; its probe, read for the case's plots, does not."""
+    """Its summary (the attributes) reads; its probe does not: the store's check (read in full, as a file
+    without a checksum is) leaves it out of the report and names it in one line."""
     store = tmp_path / "store"
     (store / "hydrostatic").mkdir(parents=True)
     run = store / "hydrostatic" / "run.h5"
     run.write_bytes(corrupted["values shorter than time"].read_bytes())
-    _refused(capsys, ["report", "--results", str(store), "--out", str(tmp_path / "report")], str(run), "rows where")
+    capsys.readouterr()
+    assert cli.main(["report", "--results", str(store), "--out", str(tmp_path / "report")]) == 0
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
+    assert str(run) in err and "rows where" in err and "left out" in err

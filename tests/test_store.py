@@ -1,5 +1,5 @@
 """A results store lists only what it verified: checksums, corrupt files rerun and named, the sweeps' log when
-interrupted; stability limits cut short; and export --external's folders, never written over."""
+interrupted; stability limits changed; and export --external's folders, never written over."""
 
 import json
 import os
@@ -107,19 +107,20 @@ def test_score_renews_a_stored_files_checksum(store):
     assert checksum.recorded(path) != before and ResultStore.status(path)[0] == "done"
 
 
-def test_a_stability_limit_cut_short_is_left_out_and_named(tmp_path, capsys):
-    from sphbench.campaign.stability import StabilityLimit, StabilityProbe, load_limits, save_limit
+def test_a_stability_limit_that_does_not_match_its_checksum_is_refused(tmp_path, capsys):
+    """A limit carries its checksum; a value changed that still reads as a limit is refused in one line naming
+    the file (a stability limit is not rerun by a sweep: it is never read wrong in silence)."""
+    from sphbench.campaign.stability import StabilityLimit, StabilityProbe, save_limit
     probes = [StabilityProbe(1.0, True, 3), StabilityProbe(1.5, False, 2, "NaN")]
-    kept = save_limit(tmp_path, StabilityLimit("hydrostatic", {}, 1.0, 1.5, probes))
-    cut = save_limit(tmp_path, StabilityLimit("hydrostatic", {"viscosity": 0.02}, 1.0, 1.5, probes))
-    assert checksum.sidecar(cut).is_file()
-    _cut(cut)
-    skipped = []
-    assert [lim["overrides"] for lim in load_limits(tmp_path, skipped)] == [{}] and kept.is_file()
-    assert len(skipped) == 1 and str(cut) in skipped[0] and "checksum" in skipped[0]
-    assert main(["report", "--results", str(tmp_path), "--out", str(tmp_path / "report")]) == 0
-    err = [line for line in capsys.readouterr().err.splitlines() if "left out" in line]
-    assert len(err) == 1 and str(cut) in err[0]
+    path = save_limit(tmp_path, StabilityLimit("hydrostatic", {}, 1.0, 1.5, probes))
+    assert checksum.sidecar(path).read_text().split() == [checksum.digest(path), path.name]
+    out = ["report", "--results", str(tmp_path), "--out", str(tmp_path / "report")]
+    assert main(out) == 0
+    path.write_text(path.read_text().replace('"low": 1.0', '"low": 1.2'))
+    capsys.readouterr()
+    assert main(out) == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1 and str(path) in err and "checksum" in err
 
 
 # ------------------------------------------------------------------------------------------ sweeps' log

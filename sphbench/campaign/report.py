@@ -450,11 +450,7 @@ def build_report(store_root, out, cases=None, note: str = "", external=()) -> Pa
         write_piece(out, name, {
             "page": {"made": made, "runs": info["runs"], "case_line": line, "finest": info["finest"]},
             "sweeps": {"made": made, "rows": [_sweep_row(r) for r in sweeps if r["case"] == name]}})
-    corrupt = []
-    limits = [lim for lim in load_limits(store.root, corrupt)
-              if lim["case"] in CASES and (not cases or lim["case"] in cases)]
-    for why in corrupt:
-        _warn(f"left out {why}")
+    limits = [lim for lim in load_limits(store.root) if lim["case"] in CASES and (not cases or lim["case"] in cases)]
     for name in sorted({lim["case"] for lim in limits}):
         rows = [{"row": _stability_row(lim), "made": made} for lim in limits if lim["case"] == name]
         earlier = (read_piece(piece_path(out, name)) or {}).get("stability", {}).get("rows", [])

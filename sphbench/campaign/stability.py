@@ -101,19 +101,16 @@ def save_limit(root, limit: StabilityLimit) -> Path:
     return path
 
 
-def load_limits(root, skipped=None) -> list[dict]:
-    """The limits stored under ``root`` (``StabilityLimit.to_dict``), each checked against that layout;
-    StoreFileError naming the file and what is wrong otherwise. One that does not match its checksum (changed
-    or cut short) is left out, and named in ``skipped`` (a list) where given."""
+def load_limits(root) -> list[dict]:
+    """The limits stored under ``root`` (``StabilityLimit.to_dict``), each checked against that layout and
+    against its checksum where one is recorded; StoreFileError naming the file and what is wrong otherwise."""
     folder = Path(root) / "stability"
     limits = []
     for path in sorted(folder.glob("*.json")) if folder.is_dir() else ():
-        why = checksum.mismatch(path)
-        if why:
-            if skipped is not None:
-                skipped.append(f"{path}: corrupt: {why}")
-            continue
         limits.append(_checked_limit(read_json(path), Checks(path, StoreFileError)))
+        why = checksum.mismatch(path)   # a value changed that still reads
+        if why:
+            Checks(path, StoreFileError).fail(f"{why} (delete both to bisect it again)")
     return limits
 
 
