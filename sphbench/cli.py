@@ -677,19 +677,16 @@ def main(argv=None):
         print(f"sphbench: error: {os_error_line(err)}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except (KeyboardInterrupt, SystemError) as err:
-        cause = err.__cause__ or err.__context__
+        from sphbench.run.outputs import Terminated
+        cause = err   # a signal's exception raised inside compiled calls comes back wrapped in one per call
+        while isinstance(cause, SystemError) and (cause.__cause__ or cause.__context__) is not None:
+            cause = cause.__cause__ or cause.__context__
+        if isinstance(cause, Terminated):   # SIGTERM outside the time loop: exit 143, cleaned up
+            raise cause from None
         if isinstance(err, SystemError) and not isinstance(cause, KeyboardInterrupt):
             raise   # a real SystemError is a bug: keep its traceback
         print("sphbench: interrupted; finished result files are complete", file=sys.stderr)
         return 130
-    except SystemError as err:   # SIGTERM's exit raised inside compiled calls comes back wrapped in them
-        from sphbench.run.outputs import Terminated
-        cause = err
-        while isinstance(cause, SystemError) and cause.__cause__ is not None:
-            cause = cause.__cause__
-        if isinstance(cause, Terminated):
-            raise cause from None
-        raise
 
 
 if __name__ == "__main__":

@@ -199,9 +199,11 @@ def test_sigterm_while_writing_leaves_nothing_hidden(tmp_path, monkeypatch):
 
     monkeypatch.setattr(checkpoint, "_write_field", terminated)
     out = tmp_path / "k.h5"
-    with pytest.raises(SystemExit) as stop:
-        main(["run", "hydrostatic", "--dx", "0.1", "--t-end", "0.5", "--out", str(out), "--no-progress"])
-    assert stop.value.code == 128 + signal.SIGTERM
+    try:   # the time loop stops after its step (run.interrupt); outside it, the claim's handler exits
+        code = main(["run", "hydrostatic", "--dx", "0.1", "--t-end", "0.5", "--out", str(out), "--no-progress"])
+    except SystemExit as stop:
+        code = stop.code
+    assert code == 128 + signal.SIGTERM
     assert _hidden(tmp_path) == [] and not out.exists()
     assert signal.getsignal(signal.SIGTERM) is signal.SIG_DFL
 
