@@ -85,7 +85,7 @@ def test_overwrite_replaces_results_only(tmp_path, capsys, result_file):
     folder.mkdir()
     other = tmp_path / "other.h5"
     other.write_text("not a result")
-    for path, needle in ((link, "symbolic link"), (fifo, "not a regular file"), (folder, "directory"),
+    for path, needle in ((link, "symbolic link"), (fifo, "not a regular file"), (folder, "folder"),
                          (other, "not a sphbench result")):
         code = main(BASE + ["--out", str(path), "--overwrite"])
         err = capsys.readouterr().err
