@@ -158,6 +158,8 @@ def build_parser():
                                                      "folder (manifest.toml and the files the case's scoring "
                                                      "reads, sphbench.evaluation.external): score CASE --external DIR "
                                                      "scores it")
+    e.add_argument("--overwrite", action="store_true", help="with --external: also replace another result's "
+                                                            "export in DIR (another code's files never)")
     p = sub.add_parser("plot", help="PNG plots of a result file")
     p.add_argument("file", help="a result file (.h5)")
     p.add_argument("--out", help="output directory (default: beside the file)")
@@ -506,7 +508,7 @@ def cmd_export(args):
         writable_folder("--external", args.external)
         from sphbench.evaluation.external import export_external
         try:
-            paths = export_external(result, args.external)
+            paths = export_external(result, args.external, overwrite=args.overwrite)
         except ValueError as err:
             raise UsageError(f"{args.file}: {err}") from None
     else:
@@ -616,8 +618,9 @@ def cmd_sweep(args):
     if args.dry_run:
         jobs = api.plan_sweep(args.case, ladder=args.ladder, schemes=args.schemes, params=args.params,
                               fixed=_overrides(args), rungs=args.rungs, results=args.results, device=args.device)
-        for job in jobs:
-            print(f"{'done' if job.path.is_file() else 'todo'}  {job.path}  {job.overrides}")
+        from sphbench.campaign.store import ResultStore
+        for job in jobs:   # done: verified by its checksum (campaign.store)
+            print(f"{ResultStore.status(job.path)[0]:<7}  {job.path}  {job.overrides}")
         return 0
     summary = api.sweep(args.case, ladder=args.ladder, schemes=args.schemes, params=args.params,
                         fixed=_overrides(args), rungs=args.rungs, results=args.results, jobs=args.jobs,
@@ -696,7 +699,12 @@ def main(argv=None):
         print(f"sphbench: error: {os_error_line(err)}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except (KeyboardInterrupt, SystemError) as err:
-        cause = err.__cause__ or err.__context__
+        from sphbench.run.outputs import Terminated
+        cause = err   # a signal's exception raised inside compiled calls comes back wrapped in one per call
+        while isinstance(cause, SystemError) and (cause.__cause__ or cause.__context__) is not None:
+            cause = cause.__cause__ or cause.__context__
+        if isinstance(cause, Terminated):   # SIGTERM outside the time loop: exit 143, cleaned up
+            raise cause from None
         if isinstance(err, SystemError) and not isinstance(cause, KeyboardInterrupt):
             raise   # a real SystemError is a bug: keep its traceback
         print("sphbench: interrupted; finished result files are complete", file=sys.stderr)
