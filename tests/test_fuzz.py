@@ -5,7 +5,7 @@ the exit status, and that every file present before the command is still there, 
 A row may make places read-only for its command (``read_only``; a private mount namespace when running as
 root, whom permissions do not stop, else the permission bits), set or unset environment variables (``env``,
 None unsets), or send SIGINT once a file appears (``interrupt_when``). Rows for further kinds of bad input
-(bad files, concurrent runs) are appended to ``ROWS`` the same way.
+are appended to ``ROWS`` the same way; two runs started together to one output are tests/test_outputs.py's.
 """
 
 from __future__ import annotations
@@ -112,6 +112,23 @@ ROWS = [
                                         "tcp://127.0.0.1:1"), EXIT_BAD_INPUT, "no scheduler answers there"),
     Row("a scheduler address that is not one", ("sweep", "hydrostatic", "--results", "{tmp}/s", "--scheduler",
                                                 "not a url"), EXIT_BAD_INPUT, "expected an address such as tcp://"),
+    # files that cannot be read as what they claim to be
+    Row("a result cut short (score)", ("score", "{tmp}/cut.h5"), EXIT_BAD_INPUT, "cut.h5: cannot open HDF5 file"),
+    Row("a configuration that is not UTF-8", ("run", "--config", "{tmp}/latin.toml"), EXIT_BAD_INPUT,
+        "not UTF-8 text (line 2: byte 26 is 0xe9)"),
+    Row("a broken line inside sweeps.jsonl (report)", ("report", "--results", "{tmp}/badlog", "--out", "{tmp}/rep"),
+        EXIT_BAD_INPUT, "sweeps.jsonl line 1: not valid JSON"),
+    Row("inf in another code's series", ("score", "hydrostatic", "--external", "{tmp}/extinf"), EXIT_BAD_INPUT,
+        "is inf; values must be finite or NaN"),
+    # outputs that would replace what is not this run's
+    Row("a result named as its companion", ("run", "hydrostatic", "--out", "{tmp}/r.xdmf"), EXIT_BAD_INPUT,
+        "a result file is named *.h5 or *.hdf5"),
+    Row("--overwrite onto a file that is no result", ("run", "hydrostatic", "--out", "{tmp}/precious.h5",
+                                                       "--overwrite"), EXIT_BAD_INPUT, "is not a sphbench result"),
+    Row("--overwrite onto a symbolic link", ("run", "hydrostatic", "--out", "{tmp}/link.h5", "--overwrite"),
+        EXIT_BAD_INPUT, "is a symbolic link"),
+    Row("an export into another code's folder", ("export", "{tmp}/h.h5", "--external", "{tmp}/foreign"),
+        EXIT_BAD_INPUT, "which no sphbench export wrote"),
     # interruptions
     Row("Ctrl-C during a run", (*SLOW_RUN, "--out", "{tmp}/int.h5"), EXIT_INTERRUPTED,
         "checkpoint: {tmp}/int.h5.checkpoint; rerun the same command to resume",
@@ -130,8 +147,17 @@ def result_file(tmp_path_factory):
     return path
 
 
+@pytest.fixture(scope="session")
+def exported_file(result_file, tmp_path_factory):
+    """That result exported as another code's folder (``export --external``)."""
+    from sphbench import cli
+    folder = tmp_path_factory.mktemp("exported") / "ext"
+    assert cli.main(["export", str(result_file), "--external", str(folder)]) == 0
+    return folder
+
+
 @pytest.fixture
-def world(tmp_path, result_file):
+def world(tmp_path, result_file, exported_file):
     """The places the rows name: a result beside a folder of its own, a store, a plain file, a result named
     without a suffix, a home folder."""
     ro = tmp_path / "ro"
@@ -141,6 +167,23 @@ def world(tmp_path, result_file):
         shutil.copyfile(result_file, target)
     (tmp_path / "afile").write_text("a file where a folder belongs\n")
     (tmp_path / "home").mkdir()
+    data = result_file.read_bytes()
+    (tmp_path / "cut.h5").write_bytes(data[:len(data) // 2])            # an interrupted copy
+    (tmp_path / "latin.toml").write_bytes('case = "hydrostatic"\n# caf\xe9\n'.encode("latin-1"))
+    (tmp_path / "badlog" / "hydrostatic").mkdir(parents=True)                  # a store whose log is broken
+    shutil.copyfile(result_file, tmp_path / "badlog" / "hydrostatic" / "h.h5")
+    (tmp_path / "badlog" / "sweeps.jsonl").write_text('{"case": "hydro\n')   # (a whole line: not torn)
+    (tmp_path / "precious.h5").write_text("a user's notes, not a result\n")
+    (tmp_path / "link.h5").symlink_to(tmp_path / "h.h5")
+    (tmp_path / "foreign").mkdir()                                     # another code's folder
+    (tmp_path / "foreign" / "manifest.toml").write_text('case = "dambreak"\n')
+    (tmp_path / "foreign" / "H1.csv").write_text("time_s,H1 [m]\n0.0,0.0\n")
+    shutil.copytree(exported_file, tmp_path / "extinf")
+    series = tmp_path / "extinf" / "left_wall_force.csv"
+    lines = series.read_text().splitlines()
+    row = next(i for i, line in enumerate(lines) if line[:1].isdigit()) + 3
+    lines[row] = ",".join([lines[row].split(",")[0], "inf", *lines[row].split(",")[2:]])
+    series.write_text("\n".join(lines) + "\n")
     return {"tmp": str(tmp_path), "ro": str(ro), "home": str(tmp_path / "home"), "checkout": str(CHECKOUT),
             "long": LONG}
 
