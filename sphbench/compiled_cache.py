@@ -91,8 +91,13 @@ def configure() -> Path | None:
     return None
 
 
+caching_disabled = False   # set where no folder could be written: every process compiles the kernels
+
+
 def _disable_caching():
     """``cache=True`` kernels compiled without an on-disk cache: the dispatcher keeps its null cache."""
+    global caching_disabled
+    caching_disabled = True
     from numba.core.dispatcher import Dispatcher
     Dispatcher.enable_caching = lambda self: None
 

@@ -42,3 +42,21 @@ def test_other_code_compiling_prints_nothing(tmp_path):
                       "announce_compilation()\nnumba.njit(lambda x: x + 1.0)(1.0)\n")
     done = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=300)
     assert done.returncode == 0 and NOTICE not in done.stderr, done.stderr
+
+
+def test_without_a_cache_folder_the_line_says_every_run_compiles(monkeypatch):
+    import io
+    from types import SimpleNamespace
+
+    from sphbench import compiled_cache
+    from sphbench.run.compile_notice import _Announcer
+
+    ours = SimpleNamespace(data={"dispatcher": SimpleNamespace(py_func=SimpleNamespace(__module__="sphbench.core"))})
+    lines = {}
+    for disabled in (False, True):
+        monkeypatch.setattr(compiled_cache, "caching_disabled", disabled)
+        stream = io.StringIO()
+        _Announcer(stream).on_start(ours)
+        lines[disabled] = stream.getvalue()
+    assert "first run only" in lines[False] and "cached in" in lines[False]
+    assert "every run compiles them" in lines[True] and "cached in" not in lines[True]

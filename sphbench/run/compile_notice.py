@@ -31,9 +31,15 @@ class _Announcer(event.Listener):
         if self.done or not _is_ours((ev.data or {}).get("dispatcher")):
             return
         self.done = True
-        where = config.CACHE_DIR or "__pycache__ beside the sources"
-        print(f"sphbench: compiling the solver's kernels (first run only, about 2 min of CPU, longer on a busy "
-              f"machine; cached in {where})", file=self.stream or sys.stderr, flush=True)
+        from sphbench import compiled_cache
+        if compiled_cache.caching_disabled:
+            line = ("sphbench: compiling the solver's kernels (about 2 min of CPU, longer on a busy machine; no "
+                    "writable cache folder, so every run compiles them)")
+        else:
+            where = config.CACHE_DIR or "__pycache__ beside the sources"
+            line = (f"sphbench: compiling the solver's kernels (first run only, about 2 min of CPU, longer on a "
+                    f"busy machine; cached in {where})")
+        print(line, file=self.stream or sys.stderr, flush=True)
 
     def on_end(self, ev):
         pass
