@@ -569,6 +569,12 @@ def _describe_inputs(case, args):
             print(f"      what: {spec.doc}")
         if spec.sampling:
             print(f"      sampling: {spec.sampling}")
+        start, end = spec.span or (None, None)
+        checked = ([f"a typical interval of {spec.every:g} s at most"] if spec.every is not None else []) + \
+            ([f"samples from {start:g} s"] if start is not None else []) + \
+            ([f"samples up to {end:g} s"] if end is not None else [])
+        if checked:   # what score --external checks (else: not scored, with the reason)
+            print("      checked: " + "; ".join(checked))
         print("      feeds: " + ", ".join(f"{m} (barred)" if m in barred else m for m in spec.metrics))
     return 0
 

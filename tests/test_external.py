@@ -342,6 +342,11 @@ def test_describe_inputs_lists_every_input_of_every_barred_metric(name, referenc
     for spec in specs:
         if spec.kind == "probe":
             assert f"probe {spec.name}" in text and f"{spec.name}.csv" in text
+        if spec.every is not None:   # the sampling score --external checks, in the words it checks it by
+            assert f"a typical interval of {spec.every:g} s at most" in text
+        start, end = spec.span or (None, None)
+        assert start is None or f"samples from {start:g} s" in text
+        assert end is None or f"samples up to {end:g} s" in text
         for column in spec.columns:
             if column.required and not spec.points:
                 assert (f"{column.name} [{column.unit}]" if column.unit else column.name) in text
