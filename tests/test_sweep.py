@@ -140,6 +140,24 @@ def test_stability_runs_alone_go_past_cfl_2_up_to_2_9(monkeypatch):
     assert seen == pytest.approx([1.0, 2.9]) and limit.low == 2.9   # stable at the top: a bound, not a limit
 
 
+def _assert_order_is_the_fit_of_the_printed_errors(page, metric, series, expected):
+    """The page's observed order of ``series`` for ``metric`` is the least-squares slope of log error on log dx
+    of the rows it prints (recomputed here with numpy), and its verdict is that slope against the expected
+    order less the band of 0.5."""
+    import numpy as np
+    section = page.split(f"### `{metric}`", 1)[1].split("\n### ", 1)[0]
+    rows = [[cell.strip() for cell in line.strip("|").split("|")] for line in section.splitlines()
+            if line.startswith(f"| {series} |")]
+    runs = [(float(r[1]), float(r[7])) for r in rows if len(r) == 10]   # series, dx, ..., error, bar, verdict
+    order_row = next(r for r in rows if len(r) == 7)                     # series, order, expected, verdict, ...
+    assert len(runs) == 3
+    dx, error = np.array(runs).T
+    slope = np.polyfit(np.log(dx), np.log(error), 1)[0]
+    assert float(order_row[1]) == pytest.approx(slope, abs=6e-3)         # printed to three figures
+    assert float(order_row[2]) == expected
+    assert order_row[3] == ("pass" if slope >= expected - 0.5 else "fail")
+
+
 def test_report_of_a_tiny_store(tmp_path, capsys):
     case = get_case("hydrostatic")
     store = ResultStore(tmp_path / "store")
@@ -162,7 +180,7 @@ def test_report_of_a_tiny_store(tmp_path, capsys):
     page = (tmp_path / "report" / "hydrostatic.md").read_text()
     # one table row per run and metric, an order per series, the plots linked and written
     assert page.count("| diffusion=rusanov | 0.05 |") == len(case.metrics)
-    assert "| diffusion=delta | 1." in page or "| diffusion=delta | 0." in page
+    _assert_order_is_the_fit_of_the_printed_errors(page, "pressure_error", "diffusion=delta", expected=1.5)
     figures = tmp_path / "report" / "hydrostatic"
     assert (figures / "convergence_pressure_error.png").is_file()
     assert (figures / "work_precision_pressure_error.png").is_file()
