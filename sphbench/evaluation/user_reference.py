@@ -26,7 +26,6 @@ shift, window, column, bars and SHA-256 are stored in the result (``scene.metada
 from __future__ import annotations
 
 import csv
-import hashlib
 import math
 import os
 from dataclasses import dataclass
@@ -36,6 +35,7 @@ import numpy as np
 
 from sphbench.evaluation.external import ExternalInputError, read_table
 from sphbench.evaluation.scoring import Metric, series_errors
+from sphbench.run import checksum
 
 QUANTITIES = ("rms", "peak", "peak_time", "impulse")
 BARS = tuple(f"{q}_bar" for q in QUANTITIES)
@@ -132,7 +132,7 @@ def make_reference(where, probe, file, options, base=None) -> Reference:
     path = path.resolve()
     _read(where, path)
     return Reference(probe, path, shift, window, column.strip() if column else None, tuple(sorted(bars)),
-                     checksum(path))
+                     checksum.digest(path))
 
 
 def parse_reference(text: str, base=None) -> Reference:
@@ -198,10 +198,6 @@ def merged(first, then) -> list[Reference]:
 
 
 # ---------------------------------------------------------------------------------------- reading a file
-def checksum(path) -> str:
-    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
-
-
 def _read(where, path):
     try:
         table = read_table(path)
@@ -376,7 +372,7 @@ def score(result) -> tuple[list[Metric], list[str]]:
         if not ref.path.is_file():
             notes.append(f"reference {ref.probe}={ref.path}: the file is gone; not scored")
             continue
-        now = checksum(ref.path)
+        now = checksum.digest(ref.path)
         if ref.sha256 and now != ref.sha256:
             notes.append(f"reference {ref.probe}={ref.path}: the file has changed since it was given (sha256 "
                          f"{ref.sha256[:12]} then, {now[:12]} now); scored as it is now")
