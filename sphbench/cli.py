@@ -705,7 +705,7 @@ def main(argv=None):
         print(f"sphbench: error: {os_error_line(err)}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except (KeyboardInterrupt, SystemError) as err:
-        from sphbench.run.outputs import Terminated
+        from sphbench.run.interrupt import Terminated
         cause = err   # a signal's exception raised inside compiled calls comes back wrapped in one per call
         while isinstance(cause, SystemError) and (cause.__cause__ or cause.__context__) is not None:
             cause = cause.__cause__ or cause.__context__

@@ -147,7 +147,7 @@ def run_sweep(jobs: list[Job], *, workers: int = 1, scheduler: str | None = None
     """Run the jobs whose file is not in the store, or is corrupt; returns counts and timing, and appends them
     to the store's log, also when the sweep is interrupted (``interrupted``: true, ``ran``: the runs
     finished)."""
-    from sphbench.run.outputs import sigterm_raises
+    from sphbench.run.interrupt import sigterm_raises
     states = {j.path: ResultStore.status(j.path) for j in jobs}
     todo = [j for j in jobs if states[j.path][0] != DONE]
     corrupt = [j for j in todo if states[j.path][0] == CORRUPT]

@@ -6,10 +6,15 @@ replaces the handlers by one that only records the signal; the loop asks ``reque
 its checkpoint and raises ``Interrupted``, which the command line reports in one line (exit 128 + signal).
 A second signal while the step finishes restores the previous handler and re-raises it, for a user who
 cannot wait. Outside the main thread (a Dask worker's thread) signals cannot be caught and nothing changes.
+
+Outside the time loop, while a result's path is claimed (``sphbench.run.outputs``) or a sweep runs,
+``sigterm_raises`` turns SIGTERM into ``Terminated`` (a SystemExit), so that ``finally`` blocks remove
+temporary files and locks as they do on Ctrl-C.
 """
 
 from __future__ import annotations
 
+import contextlib
 import signal
 import threading
 
@@ -62,3 +67,40 @@ class StopRequests:
             signal.signal(signum, handler)
         self._previous = {}
         return False
+
+
+class Terminated(SystemExit):
+    """SIGTERM, raised in the main thread so that ``finally`` blocks and ``atomic_target`` clean up."""
+
+    def __init__(self):
+        super().__init__(128 + signal.SIGTERM)
+
+
+def _raise_terminated(signum, frame):
+    raise Terminated()
+
+
+def start_sigterm_raising():
+    """Install the SIGTERM handler (main thread only, and only over the default one); returns what to restore
+    (None: nothing was changed)."""
+    if threading.current_thread() is not threading.main_thread():
+        return None
+    if signal.getsignal(signal.SIGTERM) is not signal.SIG_DFL:
+        return None
+    signal.signal(signal.SIGTERM, _raise_terminated)
+    return signal.SIG_DFL
+
+
+def restore_sigterm(previous) -> None:
+    if previous is not None and threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGTERM, previous)
+
+
+@contextlib.contextmanager
+def sigterm_raises():
+    """While inside, SIGTERM raises :class:`Terminated` (a SystemExit) instead of killing the process."""
+    previous = start_sigterm_raising()
+    try:
+        yield
+    finally:
+        restore_sigterm(previous)

@@ -13,11 +13,11 @@ killed run leaves no result, and the same command comes back to the same name (a
 - a result is named ``*.h5`` or ``*.hdf5``, so that its companions (``.xdmf``, ``.checkpoint``, the export
   folder of its stem) never take its own name.
 
-Interrupted runs: SIGTERM is turned into an exception while a claim is held, so that the temporary files of
-``atomic_target`` and the lock are removed on the way out as they are on Ctrl-C. What a SIGKILL leaves behind
-(a lock file, a ``.NAME.tmp-HOST-PID-*`` file, a checkpoint beside the result it led to) is removed by the next
-run in that folder: temporary files only where their process (named in the file name) is dead on this host,
-locks only where no process holds them.
+Interrupted runs: SIGTERM is turned into an exception while a claim is held (``sphbench.run.interrupt``), so
+that the temporary files of ``atomic_target`` and the lock are removed on the way out as they are on Ctrl-C.
+What a SIGKILL leaves behind (a lock file, a ``.NAME.tmp-HOST-PID-*`` file, a checkpoint beside the result it
+led to) is removed by the next run in that folder: temporary files only where their process (named in the file
+name) is dead on this host, locks only where no process holds them.
 """
 
 from __future__ import annotations
@@ -27,13 +27,12 @@ import errno
 import fcntl
 import os
 import re
-import signal
 import stat
 import sys
-import threading
 from dataclasses import dataclass
 from pathlib import Path
 
+from sphbench.run.interrupt import restore_sigterm, start_sigterm_raising
 from sphbench.run.result import ResultFileError, RunResult, host_tag
 
 RESULT_SUFFIXES = (".h5", ".hdf5")
@@ -71,7 +70,7 @@ class Claim:
             os.unlink(_lock_path(self.path))
         os.close(self._fd)
         self._fd = -1
-        _restore_sigterm(self._restore)
+        restore_sigterm(self._restore)
         self._restore = None
 
     def __enter__(self) -> "Claim":
@@ -122,7 +121,7 @@ def try_claim(path) -> Claim | None:
     fd = _try_lock(path)
     if fd is None:
         return None
-    return Claim(path, fd, _sigterm_raises())
+    return Claim(path, fd, start_sigterm_raising())
 
 
 def check_result_name(path, what="--out") -> None:
@@ -205,44 +204,6 @@ def claim_output(path, *, numbered: bool, overwrite=False) -> tuple[Claim, str]:
         return claim_explicit(path, overwrite), ""
     claim, why = claim_numbered(path)
     return claim, (f"{path} {why}; writing {claim.path}" if why else "")
-
-
-# ------------------------------------------------------------------------------------- interruptions
-class Terminated(SystemExit):
-    """SIGTERM, raised in the main thread so that ``finally`` blocks and ``atomic_target`` clean up."""
-
-    def __init__(self):
-        super().__init__(128 + signal.SIGTERM)
-
-
-def _raise_terminated(signum, frame):
-    raise Terminated()
-
-
-def _sigterm_raises():
-    """Install the SIGTERM handler (main thread only, and only over the default one); returns what to restore
-    (None: nothing was changed)."""
-    if threading.current_thread() is not threading.main_thread():
-        return None
-    if signal.getsignal(signal.SIGTERM) is not signal.SIG_DFL:
-        return None
-    signal.signal(signal.SIGTERM, _raise_terminated)
-    return signal.SIG_DFL
-
-
-def _restore_sigterm(previous) -> None:
-    if previous is not None and threading.current_thread() is threading.main_thread():
-        signal.signal(signal.SIGTERM, previous)
-
-
-@contextlib.contextmanager
-def sigterm_raises():
-    """While inside, SIGTERM raises :class:`Terminated` (a SystemExit) instead of killing the process."""
-    previous = _sigterm_raises()
-    try:
-        yield
-    finally:
-        _restore_sigterm(previous)
 
 
 # ----------------------------------------------------------------------------------------- leftovers
