@@ -1,6 +1,9 @@
 """The scheme: built from a case's parameters or a sweep's variant string, and the coefficients it hands to
 the kernels."""
 
+import dataclasses
+import json
+
 import numpy as np
 import pytest
 
@@ -59,3 +62,30 @@ def test_coefficients_are_the_thesis_ones_and_symmetric_between_phases():
     assert np.allclose(delta, 0.1 * eps * table[:, 1]) and np.all(cohesion == 0.0)
     bare = Scheme(diffusion="none").coefficients(eps, table[:1], multiphase=False)
     assert bare.viscosity is None and bare.delta is None and bare.density_floor == 0.0
+
+
+# a valid value for each field other than its default (a field added to Scheme must be added here)
+OTHER_VALUES = {"kernel": "wendland", "kappa": 1.5, "diffusion": "delta", "delta": 0.2, "viscosity": 0.05,
+                "cfl": 0.5, "dt": 1e-4, "density_band": (0.8, 1.2), "max_mach": 0.3, "reorder_every": 5,
+                "wall_tolerance": 0.25, "pressure_gradient": "plain", "density_reinit_every": 20,
+                "density_floor": 1.0}
+
+
+def test_every_scheme_field_changes_its_description():
+    """The description is the checkpoint's fingerprint of the scheme: a field it left out would let a run
+    resume under another scheme."""
+    assert sorted(OTHER_VALUES) == sorted(f.name for f in dataclasses.fields(Scheme))
+    base = Scheme().describe()
+    json.dumps(base)   # it is written into checkpoints and results
+    for name, value in OTHER_VALUES.items():
+        changed = Scheme(**{name: value}).describe()
+        assert changed != base, name
+        assert [k for k in base if base[k] != changed[k]] == [name]
+
+
+def test_the_description_keeps_the_fingerprints_of_existing_checkpoints():
+    """Its keys and their order are the hand-written description's, whose JSON every checkpoint carries."""
+    assert json.dumps(Scheme().describe()) == (
+        '{"kernel": "gaussian", "kappa": 1.33, "diffusion": "rusanov", "delta": 0.1, "viscosity": 0.0, '
+        '"cfl": 1.0, "dt": null, "density_band": [0.7, 1.3], "max_mach": 0.5, "reorder_every": 10, '
+        '"wall_tolerance": 0.5, "pressure_gradient": "symmetric", "density_reinit_every": 0, "density_floor": 0.0}')

@@ -15,7 +15,7 @@ Variant strings are ``+``-joined tokens: a diffusion (``none``, ``rusanov``, ``d
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 import numpy as np
 
@@ -209,10 +209,6 @@ class Scheme:
             density_floor=float(self.density_floor))
 
     def describe(self) -> dict:
-        return {
-            "kernel": self.kernel, "kappa": self.kappa, "diffusion": self.diffusion, "delta": self.delta,
-            "viscosity": self.viscosity, "cfl": self.cfl, "dt": self.dt, "density_band": list(self.density_band),
-            "max_mach": self.max_mach, "reorder_every": self.reorder_every,
-            "wall_tolerance": self.wall_tolerance, "pressure_gradient": self.pressure_gradient,
-            "density_reinit_every": self.density_reinit_every, "density_floor": self.density_floor,
-        }
+        """Every field by name, in declaration order (a tuple as a list, for JSON): the checkpoint's fingerprint
+        and the result's solver record, so a field added to the scheme is in both without a second edit."""
+        return {f.name: list(v) if isinstance(v := getattr(self, f.name), tuple) else v for f in fields(self)}
