@@ -37,8 +37,8 @@ from sphbench.core.scene import Particles, Scene
 from sphbench.core.scheme import Scheme
 from sphbench.core.walls import box_walls
 from .base import G, Case, CaseError, Column, MetricSpec, Parameter, particles_input, probe_input, snapshot_times
-from .blocks import lattice
-from .twophase import (AIR, WATER, GAMMA_AIR, GAMMA_WATER, air_water_phases, describe_sound_speeds, rest_densities,
+from .blocks import WATER_DENSITY, WATER_GAMMA, lattice
+from .twophase import (AIR, WATER, GAMMA_AIR, air_water_phases, describe_sound_speeds, rest_densities,
                        shared_scheme_parameters, two_phase_parameters)
 
 WIDTH, HEIGHT, CENTRE_HEIGHT = 6.0, 10.0, 2.0      # in R
@@ -49,7 +49,7 @@ START_WINDOW = 0.6                                  # t sqrt(g/R) of the initial
 
 
 # equal background pressures with Grenier et al.'s sound speeds: rho_air = rho_w (gamma_a / gamma_w) (c_w / c_a)^2
-AIR_DENSITY = round(1000.0 * (GAMMA_AIR / GAMMA_WATER) * (14.0 / 198.0) ** 2, 4)   # 0.9999 kg/m^3
+AIR_DENSITY = round(WATER_DENSITY * (GAMMA_AIR / WATER_GAMMA) * (14.0 / 198.0) ** 2, 4)   # 0.9999 kg/m^3
 
 
 def _bubble_case():
@@ -168,7 +168,7 @@ class BubbleCase(Case):
         """Hydrostatic pressure of the water column (air weight neglected inside the bubble: 1e-4 of it)."""
         R = params["radius"]
         top = HEIGHT * R
-        return 1000.0 * G * (top - y)
+        return WATER_DENSITY * G * (top - y)
 
     def own_probe_interval(self, params):
         return 0.02 * math.sqrt(params["radius"] / G)   # 0.02 of the time scale sqrt(R / g)

@@ -28,7 +28,7 @@ from sphbench.run.result import Series
 from sphbench.core.walls import box_walls
 from .base import G, CaseError, Column, InputSpec, MetricSpec, Parameter, snapshot_times
 from .dambreak import DAMBREAK, T_END, DamBreakCase, gauge_probes, tank_metadata, tank_parameters
-from .blocks import lattice
+from .blocks import WATER_DENSITY, WATER_GAMMA, lattice
 from .twophase import (AIR, WATER, air_water_phases, describe_sound_speeds, rest_densities, shared_scheme_parameters,
                        two_phase_parameters)
 
@@ -95,7 +95,7 @@ ENERGY_GAIN_SOURCE = ("derivation: no force but gravity (held in the potential e
 
 class DamBreak2Case(DamBreakCase):
     def phases(self, params):
-        c_w = math.sqrt(7.0 * params["background_ratio"] * G * params["column_height"])
+        c_w = math.sqrt(WATER_GAMMA * params["background_ratio"] * G * params["column_height"])
         return air_water_phases(c_w, params)
 
     def check(self, params):
@@ -110,7 +110,7 @@ class DamBreak2Case(DamBreakCase):
         rho_air = params["air_density"]
         top = params["tank_height"]
         p_air = rho_air * G * (top - y)
-        p_water = rho_air * G * (top - H) + 1000.0 * G * (H - y)
+        p_water = rho_air * G * (top - H) + WATER_DENSITY * G * (H - y)
         return np.where(phase == WATER, p_water, p_air)
 
     def build(self, params):
@@ -136,7 +136,7 @@ class DamBreak2Case(DamBreakCase):
         """Potential energy the column can release falling to a layer over the tank floor (J/m)."""
         H, L = params["column_height"], params["column_width"]
         layer = H * L / params["tank_length"]
-        return 1000.0 * G * H * L * 0.5 * (H - layer)
+        return WATER_DENSITY * G * H * L * 0.5 * (H - layer)
 
     def inputs(self, params):
         energy = InputSpec("diagnostic", "energy", (Column("kinetic", "J/m", required=False),
@@ -173,7 +173,7 @@ class DamBreak2Case(DamBreakCase):
 
     def _start_energy(self, params):
         H, L = params["column_height"], params["column_width"]
-        return 1000.0 * G * H * L * 0.5 * H
+        return WATER_DENSITY * G * H * L * 0.5 * H
 
     def null_predictions(self, params):
         t = self._times(params)

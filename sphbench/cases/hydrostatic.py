@@ -37,7 +37,7 @@ from sphbench.core.scheme import Scheme
 from sphbench.core.walls import box_walls
 from .base import (G, Case, Column, MetricSpec, Parameter, particles_input, probe_input, scheme_parameters,
                    snapshot_times)
-from .blocks import water, water_at_rest, water_column
+from .blocks import WATER_DENSITY, water, water_at_rest, water_column
 
 
 
@@ -196,7 +196,7 @@ class HydrostaticCase(Case):
         inside = fin["y"] <= H
         p_exact = np.zeros_like(p_sph)
         p_exact[inside] = ref.pressure(np.clip(fin["y"][inside], 0.0, H))
-        scale = 1000.0 * G * H
+        scale = WATER_DENSITY * G * H
         p_err = float(np.sqrt(np.mean((p_sph - p_exact) ** 2)) / scale)
         speed = float(np.hypot(fin["u"], fin["v"]).max() / math.sqrt(G * H))
         f_exact = self.exact_wall_force(params)

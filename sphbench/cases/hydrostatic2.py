@@ -61,7 +61,7 @@ from sphbench.core.scheme import Scheme
 from sphbench.core.walls import box_walls
 from .base import G, Case, CaseError, Column, MetricSpec, Parameter, particles_input, probe_input, snapshot_times
 from .hydrostatic import pressure_bound, speed_bound
-from .blocks import lattice
+from .blocks import WATER_DENSITY, lattice
 from .twophase import (AIR, WATER, air_water_phases, check_whole_spacings, describe_sound_speeds, rest_densities,
                        shared_scheme_parameters, two_phase_parameters)
 
@@ -227,7 +227,7 @@ class Hydrostatic2Case(Case):
         t_reached = result.t_reached or params["t_end"]
         settled = force.time >= 0.5 * t_reached
         f_mean = float(force.values[settled, 1].mean())
-        scale = 1000.0 * G * Hw
+        scale = WATER_DENSITY * G * Hw
         errors = {}
         rms = {}
         for k, name in ((WATER, "water"), (AIR, "air")):

@@ -21,9 +21,9 @@ from sphbench.core.eos import EquationOfState
 from sphbench.core.phases import Phase, densities, eos_table, sound_speed_for_background
 from sphbench.core.scheme import INTERFACES
 from .base import Parameter, scheme_parameters
+from .blocks import WATER_DENSITY, WATER_GAMMA
 
 WATER, AIR = 0, 1
-GAMMA_WATER = 7.0
 GAMMA_AIR = 1.4
 
 
@@ -52,8 +52,8 @@ def two_phase_parameters(air_density: float, cohesion: float = 0.05, top: str | 
 
 def air_water_phases(c_water: float, params) -> tuple[Phase, Phase]:
     """Water (phase 0) and air (phase 1) with equal background pressures."""
-    water = EquationOfState(rho0=1000.0, c0=c_water, gamma=GAMMA_WATER)
-    p0 = water.rho0 * c_water ** 2 / GAMMA_WATER
+    water = EquationOfState(rho0=WATER_DENSITY, c0=c_water, gamma=WATER_GAMMA)
+    p0 = water.rho0 * c_water ** 2 / WATER_GAMMA
     rho_air = params["air_density"]
     air = EquationOfState(rho0=rho_air, c0=sound_speed_for_background(p0, rho_air, GAMMA_AIR), gamma=GAMMA_AIR)
     cohesion = params["cohesion"] if params["interface"] == "cohesion" else 0.0
