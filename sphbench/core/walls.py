@@ -255,14 +255,14 @@ def _mirror_tag(xi, yi, w, cc_point, cc_walls, radius):
 
 
 @nb.njit(cache=True, inline="always")
-def _within_reach(xi, yi, ox, oy, nx, ny, radius):
+def within_reach(xi, yi, ox, oy, nx, ny, radius):
     """A mirror ghost's necessary condition: (xi, yi) in front of the wall's line, closer than the support."""
     d = (xi - ox) * nx + (yi - oy) * ny
     return 0.0 <= d < radius
 
 
 @nb.njit(cache=True, inline="always")
-def _emit(i, fill, out_at, fluid, walls, radius, gx, gy, table, phase, concave, out, want_map):
+def emit_ghosts(i, fill, out_at, fluid, walls, radius, gx, gy, table, phase, concave, out, want_map):
     """Ghosts of fluid particle i: returns how many; writes them from ``out_at`` when ``fill``.
 
     ``fluid`` = (x, y, u, v, rho, vol), ``walls`` = (origin, tangent, normal, length, velocity, acceleration,
@@ -434,15 +434,15 @@ def generate_ghosts(x, y, u, v, rho, vol, origin, tang, nrm, length, wvel, wacc,
     dummy_i = np.empty(0, np.int64)
     no_output = (dummy_f, dummy_f, dummy_f, dummy_f, dummy_f, dummy_f, dummy_i, dummy_i, np.empty((0, 6)))
     for i in nb.prange(n):
-        # most particles are in the bulk: a cheap necessary test (scalars, see _crossed) spares them _emit
+        # most particles are in the bulk: a cheap necessary test (scalars, see crossed_distance) spares them emit_ghosts
         near = False
         for w in range(origin.shape[0]):
-            near = near or _within_reach(x[i], y[i], origin[w, 0], origin[w, 1], nrm[w, 0], nrm[w, 1], radius)
+            near = near or within_reach(x[i], y[i], origin[w, 0], origin[w, 1], nrm[w, 0], nrm[w, 1], radius)
         for k in range(cc_point.shape[0]):
             near = near or (x[i] - cc_point[k, 0]) ** 2 + (y[i] - cc_point[k, 1]) ** 2 < radius * radius
         if not near:
             continue   # offsets[i + 1] stays 0
-        offsets[i + 1] = _emit(i, False, 0, fluid, walls, radius, gx, gy, table, phase, concave, no_output, False)
+        offsets[i + 1] = emit_ghosts(i, False, 0, fluid, walls, radius, gx, gy, table, phase, concave, no_output, False)
     for i in range(n):
         offsets[i + 1] += offsets[i]
     ng = offsets[n]
@@ -458,7 +458,7 @@ def generate_ghosts(x, y, u, v, rho, vol, origin, tang, nrm, length, wvel, wacc,
     out = (ox, oy, ou, ov, orho, ovol, osrc, otag, omap)
     for i in nb.prange(n):
         if offsets[i + 1] > offsets[i]:
-            _emit(i, True, offsets[i], fluid, walls, radius, gx, gy, table, phase, concave, out, want_map)
+            emit_ghosts(i, True, offsets[i], fluid, walls, radius, gx, gy, table, phase, concave, out, want_map)
     return ox, oy, ou, ov, orho, ovol, osrc, otag, omap
 
 
@@ -496,7 +496,7 @@ _CROSSING_SLACK = 1e-9
 
 
 @nb.njit(cache=True, inline="always")
-def _crossed(x0, y0, x1, y1, o0x, o0y, o1x, o1y, tx, ty, nx, ny, length):
+def crossed_distance(x0, y0, x1, y1, o0x, o0y, o1x, o1y, tx, ty, nx, ny, length):
     """Signed distance now if a particle went from (x0, y0) in front of a wall (origin o0 then) to (x1, y1)
     behind it (origin o1 now) through the segment; else +inf.
 
@@ -520,10 +520,10 @@ def _crossed(x0, y0, x1, y1, o0x, o0y, o1x, o1y, tx, ty, nx, ny, length):
 
 
 @nb.njit(cache=True, inline="always")
-def _mirrored(x, y, u, v, d, nx, ny, wvx, wvy):
+def mirrored_in_front(x, y, u, v, d, nx, ny, wvx, wvy):
     """A particle d (< 0) behind a wall of normal n mirrored in front of it, its normal velocity relative to
     the wall (velocity wv) reversed if it still moves into it: ``reflect_shallow_crossings``' step, which the
-    CUDA kernel shares. Scalars, as ``_crossed``."""
+    CUDA kernel shares. Scalars, as ``crossed_distance``."""
     x -= 2.0 * d * nx
     y -= 2.0 * d * ny
     un = (u - wvx) * nx + (v - wvy) * ny
@@ -541,7 +541,7 @@ def _crossers(x0, y0, origin0, x1, y1, origin1, tang, nrm, length, tolerance):
     crossed = np.zeros(n, np.bool_)
     for i in nb.prange(n):
         for w in range(origin1.shape[0]):
-            d = _crossed(x0[i], y0[i], x1[i], y1[i], origin0[w, 0], origin0[w, 1], origin1[w, 0], origin1[w, 1],
+            d = crossed_distance(x0[i], y0[i], x1[i], y1[i], origin0[w, 0], origin0[w, 1], origin1[w, 0], origin1[w, 1],
                          tang[w, 0], tang[w, 1], nrm[w, 0], nrm[w, 1], length[w])
             if d < -tolerance:
                 crossed[i] = True
@@ -559,7 +559,7 @@ def first_wall_crossing(x0, y0, origin0, x1, y1, origin1, tang, nrm, length, tol
     """
     for i in _crossers(x0, y0, origin0, x1, y1, origin1, tang, nrm, length, tolerance):
         for w in range(origin1.shape[0]):
-            d = _crossed(x0[i], y0[i], x1[i], y1[i], origin0[w, 0], origin0[w, 1], origin1[w, 0], origin1[w, 1],
+            d = crossed_distance(x0[i], y0[i], x1[i], y1[i], origin0[w, 0], origin0[w, 1], origin1[w, 0], origin1[w, 1],
                          tang[w, 0], tang[w, 1], nrm[w, 0], nrm[w, 1], length[w])
             if d < -tolerance:
                 return i, w
@@ -586,11 +586,11 @@ def reflect_shallow_crossings(x0, y0, origin0, x, y, u, v, origin, tang, nrm, le
         for _ in range(origin.shape[0]):
             reflected = False
             for w in range(origin.shape[0]):
-                d = _crossed(x0[i], y0[i], x[i], y[i], origin0[w, 0], origin0[w, 1], origin[w, 0], origin[w, 1],
+                d = crossed_distance(x0[i], y0[i], x[i], y[i], origin0[w, 0], origin0[w, 1], origin[w, 0], origin[w, 1],
                              tang[w, 0], tang[w, 1], nrm[w, 0], nrm[w, 1], length[w])
                 if -depth < d < 0.0:  # d is +inf unless the particle crossed
                     before = 0.5 * (u[i] * u[i] + v[i] * v[i]) - (gx * x[i] + gy * y[i])
-                    x[i], y[i], u[i], v[i] = _mirrored(x[i], y[i], u[i], v[i], d, nrm[w, 0], nrm[w, 1],
+                    x[i], y[i], u[i], v[i] = mirrored_in_front(x[i], y[i], u[i], v[i], d, nrm[w, 0], nrm[w, 1],
                                                        wvel[w, 0], wvel[w, 1])
                     energy += mass[i] * (0.5 * (u[i] * u[i] + v[i] * v[i]) - (gx * x[i] + gy * y[i]) - before)
                     count += 1

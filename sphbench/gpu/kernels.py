@@ -5,7 +5,7 @@
 constants: numba prunes the branches of a term the scene does not use before it types the kernel, so an
 unused term is not compiled (the CPU path gets the same from passing None).
 
-The physics is the CPU solver's own: ghosts from ``walls._emit``, the pair sums from
+The physics is the CPU solver's own: ghosts from ``walls.emit_ghosts``, the pair sums from
 ``gather.particle_rates``, the density gradient from ``physics.density_gradient_at``, the EOS from
 ``phases``. Only the order of the additions differs from the CPU's symmetric loop (round-off).
 """
@@ -21,7 +21,7 @@ from sphbench.core.gather import particle_rates
 from sphbench.core.neighbours import cell_coords
 from sphbench.core.phases import phase_pressure as _phase_pressure, phase_sound_speed as _phase_sound_speed
 from sphbench.core.physics import density_gradient_at, reinitialised_density_at
-from sphbench.core.walls import (_crossed, _emit, _mirrored, _within_reach, mapped_gradient,
+from sphbench.core.walls import (crossed_distance, emit_ghosts, mirrored_in_front, within_reach, mapped_gradient,
                                  zone_tag as _zone_tag)
 from sphbench.gpu.backend import device_function, simulated
 from sphbench.gpu.report import FIRST_CROSSING, FIRST_NAN, FIRST_PROBLEM, GHOSTS_NEEDED, REFLECTED, REFLECTION_ENERGY
@@ -30,7 +30,7 @@ from sphbench.gpu.report import FIRST_CROSSING, FIRST_NAN, FIRST_PROBLEM, GHOSTS
 SCAN_BLOCK = 64 if simulated() else 256
 
 # the CPU solver's functions that take arrays, as the kernels call them (``backend.device_function``)
-emit = device_function(_emit)
+emit = device_function(emit_ghosts)
 rates_of = device_function(particle_rates)
 gradient_of = device_function(density_gradient_at)
 reinitialised_of = device_function(reinitialised_density_at)
@@ -89,7 +89,7 @@ def kernel_sources(flags: Flags) -> dict:
         cc_point = walls[6]
         near = False   # most particles are in the bulk: a cheap necessary test spares them the emission
         for w in range(origin.shape[0]):
-            near = near or _within_reach(x[i], y[i], origin[w, 0], origin[w, 1], nrm[w, 0], nrm[w, 1], radius)
+            near = near or within_reach(x[i], y[i], origin[w, 0], origin[w, 1], nrm[w, 0], nrm[w, 1], radius)
         for k in range(cc_point.shape[0]):
             near = near or (x[i] - cc_point[k, 0]) ** 2 + (y[i] - cc_point[k, 1]) ** 2 < radius * radius
         counts[i] = 0
@@ -314,7 +314,7 @@ def kernel_sources(flags: Flags) -> dict:
         for _ in range(origin.shape[0]):   # again until no wall is crossed, as on the CPU (a concave corner)
             reflected = False
             for w in range(origin.shape[0]):
-                d = _crossed(x0, y0, state[0, i], state[1, i], origin0[w, 0], origin0[w, 1], origin[w, 0],
+                d = crossed_distance(x0, y0, state[0, i], state[1, i], origin0[w, 0], origin0[w, 1], origin[w, 0],
                              origin[w, 1], tang[w, 0], tang[w, 1], nrm[w, 0], nrm[w, 1], length[w])
                 if -depth < d < 0.0:
                     x = state[0, i]
@@ -322,7 +322,7 @@ def kernel_sources(flags: Flags) -> dict:
                     u = state[2, i]
                     v = state[3, i]
                     before = 0.5 * (u * u + v * v) - (g[0] * x + g[1] * y)
-                    x, y, u, v = _mirrored(x, y, u, v, d, nrm[w, 0], nrm[w, 1], wvel[w, 0], wvel[w, 1])
+                    x, y, u, v = mirrored_in_front(x, y, u, v, d, nrm[w, 0], nrm[w, 1], wvel[w, 0], wvel[w, 1])
                     state[0, i] = x
                     state[1, i] = y
                     state[2, i] = u
@@ -364,7 +364,7 @@ def kernel_sources(flags: Flags) -> dict:
         if i >= state.shape[1]:
             return
         for w in range(origin.shape[0]):
-            d = _crossed(previous[0, i], previous[1, i], state[0, i], state[1, i], origin0[w, 0], origin0[w, 1],
+            d = crossed_distance(previous[0, i], previous[1, i], state[0, i], state[1, i], origin0[w, 0], origin0[w, 1],
                          origin[w, 0], origin[w, 1], tang[w, 0], tang[w, 1], nrm[w, 0], nrm[w, 1], length[w])
             if d < -tolerance:
                 cuda.atomic.min(report, FIRST_CROSSING, float(i))
