@@ -171,6 +171,15 @@ def build_parser():
                                                            "is found, else gif)")
     p.add_argument("--fps", type=_positive_float("--fps"), default=10.0,
                    help="animation frames per second [1/s] (default 10)")
+    a = sub.add_parser("acoustic", help="whether wall-pressure peaks are the model's acoustics or the flow's: "
+                                        "two results of one set-up at two sound speeds")
+    a.add_argument("files", nargs=2, metavar="FILE", help="two result files (.h5) that differ only in sound speed "
+                                                         "(--set sound_speed_factor=..., or c0 for the jet)")
+    a.add_argument("--probe", dest="probes", action="append", default=[], metavar="NAME",
+                   help="a wall-pressure probe (default: every wall sensor of the results)")
+    a.add_argument("--window", nargs=2, type=float, metavar=("T0", "T1"),
+                   help="look for the peak in T0 <= t <= T1 [s] (default: the whole run)")
+    a.add_argument("--json", action="store_true", help="print one JSON object instead")
     w = sub.add_parser("sweep", help="runs of ladder x scheme variants x parameters into a results store")
     w.add_argument("case", help="a case name (sphbench list)")
     w.add_argument("--ladder", default="ci", help="ci, default or paper (default: ci); none: no ladder, "
@@ -465,6 +474,24 @@ def cmd_falsify(args):
     return EXIT_FAILED if bad else 0
 
 
+def cmd_acoustic(args):
+    from sphbench.evaluation.acoustic import compare_sound_speeds
+    a, b = (api.read_result(path) for path in args.files)
+    try:
+        rows = compare_sound_speeds(a, b, args.probes, args.window)
+    except ValueError as err:
+        raise UsageError(str(err)) from None
+    if args.json:
+        print(json.dumps({"case": a.case, "files": args.files, "probes": rows}, default=_json_default))
+        return 0
+    print(f"{a.case}: peaks at c0 = {rows[0]['c0'][0]:g} and {rows[0]['c0'][1]:g} m/s")
+    for r in rows:
+        print(f"  {r['probe']:<16} {r['peak'][0]:.4g} Pa at {r['peak_time'][0]:.4f} s, {r['peak'][1]:.4g} Pa at "
+              f"{r['peak_time'][1]:.4f} s: {100 * r['acoustic_share']:.0f} % scales with c0 (a water hammer "
+              f"rho0 c0 U with U = {r['implied_speed']:.3g} m/s): {r['verdict']}")
+    return 0
+
+
 def cmd_plot(args):
     from sphbench.campaign.plotting import plot_result
     result = api.read_result(args.file)
@@ -683,7 +710,7 @@ def cmd_report(args):
 
 
 COMMANDS = {"list": cmd_list, "describe": cmd_describe, "run": cmd_run, "rerun": cmd_rerun, "score": cmd_score,
-            "falsify": cmd_falsify, "plot": cmd_plot,
+            "falsify": cmd_falsify, "acoustic": cmd_acoustic, "plot": cmd_plot,
             "export": cmd_export, "sweep": cmd_sweep, "stability": cmd_stability, "report": cmd_report}
 
 

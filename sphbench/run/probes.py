@@ -60,6 +60,12 @@ class Probe:
     def evaluate(self, ctx: "ProbeContext") -> np.ndarray:
         raise NotImplementedError
 
+    def follow(self, t_before: float, row_before: np.ndarray, t: float, row: np.ndarray) -> np.ndarray:
+        """The row at ``t`` given the probe's previous row: a probe whose reading depends on its past (a
+        transducer's response) completes ``row`` from it. The past is the recorded series, so a resumed run
+        reads on exactly as the uninterrupted one."""
+        return row
+
     def describe(self) -> dict:
         return {"kind": type(self).__name__, "name": self.name, "unit": self.unit}
 
@@ -149,12 +155,26 @@ class PointPressure(Probe):
         return {**super().describe(), "points": [list(map(float, p)) for p in self.points]}
 
 
+def first_order_response(y0, x0, x1, h, tau):
+    """A first-order sensor's reading (tau dy/dt = x - y) after ``h`` seconds, from reading ``y0``, for an
+    input going linearly from ``x0`` to ``x1`` over that time: exact for the piecewise-linear input, so the
+    reading does not depend on the sampling beyond the input's own interpolation."""
+    if tau <= 0.0:
+        return x1
+    a = math.exp(-h / tau)
+    slope_tau = (x1 - x0) / h * tau if h > 0.0 else 0.0
+    return x1 - slope_tau + (y0 - x0 + slope_tau) * a
+
+
 @dataclass
 class WallSensor(Probe):
     """Mean pressure over a sensor of finite size on a wall (Pa): a segment of the wall, sampled uniformly.
 
-    A 2D model of a circular transducer: its diameter along the wall, centred at ``centre`` (a distance
-    along the wall from its start).
+    A 2D model of a circular transducer: its face's diameter along the wall, centred at ``centre`` (a distance
+    along the wall from its start). With a ``response_time`` tau > 0 (s) it also records what a transducer of
+    that first-order time constant reads (column ``NAME_transducer``): a spike much shorter than tau (the
+    acoustic water hammer of a weakly compressible model, 2 L / c0 long) is read far below its peak. The
+    transducer reads only what the probe's sampling resolves: sample faster than tau (``probe_interval``).
     """
 
     name: str
@@ -163,15 +183,28 @@ class WallSensor(Probe):
     diameter: float
     samples: int = 9
     unit: str = "Pa"
+    response_time: float = 0.0
+
+    @property
+    def columns(self):
+        return [self.name, f"{self.name}_transducer"] if self.response_time > 0.0 else [self.name]
 
     def evaluate(self, ctx):
         origin, tangent, _, _ = ctx.wall(self.wall)
         s = self.centre + self.diameter * (np.linspace(-0.5, 0.5, self.samples) if self.samples > 1 else np.zeros(1))
         pts = origin[None, :] + s[:, None] * tangent[None, :]
-        return np.array([ctx.pressure(pts[:, 0], pts[:, 1]).mean()])
+        face = ctx.pressure(pts[:, 0], pts[:, 1]).mean()
+        return np.array([face, face] if self.response_time > 0.0 else [face])
+
+    def follow(self, t_before, row_before, t, row):
+        if self.response_time <= 0.0:
+            return row
+        reading = first_order_response(row_before[1], row_before[0], row[0], t - t_before, self.response_time)
+        return np.array([row[0], reading])
 
     def describe(self):
-        return {**super().describe(), "wall": self.wall, "centre": self.centre, "diameter": self.diameter}
+        out = {**super().describe(), "wall": self.wall, "centre": self.centre, "diameter": self.diameter}
+        return {**out, "response_time": self.response_time} if self.response_time > 0.0 else out
 
 
 @dataclass

@@ -45,9 +45,11 @@ class _Recorder:
         loop.diagnostic_rows = loop.diagnostic_rows or {k: [] for k in self.columns}
 
     def record(self, ctx, work=None):
-        self.loop.output_times.append(ctx.t)
+        times = self.loop.output_times
         for p in self.probes:
-            self.loop.probe_rows[p.name].append(np.asarray(p.evaluate(ctx), float))
+            row, rows = np.asarray(p.evaluate(ctx), float), self.loop.probe_rows[p.name]
+            self.loop.probe_rows[p.name].append(p.follow(times[-1], rows[-1], ctx.t, row) if rows else row)
+        times.append(ctx.t)
         for key, row in diagnostics(ctx).items():
             self.loop.diagnostic_rows[key].append(row)
         if work is not None:

@@ -5,6 +5,9 @@
                                          domain's top), m
     pressure:x=3.22,y=0.16,size=0.09     mean pressure over a sensor of that size (m, along the wall) centred
                                          at (x, y), which must lie on one of the scene's walls, Pa
+    pressure:x=3.22,y=0.16,response=1e-3 the same, and beside it (column NAME_transducer) what a transducer of
+                                         that first-order time constant (s) reads; sample faster than it
+                                         (--set probe_interval=...) to resolve what it filters
     point:x=1,y=0.2                      velocity, pressure and density at (x, y) by SPH interpolation
 
 Every kind takes an optional ``name=`` (default: the kind and coordinates, e.g. ``gauge_x2.5``): a letter, then
@@ -27,7 +30,7 @@ from sphbench.run.probes import Probe, WallSensor, WireGauge
 # kind -> (required coordinates, optional keys)
 KINDS = {
     "gauge": (("x",), ("name",)),
-    "pressure": (("x", "y"), ("size", "name")),
+    "pressure": (("x", "y"), ("size", "response", "name")),
     "point": (("x", "y"), ("name",)),
 }
 NAME_LENGTH = 64   # a point probe adds "_velocity" and export "CASE_" + ".csv": far below a file name's 255
@@ -71,7 +74,7 @@ def parse_probe(text: str) -> ProbeSpec:
     if missing:
         raise ProbeSpecError(f"{where}: missing {', '.join(missing)} (a {kind} needs {', '.join(required)})")
     values = {}
-    for key in required + ("size",):
+    for key in required + ("size", "response"):
         if key in fields:
             try:
                 values[key] = float(fields[key])
@@ -81,6 +84,9 @@ def parse_probe(text: str) -> ProbeSpec:
                 raise ProbeSpecError(f"{where}: {key} must be finite, got {fields[key]!r}")
     if "size" in values and values["size"] <= 0:
         raise ProbeSpecError(f"{where}: size must be > 0 m, got {values['size']:g}")
+    if "response" in values and values["response"] <= 0:
+        raise ProbeSpecError(f"{where}: response must be > 0 s (a transducer's time constant), got "
+                             f"{values['response']:g}")
     # a generated name drops the exponent's '+' (1e+09 -> 1e09): a number far off is refused by the domain,
     # not by its name
     name = fields.get("name") or kind + "_" + "_".join(f"{k}{values[k]:g}".replace("+", "") for k in required)
@@ -188,7 +194,7 @@ def build_probes(spec: ProbeSpec, scene) -> list[Probe]:
                                  "start)")
         if not wall.name:
             raise ProbeSpecError(f"--probe {spec.text!r}: the wall there has no name to attach a sensor to")
-        return [WallSensor(spec.name, wall.name, centre, size)]
+        return [WallSensor(spec.name, wall.name, centre, size, response_time=v.get("response", 0.0))]
     return [PointSample(f"{spec.name}_velocity", v["x"], v["y"], ("u", "v"), "m/s"),
             PointSample(f"{spec.name}_pressure", v["x"], v["y"], ("p",), "Pa"),
             PointSample(f"{spec.name}_density", v["x"], v["y"], ("rho",), "kg/m^3")]
