@@ -41,7 +41,10 @@ def _canonical(value):
 
 def config_key(case: str, parameters: dict, device: str = "cpu") -> str:
     """16 hex digits naming the configuration (case, every resolved parameter, and the device when it is not
-    the CPU: a GPU run is another file, and the CPU runs' keys stay what they were)."""
+    the CPU: a GPU run is another file, and the CPU runs' keys stay what they were; likewise twin 0, the plain
+    run, keeps the key it had before twins existed)."""
+    if not parameters.get("twin"):
+        parameters = {k: v for k, v in parameters.items() if k != "twin"}
     config = {"case": case, "parameters": _canonical(parameters)}
     if device != "cpu":
         config["device"] = device

@@ -9,6 +9,7 @@ from dataclasses import dataclass, field
 from sphbench.core.kernels import KERNELS
 from sphbench.core.limits import RUN_CFL_LIMIT
 from sphbench.core.scheme import DIFFUSIONS
+from sphbench.run.twins import MAX_TWINS, TWIN_OFFSET
 from sphbench.evaluation.scoring import Metric
 
 
@@ -124,6 +125,9 @@ def scheme_parameters(dx: float, cfl: float, t_end: float, diffusion="rusanov", 
                   "case's own (sphbench describe CASE shows it in the inputs' sampling); finer only, and at most once a "
                   "time step",
                   low=0.0, low_inclusive=True),
+        Parameter("twin", 0, "", f"round-off twin of an ensemble (sphbench.run.twins): 0 = the run as built; k > 0 "
+                  f"moves each particle's start by up to {TWIN_OFFSET:g} dx, seeded with k", low=0,
+                  high=MAX_TWINS - 1),
     )
 
 

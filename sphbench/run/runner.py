@@ -30,6 +30,7 @@ from sphbench.run.interrupt import Interrupted, StopRequests
 from sphbench.evaluation import user_reference
 from sphbench.gpu.backend import check_device, cuda_module, device_name
 from sphbench.run.steppers import DeviceSteps, HostSteps
+from sphbench.run import twins
 
 
 class _Recorder:
@@ -286,6 +287,7 @@ def run_scored(case, params, path, progress=None, user_probes=(), device="cpu",
     checkpoint = Path(path).with_name(Path(path).name + ".checkpoint")
     check_run_size(case, params)   # before any particle array: refuse what cannot fit, announce what is large
     scene = case.build(params)
+    twins.perturb(scene, params.get("twin", 0))   # an ensemble's twin k > 0 starts off by round-off
     add_user_probes(scene, user_probes)
     user_reference.attach(scene, references)
     if announce:
