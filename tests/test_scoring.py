@@ -37,6 +37,7 @@ def test_metric_passed_and_to_dict():
     d = m.to_dict()
     assert list(d) == [
         "name", "value", "reference", "error", "tolerance", "passed", "verdict", "unit", "description", "source",
+        "chaotic",
     ]
     assert type(d["value"]) is float and type(d["error"]) is float
     assert d == {

@@ -151,6 +151,9 @@ class MetricSpec:
     scored the same way, a derivation) or, for a reported metric, why no bar can be defended.
     ``expected_order`` is the convergence order in dx a ladder should show, judged within ``order_band``;
     ``order_source`` says why that order is expected, or (with no expected order) why none is.
+    ``chaotic``: the metric moves by a sizeable part of its bar between round-off twins (``sphbench.run.twins``),
+    so one run gets no verdict, an ensemble does (``sphbench.evaluation.ensemble``); ``chaotic_source`` says
+    where and how that was measured.
     """
 
     name: str
@@ -161,10 +164,14 @@ class MetricSpec:
     expected_order: float | None = None
     order_source: str = ""
     order_band: float = ORDER_BAND
+    chaotic: bool = False
+    chaotic_source: str = ""
 
     def __post_init__(self):
         if not self.source:
             raise ValueError(f"metric {self.name!r}: a bar needs its source, a reported metric its reason")
+        if self.chaotic and not self.chaotic_source:
+            raise ValueError(f"metric {self.name!r}: a chaotic metric needs the measurement that found it so")
         if self.expected_order is not None and not self.order_source:
             raise ValueError(f"metric {self.name!r}: an expected order needs its source")
 
@@ -181,7 +188,8 @@ class MetricSpec:
         return {"name": self.name, "unit": self.unit, "doc": self.doc, "tolerance": tol,
                 "verdict": "reported" if tol is None else "barred", "source": self.source,
                 "expected_order": self.expected_order, "order_band": self.order_band,
-                "order_source": self.order_source}
+                "order_source": self.order_source, "chaotic": self.chaotic,
+                "chaotic_source": self.chaotic_source}
 
 
 NOT_SCORED = "not scored: "   # description prefix of a declared metric that a run's parameters leave out
@@ -362,7 +370,7 @@ class Case:
         """A declared metric's score, with the bar and source of its declaration."""
         spec = self.spec(name)
         return Metric(name, value, reference, error, spec.bar(params), unit=spec.unit if unit is None else unit,
-                      description=description or spec.doc, source=spec.source)
+                      description=description or spec.doc, source=spec.source, chaotic=spec.chaotic)
 
     def not_scored(self, name, why) -> Metric:
         """A declared metric that this run's parameters leave out (e.g. it ends before the metric's window):
@@ -388,7 +396,7 @@ class Case:
             spec = self.spec(m.name)
             if m.description.startswith(NOT_SCORED):
                 continue
-            if m.tolerance != spec.bar(result.parameters) or m.source != spec.source:
+            if m.tolerance != spec.bar(result.parameters) or m.source != spec.source or m.chaotic != spec.chaotic:
                 raise MetricDeclarationError(f"case {self.name!r}: metric {m.name!r} was not built from its "
                                              "declaration (use Case.metric)")
         return metrics

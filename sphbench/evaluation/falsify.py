@@ -20,6 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from sphbench.run.result import RunResult
+from sphbench.evaluation.scoring import verdict_of
 
 MIN_NULLS = 3   # null predictions each barred metric must fail, at least
 
@@ -76,8 +77,11 @@ def falsify(case, overrides=None) -> list[dict]:
             if name not in barred:   # e.g. the dam break's Zhou metrics for a column that is not Zhou's
                 continue
             m = metrics[name]
-            rows.append({"prediction": null.label, "metric": name, "expect": null.expect, "verdict": m.verdict,
-                         "error": m.error, "tolerance": m.tolerance, "ok": m.verdict == null.expect})
+            # the bar against the error, as a twin's error is judged in an ensemble: a chaotic metric's own
+            # verdict is indeterminate, which says nothing of whether its bar discriminates
+            verdict = verdict_of(m.passed)
+            rows.append({"prediction": null.label, "metric": name, "expect": null.expect, "verdict": verdict,
+                         "error": m.error, "tolerance": m.tolerance, "ok": verdict == null.expect})
     return rows
 
 

@@ -36,6 +36,7 @@ __all__ = [
     "Metric",
     "verdict_of",
     "metric_verdict",
+    "VERDICTS",
     "Errors",
     "Alignment",
     "OrderFit",
@@ -111,6 +112,10 @@ def _json_float(x):
 
 
 PASS, FAIL, REPORTED_VERDICT = "pass", "fail", "reported"
+# a chaotic metric's one run (``Metric.chaotic``), or an ensemble whose interval straddles the bar
+# (``sphbench.evaluation.ensemble``): neither passed nor failed
+INDETERMINATE = "indeterminate"
+VERDICTS = (PASS, FAIL, INDETERMINATE, REPORTED_VERDICT)
 
 
 @dataclass(frozen=True)
@@ -124,6 +129,12 @@ class Metric:
     ``source`` names where the bar comes from (a reference's accuracy, an
     experiment's repeatability, a derivation), or, for a reported metric,
     why it has none.
+
+    ``chaotic``: the metric changes by a sizeable part of its bar between
+    runs that differ only at round-off (its case's declaration says where
+    that was measured). One run's barred verdict is then ``"indeterminate"``:
+    ``passed`` still says whether this run's error is within the bar, but
+    only an ensemble of twins (``sphbench.evaluation.ensemble``) judges it.
     """
 
     name: str
@@ -135,6 +146,7 @@ class Metric:
     description: str = ""
     lower_is_better: bool = True
     source: str = ""
+    chaotic: bool = False
 
     def __post_init__(self):
         err = float(self.error)
@@ -159,7 +171,9 @@ class Metric:
 
     @property
     def verdict(self) -> str:
-        """``"pass"``, ``"fail"`` or ``"reported"``."""
+        """``"pass"``, ``"fail"``, ``"reported"``, or ``"indeterminate"`` for a barred chaotic metric."""
+        if self.chaotic and self.tolerance is not None:
+            return INDETERMINATE
         return verdict_of(self.passed)
 
     def to_dict(self) -> dict:
@@ -175,6 +189,7 @@ class Metric:
             "unit": str(self.unit),
             "description": str(self.description),
             "source": str(self.source),
+            "chaotic": bool(self.chaotic),
         }
 
 
@@ -188,6 +203,8 @@ def metric_verdict(row: dict) -> str:
     without a bar was written with an infinite (JSON null) tolerance and ``passed: true``)."""
     if row.get("tolerance") is None:
         return REPORTED_VERDICT
+    if row.get("chaotic"):   # one run of a chaotic metric is not a verdict
+        return INDETERMINATE
     return verdict_of(row.get("passed"))
 
 
