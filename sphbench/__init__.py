@@ -13,8 +13,9 @@ from sphbench import compiled_cache as _compiled_cache
 NUMBA_CACHE = _compiled_cache.configure()
 
 # the Python interface (sphbench.api), imported on first use so that `import sphbench` stays cheap
-_API = ("Ladder", "Run", "UsageError", "case_inputs", "describe_case", "get_case", "input_errors", "list_cases",
-        "plan_sweep", "read_result", "rerun", "run_case", "run_ladder", "score_external", "score_result", "sweep")
+_API = ("Ensemble", "Ladder", "Run", "UsageError", "case_inputs", "describe_case", "get_case", "input_errors",
+        "list_cases", "plan_sweep", "read_result", "rerun", "run_case", "run_ensemble", "run_ladder", "score_external",
+        "score_result", "sweep")
 
 
 def __getattr__(name):

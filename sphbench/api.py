@@ -17,8 +17,8 @@ import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
-__all__ = ["Ladder", "Run", "UsageError", "case_inputs", "describe_case", "get_case", "input_errors",
-           "list_cases", "plan_sweep", "read_result", "rerun", "run_case", "run_ladder", "score_external",
+__all__ = ["Ensemble", "Ladder", "Run", "UsageError", "case_inputs", "describe_case", "get_case", "input_errors",
+           "list_cases", "plan_sweep", "read_result", "rerun", "run_case", "run_ensemble", "run_ladder", "score_external",
            "score_result", "sweep"]
 
 
@@ -191,7 +191,7 @@ def check_probes(texts) -> None:
 
 
 def run_case(case, params=None, *, scheme=None, probes=(), out=None, overwrite=False, progress=False,
-        device="cpu", references=()) -> Run:
+        device="cpu", references=(), ensemble=None):
     """Run a case and score it; the result file is ``out`` or ``results/<name>.h5`` (named by the parameters
     that differ from the defaults, numbered when the name exists or another run is writing it; an ``out`` that
     another run is writing is refused, one that exists unless ``overwrite`` and it is a sphbench result).
@@ -200,7 +200,13 @@ def run_case(case, params=None, *, scheme=None, probes=(), out=None, overwrite=F
     (``"delta+visc"``), below ``params``; ``probes``: probe texts (``"gauge:x=2.5"``), recorded, not scored;
     ``progress``: a progress bar on stderr (None: when stderr is a terminal); ``references``: measured series
     of probes (``"P2=tank.csv@shift=0.01"`` or ``user_reference.Reference``), scored beside the case's metrics.
-    An interrupted run's checkpoint beside ``out`` is resumed."""
+    An interrupted run's checkpoint beside ``out`` is resumed.
+
+    ``ensemble``: K round-off twins of the run instead (``run_ensemble``; ``out`` is then their folder), and the
+    ``Ensemble`` is returned."""
+    if ensemble is not None:
+        return run_ensemble(case, params, ensemble, scheme=scheme, probes=probes, out=out, progress=progress,
+                            device=device, references=references)
     from sphbench.evaluation.user_reference import references_of
     case = _case(case)
     overrides = overrides_with_scheme(params, scheme)
@@ -278,6 +284,96 @@ def score_result(path, references=()) -> Run:
     result.metrics += extra
     RunResult.write_metrics(path, result.metrics, scene=scene)
     return Run(result.case, result.parameters, Path(path), result)
+
+
+# ------------------------------------------------------------------------------------------------ ensembles
+
+
+@dataclass
+class Ensemble:
+    """Round-off twins of one run (``sphbench.run.twins``), each with its own file, and every metric judged over
+    them (``sphbench.evaluation.ensemble``): ``judgements`` are ``EnsembleJudgement.to_dict()`` rows, ``path``
+    the summary file."""
+
+    case: str
+    parameters: dict    # twin 0's, the plain run's
+    runs: list
+    judgements: list
+    path: Path
+
+    @property
+    def stable(self) -> bool:
+        return all(r.stable for r in self.runs)
+
+    @property
+    def verdicts(self) -> dict:
+        """Metric name -> the ensemble's "pass", "fail", "indeterminate" or "reported"."""
+        return {j["name"]: j["verdict"] for j in self.judgements}
+
+    @property
+    def failed(self) -> bool:
+        return "fail" in self.verdicts.values()
+
+    def summary(self) -> dict:
+        """What ``sphbench run --ensemble K --json`` prints: the summary file's content and its path."""
+        return {**self.content(), "output": str(self.path)}
+
+    def content(self) -> dict:
+        """What the summary file holds."""
+        return {"case": self.case, "parameters": self.parameters, "twins": len(self.runs),
+                "stable": self.stable, "files": [str(r.path) for r in self.runs],
+                "twin_stable": [r.stable for r in self.runs], "metrics": self.judgements}
+
+
+def check_ensemble(size) -> int:
+    """The ensemble's size, validated: an integer from 1 to ``twins.MAX_TWINS``."""
+    from sphbench.run.twins import MAX_TWINS
+    if isinstance(size, bool) or not isinstance(size, int) or not 1 <= size <= MAX_TWINS:
+        raise UsageError(f"--ensemble must be an integer from 1 to {MAX_TWINS} (the number of round-off twins), "
+                         f"got {size!r}")
+    return size
+
+
+def run_ensemble(case, params, size, *, scheme=None, probes=(), out=None, progress=False, device="cpu",
+                 references=(), each=None) -> Ensemble:
+    """Run ``size`` round-off twins of a run (twin 0 is the plain run, bit for bit) into the folder ``out``
+    (default ``results/<run name>_ensemble``), each file named by its parameters (``<run name>_twin-3.h5``),
+    numbered, never overwritten; a twin finished earlier in that folder is rescored, not run again (an
+    interrupted ensemble loses nothing finished). Writes the summary ``<run name>_ensemble.json`` there;
+    ``each(run)`` is called after every twin."""
+    from sphbench.evaluation.ensemble import judge_rows
+    from sphbench.evaluation.user_reference import references_of
+    from sphbench.run.ensemble_summary import write_summary
+    from sphbench.run.resume import reuse_finished
+    from sphbench.user_paths import writable_folder
+    size = check_ensemble(size)
+    case = _case(case)
+    overrides = overrides_with_scheme(params, scheme)
+    if "twin" in overrides:
+        raise UsageError("--ensemble runs twins 0 to K-1 itself; leave out --set twin=...")
+    check_probes(probes)
+    references = references_of(references)
+    resolved = case.resolve(overrides)
+    _check_sizes(case, [overrides])
+    name = run_name(case, resolved)
+    outdir = writable_folder("--out", Path(out) if out else Path("results") / f"{name}_ensemble")
+    runs = []
+    for twin in range(size):
+        twin_params = case.resolve({**overrides, "twin": twin})
+        target = outdir / f"{run_name(case, twin_params)}.h5"
+        finished = None if references else reuse_finished(case, twin_params, target, probes, device)
+        if finished:
+            _notice(f"{finished[1]} was finished earlier with these parameters: rescored, not rerun")
+            runs.append(Run(case.name, twin_params, finished[1], finished[0]))
+        else:
+            runs.append(_run_to(case, twin_params, target, True, False, probes, progress, device, references))
+        if each is not None:
+            each(runs[-1])
+    judgements = [j.to_dict() for j in judge_rows([r.metrics for r in runs])] if all(r.metrics for r in runs) \
+        else []
+    ensemble = Ensemble(case.name, resolved, runs, judgements, Path())
+    ensemble.path = write_summary(outdir, name, ensemble.content())
+    return ensemble
 
 
 # ------------------------------------------------------------------------------ ladders and external runs
@@ -369,15 +465,22 @@ def score_external(case, folders) -> Ladder:
 
 
 def plan_sweep(case, *, ladder="ci", schemes=(), params=None, fixed=None, rungs=None, results="results/store",
-               device="cpu") -> list:
+               device="cpu", ensemble=None) -> list:
     """The sweep's jobs (``sphbench.campaign.sweep.Job``: overrides, resolved parameters, store path), all
     validated: ladder rungs x scheme variants x parameter values; a variant whose runs are another's is named
     on stderr (and in the plan's ``duplicates``) and run once. ``params``: {key: [values]} or
-    ``["key=v1,v2", ...]`` as ``--param`` gives them; ``fixed``: parameters every run shares."""
+    ``["key=v1,v2", ...]`` as ``--param`` gives them; ``fixed``: parameters every run shares; ``ensemble``: K
+    round-off twins of each run (``run_ensemble``)."""
     from sphbench.campaign.store import ResultStore
     from sphbench.campaign.sweep import plan
     if isinstance(params, dict):
         params = [f"{k}={','.join(str(v) for v in values)}" for k, values in params.items()]
+    params = list(params or ())
+    if ensemble is not None:
+        size = check_ensemble(ensemble)
+        if "twin" in (fixed or {}) or any(text.partition("=")[0].strip() == "twin" for text in params):
+            raise UsageError("--ensemble runs twins 0 to K-1 itself; leave out --param twin=... and --set twin=...")
+        params.append("twin=" + ",".join(str(k) for k in range(size)))
     jobs = plan(_case(case), ResultStore(results), ladder=ladder, schemes=list(schemes),
                 params=list(params or ()), fixed=fixed, rungs=rungs, device=device)
     if jobs.duplicates:   # one line, so that a variant left out is not taken for a variant forgotten
@@ -387,16 +490,47 @@ def plan_sweep(case, *, ladder="ci", schemes=(), params=None, fixed=None, rungs=
 
 
 def sweep(case, *, ladder="ci", schemes=(), params=None, fixed=None, rungs=None, results="results/store",
-          jobs=1, scheduler=None, device="cpu", log=print) -> dict:
+          jobs=1, scheduler=None, device="cpu", log=print, ensemble=None) -> dict:
     """Run the sweep's jobs not yet in the store (``plan_sweep``), on ``jobs`` local processes or a Dask
-    scheduler; returns the counts and timing that are appended to the store's log."""
+    scheduler; returns the counts and timing that are appended to the store's log, and with ``ensemble`` (K
+    twins of each run) ``ensembles``: per configuration its ``label`` and its metrics judged over the twins
+    (``EnsembleJudgement.to_dict()`` rows)."""
     from sphbench.campaign.sweep import run_sweep
     if not (isinstance(jobs, int) and jobs >= 1):
         raise UsageError(f"--jobs must be an integer >= 1, got {jobs}")
     planned = plan_sweep(case, ladder=ladder, schemes=schemes, params=params, fixed=fixed, rungs=rungs,
-                         results=results, device=device)
+                         results=results, device=device, ensemble=ensemble)
     if device == "cuda":
         from sphbench.gpu.backend import cuda_module
         cuda_module()   # no device: say so before the first run
     _check_sizes(_case(case), [job.overrides for job in planned if not job.path.is_file()])
-    return run_sweep(planned, workers=jobs, scheduler=scheduler, device=device, log=log)
+    summary = run_sweep(planned, workers=jobs, scheduler=scheduler, device=device, log=log)
+    if ensemble is not None:
+        summary = {**summary, "ensembles": _sweep_ensembles(planned)}
+    return summary
+
+
+def _sweep_ensembles(planned) -> list:
+    """The sweep's ensembles as its store holds them: each configuration's metrics judged over its twins."""
+    from sphbench.evaluation.ensemble import judge_rows, twin_groups
+    from sphbench.evaluation.ladder import rung_tag
+    from sphbench.run.result import ResultFileError, RunResult
+    runs = []
+    for job in planned:
+        try:
+            runs.append({"parameters": job.parameters, "metrics": RunResult.read_summary(job.path)["metrics"]})
+        except (OSError, ResultFileError, KeyError):   # a job that failed: its ensemble is short of a twin
+            continue
+    out, varying = [], _varying(planned)
+    for rest, twins in twin_groups(runs):
+        if all(t["metrics"] for t in twins):
+            label = rung_tag({k: v for k, v in rest.items() if k in varying})
+            out.append({"label": label, "parameters": rest,
+                        "metrics": [j.to_dict() for j in judge_rows([t["metrics"] for t in twins])]})
+    return out
+
+
+def _varying(planned) -> set:
+    """The parameters that differ between a sweep's jobs, less ``twin``: what names one of its ensembles."""
+    keys = {k for job in planned for k in job.parameters}
+    return {k for k in keys if k != "twin" and len({repr(job.parameters.get(k)) for job in planned}) > 1}

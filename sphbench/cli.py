@@ -53,6 +53,23 @@ def _positive_float(name):
     return parse
 
 
+def _ensemble(text):
+    """--ensemble K: the api's own check, as argparse's one-line error."""
+    try:
+        value = int(text)
+    except ValueError:
+        value = text
+    try:
+        return api.check_ensemble(value)
+    except UsageError as err:
+        raise argparse.ArgumentTypeError(str(err)) from None
+
+
+_ENSEMBLE_HELP = ("K round-off twins of each run (sphbench.run.twins: twin 0 is the plain run, twin k its particles "
+                  "moved by up to 1e-9 dx, seeded with k); chaotic metrics are judged on them "
+                  "(sphbench.evaluation.ensemble)")
+
+
 def _cfl(text):
     value = _positive_float("--cfl")(text)
     if value > RUN_CFL_LIMIT:
@@ -109,8 +126,11 @@ def build_parser():
                    help="a scheme variant, e.g. delta+visc or wendland+rusanov+visc=0.05 (the artificial "
                         "viscosity alpha [-]; sphbench.core.scheme); --set and --dx win over what it sets")
     r.add_argument("--ladder", help="run every rung of this ladder (ci, default, paper)")
-    r.add_argument("--out", help="result file (.h5); with --ladder, a directory (default: results/, each file "
-                                 "named by the run's non-default parameters, numbered if the name exists)")
+    r.add_argument("--ensemble", type=_ensemble, metavar="K", help=_ENSEMBLE_HELP + "; each twin's file and the "
+                   "summary NAME_ensemble.json go to the --out directory (default results/NAME_ensemble)")
+    r.add_argument("--out", help="result file (.h5); with --ladder or --ensemble, a directory (default: results/, "
+                                 "each file named by the run's non-default parameters, numbered if the name "
+                                 "exists)")
     r.add_argument("--overwrite", action="store_true", help="replace an existing --out file")
     r.add_argument("--json", action="store_true", help="print one JSON summary object as the last line")
     r.add_argument("--no-progress", action="store_true", help="no progress bar (shown on a terminal)")
@@ -185,6 +205,7 @@ def build_parser():
     w.add_argument("--cfl", type=_cfl, help=_CFL_HELP)
     w.add_argument("--t-end", dest="t_end", type=_positive_float("--t-end"), help=_T_END_HELP)
     w.set_defaults(dx=None)
+    w.add_argument("--ensemble", type=_ensemble, metavar="K", help=_ENSEMBLE_HELP + "; a report shows their spread")
     w.add_argument("--rungs", type=int, help="only the ladder's first N rungs (e.g. to leave out an "
                                              "unaffordable finest one)")
     w.add_argument("--jobs", type=int, default=1, help="local worker processes (default 1)")
@@ -267,10 +288,13 @@ def _print_metrics(metrics, stream=None):
 
 
 def _verdict_counts(metrics) -> str:
+    """Counts of the verdicts; "indeterminate" (a chaotic metric's one run, an ensemble straddling its bar)
+    only where there is one."""
     from sphbench.evaluation.scoring import metric_verdict
-    verdicts = [metric_verdict(m) for m in metrics]
+    verdicts = [m["verdict"] if "twins" in m else metric_verdict(m) for m in metrics]   # judgements as they are
+    open_ = verdicts.count("indeterminate")
     return (f"{verdicts.count('pass')} passed, {verdicts.count('fail')} failed, "
-            f"{verdicts.count('reported')} reported")
+            + (f"{open_} indeterminate, " if open_ else "") + f"{verdicts.count('reported')} reported")
 
 
 def _any_failed(metrics) -> bool:
@@ -349,6 +373,8 @@ def _from_config(args):
 def cmd_run(args):
     name, overrides = _from_config(args)
     case = api.get_case(name)
+    if args.ensemble is not None:
+        return _run_ensemble(case, overrides, args)
     if not args.ladder:
         run = api.run_case(case, overrides, probes=args.probes, out=args.out, overwrite=args.overwrite,
                            progress=_progress(args), device=args.device, references=args.references)
@@ -365,6 +391,46 @@ def cmd_run(args):
         return EXIT_UNSTABLE
     _failed_hint(case.name, ladder.failed, args)
     return EXIT_FAILED if args.strict and ladder.failed else 0
+
+
+def _run_ensemble(case, overrides, args):
+    """``run CASE --ensemble K``: each twin as a run is printed, then each metric judged over the twins."""
+    if args.ladder:
+        raise UsageError("--ensemble: twins of one run; give --ladder or --ensemble, not both")
+    if args.overwrite:
+        raise UsageError("--overwrite: an ensemble's twins are numbered, never overwritten; leave it out")
+    ensemble = api.run_ensemble(case, overrides, args.ensemble, probes=args.probes, out=args.out,
+                                progress=_progress(args), device=args.device, references=args.references,
+                                each=lambda run: _print_run(run, args))
+    if args.json:
+        print(json.dumps(ensemble.summary(), default=_json_default))
+    else:
+        _print_judgements(ensemble.judgements)
+        print(f"  ensemble verdicts: {_verdict_counts(ensemble.judgements)}")
+        print(f"  summary: {ensemble.path}")
+    if not ensemble.stable:
+        return EXIT_UNSTABLE
+    _failed_hint(case.name, ensemble.failed, args)
+    return EXIT_FAILED if args.strict and ensemble.failed else 0
+
+
+def _print_judgements(judgements, stream=None):
+    """Each barred metric's median error over the twins, its bootstrap interval and the ensemble's verdict."""
+    stream = stream or sys.stdout
+    if judgements:
+        twins = judgements[0]["twins"]
+        print(f"ensemble of {twins} twins: median error [{judgements[0]['confidence']:.0%} bootstrap interval] "
+              "against the bar", file=stream)
+    for j in judgements:
+        if j["tolerance"] is None:
+            continue
+
+        def num(x):
+            return "nan" if x is None else f"{x:.4g}"
+        low, high = j["interval"]
+        flag = "  (chaotic)" if j.get("chaotic") else ""
+        print(f"  {j['verdict'].upper():<13} {j['name']:<22} median {num(j['median_error'])} [{num(low)}, "
+              f"{num(high)}] <= {j['tolerance']:.4g}?{flag}", file=stream)
 
 
 def cmd_rerun(args):
@@ -609,6 +675,8 @@ def cmd_describe(args):
                   f"{m['order_source']}")
         elif m["order_source"]:
             print(f"  {'':<24} order: {m['order_source']}")
+        if m.get("chaotic"):   # one run gets no verdict: run --ensemble K
+            print(f"  {'':<24} chaotic, judged on an ensemble (run --ensemble K): {m['chaotic_source']}")
     return 0
 
 
@@ -623,15 +691,19 @@ def cmd_sweep(args):
             check_scheduler(args.scheduler)
     if args.dry_run:
         jobs = api.plan_sweep(args.case, ladder=args.ladder, schemes=args.schemes, params=args.params,
-                              fixed=_overrides(args), rungs=args.rungs, results=args.results, device=args.device)
+                              fixed=_overrides(args), rungs=args.rungs, results=args.results, device=args.device,
+                              ensemble=args.ensemble)
         from sphbench.campaign.store import ResultStore
         for job in jobs:   # done: verified by its checksum (campaign.store)
             print(f"{ResultStore.status(job.path)[0]:<7}  {job.path}  {job.overrides}")
         return 0
     summary = api.sweep(args.case, ladder=args.ladder, schemes=args.schemes, params=args.params,
                         fixed=_overrides(args), rungs=args.rungs, results=args.results, jobs=args.jobs,
-                        scheduler=args.scheduler, device=args.device)
+                        scheduler=args.scheduler, device=args.device, ensemble=args.ensemble)
     print(f"{summary['ran']} runs in {summary['wall_time_s'] / 60:.1f} min; store: {args.results}")
+    for group in summary.get("ensembles", []):
+        print(f"{args.case} {group['label']}:")
+        _print_judgements(group["metrics"])
     return 0
 
 
