@@ -200,3 +200,26 @@ def test_a_sweep_ensemble_prints_each_configuration_judged(tmp_path, capsys):
     out = capsys.readouterr().out
     assert "2 runs" in out and "ensemble of 2 twins" in out and "PASS" in out and "pressure_error" in out
     assert len(list((store / "hydrostatic").glob("*.h5"))) == 2
+
+
+# ------------------------------------------------------------------------------------------- the report
+
+def test_the_report_shows_a_chaotic_metrics_spread_over_each_ensemble():
+    from types import SimpleNamespace
+
+    from sphbench.campaign.ensemble_section import ensemble_section
+    case = SimpleNamespace(metrics=[SimpleNamespace(name="peak", chaotic=True),
+                                    SimpleNamespace(name="level", chaotic=False)])
+
+    def run(dx, twin, peak):
+        return {"parameters": {"dx": dx, "twin": twin},
+                "metrics": [Metric("peak", peak, 0.0, peak, 0.1, chaotic=True).to_dict(),
+                            Metric("level", 0.01, 0.0, 0.01, 0.1).to_dict()]}
+    peaks = [0.2, 0.25, 0.3, 0.4, 0.5, 0.35]
+    lines = ensemble_section(case, [run(0.1, k, p) for k, p in enumerate(peaks)] + [run(0.05, 0, 0.01)])
+    rows = [line for line in lines if line.startswith("| dx=")]
+    assert len(rows) == 1   # one ensemble (dx 0.05 has a single run), one chaotic metric
+    cells = [c.strip() for c in rows[0].strip("|").split("|")]
+    assert cells[:6] == ["dx=0.1", "`peak`", "6", "0.2", "0.325", "0.5"] and cells[7] == "0.1"
+    assert cells[8] == "**fail**" and cells[6].startswith("0.325 [")
+    assert ensemble_section(case, [run(0.1, 0, 0.3), run(0.05, 0, 0.3)]) == []   # no twins: no section

@@ -24,9 +24,10 @@ import numpy as np
 from sphbench.cases import CASES, get_case
 from sphbench.evaluation.ladder import judge_order, ladder_series, metric_statistics
 from sphbench.run.result import atomic_target
-from sphbench.evaluation.scoring import metric_verdict
+from sphbench.evaluation.scoring import VERDICTS, metric_verdict
 from sphbench.campaign import finest
 from sphbench.campaign.drift import drift_section, is_drift_run
+from sphbench.campaign.ensemble_section import ensemble_section
 from sphbench.campaign.finest import machine_keys, machine_name
 from sphbench.campaign.published import assemble_index, merge_rows, piece_path, read_piece, write_piece
 from sphbench.campaign.stability import load_limits
@@ -218,14 +219,14 @@ def _external_section(external) -> list[str]:
         return []
     lines = ["## External runs", "", "Runs of other codes, scored by the same cases (`sphbench score CASE "
              "--external DIR`); their run time in the plots is the manifest's wall time.", "",
-             "| code (hardware) | folder | dx | particles | wall time (s) | passed | failed | reported |",
-             "|---|---|---|---|---|---|---|---|"]
+             "| code (hardware) | folder | dx | particles | wall time (s) | passed | failed | indeterminate | "
+             "reported |", "|---|---|---|---|---|---|---|---|---|"]
     for label, runs in external:
         for r in sorted(runs, key=lambda r: -r["parameters"]["dx"]):
             verdicts = [metric_verdict(m) for m in r["metrics"]]
             lines.append(f"| {label} | `{r['output']}` | {_fmt(r['parameters']['dx'])} | {r['particles']} | "
                          f"{r['wall_time_s']:.1f} | {verdicts.count('pass')} | {verdicts.count('fail')} | "
-                         f"{verdicts.count('reported')} |")
+                         f"{verdicts.count('indeterminate')} | {verdicts.count('reported')} |")
     return lines + [""]
 
 
@@ -297,8 +298,9 @@ def _case_page(case, store: ResultStore, out: Path, external=()) -> tuple[str, d
                 plots.append(path)
     lines += _case_plots(case, groups, figures)
     lines += drift_section(case, stable, figures)
+    lines += ensemble_section(case, stable)
     verdicts = [metric_verdict(m) for s in stable for m in s["metrics"]]
-    counts = {v: verdicts.count(v) for v in ("pass", "fail", "reported")}
+    counts = {v: verdicts.count(v) for v in VERDICTS}
     return "\n".join(lines) + "\n", {"runs": len(summaries), "unstable": len(unstable), "plots": len(plots),
                                       "verdicts": counts, "finest": records}
 
@@ -446,7 +448,9 @@ def build_report(store_root, out, cases=None, note: str = "", external=()) -> Pa
         _write_text(out / f"{name}.md", page)
         v = info["verdicts"]
         line = (f"- [{name}]({name}.md): {case.summary}; {info['runs']} runs, {info['unstable']} unstable; "
-                f"barred metrics {v['pass']} passed, {v['fail']} failed; {v['reported']} reported")
+                f"barred metrics {v['pass']} passed, {v['fail']} failed"
+                + (f", {v['indeterminate']} indeterminate" if v.get("indeterminate") else "")
+                + f"; {v['reported']} reported")
         write_piece(out, name, {
             "page": {"made": made, "runs": info["runs"], "case_line": line, "finest": info["finest"]},
             "sweeps": {"made": made, "rows": [_sweep_row(r) for r in sweeps if r["case"] == name]}})
