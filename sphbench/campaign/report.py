@@ -246,6 +246,8 @@ def _by_machine(groups, keys: dict) -> list:
 
 def _case_page(case, store: ResultStore, out: Path, external=()) -> tuple[str, dict]:
     summaries = store.summaries(case.name)
+    for s in summaries:   # a run stored before twins existed is twin 0: in the same series as a later twin 0
+        s["parameters"].setdefault("twin", 0)
     stable = [s for s in summaries if s["stable"]]
     groups = [(_label(series), runs) for series, runs in ladder_series(stable)] if stable else []
     # a drift run (long, at one dx) is in the drift section and its own rows, not on the convergence lines
@@ -347,6 +349,8 @@ def _finest_records(case, summaries) -> list[dict]:
     orders = ladder_orders(case, stable) if stable else []
     records = []
     for series, runs in ladder_series(stable):
+        if series.get("twin"):   # an ensemble's twin k > 0: its configuration is counted once, by twin 0
+            continue
         finest_run = min(runs, key=lambda r: r["parameters"]["dx"])
         verdicts = {}
         for m in finest_run["metrics"]:
