@@ -223,3 +223,21 @@ def test_the_report_shows_a_chaotic_metrics_spread_over_each_ensemble():
     assert cells[:6] == ["dx=0.1", "`peak`", "6", "0.2", "0.325", "0.5"] and cells[7] == "0.1"
     assert cells[8] == "**fail**" and cells[6].startswith("0.325 [")
     assert ensemble_section(case, [run(0.1, 0, 0.3), run(0.05, 0, 0.3)]) == []   # no twins: no section
+
+
+# ---------------------------------------------------------------------------------- the declarations
+
+def test_the_measured_chaotic_metrics_are_declared_with_their_measurement():
+    bubble = api.get_case("bubble")
+    plain, cohesion = bubble.resolve({"dx": 0.2}), bubble.resolve({"dx": 0.2, "interface": "cohesion"})
+    offset = bubble.metric("centroid_offset", plain, 0.01, 0.0, 0.01)
+    assert offset.chaotic and offset.verdict == "indeterminate" and offset.passed
+    steady = bubble.metric("centroid_offset", cohesion, 0.01, 0.0, 0.01)
+    assert not steady.chaotic and steady.verdict == "pass"
+    assert not bubble.spec("start_acceleration").is_chaotic(plain)
+    beach = api.get_case("beach")
+    params = beach.resolve({"dx": 0.05})
+    bands = {m.name for m in beach.metrics if m.bar(params) == 0.0 and m.name != "spurious_peaks"}
+    assert {m.name for m in beach.metrics if m.is_chaotic(params)} == bands and "first_peak_P10" in bands
+    for spec in (bubble.spec("centroid_offset"), beach.spec("first_peak_P10")):
+        assert "docs/results/ensembles.md" in spec.chaotic_source and "twins" in spec.chaotic_source

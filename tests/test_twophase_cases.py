@@ -171,7 +171,11 @@ def test_bubble_ci_validation(bubble_runs, interface):
     assert barred == {"start_acceleration", "centroid_offset"} | (
         {"area_error", "outside_fraction"} if interface == "cohesion" else set())
     for name in barred:
-        assert metrics[name].passed, metrics[name]
+        if metrics[name].chaotic:   # one run of it is a coin toss (the centroid without cohesion: 1 twin of 6 fails)
+            assert metrics[name].verdict == "indeterminate", metrics[name]
+        else:
+            assert metrics[name].passed, metrics[name]
+    assert metrics["centroid_offset"].chaotic == (interface != "cohesion")
     centroid = result.probes["bubble"].column("centroid_y")
     assert metrics["rise"].verdict == "reported"
     assert metrics["rise"].value > 1.0          # over a radius in t sqrt(g/R) = 3.1

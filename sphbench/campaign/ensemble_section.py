@@ -21,8 +21,8 @@ def _varying(groups) -> set:
 def ensemble_section(case, summaries) -> list[str]:
     """A table of the chaotic metrics over each ensemble of ``summaries`` (the stable runs): the twins'
     values (min, median, max), the median error with its bootstrap interval, the bar and the verdict."""
-    chaotic = {m.name for m in case.metrics if m.chaotic}
-    groups = twin_groups(summaries) if chaotic else []
+    declared = any(m.chaotic for m in case.metrics)   # chaotic in some variant: its rows say in which
+    groups = twin_groups(summaries) if declared else []
     if not groups:
         return []
     varying = _varying(groups) | {"dx"}
@@ -36,7 +36,7 @@ def ensemble_section(case, summaries) -> list[str]:
         label = ", ".join(f"{k}={_fmt(v) if isinstance(v, float) else v}" for k, v in sorted(rest.items())
                           if k in varying)
         for j in judge_rows([t["metrics"] for t in twins]):
-            if j.name not in chaotic:
+            if not j.chaotic:
                 continue
             row = j.to_dict()
             low, high = row["interval"]

@@ -152,8 +152,9 @@ class MetricSpec:
     ``expected_order`` is the convergence order in dx a ladder should show, judged within ``order_band``;
     ``order_source`` says why that order is expected, or (with no expected order) why none is.
     ``chaotic``: the metric moves by a sizeable part of its bar between round-off twins (``sphbench.run.twins``),
-    so one run gets no verdict, an ensemble does (``sphbench.evaluation.ensemble``); ``chaotic_source`` says
-    where and how that was measured.
+    so one run gets no verdict, an ensemble does (``sphbench.evaluation.ensemble``); a bool, or a function of
+    the resolved parameters (chaotic in some variants only); ``chaotic_source`` says where and how that was
+    measured.
     """
 
     name: str
@@ -164,7 +165,7 @@ class MetricSpec:
     expected_order: float | None = None
     order_source: str = ""
     order_band: float = ORDER_BAND
-    chaotic: bool = False
+    chaotic: object = False
     chaotic_source: str = ""
 
     def __post_init__(self):
@@ -174,6 +175,10 @@ class MetricSpec:
             raise ValueError(f"metric {self.name!r}: a chaotic metric needs the measurement that found it so")
         if self.expected_order is not None and not self.order_source:
             raise ValueError(f"metric {self.name!r}: an expected order needs its source")
+
+    def is_chaotic(self, params) -> bool:
+        """Whether a run with these resolved parameters is chaotic in this metric (judged on an ensemble only)."""
+        return bool(self.chaotic(params) if callable(self.chaotic) else self.chaotic)
 
     def bar(self, params) -> float | None:
         """The tolerance for a run with these resolved parameters (None: reported)."""
@@ -188,8 +193,9 @@ class MetricSpec:
         return {"name": self.name, "unit": self.unit, "doc": self.doc, "tolerance": tol,
                 "verdict": "reported" if tol is None else "barred", "source": self.source,
                 "expected_order": self.expected_order, "order_band": self.order_band,
-                "order_source": self.order_source, "chaotic": self.chaotic,
-                "chaotic_source": self.chaotic_source}
+                "order_source": self.order_source,
+                "chaotic": (self.is_chaotic(params) if params is not None else "depends on the parameters")
+                if callable(self.chaotic) else self.chaotic, "chaotic_source": self.chaotic_source}
 
 
 NOT_SCORED = "not scored: "   # description prefix of a declared metric that a run's parameters leave out
@@ -370,7 +376,7 @@ class Case:
         """A declared metric's score, with the bar and source of its declaration."""
         spec = self.spec(name)
         return Metric(name, value, reference, error, spec.bar(params), unit=spec.unit if unit is None else unit,
-                      description=description or spec.doc, source=spec.source, chaotic=spec.chaotic)
+                      description=description or spec.doc, source=spec.source, chaotic=spec.is_chaotic(params))
 
     def not_scored(self, name, why) -> Metric:
         """A declared metric that this run's parameters leave out (e.g. it ends before the metric's window):
@@ -396,7 +402,8 @@ class Case:
             spec = self.spec(m.name)
             if m.description.startswith(NOT_SCORED):
                 continue
-            if m.tolerance != spec.bar(result.parameters) or m.source != spec.source or m.chaotic != spec.chaotic:
+            if m.tolerance != spec.bar(result.parameters) or m.source != spec.source or \
+                    m.chaotic != spec.is_chaotic(result.parameters):
                 raise MetricDeclarationError(f"case {self.name!r}: metric {m.name!r} was not built from its "
                                              "declaration (use Case.metric)")
         return metrics

@@ -42,6 +42,7 @@ from sphbench.evaluation.surface import surface_contour
 from sphbench.core.walls import Wall
 from .base import (G, Case, CaseError, Column, MetricSpec, Parameter, particles_input, probe_input,
                    scheme_parameters)
+from .chaotic import chaotic_if as _chaotic_if   # every band is chaotic (measured)
 from .blocks import goring_piston_wall, lattice, water, water_at_rest
 from .twophase import AIR, WATER, air_water_phases, describe_sound_speeds, rest_densities, two_phase_parameters
 
@@ -71,7 +72,7 @@ def _band_spec(record) -> MetricSpec:
               f"only the bound {record.high} {record.unit} is written ({record.source}: {record.note}); "
               "zero, halved and flat records all lie under it, so it cannot discriminate")
     return MetricSpec(record.name, record.unit, f"{record.source}: {record.note}", 0.0 if two_sided else None,
-                      source=source, expected_order=None, order_source=NO_ORDER)
+                      source=source, expected_order=None, order_source=NO_ORDER, **_chaotic_if(two_sided))
 
 
 def bottom(x):

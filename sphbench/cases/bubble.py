@@ -37,6 +37,7 @@ from sphbench.core.scene import Particles, Scene
 from sphbench.core.scheme import Scheme
 from sphbench.core.walls import box_walls
 from .base import G, Case, CaseError, Column, MetricSpec, Parameter, particles_input, probe_input, snapshot_times
+from . import chaotic
 from .blocks import lattice
 from .twophase import (AIR, WATER, GAMMA_AIR, GAMMA_WATER, air_water_phases, describe_sound_speeds, rest_densities,
                        shared_scheme_parameters, two_phase_parameters)
@@ -95,7 +96,8 @@ def _bubble_case():
                               "on the axis up to round-off amplified by the interface's instability; the bar "
                               "is the offset of the whole bubble moved by half a lattice cell, dx / (2 R)",
                        expected_order=None, order_source="no order expected: the reference is exactly zero "
-                                                         "(symmetry); the error is amplified round-off"),
+                                                         "(symmetry); the error is amplified round-off",
+                       chaotic=chaotic.bubble_centroid, chaotic_source=chaotic.BUBBLE_CENTROID),
             MetricSpec("mirror_distance", "", "mean distance to the nearest mirrored bubble particle / dx",
                        source="zero on the symmetric lattice, but the particles' "
                               "disorder puts a mirror image between lattice sites at a distance no derivation "
