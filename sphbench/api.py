@@ -3,7 +3,7 @@
 
     import sphbench
     run = sphbench.run_case("hydrostatic", {"dx": 0.1, "t_end": 0.2}, scheme="delta", out="h.h5")
-    run.verdicts["pressure_error"]              # "pass", "fail" or "reported"
+    run.verdicts["pressure_error"]              # "pass", "fail", "reported" or "indeterminate"
     t, force = run.probe("left_wall_force")     # numpy arrays
 
 Bad input raises the exception whose one line the command line prints (``UsageError``, ``CaseError``, ...:
@@ -113,7 +113,8 @@ class Run:
 
     @property
     def verdicts(self) -> dict:
-        """Metric name -> "pass", "fail" or "reported"."""
+        """Metric name -> "pass", "fail", "reported", or "indeterminate" (a chaotic metric: one run is no
+        verdict; ``run_ensemble`` judges it)."""
         from sphbench.evaluation.scoring import metric_verdict
         return {m["name"]: metric_verdict(m) for m in self.metrics}
 
