@@ -73,7 +73,9 @@ def test_every_case_round_trips_through_the_interchange_folder(name, references,
     assert got["case"] == name and got["output"] == str(tmp_path / "ext")
     assert got["external"]["code"]["name"] == "sphbench"
     _assert_same_metrics(expected, got["metrics"])
-    assert {m["verdict"] for m in got["metrics"]} <= {"pass", "reported"}   # the reference passes its bars
+    # the reference passes its bars (a chaotic metric's one run is indeterminate, its error still within the bar)
+    assert {m["verdict"] for m in got["metrics"]} <= {"pass", "reported", "indeterminate"}
+    assert all(m["passed"] is not False for m in got["metrics"])
 
 
 def test_a_real_run_exported_by_sphbench_export_scores_the_same(tmp_path, capsys):
