@@ -43,7 +43,7 @@ def test_metric_passed_and_to_dict():
     assert d == {
         "name": "peak pressure", "value": 1.1, "reference": 1.0, "error": 0.1,
         "tolerance": 0.15, "passed": True, "verdict": "pass", "unit": "Pa", "description": "",
-        "source": "Wu's BEM",
+        "source": "Wu's BEM", "chaotic": False,
     }
     json.dumps(d, allow_nan=False)
 
