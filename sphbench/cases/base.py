@@ -9,6 +9,7 @@ from dataclasses import dataclass, field
 from sphbench.core.kernels import KERNELS
 from sphbench.core.limits import RUN_CFL_LIMIT
 from sphbench.core.scheme import DIFFUSIONS
+from sphbench.run.twins import MAX_TWINS, TWIN_OFFSET
 from sphbench.evaluation.scoring import Metric
 
 
@@ -124,6 +125,9 @@ def scheme_parameters(dx: float, cfl: float, t_end: float, diffusion="rusanov", 
                   "case's own (sphbench describe CASE shows it in the inputs' sampling); finer only, and at most once a "
                   "time step",
                   low=0.0, low_inclusive=True),
+        Parameter("twin", 0, "", f"round-off twin of an ensemble (sphbench.run.twins): 0 = the run as built; k > 0 "
+                  f"moves each particle's start by up to {TWIN_OFFSET:g} dx, seeded with k", low=0,
+                  high=MAX_TWINS - 1),
     )
 
 
@@ -147,6 +151,10 @@ class MetricSpec:
     scored the same way, a derivation) or, for a reported metric, why no bar can be defended.
     ``expected_order`` is the convergence order in dx a ladder should show, judged within ``order_band``;
     ``order_source`` says why that order is expected, or (with no expected order) why none is.
+    ``chaotic``: the metric moves by a sizeable part of its bar between round-off twins (``sphbench.run.twins``),
+    so one run gets no verdict, an ensemble does (``sphbench.evaluation.ensemble``); a bool, or a function of
+    the resolved parameters (chaotic in some variants only); ``chaotic_source`` says where and how that was
+    measured.
     """
 
     name: str
@@ -157,12 +165,20 @@ class MetricSpec:
     expected_order: float | None = None
     order_source: str = ""
     order_band: float = ORDER_BAND
+    chaotic: object = False
+    chaotic_source: str = ""
 
     def __post_init__(self):
         if not self.source:
             raise ValueError(f"metric {self.name!r}: a bar needs its source, a reported metric its reason")
+        if self.chaotic and not self.chaotic_source:
+            raise ValueError(f"metric {self.name!r}: a chaotic metric needs the measurement that found it so")
         if self.expected_order is not None and not self.order_source:
             raise ValueError(f"metric {self.name!r}: an expected order needs its source")
+
+    def is_chaotic(self, params) -> bool:
+        """Whether a run with these resolved parameters is chaotic in this metric (judged on an ensemble only)."""
+        return bool(self.chaotic(params) if callable(self.chaotic) else self.chaotic)
 
     def bar(self, params) -> float | None:
         """The tolerance for a run with these resolved parameters (None: reported)."""
@@ -177,7 +193,9 @@ class MetricSpec:
         return {"name": self.name, "unit": self.unit, "doc": self.doc, "tolerance": tol,
                 "verdict": "reported" if tol is None else "barred", "source": self.source,
                 "expected_order": self.expected_order, "order_band": self.order_band,
-                "order_source": self.order_source}
+                "order_source": self.order_source,
+                "chaotic": (self.is_chaotic(params) if params is not None else "depends on the parameters")
+                if callable(self.chaotic) else self.chaotic, "chaotic_source": self.chaotic_source}
 
 
 NOT_SCORED = "not scored: "   # description prefix of a declared metric that a run's parameters leave out
@@ -358,7 +376,7 @@ class Case:
         """A declared metric's score, with the bar and source of its declaration."""
         spec = self.spec(name)
         return Metric(name, value, reference, error, spec.bar(params), unit=spec.unit if unit is None else unit,
-                      description=description or spec.doc, source=spec.source)
+                      description=description or spec.doc, source=spec.source, chaotic=spec.is_chaotic(params))
 
     def not_scored(self, name, why) -> Metric:
         """A declared metric that this run's parameters leave out (e.g. it ends before the metric's window):
@@ -384,7 +402,8 @@ class Case:
             spec = self.spec(m.name)
             if m.description.startswith(NOT_SCORED):
                 continue
-            if m.tolerance != spec.bar(result.parameters) or m.source != spec.source:
+            if m.tolerance != spec.bar(result.parameters) or m.source != spec.source or \
+                    m.chaotic != spec.is_chaotic(result.parameters):
                 raise MetricDeclarationError(f"case {self.name!r}: metric {m.name!r} was not built from its "
                                              "declaration (use Case.metric)")
         return metrics
