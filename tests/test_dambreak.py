@@ -12,9 +12,12 @@ import pytest
 
 from sphbench import cli
 from sphbench.cases import get_case
-from sphbench.cases.dambreak import (BARS, CLOCK_BOUND, CLOCK_ORIGIN, DIGITISATION_SPREAD_P2, RECORD_RMS,
-                                     RELATIVE_TIMING, RHO, T_END, TIMING_ERRORS, VOF_ERRORS, G, fit_clock,
-                                     zhou_records, zhou_windows)
+from sphbench.cases.dambreak import (BARS, CLOCK_BOUND, CLOCK_ORIGIN, DIGITISATION_SPREAD_P2, ENVELOPE_BARS,
+                                     ENVELOPE_TAU, IMPACT_SPAN, IMPULSE_BAR, PEAK_BAR, PEAK_TIME_BAR, PLATEAU_END,
+                                     RECORD_RMS, RELATIVE_TIMING, RHO, T_END, TIMING_ERRORS, VOF_ERRORS, WINDOW,
+                                     ZHOU_METRICS, G, fit_clock, zhou_records, zhou_windows)
+from sphbench.evaluation.record_features import envelope_errors, impact_features
+from sphbench.evaluation.skill import skill_table
 from sphbench.run.probes import _wet_length
 from sphbench.run.runner import simulate
 from sphbench.evaluation.scoring import align_by_threshold, align_time, series_errors
@@ -87,6 +90,71 @@ def test_bars_are_the_references_own_uncertainty():
 
 
 @pytest.mark.data
+def test_envelope_bars_are_the_amplitude_part_and_a_late_record_fails():
+    """The envelope holds the timing part of the uncertainty (Zhou's record displaced by tau scores nothing),
+    so the bar is the amplitude part alone; the record delayed by the free-fall time fails it."""
+    records = _records()
+    windows = zhou_windows(records, T_END)
+    t = np.arange(0.0, T_END + 1e-9, 0.005)
+    rel = DIGITISATION_SPREAD_P2 / RECORD_RMS["P2"]
+    assert ENVELOPE_TAU == RELATIVE_TIMING
+    assert ENVELOPE_BARS == {k: round(rel * RECORD_RMS[k], 3) for k in ("H1", "H2")} == {"H1": 0.030, "H2": 0.019}
+    for name in ("H1", "H2"):
+        series, scale, _ = records[name]
+        ref = np.interp(t + CLOCK_ORIGIN, series.t, series.values, left=0.0, right=series.values[-1])
+        err = lambda sim: envelope_errors(t, sim, series.t, series.values, windows[name], CLOCK_ORIGIN,
+                                          ENVELOPE_TAU, scale)
+        assert err(np.interp(t - 0.9 * ENVELOPE_TAU, t, ref, left=0.0)) < 0.1 * ENVELOPE_BARS[name]
+        assert err(np.interp(t - 0.25, t, ref, left=0.0)) > 2.0 * ENVELOPE_BARS[name]
+
+
+def _p2_features(t, p, arrival):
+    return impact_features(t, p, (arrival - 0.1, arrival + IMPACT_SPAN), (arrival + IMPACT_SPAN, arrival + PLATEAU_END))
+
+
+@pytest.mark.data
+def test_impact_windows_and_bars_from_the_two_records_of_the_sensor():
+    """Zhou's and Buchner's records of the 0.160 m sensor both peak 0.06-0.07 s after the water arrives, inside
+    the impact window, and peak again (their largest) 0.80-0.85 s after it, after the plateau's end; the bars
+    are the digitisations' spread and the records' relative timing."""
+    assert IMPACT_SPAN == pytest.approx(math.sqrt(H / G)) and PLATEAU_END == pytest.approx(3 * IMPACT_SPAN)
+    series, scale, level = _records()["P2"]
+    zhou = (np.asarray(series.t), np.asarray(series.values) / scale)
+    buchner = _buchner_p1()
+    buchner = (buchner[0], buchner[1] / scale)
+    for t, p in (zhou, buchner):
+        arrival = align_by_threshold(t, p, level / scale)
+        first = _p2_features(t, p, arrival)
+        assert 0.06 <= first.peak_time - arrival <= 0.07
+        scored = (t >= arrival - 0.1) & (t <= arrival + WINDOW)
+        largest = t[scored][np.argmax(p[scored])]
+        assert PLATEAU_END < 0.80 <= largest - arrival <= 0.85
+    assert PEAK_BAR == round(DIGITISATION_SPREAD_P2, 3) == 0.041
+    assert PEAK_TIME_BAR == RELATIVE_TIMING
+    assert IMPULSE_BAR == round(DIGITISATION_SPREAD_P2 * (0.1 + IMPACT_SPAN) / IMPACT_SPAN, 3) == 0.057
+
+
+@pytest.mark.data
+def test_the_skill_table_of_zhous_records():
+    """On every barred metric of Zhou's records an independent prediction scores below every null and the
+    climatology: the VoF run on the heights, Buchner's record of the same sensor on the pressure, passing its
+    bars there. The plateau is reported because the climatology all but knows it, and the plain RMS of P2
+    because it ranks the VoF run below a flat line."""
+    table = skill_table(get_case("dambreak"))
+    assert table.violations() == []
+    assert table.untested == ["front_error"]   # Martin & Moyce's front: no independent prediction of it
+    vof, buchner = (c.label for c in table.of("independent"))
+    climatology = next(c.label for c in table.of("null") if c.label.startswith("climatology"))
+    for metric in ("H1_envelope_error", "H2_envelope_error"):
+        assert table.beats_every_null(vof, metric), metric
+    for metric in ("P2_peak", "P2_peak_time", "P2_impulse"):
+        assert table.beats_every_null(buchner, metric), metric
+        assert table.errors[(buchner, metric)] <= table.bars[metric], metric
+    assert table.errors[(climatology, "P2_plateau")] < DIGITISATION_SPREAD_P2
+    assert table.errors[(vof, "P2_error")] > table.errors[(climatology, "P2_error")]
+
+
+@pytest.mark.data
 def test_vof_yardstick_scored_as_a_run():
     records = _records()
     windows = zhou_windows(records, T_END)
@@ -125,6 +193,10 @@ def ci_run(tmp_path_factory):
     return result, path
 
 
+def params_dx(result):
+    return result.parameters["dx"]
+
+
 def _score_json(path, capsys):
     capsys.readouterr()
     assert cli.main(["score", str(path), "--json"]) == 0
@@ -139,9 +211,14 @@ def test_dambreak_ci_run(ci_run):
     case = get_case("dambreak")
     metrics = {m.name: m for m in case.evaluate(result)}
     assert set(metrics) == {m.name for m in case.metrics}
-    for name in ("H1_error", "H2_error", "P2_error", "front_error"):
-        assert metrics[name].verdict in ("pass", "fail") and math.isfinite(metrics[name].error), metrics[name]
-    for name in ("H1_top_error", "H2_top_error", "clock_shift"):
+    # a simulation of the flow ranks above every prediction that knows nothing of it on the heights: the
+    # nulls and the climatology of the skill table, scored the same way
+    table = skill_table(case, {"dx": params_dx(result)})
+    for name in ("H1_envelope_error", "H2_envelope_error"):
+        assert metrics[name].error < table.best_null(name)[1], (metrics[name], table.best_null(name))
+    # the impact comes when the front, which passes its bar, brings it: on time within the records' timing
+    assert metrics["P2_peak_time"].passed, metrics["P2_peak_time"]
+    for name in ("H1_top_error", "H2_top_error", "clock_shift", "H1_error", "H2_error", "P2_error", "P2_plateau"):
         assert metrics[name].verdict == "reported"
     assert abs(metrics["clock_shift"].value) <= CLOCK_BOUND + 1e-9
     assert metrics["front_error"].passed, metrics["front_error"]
@@ -176,7 +253,9 @@ def test_null_probes_fail_through_sphbench_score(ci_run, tmp_path, capsys):
                 values = np.interp(t, t_ref, series[name]).reshape(f[f"probes/{name}/values"].shape)
                 f[f"probes/{name}/values"][...] = values
         verdicts = {k: m["verdict"] for k, m in _score_json(nulled, capsys).items()}
-        assert (verdicts["H1_error"], verdicts["H2_error"], verdicts["P2_error"]) == ("fail",) * 3, label
+        barred = ("H1_envelope_error", "H2_envelope_error", "P2_peak", "P2_impulse") + \
+            (() if label.startswith("scaled") else ("P2_peak_time",))   # scaling keeps the timing
+        assert {verdicts[name] for name in barred} == {"fail"}, (label, verdicts)
 
 
 @pytest.mark.validation
@@ -215,7 +294,7 @@ def test_instruments_none_leaves_zhous_out_frees_their_names_and_says_so(tmp_pat
     result = RunResult.read(out)
     assert {"H1", "P2", "front"} <= set(result.probes)
     metrics = {m["name"]: m for m in result.metrics}
-    for name in ("H1_error", "H2_error", "P2_error", "H1_top_error", "H2_top_error", "clock_shift"):
+    for name in (*ZHOU_METRICS, "H1_top_error", "H2_top_error"):
         assert metrics[name]["description"] == "not scored: instruments=none" and metrics[name]["passed"] is None
     assert "instruments" not in metrics["front_error"]["description"]   # the front is the case's, always there
 

@@ -2,11 +2,10 @@
 the single-phase dam break. (Its own file: the run is one of the suite's longest, and pytest-xdist hands out
 whole files.)"""
 
-import math
-
 import pytest
 
 from sphbench.cases import get_case
+from sphbench.evaluation.skill import skill_table
 from sphbench.run.runner import simulate
 
 
@@ -20,15 +19,35 @@ def test_dambreak2_ci_validation():
     result = simulate(case.build(params), case=case.name, parameters=params, progress=False)
     assert result.stable, result.diagnosis
     metrics = {m.name: m for m in case.evaluate(result)}
-    # Zhou's records against the experiment's own uncertainty: scored (pass or fail is the result), finite
-    for name in ("H1_error", "H2_error", "P2_error", "front_error", "energy_gain"):
-        assert metrics[name].verdict in ("pass", "fail") and math.isfinite(metrics[name].error), metrics[name]
-    for name in ("H1_top_error", "H2_top_error", "clock_shift", "energy_loss"):
+    # the water comes on time and in the right amount: the heights rank above the zero, the record delayed by
+    # the free-fall time and the record scaled by 0.5 or 2, scored the same way over the same shortened
+    # windows. (Not asked: over those windows, the thin layer before the reflected bore comes back, a flat
+    # line at the record's mean is within 0.02 H of it, which no null-beating margin can be read from.)
+    table = skill_table(case, {"dx": 0.06, "t_end": 1.25})
+    moving = [c.label for c in table.of("null") if c.label.startswith(("zero", "delayed", "scaled"))]
+    assert len(moving) == 4
+    for name in ("H1_envelope_error", "H2_envelope_error"):
+        for null in moving:
+            assert metrics[name].error < table.errors[(null, name)], (name, null)
+    # and the impact with it, on time within the records' relative timing
+    assert metrics["P2_peak_time"].passed, metrics["P2_peak_time"]
+    for name in ("H1_top_error", "H2_top_error", "clock_shift", "energy_loss", "H1_error", "H2_error", "P2_error"):
         assert metrics[name].verdict == "reported", metrics[name]
+    # the plateau's window ends after 1.25 s: not scored
+    assert metrics["P2_plateau"].description.startswith("not scored")
     assert metrics["energy_gain"].passed, metrics["energy_gain"]
     assert metrics["front_error"].passed, metrics["front_error"]
     energy = result.diagnostics["energy"].column("total")
     assert energy[-1] < energy[0]               # the scheme dissipates, it never feeds the flow
+
+
+@pytest.mark.data
+def test_dambreak2_skill_table_holds_the_claim():
+    """dambreak2 scores Zhou's records with dambreak's pieces: at its default duration (the full windows) an
+    independent prediction beats every null and the climatology on each barred metric of those records."""
+    table = skill_table(get_case("dambreak2"))
+    assert table.violations() == []
+    assert table.untested == ["front_error", "energy_gain"]
 
 
 def test_dambreak2_takes_its_gauges_and_zhou_metrics_from_dambreak():

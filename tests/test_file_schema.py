@@ -415,13 +415,15 @@ def _score(capsys, folder):
     return {m["name"]: m for m in json.loads(capsys.readouterr().out)["metrics"]}
 
 
-ZHOU = ("H1_error", "H2_error", "P2_error", "clock_shift")
+ZHOU = ("H1_envelope_error", "H2_envelope_error", "P2_peak", "P2_peak_time", "P2_impulse", "H1_error", "H2_error",
+        "P2_error", "P2_plateau", "clock_shift")
+ZHOU_BARRED = ZHOU[:5]
 
 
 def test_the_exported_reference_scores_every_zhou_metric(dambreak_folder, capsys):
     metrics = _score(capsys, dambreak_folder)
     assert not [name for name in ZHOU if metrics[name]["description"].startswith("not scored")]
-    assert {metrics[name]["verdict"] for name in ZHOU[:3]} == {"pass"}
+    assert {metrics[name]["verdict"] for name in ZHOU_BARRED} == {"pass"}
 
 
 @pytest.mark.parametrize("edit,reason", [

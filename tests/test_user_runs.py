@@ -94,7 +94,7 @@ def test_a_dam_break_in_another_tank_records_and_exports_its_probes(other_tank, 
     assert result.probes["gauge_x2"].values[0] == 0.0
     # Zhou's records score his set-up only; the front is still scored
     verdicts = {m["name"]: m["passed"] for m in result.metrics}
-    assert verdicts["H1_error"] is None and verdicts["P2_error"] is None and verdicts["front_error"] is not None
+    assert verdicts["H1_envelope_error"] is None and verdicts["P2_peak"] is None and verdicts["front_error"] is not None
     assert result.scene["metadata"]["user_probes"] == USER_PROBES
     assert main(["export", str(other_tank), "--out", str(tmp_path)]) == 0
     with open(tmp_path / "dambreak_left_sensor.csv") as fh:

@@ -404,6 +404,13 @@ class Case:
         the reference cannot be written as one."""
         return None
 
+    def independent_predictions(self, params) -> list:
+        """Predictions made independently of sphbench (another code's published run, another record of the same
+        measurement) written as runs at ``params``: ``NullPrediction`` records with ``expect="skill"`` whose
+        ``targets`` are the metrics each must score better on than every null and the climatology
+        (``sphbench.evaluation.skill``); [] where the case has none."""
+        return []
+
     def reference_curves(self, result) -> dict:
         """Reference curves to draw beside probe series: {probe: [(t, values, label), ...]}."""
         return {}

@@ -27,7 +27,8 @@ import math
 import numpy as np
 from scipy.optimize import minimize_scalar
 
-from sphbench.evaluation.falsify import NullPrediction, synthetic_result, time_series_nulls
+from sphbench.evaluation.falsify import CLIMATOLOGY, NullPrediction, climatology, synthetic_result, time_series_nulls
+from sphbench.evaluation.record_features import envelope_errors, impact_features
 from sphbench.run.probes import FrontPosition, WallSensor, WaveGauge, WireGauge
 from sphbench.run.result import Series
 from sphbench.core.scene import Scene
@@ -79,6 +80,30 @@ RECORD_RMS = {"H1": 0.3745, "H2": 0.2348, "P2": 0.5164}
 DIGITISATION_SPREAD_P2 = 0.0408
 DIGITISATION_REL = DIGITISATION_SPREAD_P2 / RECORD_RMS["P2"]
 BARS = {k: round(math.hypot(TIMING_ERRORS[k], DIGITISATION_REL * RECORD_RMS[k]), 3) for k in TIMING_ERRORS}
+# The scored heights: a time-tolerant distance (``evaluation.record_features.envelope_errors``), each sample
+# against Zhou's range over +-ENVELOPE_TAU around it, tau the records' relative timing (13 ms). The envelope
+# holds the timing part of the uncertainty, so the bar is the amplitude part alone, 7.9 % of the record's RMS
+# (H1 0.030 H, H2 0.019 H). The plain RMS (H1_error, H2_error) pays twice for a crest a few ms off; it is
+# reported, and still weighs the clock fit with the bars above.
+ENVELOPE_TAU = RELATIVE_TIMING
+ENVELOPE_BARS = {k: round(DIGITISATION_REL * RECORD_RMS[k], 3) for k in GAUGES}
+# The wall pressure as a sensor's user reads it, on Zhou's clock from the water's arrival at P2 (4.032 s, at
+# 0.2 rho g H): the impact from 0.1 s before the arrival (as the scored windows) to IMPACT_SPAN = sqrt(H/g) =
+# 0.247 s after it, the column's free-fall time, in which both records of the sensor rise to their first peak
+# (0.06-0.07 s after the arrival) and fall back to the plateau; the quasi-static plateau from there to
+# PLATEAU_END = 3 sqrt(H/g) = 0.742 s after the arrival, before the run-up's jet falls back on the wall (the
+# second peak, 0.80-0.85 s after the arrival in both records). tests/test_dambreak.py checks these in the data.
+IMPACT_SPAN = math.sqrt(ZHOU_COLUMN[0] / G)
+PLATEAU_END = 3.0 * IMPACT_SPAN
+# Their bars: the peak, one value of the record, is known to the two digitisations' pointwise spread
+# (0.041 rho g H); its time to the records' relative timing (13 ms); the impulse to that spread held over the
+# whole impact window (a systematic difference integrates whole): 0.0408 x 0.347 s / sqrt(H/g) = 0.057 in
+# units of rho g H sqrt(H/g). The plateau is reported: a flat line at the record's own mean (the climatology)
+# is 0.009 rho g H from it, inside any bar the two records support (the plateau is most of the record, so the
+# record's mean is nearly its plateau): a bar would pass a prediction that knows nothing but the mean.
+PEAK_BAR = round(DIGITISATION_SPREAD_P2, 3)
+PEAK_TIME_BAR = RELATIVE_TIMING
+IMPULSE_BAR = round(DIGITISATION_SPREAD_P2 * (0.1 + IMPACT_SPAN) / IMPACT_SPAN, 3)
 # Yardstick, not a bar: the Fluent VoF run (Abdolmaleki et al. 2004, digitised beside Zhou's data) scored
 # exactly as a run is (common bounded clock, windows, norm).
 VOF_ERRORS = {"H1": 0.126, "H2": 0.058, "P2": 0.262}
@@ -100,20 +125,66 @@ _NO_ORDER = ("no order expected: a 2-D model against an experiment (a real gate,
 
 
 def _zhou_spec(name, where, unit_word, scale_word):
-    source = _BAR_SOURCE.format(tau=RELATIVE_TIMING * 1e3, te=TIMING_ERRORS[name], u=scale_word,
-                                rel=100 * DIGITISATION_REL, amp=DIGITISATION_REL * RECORD_RMS[name],
-                                spread=DIGITISATION_SPREAD_P2, vof=VOF_ERRORS[name])
+    """The plain RMS error of a Zhou record: reported (its uncertainty weighs the clock fit)."""
+    source = ("reported: an RMS over an impact record pays twice for a crest a few ms off, so a flat line at "
+              "the record's mean beats a simulation of the impact on it (shown beside the scored metrics). "
+              "Its uncertainty weighs the clock fit: " +
+              _BAR_SOURCE.format(tau=RELATIVE_TIMING * 1e3, te=TIMING_ERRORS[name], u=scale_word,
+                                 rel=100 * DIGITISATION_REL, amp=DIGITISATION_REL * RECORD_RMS[name],
+                                 spread=DIGITISATION_SPREAD_P2, vof=VOF_ERRORS[name]) +
+              f", in quadrature {BARS[name]:g} {scale_word}")
     return MetricSpec(f"{name}_error", "", f"RMS {unit_word} error at {where} / {scale_word}, on Zhou's clock "
-                      "(one bounded shift for H1, H2 and P2)", tolerance=lambda params: _zhou_bar(name, params),
-                      source=source, expected_order=None, order_source=_NO_ORDER)
+                      "(one bounded shift for H1, H2 and P2)", source=source, expected_order=None,
+                      order_source=_NO_ORDER)
 
 
-def _zhou_bar(name, params):
-    """The bar of a Zhou record, for Zhou's set-up only (another column or tank is not scored against Zhou)."""
-    return None if differs_from_zhou(params) or not has_instruments(params) else BARS[name]
+def zhou_bar(bar):
+    """A bar that holds for Zhou's set-up only (another column or tank is not scored against Zhou)."""
+    return lambda params: None if differs_from_zhou(params) or not has_instruments(params) else bar
 
+
+def _envelope_spec(name, where):
+    source = (f"the reference's own uncertainty with its timing held by the envelope: {100 * DIGITISATION_REL:.1f} "
+              f"% of the record's RMS ({ENVELOPE_BARS[name]:g} H), the spread of two independent digitisations "
+              f"of the wall pressure (Zhou 1999 by OpenMPS, Buchner 2002 by TrixiParticles: "
+              f"{DIGITISATION_SPREAD_P2:g} rho g H RMS, {100 * DIGITISATION_REL:.1f} % of that record's RMS); tau "
+              f"= {ENVELOPE_TAU * 1e3:g} ms is the spread of the three records' origins on their common clock")
+    return MetricSpec(f"{name}_envelope_error", "", f"RMS distance of the water height at {where} from Zhou's "
+                      f"range over +-{ENVELOPE_TAU * 1e3:g} ms around each sample / H, on Zhou's clock",
+                      tolerance=zhou_bar(ENVELOPE_BARS[name]), source=source, order_source=_NO_ORDER)
+
+
+_IMPACT = (f"over the impact window, Zhou's t = arrival - 0.1 s to arrival + sqrt(H/g) ({IMPACT_SPAN:.3f} s; "
+           "the arrival at P2 is 4.032 s, at 0.2 rho g H)")
+P2_METRICS = (
+    MetricSpec("P2_peak", "", f"largest wall pressure at P2 / (rho g H) {_IMPACT}, error against Zhou's",
+               tolerance=zhou_bar(PEAK_BAR),
+               source=f"the pointwise spread of two independent digitisations of this sensor (Zhou 1999 by "
+                      f"OpenMPS, Buchner 2002 P1 by TrixiParticles: {DIGITISATION_SPREAD_P2:g} rho g H RMS after "
+                      "their best alignment): the uncertainty of any one value read from the record",
+               order_source=_NO_ORDER),
+    MetricSpec("P2_peak_time", "s", f"time of the largest wall pressure at P2 {_IMPACT}, error against Zhou's "
+               "(on the fitted clock)", tolerance=zhou_bar(PEAK_TIME_BAR),
+               source=f"the records' relative timing on their common clock, {RELATIVE_TIMING * 1e3:g} ms (the "
+                      "spread of the origins that the arrivals at H1, H2 and P2 place)",
+               order_source=_NO_ORDER),
+    MetricSpec("P2_impulse", "", f"impulse of the wall pressure at P2, the integral of p dt {_IMPACT}, / (rho g "
+               "H sqrt(H/g)), error against Zhou's", tolerance=zhou_bar(IMPULSE_BAR),
+               source=f"the digitisations' pointwise spread ({DIGITISATION_SPREAD_P2:g} rho g H) held over the "
+                      f"whole {0.1 + IMPACT_SPAN:.3f} s window, as a systematic difference would be: "
+                      f"{IMPULSE_BAR:g} rho g H sqrt(H/g)", order_source=_NO_ORDER),
+    MetricSpec("P2_plateau", "", "mean wall pressure at P2 / (rho g H) after the impact (Zhou's t = arrival + "
+               f"{IMPACT_SPAN:.3f} to {PLATEAU_END:.3f} s), error against Zhou's",
+               source="reported: the plateau is most of the record, so a flat line at the record's own mean (the "
+                      "climatology) is 0.009 rho g H from it, inside the digitisations' spread (0.041 rho g H): "
+                      "a bar would pass a prediction that knows nothing but the mean",
+               order_source=_NO_ORDER),
+)
 
 DAMBREAK_METRICS = (
+    _envelope_spec("H1", "x = 2.725 m (wetted length of the wire)"),
+    _envelope_spec("H2", "x = 2.228 m (wetted length of the wire)"),
+    *P2_METRICS,
     _zhou_spec("H1", "x = 2.725 m (wetted length of the wire)", "water height", "H"),
     _zhou_spec("H2", "x = 2.228 m (wetted length of the wire)", "water height", "H"),
     _zhou_spec("P2", "the wall sensor (0.160 m, 90 mm)", "wall pressure", "(rho g H)"),
@@ -136,6 +207,11 @@ DAMBREAK_METRICS = (
                       "time, about 0.3 H of travel (references.data.martin_moyce_front_dimensional)",
                order_source="no order expected: an experiment of another column, rescaled"),
 )
+
+
+# the metrics scored on Zhou's clock (all of them go when the clock cannot be fitted)
+ZHOU_METRICS = ("H1_envelope_error", "H2_envelope_error", *(m.name for m in P2_METRICS), "H1_error", "H2_error",
+                "P2_error", "clock_shift")
 
 
 def tank_parameters():
@@ -259,6 +335,15 @@ def zhou_windows(records, t_end):
     return out
 
 
+def impact_windows(records, windows):
+    """(impact, plateau) windows on Zhou's clock from the water's arrival at P2; the plateau None where the
+    scored window of P2 (cut at a run's end) does not hold it."""
+    series, _, level = records["P2"]
+    arrival = align_by_threshold(series.t, series.values, level)
+    plateau = (arrival + IMPACT_SPAN, arrival + PLATEAU_END)
+    return (arrival - 0.1, arrival + IMPACT_SPAN), (plateau if plateau[1] <= windows["P2"][1] else None)
+
+
 def fit_clock(t, sims, records, windows):
     """One shift of Zhou's clock (t_run + shift = t_zhou) for all records together, within CLOCK_BOUND of
     CLOCK_ORIGIN, minimising the sum over the records of (RMS error / its bar)^2, each record weighted by its
@@ -329,7 +414,7 @@ class DamBreakCase(Case):
     # ------------------------------------------------------------------------------------------- scoring
     def inputs(self, params):
         """The gauges H1, H2 and the sensor P2 set one clock together, so each feeds all of Zhou's scores."""
-        zhou = ("H1_error", "H2_error", "P2_error", "clock_shift", "H1_top_error", "H2_top_error")
+        zhou = (*ZHOU_METRICS, "H1_top_error", "H2_top_error")
         sampling = (f"from the release (t = 0) to t_end, every {SAMPLING:g} s (sphbench's) or finer, "
                     f"{COARSEST:g} s at most (the digitised experiment's spacing); Zhou's windows need t_end >= "
                     f"{T_END:g} s (NaN, no water, reads as 0)")
@@ -381,10 +466,11 @@ class DamBreakCase(Case):
         shift, errors, windows = self.clock(result)
         tops = ("H1_top_error", "H2_top_error")
         if shift is None:
-            metrics += [self.not_scored(n, errors) for n in ("H1_error", "H2_error", "P2_error", *tops,
-                                                              "clock_shift")]
+            metrics += [self.not_scored(n, errors) for n in (*ZHOU_METRICS, *tops)]
         else:
             records = zhou_records(H)
+            metrics += self._envelope_metrics(result, records, windows, shift)
+            metrics += self._impact_metrics(result, records, windows, shift)
             units = {"H1": "H", "H2": "H", "P2": "rho g H"}
             for name in ("H1", "H2", "P2"):
                 w, e = windows[name], errors[name].l2
@@ -413,6 +499,50 @@ class DamBreakCase(Case):
                                                    f"+-{CLOCK_BOUND * 1e3:.0f} ms)"))
         metrics.append(self._front_metric(result))
         return metrics
+
+    def _envelope_metrics(self, result, records, windows, shift):
+        """H1 and H2 against Zhou's range over +-ENVELOPE_TAU around each sample (timing held by the envelope)."""
+        params = self.stored_parameters(result)
+        out = []
+        for name in GAUGES:
+            t, sim = _probe(result, name)
+            series, scale, _ = records[name]
+            w = windows[name]
+            e = envelope_errors(t, sim, series.t, series.values, w, shift, ENVELOPE_TAU, scale)
+            out.append(self.metric(f"{name}_envelope_error", params, e, 0.0, e,
+                                   description=f"RMS distance / H from Zhou's range over +-{ENVELOPE_TAU * 1e3:g} "
+                                               f"ms, Zhou's t = {w[0]:.3f}-{w[1]:.3f} s, clock shift {shift:.3f} s"))
+        return out
+
+    def _impact_metrics(self, result, records, windows, shift):
+        """P2's impact peak, its time, its impulse and the plateau after it, against Zhou's."""
+        params = self.stored_parameters(result)
+        series, scale, _ = records["P2"]
+        impact, plateau = impact_windows(records, windows)
+        zhou = impact_features(series.t, np.asarray(series.values) / scale, impact, plateau or impact)
+        t, sim = _probe(result, "P2")
+        run = impact_features(t + shift, sim / scale, impact, plateau or impact)
+        where = f"Zhou's t = {impact[0]:.3f}-{impact[1]:.3f} s, clock shift {shift:.3f} s"
+        out = [
+            self.metric("P2_peak", params, run.peak, zhou.peak, abs(run.peak - zhou.peak),
+                        description=f"impact peak / (rho g H) {run.peak:.3f} against Zhou's {zhou.peak:.3f}, {where}"),
+            self.metric("P2_peak_time", params, run.peak_time - zhou.peak_time, 0.0,
+                        abs(run.peak_time - zhou.peak_time),
+                        description=f"impact peak at Zhou's t = {run.peak_time:.3f} s against his "
+                                    f"{zhou.peak_time:.3f} s, {where}"),
+            self.metric("P2_impulse", params, run.impulse / IMPACT_SPAN, zhou.impulse / IMPACT_SPAN,
+                        abs(run.impulse - zhou.impulse) / IMPACT_SPAN,
+                        description=f"impulse / (rho g H sqrt(H/g)) {run.impulse / IMPACT_SPAN:.3f} against "
+                                    f"Zhou's {zhou.impulse / IMPACT_SPAN:.3f}, {where}"),
+        ]
+        if plateau is None:
+            out.append(self.not_scored("P2_plateau", f"the run ends before Zhou's t = "
+                                                     f"{impact[1] - IMPACT_SPAN + PLATEAU_END:.3f} s, the plateau's end"))
+        else:
+            out.append(self.metric("P2_plateau", params, run.plateau, zhou.plateau, abs(run.plateau - zhou.plateau),
+                                   description=f"mean / (rho g H) {run.plateau:.3f} against Zhou's {zhou.plateau:.3f} "
+                                               f"over Zhou's t = {plateau[0]:.3f}-{plateau[1]:.3f} s"))
+        return out
 
     def _front_metric(self, result):
         params = self.stored_parameters(result)
@@ -474,15 +604,27 @@ class DamBreakCase(Case):
                                            unit="m")
         return synthetic_result(self, params, probes=probes, diagnostics=diagnostics or {}, t_reached=params["t_end"])
 
+    def prediction_diagnostics(self, params) -> dict:
+        """The diagnostics an independent prediction's run carries (none read here; dambreak2 reads energy)."""
+        return {}
+
     def null_series(self, params):
         """[(label, {probe: values})]: the standard nulls of every record at once (each against its own
-        arrival), the front's from the release."""
+        arrival), the front's from the release, and the climatology: each record flat at its own mean over its
+        scored window from the water's arrival (the front's from the release to the wall)."""
         ref = self.reference_series(params)
         t = self._times(params)
+        records = zhou_records(params["column_height"])
+        windows = zhou_windows(records, params["t_end"])
         arrivals = {name: align_by_threshold(series.t, series.values, level) - CLOCK_ORIGIN
-                    for name, (series, _, level) in zhou_records(params["column_height"]).items()}
+                    for name, (series, _, level) in records.items()}
         arrivals["front"] = 0.0
+        ends = {name: (windows[name][1] - CLOCK_ORIGIN if windows[name] else arrivals[name] + WINDOW)
+                for name in records}
+        ends["front"] = float(np.interp(params["tank_length"] - 1e-9, ref["front"], t))
         per_probe = {k: time_series_nulls(t, ref[k], arrivals[k], DELAY) for k in ref}
+        for k in ref:
+            per_probe[k][CLIMATOLOGY] = climatology(t, ref[k], arrivals[k], ends[k])
         labels = list(per_probe["front"])
         return [(label, {k: per_probe[k][label] for k in ref}) for label in labels]
 
@@ -492,9 +634,23 @@ class DamBreakCase(Case):
         return [{"dx": 0.04}, {"dx": 0.04, "column_width": 0.6}, {"dx": 0.04, "tank_length": 4.0}]
 
     def null_predictions(self, params):
-        barred = ("H1_error", "H2_error", "P2_error", "front_error")
-        return [NullPrediction(f"{label} (H1, H2, P2 and front)", self.synthetic(params, series), barred)
+        """Each null against every barred metric; a scaled record keeps its timing, so it is not asked to
+        fail the peak's time. The reported metrics of the same records are targets too (falsify passes them
+        over): the skill table ranks the independent predictions against the nulls on them."""
+        barred = tuple(m.name for m in DAMBREAK_METRICS if m.tolerance is not None)
+        barred += ("H1_error", "H2_error", "P2_error", "P2_plateau")
+        untimed = tuple(m for m in barred if m != "P2_peak_time")
+        return [NullPrediction(f"{label} (H1, H2, P2 and front)", self.synthetic(params, series),
+                               untimed if label.startswith("scaled") else barred)
                 for label, series in self.null_series(params)]
+
+    def independent_predictions(self, params):
+        """The Fluent VoF run (H1, H2, P2) and Buchner's record of the same sensor (P2), written as runs
+        (``dambreak_predictions``); none for a set-up that is not Zhou's."""
+        from .dambreak_predictions import dambreak_predictions
+        if differs_from_zhou(params) or not has_instruments(params):
+            return []
+        return dambreak_predictions(self, params)
 
     def reference_prediction(self, params):
         """Zhou's records on the release clock and Martin & Moyce's front, written as probes."""

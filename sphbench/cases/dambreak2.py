@@ -175,6 +175,10 @@ class DamBreak2Case(DamBreakCase):
         H, L = params["column_height"], params["column_width"]
         return 1000.0 * G * H * L * 0.5 * H
 
+    def prediction_diagnostics(self, params):
+        """An independent prediction says nothing of the energy: it carries a conserved one, asked nothing."""
+        return self._energy(params, np.full(self._times(params).size, self._start_energy(params)))
+
     def null_predictions(self, params):
         t = self._times(params)
         e0, released = self._start_energy(params), self.released_energy(params)

@@ -24,10 +24,15 @@ from sphbench.run.result import RunResult
 MIN_NULLS = 3   # null predictions each barred metric must fail, at least
 
 
+CLIMATOLOGY = "climatology"   # the label (its start) of the null that knows the record's mean and nothing else
+
+
 @dataclass(frozen=True)
 class NullPrediction:
-    """A synthetic result and the barred metrics it must fail (``expect="fail"``) or, for the reference
-    written as a run, pass (``expect="pass"``)."""
+    """A synthetic result and the barred metrics it must fail (``expect="fail"``), or, for the reference
+    written as a run, pass (``expect="pass"``), or, for a prediction made independently of sphbench (another
+    code's run, another record of the same measurement; ``Case.independent_predictions``), score better on
+    than every null and the climatology (``expect="skill"``, ``sphbench.evaluation.skill``)."""
 
     label: str
     result: RunResult
@@ -50,6 +55,17 @@ def time_series_nulls(t, ref, arrival: float, delay: float) -> dict[str, np.ndar
         "scaled 0.5": 0.5 * ref,
         "scaled 2": 2.0 * ref,
     }
+
+
+def climatology(t, ref, start: float, end: float) -> np.ndarray:
+    """A flat line at the reference's own mean over its scored window [start, end] (from the flow's arrival),
+    zero before ``start``: what knowing the record's mean, and nothing of its shape or timing, predicts. ``t``
+    evenly spaced, so the mean of its samples is the time mean."""
+    t = np.asarray(t, dtype=float)
+    ref = np.asarray(ref, dtype=float)
+    inside = (t >= start) & (t <= end)
+    mean = float(ref[inside].mean()) if inside.any() else float(ref.mean())
+    return np.where(t >= start, mean, 0.0)
 
 
 def synthetic_result(case, params, **fields) -> RunResult:
