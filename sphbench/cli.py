@@ -18,6 +18,7 @@ from pathlib import Path
 from sphbench import __version__, api
 from sphbench.api import UsageError
 from sphbench.core.limits import RUN_CFL_LIMIT, STABILITY_CFL_LIMIT
+from sphbench.evaluation.skill import skill_lines, skill_table
 from sphbench.gpu.backend import DEVICES, cuda_module
 from sphbench.user_paths import check_scheduler, os_error_line, writable_file, writable_folder
 
@@ -586,6 +587,8 @@ def cmd_describe(args):
     overrides = _overrides(args)
     info = api.describe_case(case, overrides)
     if args.json:
+        table = skill_table(case, overrides)
+        info["skill"] = None if table is None else table.to_dict()
         print(json.dumps(info, default=_json_default))
         return 0
     print(f"{info['name']}: {info['summary']}\nreference: {info['reference']}\nparameters:")
@@ -609,6 +612,8 @@ def cmd_describe(args):
                   f"{m['order_source']}")
         elif m["order_source"]:
             print(f"  {'':<24} order: {m['order_source']}")
+    for line in skill_lines(case, overrides):   # does each score rank? (cases with independent predictions)
+        print(line)
     return 0
 
 

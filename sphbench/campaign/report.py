@@ -25,6 +25,7 @@ from sphbench.cases import CASES, get_case
 from sphbench.evaluation.ladder import judge_order, ladder_series, metric_statistics
 from sphbench.run.result import atomic_target
 from sphbench.evaluation.scoring import metric_verdict
+from sphbench.evaluation.skill import skill_lines
 from sphbench.campaign import finest
 from sphbench.campaign.drift import drift_section, is_drift_run
 from sphbench.campaign.finest import machine_keys, machine_name
@@ -273,6 +274,7 @@ def _case_page(case, store: ResultStore, out: Path, external=()) -> tuple[str, d
                   f" {s['diagnosis']['message'] if s.get('diagnosis') else ''}" for s in unstable]
         lines.append("")
     lines += finest.page_table(records, keys)
+    lines += skill_lines(case, markdown=True)   # does each score rank? (independent predictions, the nulls)
     names = [m.name for m in case.metrics]
     plots = []
     lines += _external_section(external)

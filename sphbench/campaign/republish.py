@@ -20,6 +20,7 @@ from sphbench.campaign import finest
 from sphbench.campaign.report import (extrapolation_cells, order_line, varying_bar_line, _plot_errors,
                                       _write_text)
 from sphbench.cases import get_case
+from sphbench.evaluation.skill import SKILL_HEADING, skill_lines
 
 RUNS_HEAD = "| series | dx | particles | steps | loop time (s) | value | reference | error | tolerance | verdict |"
 ORDERS_HEAD = "| series | observed order | expected | verdict | Richardson extrapolation | GCI (fine) | note |"
@@ -134,14 +135,16 @@ def republish_page(out, case_name: str, records: list[dict]) -> Path | None:
     # the page in sections: its head, then one per heading (### a metric, ## case plots, drift, ...)
     starts = [k for k, line in enumerate(lines) if line.startswith("## ") or line.startswith("### ")] + [len(lines)]
     head, sections = lines[:starts[0]], [lines[a:b] for a, b in zip(starts, starts[1:])]
-    sections = [s for s in sections if s[0] != "## Verdicts at the finest rung"]   # drawn again below
+    # drawn again below: the finest-rung table from the records, the skill table from the case's scoring
+    sections = [s for s in sections if s[0] not in ("## Verdicts at the finest rung", SKILL_HEADING)]
     # the machines are said again below (a page republished before says them already)
     head = [line for line in head if not (line.startswith(finest.ONE_MACHINE) or line == finest.SEVERAL_MACHINES
                                           or re.match(r"- M\d+: ", line))]
     while head and head[-1] == "":
         head.pop()
     keys = finest.machine_keys(records)
-    page = [*head, "", *finest.page_machines(keys), *finest.page_table(records, keys)]
+    page = [*head, "", *finest.page_machines(keys), *finest.page_table(records, keys),
+            *skill_lines(case, markdown=True)]
     figures = Path(out) / case_name
     for section in sections:
         heading = section[0]

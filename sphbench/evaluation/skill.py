@@ -21,6 +21,8 @@ from dataclasses import dataclass, field
 
 from .falsify import CLIMATOLOGY
 
+SKILL_HEADING = "## Skill"   # the case page's section (the report writes it, a republished page redraws it)
+
 
 @dataclass(frozen=True)
 class Column:
@@ -75,6 +77,16 @@ class SkillTable:
                 out.append(f"{self.case} {metric}: the best independent prediction ({label}, {err:.4g}) does not "
                            f"score below the best null ({null}, {null_err:.4g})")
         return out
+
+    def to_dict(self) -> dict:
+        """JSON-ready: rows, bars, predictions (label, kind, targets), errors per prediction and the claim's
+        failures (NaN errors become None)."""
+        clean = lambda x: x if math.isfinite(x) else None
+        return {"case": self.case, "rows": list(self.rows), "bars": {m: self.bars[m] for m in self.rows},
+                "predictions": [{"label": c.label, "kind": c.kind, "targets": list(c.targets),
+                                 "errors": {m: clean(self.errors[(c.label, m)]) for m in self.rows}}
+                                for c in self.columns],
+                "untested": list(self.untested), "violations": self.violations()}
 
     def lines(self, markdown=False) -> list[str]:
         """The table as text: one line per metric, its bar, each prediction's error (a `*` where an
@@ -134,3 +146,21 @@ def skill_table(case, overrides=None) -> SkillTable | None:
         for metric in rows:
             table.errors[(prediction.label, metric)] = float(metrics[metric].error)
     return table
+
+
+def skill_lines(case, overrides=None, markdown=False) -> list[str]:
+    """The skill table of ``case`` as printed by ``sphbench describe`` and the report's case page, with the
+    claim's verdict under it; [] where the case has no independent prediction."""
+    table = skill_table(case, overrides)
+    if table is None:
+        return []
+    where = ", ".join(f"{k}={v}" for k, v in (overrides or {}).items()) or "the defaults"
+    intro = (f"skill (at {where}): each prediction's error, scored as a run is; an independent prediction must "
+             "score below every null and the climatology on each barred metric it targets")
+    wrong = table.violations()
+    verdict = (["claim holds: on every barred metric an independent prediction beats every null and the "
+                "climatology"] if not wrong else ["claim FAILS:", *wrong])
+    if markdown:
+        return [SKILL_HEADING, "", intro[0].upper() + intro[1:] + ".", "", *table.lines(markdown=True), "",
+                *(f"**{line}**" if k == 0 else f"- {line}" for k, line in enumerate(verdict)), ""]
+    return [intro + ":", *(f"  {line}" for line in table.lines()), *verdict]
