@@ -13,9 +13,10 @@ import pytest
 from sphbench import cli
 from sphbench.cases import get_case
 from sphbench.cases.dambreak import (BARS, CLOCK_BOUND, CLOCK_ORIGIN, DIGITISATION_SPREAD_P2, ENVELOPE_BARS,
-                                     ENVELOPE_TAU, IMPACT_SPAN, IMPULSE_BAR, PEAK_BAR, PEAK_TIME_BAR, PLATEAU_END,
+                                     ENVELOPE_TAU, IMPACT_SPAN, IMPULSE_BAR, IMPULSE_TIMING, PEAK_BAR, PEAK_TIME_BAR, PLATEAU_END,
                                      RECORD_RMS, RELATIVE_TIMING, RHO, T_END, TIMING_ERRORS, VOF_ERRORS, WINDOW,
-                                     ZHOU_METRICS, G, fit_clock, zhou_records, zhou_windows)
+                                     ZHOU_METRICS, G, fit_clock, impact_windows, zhou_records,
+                                     zhou_windows)
 from sphbench.evaluation.record_features import envelope_errors, impact_features
 from sphbench.evaluation.skill import skill_table
 from sphbench.run.probes import _wet_length
@@ -131,7 +132,21 @@ def test_impact_windows_and_bars_from_the_two_records_of_the_sensor():
         assert PLATEAU_END < 0.80 <= largest - arrival <= 0.85
     assert PEAK_BAR == round(DIGITISATION_SPREAD_P2, 3) == 0.041
     assert PEAK_TIME_BAR == RELATIVE_TIMING
-    assert IMPULSE_BAR == round(DIGITISATION_SPREAD_P2 * (0.1 + IMPACT_SPAN) / IMPACT_SPAN, 3) == 0.057
+    # the impulse's timing part, as the RMS bars' (Zhou's record displaced by 13 ms, the larger error)
+    records = _records()
+    impact, plateau = impact_windows(records, zhou_windows(records, T_END))
+    t = np.arange(0.0, T_END + 1e-9, 0.005)
+    ref = np.interp(t + CLOCK_ORIGIN, series.t, series.values, left=0.0, right=series.values[-1]) / scale
+    own = impact_features(*zhou, impact, plateau)
+    displaced = [impact_features(t + CLOCK_ORIGIN, np.interp(t - d, t, ref, left=0.0, right=ref[-1]), impact, plateau)
+                 for d in (-RELATIVE_TIMING, RELATIVE_TIMING)]
+    assert max(abs(f.impulse - own.impulse) for f in displaced) / IMPACT_SPAN == pytest.approx(IMPULSE_TIMING, abs=1e-4)
+    amplitude = DIGITISATION_SPREAD_P2 * (0.1 + IMPACT_SPAN) / IMPACT_SPAN
+    assert IMPULSE_BAR == round(math.hypot(IMPULSE_TIMING, amplitude), 3) == 0.065
+    # Zhou's top: two near-equal maxima 23 ms apart, so a displaced record can read its peak 19 ms off
+    tops = zhou[0][(zhou[1] >= own.peak - 1e-4) & (zhou[0] >= impact[0]) & (zhou[0] <= impact[1])]
+    assert tops.max() - tops.min() == pytest.approx(0.023, abs=1e-3)
+    assert max(abs(f.peak_time - own.peak_time) for f in displaced) == pytest.approx(0.019, abs=1e-3)
 
 
 @pytest.mark.data

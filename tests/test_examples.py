@@ -39,7 +39,10 @@ def test_the_shipped_vof_folder_scores_to_the_errors_the_case_states(capsys):
     got = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
     metrics = {m["name"]: m for m in got["metrics"]}
     assert {k: metrics[f"{k}_error"]["error"] for k in VOF_ERRORS} == pytest.approx(VOF_ERRORS, abs=5e-4)
-    assert all(metrics[f"{k}_error"]["verdict"] == "fail" for k in VOF_ERRORS)   # a yardstick, above the bars
+    assert all(metrics[f"{k}_error"]["verdict"] == "reported" for k in VOF_ERRORS)   # a yardstick, not a bar
+    # the barred metrics of Zhou's records: the VoF run is further from the experiment than its uncertainty
+    barred = ("H1_envelope_error", "H2_envelope_error", "P2_peak", "P2_peak_time", "P2_impulse")
+    assert {metrics[name]["verdict"] for name in barred} == {"fail"}
     assert metrics["front_error"]["verdict"] == "reported"
     assert got["external"]["code"]["name"] == "Fluent"
     assert sorted(p.name for p in FOLDER.iterdir()) == before   # scoring writes nothing into the folder

@@ -96,14 +96,19 @@ ENVELOPE_BARS = {k: round(DIGITISATION_REL * RECORD_RMS[k], 3) for k in GAUGES}
 IMPACT_SPAN = math.sqrt(ZHOU_COLUMN[0] / G)
 PLATEAU_END = 3.0 * IMPACT_SPAN
 # Their bars: the peak, one value of the record, is known to the two digitisations' pointwise spread
-# (0.041 rho g H); its time to the records' relative timing (13 ms); the impulse to that spread held over the
-# whole impact window (a systematic difference integrates whole): 0.0408 x 0.347 s / sqrt(H/g) = 0.057 in
-# units of rho g H sqrt(H/g). The plateau is reported: a flat line at the record's own mean (the climatology)
-# is 0.009 rho g H from it, inside any bar the two records support (the plateau is most of the record, so the
-# record's mean is nearly its plateau): a bar would pass a prediction that knows nothing but the mean.
+# (0.041 rho g H). Its time to the records' relative timing, 13 ms; Zhou's top is two near-equal maxima 23 ms
+# apart (0.684 rho g H at 4.101 and 4.124 s), so his record displaced by 13 ms and resampled every 5 ms can
+# read its peak at the other one, 19 ms off: the time is as sharp as the digitised top allows, no sharper.
+# The impulse as the RMS bars are built: Zhou's record displaced by 13 ms (early or late, the larger:
+# IMPULSE_TIMING, in rho g H sqrt(H/g)) in quadrature with the digitisations' spread held over the whole
+# impact window, as a systematic difference integrates (0.0408 x 0.347 s / sqrt(H/g) = 0.057). The plateau is
+# reported: a flat line at the record's own mean (the climatology) is 0.009 rho g H from it, inside any bar
+# the two records support (the plateau is most of the record, so the record's mean is nearly its plateau): a
+# bar would pass a prediction that knows nothing but the mean.
 PEAK_BAR = round(DIGITISATION_SPREAD_P2, 3)
 PEAK_TIME_BAR = RELATIVE_TIMING
-IMPULSE_BAR = round(DIGITISATION_SPREAD_P2 * (0.1 + IMPACT_SPAN) / IMPACT_SPAN, 3)
+IMPULSE_TIMING = 0.0299
+IMPULSE_BAR = round(math.hypot(IMPULSE_TIMING, DIGITISATION_SPREAD_P2 * (0.1 + IMPACT_SPAN) / IMPACT_SPAN), 3)
 # Yardstick, not a bar: the Fluent VoF run (Abdolmaleki et al. 2004, digitised beside Zhou's data) scored
 # exactly as a run is (common bounded clock, windows, norm).
 VOF_ERRORS = {"H1": 0.126, "H2": 0.058, "P2": 0.262}
@@ -166,13 +171,16 @@ P2_METRICS = (
     MetricSpec("P2_peak_time", "s", f"time of the largest wall pressure at P2 {_IMPACT}, error against Zhou's "
                "(on the fitted clock)", tolerance=zhou_bar(PEAK_TIME_BAR),
                source=f"the records' relative timing on their common clock, {RELATIVE_TIMING * 1e3:g} ms (the "
-                      "spread of the origins that the arrivals at H1, H2 and P2 place)",
+                      "spread of the origins that the arrivals at H1, H2 and P2 place); Zhou's top is two "
+                      "near-equal maxima 23 ms apart, so the peak's time is as sharp as his digitised top allows",
                order_source=_NO_ORDER),
     MetricSpec("P2_impulse", "", f"impulse of the wall pressure at P2, the integral of p dt {_IMPACT}, / (rho g "
                "H sqrt(H/g)), error against Zhou's", tolerance=zhou_bar(IMPULSE_BAR),
-               source=f"the digitisations' pointwise spread ({DIGITISATION_SPREAD_P2:g} rho g H) held over the "
-                      f"whole {0.1 + IMPACT_SPAN:.3f} s window, as a systematic difference would be: "
-                      f"{IMPULSE_BAR:g} rho g H sqrt(H/g)", order_source=_NO_ORDER),
+               source=f"the reference's own uncertainty, as the RMS bars: Zhou's record displaced by the "
+                      f"{RELATIVE_TIMING * 1e3:g} ms spread of the records' origins ({IMPULSE_TIMING:g}), in "
+                      f"quadrature with the digitisations' pointwise spread ({DIGITISATION_SPREAD_P2:g} rho g H) "
+                      f"held over the whole {0.1 + IMPACT_SPAN:.3f} s window, as a systematic difference "
+                      f"integrates: {IMPULSE_BAR:g} rho g H sqrt(H/g)", order_source=_NO_ORDER),
     MetricSpec("P2_plateau", "", "mean wall pressure at P2 / (rho g H) after the impact (Zhou's t = arrival + "
                f"{IMPACT_SPAN:.3f} to {PLATEAU_END:.3f} s), error against Zhou's",
                source="reported: the plateau is most of the record, so a flat line at the record's own mean (the "
