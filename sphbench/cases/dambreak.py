@@ -16,8 +16,15 @@ is arbitrary. ONE shift of that clock is fitted for H1, H2 and P2 together (leas
 squared errors, each over its bar), bounded to +-CLOCK_BOUND around CLOCK_ORIGIN, the release's time on Zhou's clock as the
 arrivals of the water in the records place it (see the constants below). Each record is scored over a window
 from 0.1 s before the water reaches its instrument to WINDOW s after, inside what the run simulated. Martin &
-Moyce's surge-front positions have their clock at the release and are scored up to the wall. Scores are RMS
-differences, in units of H (heights, front) and rho g H (pressure).
+Moyce's surge-front positions have their clock at the release and are scored up to the wall.
+
+Scored as a gauge's and a sensor's user reads them (an RMS over an impact record pays twice for a peak a few
+ms off, so a flat line at the record's mean beats a simulation of the impact on it): the heights by their
+distance from Zhou's range over +-13 ms around each sample (the records' relative timing), the wall pressure
+by its impact's peak, the peak's time and its impulse, and the plateau after it (reported), in units of H and
+rho g H (``evaluation.record_features``). The plain RMS errors are reported beside them, and the front's is
+barred. ``independent_predictions`` (``dambreak_predictions``) and the nulls make the skill table
+(``evaluation.skill``): each barred metric of Zhou's records ranks an independent prediction above them all.
 """
 
 from __future__ import annotations
