@@ -150,8 +150,13 @@ def skill_table(case, overrides=None) -> SkillTable | None:
 
 def skill_lines(case, overrides=None, markdown=False) -> list[str]:
     """The skill table of ``case`` as printed by ``sphbench describe`` and the report's case page, with the
-    claim's verdict under it; [] where the case has no independent prediction."""
-    table = skill_table(case, overrides)
+    claim's verdict under it; [] where the case has no independent prediction; one line where the reference
+    data cannot be read."""
+    from references.data import DataUnavailable
+    try:
+        table = skill_table(case, overrides)
+    except DataUnavailable as err:   # describe still describes; the table needs the data
+        return [f"skill: not computed, the reference data are unavailable ({err})"]
     if table is None:
         return []
     where = ", ".join(f"{k}={v}" for k, v in (overrides or {}).items()) or "the defaults"
