@@ -157,7 +157,10 @@ def test_the_vof_series_scores_to_the_errors_the_case_states(tmp_path, capsys):
     got = _json(capsys, ["score", "dambreak", "--external", str(_vof_folder(tmp_path / "vof")), "--json"])
     metrics = {m["name"]: m for m in got["metrics"]}
     assert {k: metrics[f"{k}_error"]["error"] for k in VOF_ERRORS} == pytest.approx(VOF_ERRORS, abs=5e-4)
-    assert all(metrics[f"{k}_error"]["verdict"] == "fail" for k in VOF_ERRORS)   # a yardstick, not a bar
+    assert all(metrics[f"{k}_error"]["verdict"] == "reported" for k in VOF_ERRORS)   # a yardstick, not a bar
+    # further from the experiment than its uncertainty on every barred metric of Zhou's records
+    barred = ("H1_envelope_error", "H2_envelope_error", "P2_peak", "P2_peak_time", "P2_impulse")
+    assert {metrics[name]["verdict"] for name in barred} == {"fail"}
     assert metrics["front_error"]["verdict"] == "reported"
     assert metrics["front_error"]["description"].startswith("not scored: the run does not provide front")
     assert got["external"]["label"] == "Fluent VoF (Abdolmaleki et al. 2004), digitised (not stated)"
