@@ -165,7 +165,8 @@ def test_the_skill_table_of_zhous_records():
     for metric in ("P2_peak", "P2_peak_time", "P2_impulse"):
         assert table.beats_every_null(buchner, metric), metric
         assert table.errors[(buchner, metric)] <= table.bars[metric], metric
-    assert table.errors[(climatology, "P2_plateau")] == pytest.approx(0.009, abs=1e-3) < DIGITISATION_SPREAD_P2
+    plateau = table.errors[(climatology, "P2_plateau")]
+    assert plateau == pytest.approx(0.009, abs=1e-3) and plateau < DIGITISATION_SPREAD_P2
     assert table.errors[(vof, "P2_error")] > table.errors[(climatology, "P2_error")]
 
 
