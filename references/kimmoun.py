@@ -10,15 +10,17 @@ translated into numbers, with where it says it:
   (:func:`sphbench.evaluation.impact.impact_onset`);
 * pressures are gauge pressures in mbar (1 mbar = 100 Pa) at the sensors P11, P10, P9, 53, 73 and 93 mm above
   the end of the slope on the (flexible, in the experiment) wall;
-* bands: a value the text gives as "about X" from a figure is read to the figure's resolution, +-5 mbar
-  for the plateaus and the dome, unless the text itself gives a range (P10's plateau is "about 85" in one
-  sentence and "90" in the next: 80 to 95). The first peak is a single 1 ms event; impact peaks of repeated
-  breaking-wave tests scatter by tens of per cent (thesis section 1.3, Fig. 1.2), so its band is +-20 %.
-  The run-up ratio 4.38 is quoted to three digits, but water leaked through the gaps beside the plate (4.4.3):
-  the band is +-5 %, the experiment's value a lower bound of the rigid-wall run-up. The crest speed is the top
-  of a PIV colour scale (Fig. 4.18): +-10 %.
+* bands: the thesis states no uncertainty for any of these values, and the experiment's repeatability is not
+  given for this test (section 1.3 and the opening of chapter 3 speak of a "relative dispersion" of impact
+  pressures over repeated tests, without a number). A value read "about X" off a figure (the first peak, the
+  dome, the plateaus, the crest speed, which is also the top of Fig. 4.18's 0-2.5 m/s colour scale) therefore
+  carries no band: ``low`` and ``high`` are None and the value is reported, never barred. The one written
+  bound is the run-up: the ratio 4.38 is read off Fig. 4.19, and water leaked through the gaps beside the
+  plate (4.4.2, 4.4.3), which lowers the run-up, so it is a lower bound of the rigid wall's (``low`` = 4.38,
+  ``high`` None, judged one-sided; no uncertainty of the reading is stated, so none is subtracted). P11's
+  dome is only "a little lower" than P10's: an upper bound alone.
 
-Accuracy of this reference: that of the reading above, stated per value in ``band``; nothing is fitted.
+Accuracy of this reference: none is stated for any value (above); nothing is fitted.
 """
 
 from __future__ import annotations
@@ -61,31 +63,41 @@ class ReportedValue:
 
 
 EXPERIMENT = (
-    ReportedValue("first_peak_P10", "max", 175.0, "mbar", 140.0, 210.0, (0.0, 0.0025), "P10",
-                  "thesis 4.4.5, Fig. 4.21", "a 1 ms peak; +-20 % for the scatter of impact peaks"),
-    ReportedValue("dome_P10", "max", 125.0, "mbar", 120.0, 130.0, (0.003, 0.01), "P10",
-                  "thesis 4.4.5, Fig. 4.21", "the air pocket closing; absent in single-phase SPH"),
+    ReportedValue("first_peak_P10", "max", 175.0, "mbar", None, None, (0.0, 0.0025), "P10",
+                  "thesis 4.4.5, Fig. 4.21", "'P ~ 175 mbar' read off the figure, a 1 ms peak; no uncertainty stated"),
+    ReportedValue("dome_P10", "max", 125.0, "mbar", None, None, (0.003, 0.01), "P10",
+                  "thesis 4.4.5, Fig. 4.21", "'a maximum at ~ 125 mbar' read off the figure (the air pocket "
+                  "closing); no uncertainty stated"),
     ReportedValue("dome_P11", "max", None, "mbar", None, 125.0, (0.003, 0.01), "P11",
-                  "thesis 4.4.5", "'a little lower' than at P10: only an upper bound is written"),
-    ReportedValue("plateau_P10", "plateau", 87.5, "mbar", 80.0, 95.0, (0.01, 0.025), "P10",
-                  "thesis 4.4.5, Fig. 4.20", "'about 85 mbar', then '90 mbar experimental'"),
-    ReportedValue("plateau_P11", "max", 70.0, "mbar", 65.0, 75.0, (0.01, 0.025), "P11",
-                  "thesis 4.4.5, Fig. 4.20", "'the maximum recorded is about 70 mbar'"),
-    ReportedValue("plateau_P9", "max", 100.0, "mbar", 95.0, 105.0, (0.01, 0.025), "P9",
-                  "thesis 4.4.5, Fig. 4.20", "'about 100 mbar'"),
-    ReportedValue("runup_over_a", "scalar", 4.38, "", 4.16, 4.60, None, None,
-                  "thesis 4.4.3, Fig. 4.19", "leakage beside the plate lowers it: a lower bound for a rigid wall"),
-    ReportedValue("crest_speed", "scalar", 2.5, "m/s", 2.25, 2.75, None, None,
-                  "thesis 4.4.2, Fig. 4.18 (PIV)", "the maximum speed, at the jet's tip, at impact"),
+                  "thesis 4.4.5, Fig. 4.21", "'a little lower' than at P10: only an upper bound is written"),
+    ReportedValue("plateau_P10", "plateau", 87.5, "mbar", None, None, (0.01, 0.025), "P10",
+                  "thesis 4.4.5, Fig. 4.20", "'about 85 mbar', then '90 mbar experimental' (their mean); no "
+                  "uncertainty stated"),
+    ReportedValue("plateau_P11", "max", 70.0, "mbar", None, None, (0.01, 0.025), "P11",
+                  "thesis 4.4.5, Fig. 4.20", "'the maximum recorded is about 70 mbar'; no uncertainty stated"),
+    ReportedValue("plateau_P9", "max", 100.0, "mbar", None, None, (0.01, 0.025), "P9",
+                  "thesis 4.4.5, Fig. 4.20", "'about 100 mbar'; no uncertainty stated"),
+    ReportedValue("runup_over_a", "scalar", 4.38, "", 4.38, None, None, None,
+                  "thesis 4.4.3, Fig. 4.19", "'about 4.38 (experimental value of Fig. 4.19)'; leakage beside "
+                  "the plate lowers it: a lower bound for a rigid wall, no uncertainty stated"),
+    ReportedValue("crest_speed", "scalar", 2.5, "m/s", None, None, None, None,
+                  "thesis 4.4.2, Fig. 4.18 (PIV)", "the maximum speed, at the jet's tip, at impact: the top of the "
+                  "figure's 0-2.5 m/s colour scale, no uncertainty stated"),
 )
 
-#: the thesis's single-phase SPH (h = 0.713 m, dx = 0.002 m), for comparison, not as a reference
+#: the thesis's single-phase SPH (h = 0.713 m), for comparison and as an independent prediction, never as a
+#: reference: figure readings, no uncertainty stated
 THESIS_SINGLE_PHASE_SPH = (
-    ReportedValue("plateau_P11", "plateau", 50.0, "mbar", 45.0, 55.0, (0.01, 0.025), "P11", "thesis 4.4.5"),
-    ReportedValue("plateau_P10", "plateau", 50.0, "mbar", 45.0, 55.0, (0.01, 0.025), "P10", "thesis 4.4.5"),
-    ReportedValue("plateau_P9", "plateau", 25.0, "mbar", 20.0, 30.0, (0.01, 0.025), "P9", "thesis 4.4.5"),
+    ReportedValue("plateau_P11", "plateau", 50.0, "mbar", None, None, (0.01, 0.025), "P11", "thesis 4.4.5",
+                  "'the value of 50 mbar', dx = 0.002 m"),
+    ReportedValue("plateau_P10", "plateau", 50.0, "mbar", None, None, (0.01, 0.025), "P10", "thesis 4.4.5",
+                  "'50 mbar still', dx = 0.002 m"),
+    ReportedValue("plateau_P9", "plateau", 25.0, "mbar", None, None, (0.01, 0.025), "P9", "thesis 4.4.5",
+                  "'only 25 mbar', dx = 0.002 m"),
     ReportedValue("runup_over_a", "scalar", 6.08, "", None, None, None, None, "thesis 4.4.3, Fig. 4.19",
-                  "h = 0.713 m, dx = 0.0025 m"),
+                  "'6.08 (numerical value of Fig. 4.19)', h = 0.713 m, dx = 0.0025 m"),
+    ReportedValue("crest_speed", "scalar", 2.5, "m/s", None, None, None, None, "thesis 4.4.2, Fig. 4.18",
+                  "'the numerical maximum speed (~ 2.5 m/s) is at the jet's tip', dx = 0.002 m"),
 )
 
 #: the spurious single-phase peaks (the air cavity closing without air), relative times (s), thesis 4.4.5

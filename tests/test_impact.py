@@ -52,21 +52,32 @@ def test_window_statistics_and_spurious_peaks():
 
 def test_kimmoun_records_are_consistent_with_what_the_thesis_writes():
     first = kimmoun.reported("first_peak_P10")
-    assert first.value == 175.0 and first.contains(175.0) and not first.contains(250.0)
-    assert first.window == (0.0, 0.0025) and first.sensor == "P10"
+    assert first.value == 175.0 and first.window == (0.0, 0.0025) and first.sensor == "P10"
     for record in kimmoun.EXPERIMENT + kimmoun.THESIS_SINGLE_PHASE_SPH:
         assert record.source.startswith("thesis")
-        if record.value is not None and record.low is not None:
-            assert record.contains(record.value), record
         if record.sensor:
             assert record.sensor in kimmoun.SENSORS
+    # the thesis states no uncertainty: its readings carry no band; only two bounds are written
+    bounded = {r.name: (r.low, r.high) for r in kimmoun.EXPERIMENT if r.low is not None or r.high is not None}
+    assert bounded == {"runup_over_a": (4.38, None), "dome_P11": (None, 125.0)}
+    runup = kimmoun.reported("runup_over_a")
+    assert runup.contains(6.08) and not runup.contains(4.3)      # a lower bound: the thesis's SPH lies above it
+    assert kimmoun.reported("runup_over_a", kimmoun.THESIS_SINGLE_PHASE_SPH).value == 6.08
     # the single-phase SPH misses the P9 plateau by a factor four, as the thesis says
-    p9 = kimmoun.reported("plateau_P9")
-    assert not p9.contains(kimmoun.reported("plateau_P9", kimmoun.THESIS_SINGLE_PHASE_SPH).value)
-    assert kimmoun.reported("runup_over_a").value == 4.38
+    assert kimmoun.reported("plateau_P9", kimmoun.THESIS_SINGLE_PHASE_SPH).value == 0.25 * \
+        kimmoun.reported("plateau_P9").value
     assert kimmoun.relative_time(8.88) == 0.0 and kimmoun.relative_time(8.953, two_phase=True) == 0.0
     with pytest.raises(ValueError, match="no reported value 'P12'"):
         kimmoun.reported("P12")
+
+
+def test_onset_counts_only_crossings_inside_the_window():
+    t = np.arange(0.0, 1.0, 1e-5)
+    p = _impact(t, onset=0.7) + 300.0 * np.exp(-0.5 * ((t - 0.1) / 5e-4) ** 2)   # an early spike, then the impact
+    assert impact_onset(t, p, 60.0) < 0.1
+    assert impact_onset(t, p, 60.0, window=(0.5, 0.9)) == pytest.approx(0.7 + 5e-5, abs=2e-5)
+    with pytest.raises(ValueError, match=r"within \[0.8, 0.9\] s"):
+        impact_onset(t, p, 100.0, window=(0.8, 0.9))   # the plateau, 85, stays under it
 
 
 def _classify(points, **kw):

@@ -13,9 +13,14 @@ on the wall; the crest (the highest water particle) and the largest water speed 
 Particle snapshots every ``shape_interval`` from ``shape_from`` give the wave's shape for the impact type.
 
 Impact clock: the onset is found from P10 by ``sphbench.evaluation.impact.impact_onset`` (the first peak above 20 mbar,
-the foot of its rise at a tenth of it), and every score is taken on the relative time t - onset, as the thesis
-does with its t_sim = 8.88 s (single phase) and 8.953 s (two phase). Scores: each value of
-``references.kimmoun.EXPERIMENT`` within its band (error = the distance outside the band / the value), the
+the foot of its rise at a tenth of it), counting only crossings inside the wave's arrival window at the wall
+(``arrival_window``: the crest at its flat-bottom celerity along the whole flume at the earliest, at the
+linear long-wave speed over the slope at the latest; 8.39 to 12.14 s at the defaults), and every score is
+taken on the relative time t - onset, as the thesis does with its t_sim = 8.88 s (single phase) and 8.953 s
+(two phase). A run with no crossing in the window has no impact: the scores on the clock are NaN (they fail
+a bar); a run that ends before the window opens is not scored on them. Scores: the run-up against the
+experiment's lower bound (one-sided); the values the thesis reads "about X" off its figures, with no stated
+uncertainty, reported against ``references.kimmoun.EXPERIMENT`` (error = the relative distance); the
 spurious single-phase peaks near 0.025 and 0.035 s (counted; in two phase there must be none), and the impact
 type from the wave's shape at the onset (``sphbench.evaluation.impact.classify_impact`` on the free surface
 within 1 m of the wall, the level line of the water's colour, back-steps shorter than dx dropped as disorder;
@@ -62,16 +67,45 @@ NO_ORDER = ("no order expected: an experiment against a model (single phase with
 
 
 def _band_spec(record) -> MetricSpec:
-    """A value the thesis reports for the experiment, barred by its band (error 0 inside it), or reported
-    where only one side is written (an upper bound that zero, halved and flat records all satisfy)."""
-    two_sided = record.low is not None and record.high is not None
-    source = (f"the experiment's band [{record.low}, {record.high}] {record.unit} (references.kimmoun, "
-              f"{record.source}: {record.note}); bar 0 on the distance outside the band / the value"
-              if two_sided else
-              f"only the bound {record.high} {record.unit} is written ({record.source}: {record.note}); "
-              "zero, halved and flat records all lie under it, so it cannot discriminate")
-    return MetricSpec(record.name, record.unit, f"{record.source}: {record.note}", 0.0 if two_sided else None,
-                      source=source, expected_order=None, order_source=NO_ORDER)
+    """A value the thesis reports for the experiment: barred where it writes a band or a lower bound (error 0
+    inside), reported where it gives a figure reading with no uncertainty or an upper bound alone."""
+    where = f"{record.source}: {record.note}"
+    if record.low is not None and record.high is not None:
+        tolerance, source = 0.0, (f"the experiment's band [{record.low}, {record.high}] {record.unit} "
+                                  f"(references.kimmoun, {where}); bar 0 on the distance outside it / the value")
+    elif record.low is not None:
+        tolerance, source = 0.0, (f"the experiment's lower bound {record.low} {record.unit} (references.kimmoun, "
+                                  f"{where}); judged one-sided: error = (bound - value) / bound below it, 0 at "
+                                  "or above it")
+    elif record.high is not None:
+        tolerance, source = None, (f"only the bound {record.high} {record.unit} is written ({where}); zero, "
+                                   "halved and flat records all lie under it, so it cannot discriminate")
+    else:
+        tolerance, source = None, (f"a reading of {record.value} {record.unit} off a figure ({where}): neither "
+                                   "the thesis nor its digest states its uncertainty or the experiment's "
+                                   "repeatability, so no bar can be defended; error = the relative distance")
+    return MetricSpec(record.name, record.unit, where, tolerance, source=source, expected_order=None,
+                      order_source=NO_ORDER)
+
+
+def arrival_window(depth, amplitude, k_lambda):
+    """The span (s) in which the solitary wave's crest can reach the wall, from Goring's phase (the crest
+    passes x at (x + k_lambda / k) / c on the flat bottom, c = sqrt(g (h + a))). Earliest: the crest keeps c
+    along the whole flume (shoaling under Green's law keeps d + H <= h + a down to d ~ 0.04 m, and the
+    experiment's jet, 2.5 m/s at impact, is slower than c). Latest: over the slope the crest is no slower than
+    the linear long wave sqrt(g d), d = h - s (x - toe): integral dx / sqrt(g d) = 2 (sqrt(h) - sqrt(h - rise)) /
+    (s sqrt(g))."""
+    k = math.sqrt(3.0 * amplitude / (4.0 * depth ** 3))
+    c = math.sqrt(G * (depth + amplitude))
+    shift = k_lambda / k
+    slope_time = 2.0 * (math.sqrt(depth) - math.sqrt(depth - RISE)) / (SLOPE * math.sqrt(G))
+    return (LENGTH + shift) / c, (TOE + shift) / c + slope_time
+
+
+def gauge_crest_time(depth, amplitude, k_lambda):
+    """When Goring's crest passes the wave gauge (s): the window's clock, which a run's gauge checks."""
+    k = math.sqrt(3.0 * amplitude / (4.0 * depth ** 3))
+    return (kimmoun.GEOMETRY["gauge_x"] + k_lambda / k) / math.sqrt(G * (depth + amplitude))
 
 
 def bottom(x):
@@ -234,13 +268,28 @@ class BeachCase(Case):
                                **(describe_sound_speeds(phases) if two else {"c_water": c0})})
 
     # ----------------------------------------------------------------------------------------- scoring
+    def arrival_window(self, params):
+        return arrival_window(params["depth"], params["amplitude"], params["k_lambda"])
+
     def onset(self, result):
-        """Simulated time of the impact onset from P10 (module docstring), NaN if it never comes."""
+        """Simulated time of the impact onset from P10 within the arrival window (module docstring), NaN if
+        no impact comes in it."""
         series = result.probes["P10"]
         try:
-            return impact_onset(series.time, series.values[:, 0], ONSET_THRESHOLD)
+            return impact_onset(series.time, series.values[:, 0], ONSET_THRESHOLD,
+                                window=self.arrival_window(result.parameters))
         except ValueError:
             return math.nan
+
+    def gauge_check(self, result):
+        """The wave gauge's first crest time (s) against Goring's phase, as text (the window's clock)."""
+        theory = gauge_crest_time(result.parameters["depth"], result.parameters["amplitude"],
+                                  result.parameters["k_lambda"])
+        if "gauge" not in result.probes:
+            return f"no gauge record (Goring's crest passes x = {kimmoun.GEOMETRY['gauge_x']:g} m at {theory:.3f} s)"
+        g = result.probes["gauge"]
+        eta = np.nan_to_num(g.values[:, 0], nan=-np.inf)
+        return (f"the gauge's crest at {g.time[int(np.argmax(eta))]:.3f} s, Goring's phase {theory:.3f} s")
 
     @staticmethod
     def _shape_snapshot(result, onset):
@@ -297,29 +346,21 @@ class BeachCase(Case):
 
     def score(self, result):
         params = result.parameters
-        a = params["amplitude"]
+        window = self.arrival_window(params)
+        if params["t_end"] < window[0]:
+            return self._before_the_window(result, window)
         onset = self.onset(result)
         reference = kimmoun.ONSET_TWO_PHASE if self.two_phase(params) else kimmoun.ONSET_SINGLE_PHASE
+        found = f"{onset:.4f} s" if math.isfinite(onset) else "no impact"
         metrics = [self.metric("onset", params, onset, reference,
                                abs(onset - reference) if math.isfinite(onset) else math.nan,
-                               description="simulated time of the impact onset (from P10) against the "
-                                           "thesis's own SPH onset; reported")]
+                               description=f"impact onset from P10 within the arrival window [{window[0]:.3f}, "
+                                           f"{window[1]:.3f}] s: {found} ({self.gauge_check(result)}), against "
+                                           "the thesis's own SPH onset; reported")]
         for record in kimmoun.EXPERIMENT:
-            value = self._measured(result, record, onset, a)
-            metrics.append(self.band_metric(record, value, params))
-        t, p10 = result.probes["P10"].time, result.probes["P10"].values[:, 0]
-        if not math.isfinite(onset):
-            metrics.append(self.metric("spurious_peaks", params, math.nan, 0.0, math.nan,
-                                       description="no impact onset found"))
-        elif t[-1] - onset > kimmoun.SPURIOUS_PEAK_TIMES[-1] + 0.005:
-            peaks = spurious_peaks(t - onset, p10, kimmoun.SPURIOUS_PEAK_TIMES, (0.01, 0.025))
-            count = float(len(peaks))
-            metrics.append(self.metric(
-                "spurious_peaks", params, count, 0.0, count,
-                description="P10 peaks near t = 0.025, 0.035 s above 1.5 x its plateau "
-                            f"({', '.join(f'{tp:.4f} s: {pv / 100:.0f} mbar' for tp, pv in peaks)})"))
-        else:
-            metrics.append(self.not_scored("spurious_peaks", "t_end ends before t = onset + 0.04 s"))
+            metrics.append(self.band_metric(record, self._measured(result, record, onset, params["amplitude"]),
+                                            params))
+        metrics.append(self._spurious_peaks(result, onset))
         kind = self.classify(result, onset)
         code = float(IMPACT_CODES[kind]) if kind else math.nan
         metrics.append(self.metric("impact_type", params, code, float(IMPACT_CODES["air pocket"]),
@@ -328,11 +369,33 @@ class BeachCase(Case):
                                                "(experiment: air pocket)"))
         return metrics
 
+    def _before_the_window(self, result, window):
+        """A run ending before the wave can reach the wall: the run-up is scored, nothing on the clock."""
+        why = f"t_end ends before the wave can reach the wall ({window[0]:.3f} s)"
+        runup = kimmoun.reported("runup_over_a")
+        value = self._measured(result, runup, math.nan, result.parameters["amplitude"])
+        return [self.not_scored(m.name, why) for m in self.metrics if m.name != runup.name] \
+            + [self.band_metric(runup, value, result.parameters)]
+
+    def _spurious_peaks(self, result, onset):
+        params = result.parameters
+        t, p10 = result.probes["P10"].time, result.probes["P10"].values[:, 0]
+        if not math.isfinite(onset):
+            return self.metric("spurious_peaks", params, math.nan, 0.0, math.nan,
+                               description="no impact onset in the arrival window")
+        if t[-1] - onset <= kimmoun.SPURIOUS_PEAK_TIMES[-1] + 0.005:
+            return self.not_scored("spurious_peaks", "t_end ends before t = onset + 0.04 s")
+        peaks = spurious_peaks(t - onset, p10, kimmoun.SPURIOUS_PEAK_TIMES, (0.01, 0.025))
+        count = float(len(peaks))
+        return self.metric("spurious_peaks", params, count, 0.0, count,
+                           description="P10 peaks near t = 0.025, 0.035 s above 1.5 x its plateau "
+                                       f"({', '.join(f'{tp:.4f} s: {pv / 100:.0f} mbar' for tp, pv in peaks)})")
+
     def band_metric(self, record, value, params):
         """A measured value against a reported one (:func:`band_error`), with its declared bar."""
         ref = record.value if record.value is not None else record.high
         return self.metric(record.name, params, value, ref, band_error(record, value), unit=record.unit,
-                           description=f"{record.source}: band [{record.low}, {record.high}] {record.unit}")
+                           description=f"{record.source}: {describe_bounds(record)}")
 
     # ------------------------------------------------------------------------------------ falsification
     def falsification_parameters(self):
@@ -396,6 +459,8 @@ class BeachCase(Case):
             crest[:, 2] = speed[label]
             probes["crest"] = Series("crest", t, crest, columns=["crest_x", "crest_y", "max_speed_near_wall"])
             targets = set(pressures) | {"runup_over_a", "crest_speed"}
+            if label == "scaled 2":
+                targets -= {"runup_over_a"}     # a lower bound: a doubled run-up lies above it
             if label == "zero":
                 targets |= {"spurious_peaks"}    # no onset: every score on the impact clock is NaN
             out.append(NullPrediction(f"{label} (P9-P11, run-up, crest speed)", self._result(params, probes),
@@ -419,6 +484,35 @@ class BeachCase(Case):
         barred = tuple(m.name for m in self.metrics if m.bar(params) is not None)
         return NullPrediction("Kimmoun's reported values as a record", self._result(
             params, self.experiment_record(params)), barred, expect="pass")
+
+    def independent_predictions(self, params) -> list:
+        """The thesis's own single-phase SPH (references.kimmoun.THESIS_SINGLE_PHASE_SPH) written as a run:
+        plateaus of 50, 50 and 25 mbar at P11, P10, P9 from the onset, the run-up 6.08 a and the crest speed
+        2.5 m/s; scored on the barred metrics it gives a value for (the run-up's lower bound)."""
+        from sphbench.evaluation.falsify import NullPrediction
+        barred = {m.name for m in self.metrics if m.bar(params) is not None}
+        sph = {r.name: r.value for r in kimmoun.THESIS_SINGLE_PHASE_SPH}
+        targets = tuple(sorted(set(sph) & barred))
+        if not targets:
+            return []
+        return [NullPrediction("the thesis's single-phase SPH (thesis 4.4.2-4.4.5)",
+                               self._result(params, self.thesis_sph_record(params, sph)), targets, expect="pass")]
+
+    def thesis_sph_record(self, params, sph, onset=8.9):
+        """The thesis's SPH values as probes on the simulation's clock, the impact at ``onset``."""
+        from sphbench.run.result import Series
+        t = np.arange(onset - 0.9, onset + 0.1, 2e-4)
+        tau = t - onset
+        def plateau(level):     # from the onset to the end of the plateau window, a flat level
+            return np.where((tau >= 0.0) & (tau < 0.03), level * kimmoun.MBAR, 0.0)[:, None]
+        probes = {name: Series(name, t, plateau(sph[f"plateau_{name}"]), unit="Pa") for name in kimmoun.SENSORS}
+        h, a = params["depth"], params["amplitude"]
+        rise = sph["runup_over_a"] * a * np.exp(-0.5 * ((tau - 0.02) / 0.05) ** 2)
+        probes["runup"] = Series("runup", t, (h + rise)[:, None], unit="m")
+        crest = np.column_stack((np.full(t.size, LENGTH - 0.1), np.full(t.size, h + a),
+                                 sph["crest_speed"] * np.exp(-0.5 * (tau / 0.01) ** 2)))
+        probes["crest"] = Series("crest", t, crest, columns=["crest_x", "crest_y", "max_speed_near_wall"])
+        return probes
 
     def classify(self, result, onset):
         if not math.isfinite(onset):
@@ -510,13 +604,27 @@ IMPACT_CODES = {"slosh": 0, "flip-through": 1, "air pocket": 2, "aerated": 3}
 
 
 def band_error(record, value) -> float:
-    """The distance of a measured value outside a reported band / the value (0 inside; NaN if not measured)."""
+    """The distance of a measured value outside a reported band or bound / the value (0 inside), or from a
+    reading that has neither (NaN if not measured)."""
     if not math.isfinite(value):
         return math.nan
     ref = record.value if record.value is not None else record.high
+    if record.low is None and record.high is None:
+        return abs(value - ref) / abs(ref)
     lo = -math.inf if record.low is None else record.low
     hi = math.inf if record.high is None else record.high
     return max(lo - value, value - hi, 0.0) / abs(ref)
+
+
+def describe_bounds(record) -> str:
+    unit = f" {record.unit}" if record.unit else ""
+    if record.low is None and record.high is None:
+        return f"about {record.value:g}{unit} (a figure reading, reported)"
+    if record.high is None:
+        return f"at least {record.low:g}{unit} (a lower bound, one-sided)"
+    if record.low is None:
+        return f"at most {record.high:g}{unit} (an upper bound, reported)"
+    return f"band [{record.low:g}, {record.high:g}]{unit}"
 
 
 def drop_jitter(x, y, step):

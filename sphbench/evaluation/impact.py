@@ -8,7 +8,9 @@ rule applied to its own wall pressure, never by hand:
 
 with the crossing interpolated linearly between samples. The threshold keeps the quiet approach (hydrostatic
 rise, acoustic noise) out; the fraction puts the origin at the foot of the rise rather than at the threshold,
-so the clock does not depend on how high the threshold was set (a test checks it).
+so the clock does not depend on how high the threshold was set (a test checks it). Only crossings within
+``window`` (the span the wave can reach the wall in, from its celerity) count: a spike outside it, from the
+start-up's acoustics or a splash, is not the impact.
 """
 
 from __future__ import annotations
@@ -26,16 +28,20 @@ def _series(t, p):
     return t, p
 
 
-def impact_onset(t, p, threshold, *, fraction=0.1, peak_window=0.005):
-    """Onset time of the impact (module docstring); ValueError if the signal never exceeds ``threshold``."""
+def impact_onset(t, p, threshold, *, fraction=0.1, peak_window=0.005, window=None):
+    """Onset time of the impact (module docstring); ValueError if the signal never exceeds ``threshold``
+    (within ``window`` = (earliest, latest) threshold crossing, when given)."""
     t, p = _series(t, p)
     if not 0.0 < fraction < 1.0:
         raise ValueError(f"fraction: must be in (0, 1), got {fraction!r}")
     if not peak_window > 0.0:
         raise ValueError(f"peak_window: must be positive, got {peak_window!r}")
-    above = np.nonzero(p >= threshold)[0]
+    allowed = np.ones(t.size, bool) if window is None else (t >= window[0]) & (t <= window[1])
+    above = np.nonzero((p >= threshold) & allowed)[0]
     if above.size == 0:
-        raise ValueError(f"threshold: the pressure never reaches {threshold:g} (max {np.nanmax(p):g})")
+        span = "" if window is None else f" within [{window[0]:g}, {window[1]:g}] s"
+        peak = np.nanmax(p[allowed]) if allowed.any() else np.nan
+        raise ValueError(f"threshold: the pressure never reaches {threshold:g}{span} (max {peak:g})")
     first = int(above[0])
     in_window = (t >= t[first]) & (t <= t[first] + peak_window)
     peak = float(p[in_window].max())
