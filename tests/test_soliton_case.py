@@ -44,17 +44,23 @@ def test_paper_ladder_is_table_4_1():
 
 def test_bars_come_from_the_theories_accuracy():
     """At a/h = 0.25 the first-order wave's celerity is 0.16 % above the fully nonlinear one's: amplitude bar
-    1.6 %, arrival 0.020 / (k c) at 2 m, run-up 1.75 %, wall pressure 0.62 %; broke is reported in (0.70, 0.78]."""
+    1.6 %, arrival 0.020 / (k c) at 2 m, run-up 1.75 %, the wall pressure's rise 1.75 % (the amplitude
+    uncertainty of the run's own crest times d ln R / d ln a); broke is barred up to 0.70 (no break) and from
+    0.75 for the thesis's first-order wave at 40 particles per depth (a break), reported between."""
     case = get_case("soliton")
     params = case.resolve({})
     bars = {m.name: m.bar(params) for m in case.metrics}
     assert bars["amplitude_error"] == pytest.approx(0.0159, abs=5e-4)
     assert bars["arrival_error"] == pytest.approx(0.0198, abs=5e-4)
     assert bars["runup"] == pytest.approx(0.0175, abs=5e-4)
-    assert bars["wall_pressure_max"] == pytest.approx(0.0062, abs=3e-4)
+    assert bars["wall_pressure_max"] == pytest.approx(0.0175, abs=5e-4)
     assert bars["reflection_loss"] is None and bars["broke"] == 0.0
     high = case.resolve({"amplitude_ratio": 0.72})
     assert case.spec("broke").bar(high) is None and case.spec("wall_pressure_max").bar(high) is None
+    breaking = {"amplitude_ratio": 0.76, "dx": 0.0025}
+    assert case.spec("broke").bar(case.resolve(breaking)) == 0.0
+    assert case.spec("broke").bar(case.resolve({**breaking, "dx": 0.005})) is None          # coarser than 40 / h
+    assert case.spec("broke").bar(case.resolve({**breaking, "wave_theory": "exact"})) is None   # a steady wave
     # the bars grow with a/h, as the first-order theory's error does
     assert case.spec("amplitude_error").bar(case.resolve({"amplitude_ratio": 0.5})) > bars["amplitude_error"]
 
@@ -76,12 +82,17 @@ def ci_ladder():
 @pytest.mark.validation
 def test_soliton_ci_validation(ci_ladder):
     params, metrics = ci_ladder[1]   # dx = 0.0125 m, the case's default
-    # every barred metric gets a verdict (a fail against the theories' own accuracy is a result, not hidden)
-    for name in ("amplitude_error", "arrival_error", "elevation_l2", "amplitude_loss", "runup", "broke",
-                 "wall_pressure_max"):
-        assert metrics[name].passed is not None, metrics[name]
+    h = params["depth"]
     assert metrics["reflection_loss"].passed is None
-    assert not metrics["broke"].value and metrics["broke"].passed
+    # a/h = 0.25 is far below any breaking: the crest arrives (above a / 2 at the last scored gauge) and no
+    # particle outruns c
+    assert metrics["broke"].value == 0.0 and metrics["broke"].passed
+    # the wall's maximum pressure lies between the probe's hydrostatic level and the hydrostatic level of the
+    # run's own run-up (the fluid at the wall decelerates downwards as the run-up peaks, as in the collision),
+    # and matches the collision of the run's own wave within its bar (measured: 1.3 % against 1.75 %)
+    p_max, rise = metrics["wall_pressure_max"].value, metrics["runup"].value
+    assert 1000.0 * 9.81 * (h - 0.5 * params["dx"]) < p_max < 1000.0 * 9.81 * (h + rise - 0.5 * params["dx"])
+    assert metrics["wall_pressure_max"].passed, metrics["wall_pressure_max"]
     # the run-up is within the reference's accuracy at ci (0.7 % against a 1.75 % bar when measured)
     assert metrics["runup"].passed, metrics["runup"]
     # the run-up must exceed the linear 2a, as the thesis and every nonlinear theory say
@@ -161,3 +172,48 @@ def test_a_flume_too_short_for_the_wave_is_refused_and_a_short_run_not_scored():
     assert all(m.bar(short) is None for m in case.metrics)
     null = case.null_predictions(short)[0].result
     assert all(m.passed is None for m in case.evaluate(null))
+
+
+def test_wall_pressure_is_judged_for_the_wave_the_run_made():
+    """The stored wendland ci run (dx = 0.01 m) had its crest 21 % low and its run-up 24 % low, yet its wall
+    pressure, 1329.6 Pa, matched the target's collision (1332.8 Pa). Against the collision of its own wave
+    (a/h = 0.197 at 2 m: 1266.0 Pa) its rise is 19 % high. Nulls 20 % low, in the pressure's rise or in the
+    wave under the target's pressure, fail; the theory written as a run passes."""
+    from sphbench.evaluation.falsify import falsify
+    case = get_case("soliton")
+    rows = {r["prediction"]: r for r in falsify(case, {"dx": 0.1 / 6}) if r["metric"] == "wall_pressure_max"}
+    assert rows["wall pressure's rise 20 % low"]["verdict"] == "fail"
+    assert rows["wall pressure's rise 20 % low"]["error"] == pytest.approx(0.20, abs=0.01)
+    assert rows["wave 20 % low, the target's wall pressure"]["verdict"] == "fail"
+    assert rows["wave 20 % low, the target's wall pressure"]["error"] > 0.15
+    assert rows["the theory as a run"]["verdict"] == "pass"
+    params = case.resolve({"dx": 0.01})
+    hydro = case.hydrostatic_at_probe(params)
+    own = case.wall_pressure_reference(params, 0.01972935 / 0.1)
+    assert own == pytest.approx(1266.0, abs=0.5)
+    assert ((1329.63 - hydro) - (own - hydro)) / (own - hydro) > 5 * case.spec("wall_pressure_max").bar(params)
+
+
+def test_broke_is_judged_against_the_breaking_the_thesis_reports():
+    """No break up to a/h = 0.70, once the crest has arrived (a run with no wave fails); a break from 0.75 for
+    the thesis's first-order wave at 40 particles per depth (the steady wave's speeds then fail); reported
+    between."""
+    case = get_case("soliton")
+    params = case.resolve({"dx": 0.1 / 6})
+    ref = case._theory_record(params)
+    metrics = {m.name: m for m in case.evaluate(case.reference_prediction(params).result)}
+    assert metrics["broke"].value == 0.0 and metrics["broke"].passed
+    flat = {x: np.zeros_like(eta) for x, eta in ref["gauges"].items()}
+    no_wave = case._as_result(params, flat, ref["runup"], ref["pressure"], ref["speed"])
+    broke = {m.name: m for m in case.evaluate(no_wave)}["broke"]
+    assert np.isnan(broke.value) and broke.passed is False and "never arrived" in broke.description
+    breaking = case.resolve({"dx": 0.0025, "amplitude_ratio": 0.76})
+    ref = case._theory_record(breaking)
+    steady = case._as_result(breaking, ref["gauges"], ref["runup"], ref["pressure"], ref["speed"])
+    assert {m.name: m for m in case.evaluate(steady)}["broke"].passed is False
+    outran = case._as_result(breaking, ref["gauges"], ref["runup"], ref["pressure"], 2.0 * ref["speed"] / 0.76)
+    assert {m.name: m for m in case.evaluate(outran)}["broke"].passed is True
+    between = case.resolve({"dx": 0.0025, "amplitude_ratio": 0.72})
+    ref = case._theory_record(between)
+    steady = case._as_result(between, ref["gauges"], ref["runup"], ref["pressure"], ref["speed"])
+    assert {m.name: m for m in case.evaluate(steady)}["broke"].passed is None

@@ -11,6 +11,11 @@ theory's own profile and celerity (first order: a sech^2(k (x - x_crest)), c = s
 run-up and the maximum pressure at the wall's foot from the fully nonlinear head-on collision of two exact
 waves (a/h <= 0.4; the foot pressure is rho (g h - d phi_bed/dt) there, the velocity vanishing; the probe
 0.5 dx up reads rho g 0.5 dx less), Su & Mirie's third-order run-up beyond (the wall pressure then reported).
+The wall pressure is judged for the wave the run made: the collision at the run's own crest amplitude (read at
+the scored gauge), on the rise above the probe's hydrostatic level, so a run whose wave is 21 % low cannot pass
+on the target wave's pressure. ``broke`` is judged against the thesis: no break up to a/h = 0.70 once the
+crest has arrived (a run with no wave gets no verdict of not breaking), a break from 0.75 for the thesis's
+first-order wave at 40 particles per depth (4.3.3, Fig. 4.8), reported between.
 The bars are the theories' own accuracy (each metric's ``source``): Goring's law is first order, so the wave
 it makes is known only to the first-order theory's distance from the fully nonlinear wave at a/h (its celerity
 0.16 % too fast at a/h = 0.25, an amplitude uncertainty of 1.6 %), propagated into each score.
@@ -44,6 +49,9 @@ from .blocks import goring_piston_wall, water, water_at_rest, water_column
 
 RUNUP_SU_MIRIE_GAP = (0.928 - 0.92372236) / 0.92372236   # Su & Mirie vs the fully nonlinear run-up at a/h = 0.4
 BROKE_FREE = 0.70        # a/h up to which the wave must not break (the ``broke`` metric's bar)
+BROKE_SURE = 0.75        # a/h from which the thesis's first-order wave breaks (thesis 4.3.3, Fig. 4.8)
+THESIS_PARTICLES_PER_DEPTH = 40   # h / dx of the thesis's amplitude runs (h = 0.1 m, dx = 0.0025 m, Table 4.1)
+ARRIVED_SHARE = 0.5      # the crest has arrived where it stands above half the target amplitude (its half-height)
 
 AMPLITUDE_SOURCE = ("derivation, the first-order theory's own accuracy: Goring's first-order law fixes the "
                     "wave by the first-order relation c = sqrt(g (h + a)), whose celerity exceeds the fully "
@@ -178,10 +186,30 @@ def runup_tolerance(eps: float) -> float:
 
 
 def wall_pressure_tolerance(eps: float):
+    """The bar on the wall pressure's rise above the probe's hydrostatic level, against the collision at the
+    run's own amplitude: that amplitude, read at the scored gauge, stands for the wave meeting the wall only
+    within the first-order amplitude uncertainty (the wave is steady only within it, amplitude_loss's bar),
+    times d ln(p - rho g h) / d ln a, bounded by d ln R / d ln a (1.07 at a/h = 0.25 against the collision's
+    0.77 between 0.2 and 0.25); plus the collision's 1e-6."""
     if eps > 0.4:
         return None
-    r = _su_mirie(eps)
-    return first_order_accuracy(eps)["amplitude"] * _runup_log_slope(eps) * r / (1.0 + r) + 1e-6
+    return first_order_accuracy(eps)["amplitude"] * _runup_log_slope(eps) + 1e-6
+
+
+def must_break(params):
+    """Whether the thesis says the wave breaks at these parameters (True), does not (False), or leaves it open
+    (None): no break up to a/h = 0.70 (theory, ``broke``'s source); a break from 0.75 for the thesis's wave,
+    first order, resolved as finely as its 40 particles per depth (thesis 4.3.3, Fig. 4.8); open between."""
+    eps = params["amplitude_ratio"]
+    if eps <= BROKE_FREE:
+        return False
+    thesis_like = params["wave_theory"] == "first" and \
+        params["depth"] / params["dx"] >= THESIS_PARTICLES_PER_DEPTH - 1e-9
+    return True if eps >= BROKE_SURE and thesis_like else None
+
+
+def broke_tolerance(params):
+    return None if must_break(params) is None else 0.0
 
 
 def _soliton_case():
@@ -268,23 +296,32 @@ def _soliton_case():
                               "collision's reflected wave is not computed at the gauge here",
                        expected_order=None, order_source="no order expected: reported, no reference"),
             MetricSpec("wall_pressure_max", "Pa", "maximum pressure at the wall's probe (0.5 dx above the "
-                       "foot) vs the fully nonlinear collision's foot pressure less rho g 0.5 dx",
+                       "foot): its rise above the probe's hydrostatic level vs the fully nonlinear collision's at "
+                       "the run's own amplitude (its crest at the scored gauge)",
                        _when_recorded("wall_pressure_max", lambda p: wall_pressure_tolerance(p["amplitude_ratio"])),
                        source="derivation from the fully nonlinear head-on collision (references.soliton_"
                               "collision: the foot pressure rho (g h - d phi_bed/dt), the velocity vanishing "
-                              "there; 1e-6 accurate); the probe 0.5 dx up reads rho g 0.5 dx less (exact at the "
-                              "bed, where the fluid's vertical acceleration vanishes); bar: the incident "
-                              "amplitude's first-order uncertainty times d ln(p - rho g h)/d ln a ~ d ln R/d ln a, "
-                              "times (p - rho g h)/p; reported beyond a/h = 0.4 (no reference)",
+                              "there; 1e-6 accurate) of the wave the run made, its amplitude the crest at the "
+                              "scored gauge (a run whose wave is 21 % low cannot pass on the target's pressure); "
+                              "the probe 0.5 dx up reads rho g 0.5 dx less (exact at the bed, where the fluid's "
+                              "vertical acceleration vanishes); error on the rise above rho g (h - 0.5 dx); bar: "
+                              "the first-order amplitude uncertainty of that crest as the wave at the wall times "
+                              "d ln R / d ln a, an upper bound of d ln(p - rho g h) / d ln a (1.7 % at a/h = "
+                              "0.25); reported beyond a/h = 0.4 (no reference)",
                        expected_order=1.0,
                        order_source="first order: the Rusanov density diffusion and the probe's kernel average "
                                     "over the wall's boundary layer are first order in dx"),
             MetricSpec("broke", "", "1 if a crest particle outran the wave (overturning) before the wall",
-                       _when_recorded("broke", lambda p: 0.0 if p["amplitude_ratio"] <= BROKE_FREE else None),
-                       source="theory for a/h <= 0.70: no solitary wave below the highest (a/h = 0.833) "
-                              "overturns, its crest particle moves at c a / (h + a) < c, and 0.70 plus the "
-                              "first-order amplitude uncertainty stays below the highest wave; reported above "
-                              "0.70: only the thesis's SPH (breaking from 0.75) says the generated wave breaks",
+                       _when_recorded("broke", broke_tolerance),
+                       source="a/h <= 0.70, must not break (theory): no solitary wave below the highest (a/h = "
+                              "0.833) overturns, its crest particle moves at c a / (h + a) < c, and 0.70 plus the "
+                              "first-order amplitude uncertainty stays below the highest wave; judged only once "
+                              "the crest has arrived (above half the target amplitude at the last scored gauge, "
+                              "within +-2/(k c) of its time): no wave is no verdict of not breaking, NaN. "
+                              "a/h >= 0.75, must break, for the thesis's first-order wave at 40 particles per "
+                              "depth or finer: its SPH breaks from 0.75 (thesis 4.3.3, Fig. 4.8, the limit "
+                              "'between about 0.70 and 0.75'), an independent simulation; reported between "
+                              "0.70 and 0.75, and above 0.75 for another wave or a coarser run",
                        expected_order=None, order_source="no order expected: a 0/1 verdict"),
         ),
     )
@@ -399,14 +436,28 @@ class SolitonCase(Case):
         wave = self.wave(params)
         return (x + params["k_lambda"] / wave.k) / wave.celerity
 
-    def wall_pressure_reference(self, params):
-        """The fully nonlinear collision's maximum foot pressure less rho g y at the probe (Pa), or None beyond
-        a/h = 0.4 (``wall_pressure_max``'s source)."""
+    def wall_pressure_reference(self, params, eps=None):
+        """The fully nonlinear collision's maximum foot pressure less rho g y at the probe (Pa) for a/h = ``eps``
+        (the target's by default; rounded to 1e-4, 0.04 % of a/h = 0.25, for the solver's cache), or None
+        outside 0 < a/h <= 0.4 (``wall_pressure_max``'s source)."""
         from references.soliton import wall_foot_pressure_fully_nonlinear
-        h, eps = params["depth"], params["amplitude_ratio"]
-        if eps > 0.4:
+        h = params["depth"]
+        eps = params["amplitude_ratio"] if eps is None else round(float(eps), 4)
+        if not 0.0 < eps <= 0.4:
             return None
         return float(wall_foot_pressure_fully_nonlinear(eps * h, h, g=G)) - 1000.0 * G * 0.5 * params["dx"]
+
+    def hydrostatic_at_probe(self, params):
+        return 1000.0 * G * (params["depth"] - 0.5 * params["dx"])
+
+    def crest_arrived(self, params, first):
+        """Whether the first-pass crest at the last scored gauge stood above ARRIVED_SHARE of a within
+        +-2/(k c) of the theory's crest time there (``first``: gauge -> (t, eta, t_peak, peak))."""
+        wave = self.wave(params)
+        x = max(first)
+        _, _, t_peak, peak = first[x]
+        on_time = abs(t_peak - self.crest_time(params, x)) <= 2.0 / (wave.k * wave.celerity)
+        return bool(math.isfinite(peak) and peak >= ARRIVED_SHARE * wave.a and on_time)
 
     def inputs(self, params):
         """The gauges whose crest is scored (``_scored_gauges``; the others are recorded, not read)."""
@@ -485,34 +536,55 @@ class SolitonCase(Case):
         else:
             metrics.append(self.not_scored("reflection_loss", f"t_end ends before the reflected crest's window "
                                                               f"({back:.3g} s)"))
-        speed = result.diagnostics["max_speed"] if "max_speed" in result.diagnostics else None
-        if speed is None or not (speed.time < t_wall - width).any():
-            metrics.append(self.not_scored("broke", "no speed record before the crest reaches the wall"))
-        else:
-            before = speed.time < t_wall - width
-            broke = float(np.nan_to_num(speed.values[before, 0], nan=np.inf).max() > c)
-            ratio = params["amplitude_ratio"]
-            metrics.append(self.metric("broke", params, broke, 0.0 if ratio <= BROKE_FREE else None,
-                                       broke if ratio <= BROKE_FREE else math.nan,
-                                       description="1 if a particle outran the wave (c) before the crest reached "
-                                                   "the wall (the thesis's SPH breaks from a/h = 0.75)"))
-        p = result.probes["wall_pressure"].values[:, 0]
-        p_max = float(np.nanmax(p)) if np.isfinite(p).any() else math.nan
-        p_ref = self.wall_pressure_reference(params)
-        if p_ref is None:
-            metrics.append(self.metric("wall_pressure_max", params, p_max, None, math.nan, unit="Pa",
-                                       description="maximum pressure at the wall's foot; reported (no fully "
-                                                   "nonlinear reference beyond a/h = 0.4)"))
-        else:
-            metrics.append(self.metric("wall_pressure_max", params, p_max, p_ref,
-                                       abs(p_max - p_ref) / p_ref if math.isfinite(p_max) else math.nan,
-                                       unit="Pa", description="maximum pressure 0.5 dx above the wall's foot "
-                                       "against the fully nonlinear collision"))
+        metrics.append(self._broke(result, first, t_wall - width))
+        metrics.append(self._wall_pressure(result, first[x_ref][3] / h))
         # a score whose window the run's t_end leaves out is not scored (its bar is None there too)
         return [m if m.name not in NEEDS or _recorded(params, m.name) else
                 self.not_scored(m.name, f"t_end = {params['t_end']:g} s ends before its window "
                                         f"({needs[NEEDS[m.name]]:.3g} s)")
                 for m in metrics]
+
+    def _broke(self, result, first, before):
+        """``broke``: did a particle outrun c before ``before`` (the crest one 1/(k c) short of the wall)?"""
+        params = result.parameters
+        speed = result.diagnostics["max_speed"] if "max_speed" in result.diagnostics else None
+        if speed is None or not (speed.time < before).any():
+            return self.not_scored("broke", "no speed record before the crest reaches the wall")
+        c = self.wave(params).celerity
+        broke = float(np.nan_to_num(speed.values[speed.time < before, 0], nan=np.inf).max() > c)
+        expected = must_break(params)
+        if not broke and not self.crest_arrived(params, first):
+            return self.metric("broke", params, math.nan, None if expected is None else float(expected),
+                               math.nan, description="the crest never arrived at the wall (under half the target "
+                                                     "amplitude at the last scored gauge): no verdict of not "
+                                                     "breaking")
+        return self.metric("broke", params, broke, None if expected is None else float(expected),
+                           math.nan if expected is None else abs(broke - float(expected)),
+                           description="1 if a particle outran the wave (c) before the crest reached the wall "
+                                       "(must: " + {True: "break", False: "not break", None: "open"}[expected] +
+                                       "; the thesis's SPH breaks from a/h = 0.75)")
+
+    def _wall_pressure(self, result, eps_run):
+        """``wall_pressure_max``: the rise of the wall's maximum pressure above the probe's hydrostatic level
+        against the collision's for the wave the run made (a/h = ``eps_run``, its crest at the scored gauge)."""
+        params = result.parameters
+        p = result.probes["wall_pressure"].values[:, 0]
+        p_max = float(np.nanmax(p)) if np.isfinite(p).any() else math.nan
+        if self.wall_pressure_reference(params) is None:
+            return self.metric("wall_pressure_max", params, p_max, None, math.nan, unit="Pa",
+                               description="maximum pressure at the wall's foot; reported (no fully nonlinear "
+                                           "reference beyond a/h = 0.4)")
+        hydro = self.hydrostatic_at_probe(params)
+        p_ref = self.wall_pressure_reference(params, eps_run) if math.isfinite(eps_run) else None
+        if p_ref is None:
+            return self.metric("wall_pressure_max", params, p_max, None, math.nan, unit="Pa",
+                               description=f"the run's wave (a/h = {eps_run:.3g} at the scored gauge) lies outside "
+                                           "the collision's range (0, 0.4]: no reference for it")
+        error = abs((p_max - hydro) - (p_ref - hydro)) / (p_ref - hydro) if math.isfinite(p_max) else math.nan
+        return self.metric("wall_pressure_max", params, p_max, p_ref, error, unit="Pa",
+                           description=f"maximum pressure 0.5 dx above the wall's foot against the fully nonlinear "
+                                       f"collision of the run's own wave (a/h = {eps_run:.4g}); error on the rise "
+                                       f"above rho g (h - 0.5 dx) = {hydro:.1f} Pa")
 
     # ------------------------------------------------------------------------------------ falsification
     def _clock(self, params):
@@ -562,10 +634,10 @@ class SolitonCase(Case):
         runup_nulls = time_series_nulls(t, ref["runup"], t_start, delay)
         pressure_nulls = time_series_nulls(t, ref["pressure"], t_start, delay)
         barred = {m.name for m in self.metrics if m.bar(params) is not None}
-        fails = {   # which barred metrics each standard null must fail
-            "zero": {"amplitude_error", "arrival_error", "elevation_l2", "runup", "wall_pressure_max"},
+        fails = {   # which barred metrics each standard null must fail (no crest arrives: no verdict on broke)
+            "zero": {"amplitude_error", "arrival_error", "elevation_l2", "runup", "wall_pressure_max", "broke"},
             "flat at the mean": {"amplitude_error", "arrival_error", "elevation_l2", "runup",
-                                 "wall_pressure_max"},
+                                 "wall_pressure_max", "broke"},
             f"delayed {delay:g} s": {"arrival_error", "elevation_l2"},   # a delayed maximum is the same maximum
             "scaled 0.5": {"amplitude_error", "elevation_l2", "runup", "wall_pressure_max"},
             "scaled 2": {"amplitude_error", "elevation_l2", "runup", "wall_pressure_max"},
@@ -586,31 +658,54 @@ class SolitonCase(Case):
                                      ref["pressure"], ref["speed"])
             out.append(NullPrediction(f"crest x{end:g} at the last gauge", result,
                                       ("amplitude_loss",) if "amplitude_loss" in barred else ()))
-        # broke: a speed of zero is the exact "did not break"; the nulls are speeds at the flow's own scale, the
-        # celerity c, that outrun the wave
+        out += self._wall_pressure_nulls(params, ref, barred)
         if "broke" in barred:
-            c = wave.celerity
-            t_wall = ref["t_wall"]
-            for label, speed in (("speed flat at 1.5 c", np.full(t.size, 1.5 * c)),
-                                 ("crest speed x 2 (h + a) / a", ref["speed"] * 2.0 * (1.0 + 1.0 / params[
-                                     "amplitude_ratio"])),
-                                 ("a spike of 1.1 c", np.where(abs(t - 0.5 * t_wall) < 0.02, 1.1 * c,
-                                                               ref["speed"]))):
-                result = self._as_result(params, ref["gauges"], ref["runup"], ref["pressure"], speed)
-                out.append(NullPrediction(label, result, ("broke",)))
+            out += self._broke_nulls(params, ref)
         return out
+
+    def _wall_pressure_nulls(self, params, ref, barred):
+        """The wall pressure's rise 20 % low under the theory's wave, and the theory's pressure under a wave
+        20 % low (a run's wave too low, its pressure right for the target: the reference follows the wave)."""
+        from sphbench.evaluation.falsify import NullPrediction
+        if "wall_pressure_max" not in barred:
+            return []
+        hydro = self.hydrostatic_at_probe(params)
+        low_rise = hydro + 0.8 * (ref["pressure"] - hydro)
+        low_wave = {x: 0.8 * eta for x, eta in ref["gauges"].items()}
+        return [NullPrediction("wall pressure's rise 20 % low", self._as_result(
+                    params, ref["gauges"], ref["runup"], low_rise, ref["speed"]), ("wall_pressure_max",)),
+                NullPrediction("wave 20 % low, the target's wall pressure", self._as_result(
+                    params, low_wave, 0.8 * ref["runup"], ref["pressure"], ref["speed"]), ("wall_pressure_max",))]
+
+    def _broke_nulls(self, params, ref):
+        """Where the wave must not break, speeds at the flow's own scale, the celerity c, that outrun it (a
+        speed of zero is the exact "did not break"); where it must, the steady wave's speeds, which never do."""
+        from sphbench.evaluation.falsify import NullPrediction
+        t, c = ref["t"], self.wave(params).celerity
+        if must_break(params):
+            speeds = (("the steady wave's crest speed c a / (h + a)", ref["speed"]),
+                      ("speed zero", np.zeros(t.size)), ("speed flat at 0.9 c", np.full(t.size, 0.9 * c)))
+        else:
+            speeds = (("speed flat at 1.5 c", np.full(t.size, 1.5 * c)),
+                      ("crest speed x 2 (h + a) / a", ref["speed"] * 2.0 * (1.0 + 1.0 / params["amplitude_ratio"])),
+                      ("a spike of 1.1 c", np.where(abs(t - 0.5 * ref["t_wall"]) < 0.02, 1.1 * c, ref["speed"])))
+        return [NullPrediction(label, self._as_result(params, ref["gauges"], ref["runup"], ref["pressure"], speed),
+                               ("broke",)) for label, speed in speeds]
 
     def falsification_parameters(self):
         """A ci rung (a/h = 0.25, the 2 m gauge scored) and a/h = 0.1, whose long wave's reflection
         reaches the 2 m gauge during its crest window (the crest scores move to 1.5 m; a collision solve of a
         few seconds)."""
-        return [{"dx": 0.1 / 6}, {"dx": 0.1 / 6, "amplitude_ratio": 0.1}]
+        return [{"dx": 0.1 / 6}, {"dx": 0.1 / 6, "amplitude_ratio": 0.1},
+                {"dx": 0.1 / THESIS_PARTICLES_PER_DEPTH, "amplitude_ratio": 0.76}]
 
     def reference_prediction(self, params):
         from sphbench.evaluation.falsify import NullPrediction
         ref = self._theory_record(params)
         result = self._as_result(params, ref["gauges"], ref["runup"], ref["pressure"], ref["speed"])
-        barred = tuple(m.name for m in self.metrics if m.bar(params) is not None)
+        # the steady wave never breaks: where the thesis's wave must, the theory is no reference for broke
+        barred = tuple(m.name for m in self.metrics if m.bar(params) is not None
+                       and not (m.name == "broke" and must_break(params)))
         return NullPrediction("the theory as a run", result, barred, expect="pass")
 
 SOLITON = _soliton_case()
