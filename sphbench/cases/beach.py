@@ -331,6 +331,9 @@ class BeachCase(Case):
                                        + ("; it sets the impact clock" if name == "P10" else ""), every=every))
         return (
             *sensors,
+            probe_input("gauge", "m", ("onset",), "the whole run (its first crest is named beside the onset)",
+                        f"water height (from the bottom) at x = {kimmoun.GEOMETRY['gauge_x']:g} m: its crest's time "
+                        "checks Goring's phase, the arrival window's clock", optional=True),
             probe_input("runup", "m", ("runup_over_a",), "the whole run (its maximum is scored)",
                         "height of the water on the wall (from y = 0, the flat bottom)"),
             probe_input("crest", (Column("crest_x", "m", required=False), Column("crest_y", "m", required=False),

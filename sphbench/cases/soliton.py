@@ -468,8 +468,9 @@ class SolitonCase(Case):
         clocked = {"every": 0.01, "span": (0.0, params["t_end"])}
         out = []
         for x in gauges:
-            feeds = (crest if x == _x_ref(params) else ()) + ("amplitude_loss",) + \
-                (("reflection_loss",) if x == gauges[-1] else ())
+            # the crest at x_ref is the run's own wave for the wall pressure; the last gauge's, its arrival
+            feeds = (crest + ("wall_pressure_max",) if x == _x_ref(params) else ()) + ("amplitude_loss",) + \
+                (("reflection_loss", "broke") if x == gauges[-1] else ())
             out.append(probe_input(f"gauge_{x:g}", "m", feeds, sampling.format(needs["loss"], "its crest"),
                                    f"water height (from the bottom) at x = {x:g} m; NaN, no water, reads as h",
                                    **clocked))
