@@ -214,6 +214,7 @@ def test_beach_ci_run_end_to_end():
     assert early < metrics["onset"].value < late, metrics["onset"]
     gauge = result.probes["gauge"]
     t_crest = gauge.time[int(np.nanargmax(gauge.values[:, 0]))]
+    # within 0.1 s: this rung's crest, 0.61 a, is 2 % slower than a's, 0.09 s over Goring's 11.8 m to the gauge
     assert abs(t_crest - gauge_crest_time(params["depth"], params["amplitude"], params["k_lambda"])) < 0.1
     # on that clock the water stands on the wall during the plateau: the run-up tops the highest sensor (P9)
     # and every sensor reads a positive pressure there (a false clock, before the wave, reads a dry wall)
