@@ -34,6 +34,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -49,6 +50,9 @@ from .base import (G, Case, CaseError, Column, MetricSpec, Parameter, particles_
                    scheme_parameters)
 from .blocks import goring_piston_wall, lattice, water, water_at_rest
 from .twophase import AIR, WATER, air_water_phases, describe_sound_speeds, rest_densities, two_phase_parameters
+
+if TYPE_CHECKING:
+    from sphbench.evaluation.falsify import NullPrediction
 
 LENGTH = kimmoun.GEOMETRY["flume_length"]
 SLOPE = kimmoun.GEOMETRY["slope"]
@@ -133,8 +137,9 @@ def _beach_case():
     return BeachCase(
         name="beach",
         summary="solitary wave breaking on a 1/14.85 beach against a wall (Kimmoun et al.), single or two phase",
-        reference="values the thesis reports for Kimmoun et al.'s experiment, with windows and bands "
-                  "(references.kimmoun); impact clock from the wall pressure",
+        reference="values the thesis reports for Kimmoun et al.'s experiment, with their windows and the bounds "
+                  "it writes (references.kimmoun); impact clock from the wall pressure within the wave's "
+                  "arrival window",
         parameters=params,
         ladders={
             "ci": [{"dx": 0.05}],
@@ -488,7 +493,7 @@ class BeachCase(Case):
         return NullPrediction("Kimmoun's reported values as a record", self._result(
             params, self.experiment_record(params)), barred, expect="pass")
 
-    def independent_predictions(self, params) -> list:
+    def independent_predictions(self, params) -> list[NullPrediction]:
         """The thesis's own single-phase SPH (references.kimmoun.THESIS_SINGLE_PHASE_SPH) written as a run:
         plateaus of 50, 50 and 25 mbar at P11, P10, P9 from the onset, the run-up 6.08 a and the crest speed
         2.5 m/s; scored on the barred metrics it gives a value for (the run-up's lower bound)."""

@@ -627,7 +627,6 @@ class SolitonCase(Case):
         from sphbench.evaluation.falsify import NullPrediction, time_series_nulls
         ref = self._theory_record(params)
         t, width = ref["t"], ref["width"]
-        wave = self.wave(params)
         delay = 5.0 * width            # five 1/(k c): longer than the +-2/(k c) crest window
         start = {x: self.crest_time(params, x) - params["k_lambda"] * width for x in ref["gauges"]}
         gauge_nulls = {x: time_series_nulls(t, eta, start[x], delay) for x, eta in ref["gauges"].items()}
