@@ -71,12 +71,12 @@ EXPERIMENT = (
     ReportedValue("dome_P11", "max", None, "mbar", None, 125.0, (0.003, 0.01), "P11",
                   "thesis 4.4.5, Fig. 4.21", "'a little lower' than at P10: only an upper bound is written"),
     ReportedValue("plateau_P10", "plateau", 87.5, "mbar", None, None, (0.01, 0.025), "P10",
-                  "thesis 4.4.5, Fig. 4.20", "'about 85 mbar', then '90 mbar experimental' (their mean); no "
+                  "thesis 4.4.5, Figs. 4.20-4.21", "'about 85 mbar', then '90 mbar experimental' (their mean); no "
                   "uncertainty stated"),
     ReportedValue("plateau_P11", "max", 70.0, "mbar", None, None, (0.01, 0.025), "P11",
-                  "thesis 4.4.5, Fig. 4.20", "'the maximum recorded is about 70 mbar'; no uncertainty stated"),
+                  "thesis 4.4.5, Figs. 4.20-4.21", "'the maximum recorded is about 70 mbar'; no uncertainty stated"),
     ReportedValue("plateau_P9", "max", 100.0, "mbar", None, None, (0.01, 0.025), "P9",
-                  "thesis 4.4.5, Fig. 4.20", "'about 100 mbar'; no uncertainty stated"),
+                  "thesis 4.4.5, Figs. 4.20-4.21", "'about 100 mbar'; no uncertainty stated"),
     ReportedValue("runup_over_a", "scalar", 4.38, "", 4.38, None, None, None,
                   "thesis 4.4.3, Fig. 4.19", "'about 4.38 (experimental value of Fig. 4.19)'; leakage beside "
                   "the plate lowers it: a lower bound for a rigid wall, no uncertainty stated"),
@@ -88,12 +88,12 @@ EXPERIMENT = (
 #: the thesis's single-phase SPH (h = 0.713 m), for comparison and as an independent prediction, never as a
 #: reference: figure readings, no uncertainty stated
 THESIS_SINGLE_PHASE_SPH = (
-    ReportedValue("plateau_P11", "plateau", 50.0, "mbar", None, None, (0.01, 0.025), "P11", "thesis 4.4.5",
-                  "'the value of 50 mbar', dx = 0.002 m"),
-    ReportedValue("plateau_P10", "plateau", 50.0, "mbar", None, None, (0.01, 0.025), "P10", "thesis 4.4.5",
-                  "'50 mbar still', dx = 0.002 m"),
-    ReportedValue("plateau_P9", "plateau", 25.0, "mbar", None, None, (0.01, 0.025), "P9", "thesis 4.4.5",
-                  "'only 25 mbar', dx = 0.002 m"),
+    ReportedValue("plateau_P11", "plateau", 50.0, "mbar", None, None, (0.01, 0.025), "P11", "thesis 4.4.5, Fig. 4.21",
+                  "'the value of 50 mbar', dx = 0.0015 m"),
+    ReportedValue("plateau_P10", "plateau", 50.0, "mbar", None, None, (0.01, 0.025), "P10", "thesis 4.4.5, Fig. 4.21",
+                  "'50 mbar still', dx = 0.0015 m"),
+    ReportedValue("plateau_P9", "plateau", 25.0, "mbar", None, None, (0.01, 0.025), "P9", "thesis 4.4.5, Fig. 4.21",
+                  "'only 25 mbar', dx = 0.0015 m"),
     ReportedValue("runup_over_a", "scalar", 6.08, "", None, None, None, None, "thesis 4.4.3, Fig. 4.19",
                   "'6.08 (numerical value of Fig. 4.19)', h = 0.713 m, dx = 0.0025 m"),
     ReportedValue("crest_speed", "scalar", 2.5, "m/s", None, None, None, None, "thesis 4.4.2, Fig. 4.18",
