@@ -168,7 +168,7 @@ def test_the_thesis_s_sph_as_an_independent_prediction_beats_every_null():
         assert mine.passed and mine.value == pytest.approx(6.08, rel=1e-3)
         rows = [r for r in falsify(case, overrides) if r["metric"] == "runup_over_a" and r["expect"] == "fail"]
         assert len(rows) >= 3 and all(r["verdict"] == "fail" and r["error"] > mine.error for r in rows)
-        assert any("flat at the mean" in r["prediction"] for r in rows)
+        assert any("climatology: flat at the record's mean" in r["prediction"] for r in rows)
 
 
 def test_no_impact_fails_every_barred_score():

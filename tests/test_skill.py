@@ -100,3 +100,26 @@ def test_the_report_page_carries_the_skill_table(tmp_path):
     section = page.split(SKILL_HEADING + "\n")[1]
     assert section.startswith("\nSkill (at the defaults)") and "| P2_peak | 0.041 |" in section
     assert "**claim holds" in section
+
+
+# the cases scored against measured data (the others against exact or theoretical references)
+MEASURED = ("dambreak", "dambreak2", "beach")
+
+
+@pytest.mark.parametrize("name", MEASURED)
+def test_every_case_with_measured_data_holds_the_claim(name):
+    """On each barred metric with measured data, an independent prediction beats every null and the
+    climatology; a barred metric that no independent prediction targets is listed as such."""
+    case = get_case(name)
+    table = skill_table(case)
+    assert table is not None and table.violations() == []
+    assert any(c.label.startswith(CLIMATOLOGY) for c in table.of("null"))
+    judged = [m for m in table.rows if table.bars[m] is not None]
+    assert judged and all(table.best_independent(m)[0] is not None for m in judged)
+
+
+def test_the_cases_with_measured_data_are_those_with_independent_predictions():
+    from sphbench.cases import CASES
+    with_predictions = {name for name, case in CASES.items()
+                        if case.independent_predictions(case.resolve({}))}
+    assert with_predictions == set(MEASURED)

@@ -444,7 +444,7 @@ class BeachCase(Case):
         return synthetic_result(self, params, probes=probes)
 
     def null_predictions(self, params):
-        from sphbench.evaluation.falsify import NullPrediction, time_series_nulls
+        from sphbench.evaluation.falsify import CLIMATOLOGY, NullPrediction, time_series_nulls
         from sphbench.run.result import Series
         barred = {m.name for m in self.metrics if m.bar(params) is not None}
         pressures = {r.name for r in kimmoun.EXPERIMENT if r.sensor} & barred
@@ -458,6 +458,9 @@ class BeachCase(Case):
         speed = time_series_nulls(t, ref["crest"].values[:, 2], arrival, delay)
         h = params["depth"]
         for label in ("zero", "flat at the mean", "scaled 0.5", "scaled 2"):
+            # the flat line at the record's mean from the wave's arrival is the record's climatology: the
+            # record spans the impact only, so its mean after the arrival is the mean over what is scored
+            shown = f"{CLIMATOLOGY}: flat at the record's mean" if label == "flat at the mean" else label
             probes = dict(ref)
             for name in ("P9", "P10", "P11"):
                 probes[name] = Series(name, t, nulls[name][label][:, None], unit="Pa")
@@ -472,7 +475,7 @@ class BeachCase(Case):
                 targets -= {"runup_over_a"}     # a lower bound: a doubled run-up lies above it
             if label == "zero":
                 targets |= {"spurious_peaks"}    # no onset: every score on the impact clock is NaN
-            out.append(NullPrediction(f"{label} (P9-P11, run-up, crest speed)", self._result(params, probes),
+            out.append(NullPrediction(f"{shown} (P9-P11, run-up, crest speed)", self._result(params, probes),
                                       tuple(sorted(targets & barred))))
         delayed = self.experiment_record(params, delay_side=delay)
         out.append(NullPrediction(f"P9, P11 delayed {delay:g} s against P10", self._result(params, delayed),
