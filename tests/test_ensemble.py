@@ -238,6 +238,6 @@ def test_the_measured_chaotic_metrics_are_declared_with_their_measurement():
     beach = api.get_case("beach")
     params = beach.resolve({"dx": 0.05})
     bands = {m.name for m in beach.metrics if m.bar(params) == 0.0 and m.name != "spurious_peaks"}
-    assert {m.name for m in beach.metrics if m.is_chaotic(params)} == bands and "first_peak_P10" in bands
+    assert {m.name for m in beach.metrics if m.is_chaotic(params)} == bands and bands == {"runup_over_a"}   # the barred record
     for spec in (bubble.spec("centroid_offset"), beach.spec("first_peak_P10")):
         assert "docs/results/ensembles.md" in spec.chaotic_source and "twins" in spec.chaotic_source
