@@ -294,9 +294,11 @@ def _print_orders(convergence, stream=None):
         if c["expected_order"] is None:
             judged = f"reported ({c.get('order_source', 'no order expected')})"
         else:
-            judged = (f"{'PASS' if c['passed'] else 'FAIL'} (expected {c['expected_order']:g}, "
-                      f"band -{c['band']:g})")
-        print(f"  order of {c['metric']}{' [' + series + ']' if series else ''}: {shown}  {judged}", file=stream)
+            band = "" if c["band"] is None else f" +- {c['band']:.2g}"
+            judged = f"{c['verdict'].upper()} (expected {c['expected_order']:g}{band})"
+        note = f"; {c['note']}" if c.get("note") else ""
+        print(f"  order of {c['metric']}{' [' + series + ']' if series else ''}: {shown}  {judged}{note}",
+              file=stream)
 
 
 def _print_run(run, args):
@@ -605,9 +607,13 @@ def cmd_describe(args):
         print(f"  {m['name']:<24} {m['doc']}")
         print(f"  {'':<24} {bar}: {m['source']}")
         if m["expected_order"] is not None:
-            print(f"  {'':<24} expected order {m['expected_order']:g} (band -{m['order_band']:g}): "
-                  f"{m['order_source']}")
-        elif m["order_source"]:
+            print(f"  {'':<24} expected order {m['expected_order']:g} (two-sided band 2 s / sqrt(sum (ln dx - "
+                  f"mean)^2), s = {m['order_scatter']:g}, on errors that fall): {m['order_source']}")
+        if m["extrapolated_bar"] is not None:
+            bar = m["extrapolated_bar"]
+            shown = f"{bar:g}" if isinstance(bar, float) else bar
+            print(f"  {'':<24} error extrapolated to dx -> 0 within {shown}: {m['extrapolated_source']}")
+        if m["expected_order"] is None and m["order_source"]:
             print(f"  {'':<24} order: {m['order_source']}")
     return 0
 

@@ -9,7 +9,7 @@ from sphbench.cases import CASES, CaseError, get_case
 from sphbench.core.features import Features
 from sphbench.run.runner import simulate
 from sphbench.evaluation.ladder import judge_order
-from sphbench.evaluation.scoring import observed_order
+from sphbench.evaluation.scoring import falls, observed_order, order_band
 
 
 def test_registry_and_unknown_case():
@@ -74,7 +74,9 @@ def test_hydrostatic_validation_and_order():
     for name, errs in errors.items():
         spec = case.spec(name)
         order = observed_order(np.array(h), np.array(errs)).order
-        assert judge_order(order, spec.expected_order, spec.order_band), (name, order, spec.expected_order)
+        assert falls(errs), (name, errs)
+        band = order_band(h, spec.order_scatter)
+        assert judge_order(order, spec.expected_order, band) == "pass", (name, order, spec.expected_order, band)
 
 
 def test_hydrostatic_bars_are_the_derived_bounds():

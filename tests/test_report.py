@@ -16,7 +16,7 @@ from sphbench.campaign import finest  # noqa: E402
 from sphbench.campaign import error_plots  # noqa: E402
 from sphbench.campaign.error_plots import ZERO_LABEL, ZERO_MARKER, caption, error_figure, error_unit  # noqa: E402
 from sphbench.campaign.published import write_piece  # noqa: E402
-from sphbench.campaign.report import (NEGATIVE_EXTRAPOLATION, PUBLISHED, _metric_table, build_report,  # noqa: E402
+from sphbench.campaign.report import (NEGATIVE_EXTRAPOLATION, NEGATIVE_GCI, ORDER_RULE, PUBLISHED, _metric_table, build_report,  # noqa: E402
                                       report_folder)
 from sphbench.campaign.republish import republish_page  # noqa: E402
 from sphbench.campaign.store import ResultStore  # noqa: E402
@@ -185,14 +185,14 @@ def test_a_negative_extrapolation_of_an_error_norm_is_not_a_result():
     runs = [_run(dx, v, tolerance=None, name="spurious_speed") for dx, v in ((0.1, 0.01), (0.05, 0.006),
                                                                              (0.025, 0.003))]
     text = "\n".join(_metric_table(case, "spurious_speed", [("rusanov", runs)]))
-    assert "not meaningful: the extrapolated value is negative" in text
-    assert "-0.00" not in text.split("Richardson")[1]
-    # values that converge while their errors do not fall monotonically: no GCI
+    assert NEGATIVE_EXTRAPOLATION in text and NEGATIVE_GCI in text
+    assert "-0.00" not in text.split("Richardson")[1].split("|")[5]
+    # values that converge while their errors do not fall monotonically: not converging, no GCI
     runs = [_run(dx, abs(v - 1.12), value=v, reference=1.12, tolerance=None, name="spurious_speed")
             for dx, v in ((0.1, 1.0), (0.05, 1.1), (0.025, 1.15))]
     footer = [line for line in _metric_table(case, "spurious_speed", [("rusanov", runs)])
               if line.startswith("| rusanov |") and "observed" not in line][-1]
-    assert "- (the errors do not fall monotonically)" in footer
+    assert "| - (not converging) |" in footer and "| **not converging** |" in footer
 
 
 def test_the_report_never_writes_the_published_pages_unless_asked(tmp_path, capsys, monkeypatch):
@@ -280,9 +280,14 @@ def test_a_published_page_is_re_rendered_from_its_own_tables(tmp_path, monkeypat
     page = (tmp_path / "hydrostatic.md").read_text()
     # the bar said once, the expected order's sentence whole, the negative extrapolation withdrawn
     assert "Bar 0.05 in every row: derivation: g eps / c0." in page and "depends on the variant" not in page
-    assert "Expected order 1 in dx (judged within 0.5 below it); why: g eps / c0 is first order in dx." in page
+    assert f"Expected order 1 in dx ({ORDER_RULE}); why: g eps / c0 is first order in dx." in page
     assert "judged with a" not in page
-    assert f"| diffusion=rusanov | 0.87 | 1 | pass | {NEGATIVE_EXTRAPOLATION} | 0.5 |  |" in page
+    # the order recomputed from the table (no reference: the three-grid order of the values 0.01, 0.006,
+    # 0.003 is 0.415, below 1 - 0.41) in place of the published 0.87 pass, the negative extrapolation and its
+    # GCI withdrawn in place of the published -0.0015 and 0.5
+    row = next(line for line in page.splitlines() if line.startswith("| diffusion=rusanov | 0.415 |"))
+    assert f"| 1 +- 0.41 | **fail** | {NEGATIVE_EXTRAPOLATION} | {NEGATIVE_GCI} |" in row and "-0.0015" not in page
+    assert "converges slower than expected beyond the band" in row
     # the plots drawn again without the drift run, each once with its caption; the rest of the page kept
     assert drawn == [["diffusion=rusanov"], ["diffusion=rusanov"]]
     for plot in ("convergence_spurious_speed", "work_precision_spurious_speed"):

@@ -142,8 +142,9 @@ def test_stability_runs_alone_go_past_cfl_2_up_to_2_9(monkeypatch):
 
 def _assert_order_is_the_fit_of_the_printed_errors(page, metric, series, expected):
     """The page's observed order of ``series`` for ``metric`` is the least-squares slope of log error on log dx
-    of the rows it prints (recomputed here with numpy), and its verdict is that slope against the expected
-    order less the band of 0.5."""
+    of the rows it prints (recomputed here with numpy) where those errors fall at every refinement, and its
+    verdict is that slope against the expected order within the two-sided band 2 s / sqrt(sum (ln dx -
+    mean)^2), s = 0.2; errors that do not fall are not converging."""
     import numpy as np
     section = page.split(f"### `{metric}`", 1)[1].split("\n### ", 1)[0]
     rows = [[cell.strip() for cell in line.strip("|").split("|")] for line in section.splitlines()
@@ -152,10 +153,14 @@ def _assert_order_is_the_fit_of_the_printed_errors(page, metric, series, expecte
     order_row = next(r for r in rows if len(r) == 7)                     # series, order, expected, verdict, ...
     assert len(runs) == 3
     dx, error = np.array(runs).T
+    if not np.all(np.diff(error) < 0):
+        assert order_row[1] == "-" and order_row[3] == "**not converging**"
+        return
     slope = np.polyfit(np.log(dx), np.log(error), 1)[0]
+    band = 0.4 / np.sqrt(((np.log(dx) - np.log(dx).mean()) ** 2).sum())
     assert float(order_row[1]) == pytest.approx(slope, abs=6e-3)         # printed to three figures
-    assert float(order_row[2]) == expected
-    assert order_row[3] == ("pass" if slope >= expected - 0.5 else "fail")
+    assert order_row[2] == f"{expected:g} +- {band:.2g}"
+    assert order_row[3] == ("pass" if abs(slope - expected) <= band else "**fail**")
 
 
 def test_report_of_a_tiny_store(tmp_path, capsys):

@@ -84,12 +84,13 @@ def test_a_bar_that_passes_everything_is_caught_by_falsify():
     assert not all(r["ok"] for r in falsify(loose))
 
 
-def test_judge_order_band_is_one_sided():
-    assert judge_order(0.6, 1.0, 0.5) is True
-    assert judge_order(0.4, 1.0, 0.5) is False
-    assert judge_order(3.0, 1.0, 0.5) is True           # faster than expected is not a failure
-    assert judge_order(math.nan, 1.0, 0.5) is False     # non-monotone: no order observed
-    assert judge_order(0.4, None, 0.5) is None          # no order expected: reported
+def test_judge_order_band_is_two_sided():
+    assert judge_order(0.6, 1.0, 0.5) == "pass"
+    assert judge_order(0.4, 1.0, 0.5) == "fail"
+    assert judge_order(1.6, 1.0, 0.5) == "fail"              # faster than the band allows fails too
+    assert judge_order(None, 1.0, 0.5) == "not converging"   # the errors do not fall: no order observed
+    assert judge_order(math.nan, 1.0, 0.5) == "not converging"
+    assert judge_order(0.4, None, 0.5) == "reported"         # no order expected
 
 
 def test_ladder_orders_are_judged_per_series():
@@ -105,16 +106,18 @@ def test_ladder_orders_are_judged_per_series():
     assert set(orders) == {0.5, 1.0}
     assert orders[0.5]["observed_order"] == pytest.approx(1.2) and orders[0.5]["passed"] is True
     assert orders[1.0]["observed_order"] == pytest.approx(0.3) and orders[1.0]["passed"] is False
-    assert orders[1.0]["band"] == 0.5 and orders[1.0]["order_source"] == "first-order scheme"
+    # three rungs at ratio 2: the band is 2 s / (sqrt(2) ln 2) with s = 0.2
+    assert orders[1.0]["band"] == pytest.approx(0.4 / (math.sqrt(2) * math.log(2)))
+    assert orders[1.0]["verdict"] == "fail" and orders[1.0]["order_source"] == "first-order scheme"
 
 
 def test_a_metric_without_a_reference_gets_the_order_of_its_values():
     runs = [{"parameters": {"dx": dx}, "metrics": [
-        {"name": "h_error", "value": 1.0, "reference": 0.0, "error": 3.0 * dx ** 2},
+        {"name": "h_error", "value": 1.0, "reference": 0.0, "error": 3.0 * dx},
         {"name": "spread", "value": 1000.0 + 50.0 * dx, "reference": None, "error": 0.0}]}
         for dx in (0.04, 0.02, 0.01)]
     orders = {c["metric"]: c for c in ladder_orders(TOY, runs)}
-    assert orders["h_error"]["observed_order"] == pytest.approx(2.0) and orders["h_error"]["passed"]
+    assert orders["h_error"]["observed_order"] == pytest.approx(1.0) and orders["h_error"]["passed"]
     assert orders["spread"]["observed_order"] == pytest.approx(1.0)      # Richardson on the values
     assert orders["spread"]["extrapolated"] == pytest.approx(1000.0)
     assert orders["spread"]["passed"] is None and orders["spread"]["expected_order"] is None

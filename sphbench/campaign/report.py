@@ -22,7 +22,8 @@ from pathlib import Path
 import numpy as np
 
 from sphbench.cases import CASES, get_case
-from sphbench.evaluation.ladder import judge_order, ladder_series, metric_statistics
+from sphbench.cases.base import ORDER_SCATTER
+from sphbench.evaluation.ladder import ladder_series, metric_statistics, series_verdict
 from sphbench.run.result import atomic_target
 from sphbench.evaluation.scoring import metric_verdict
 from sphbench.campaign import finest
@@ -116,51 +117,51 @@ def _bar_line(spec, rows) -> str:
     return varying_bar_line({m.get("tolerance") for m in rows}, spec.source)
 
 
-def order_line(expected: float, band: float, source: str) -> str:
-    return f"Expected order {expected:g} in dx (judged within {band:g} below it); why: {source}."
+ORDER_RULE = ("judged within a two-sided band around it, 2 s / sqrt(sum (ln dx - mean ln dx)^2) with s = 0.2 "
+              "(the expected cell's +-), and only on errors that fall at every refinement (else: not converging, "
+              "a fail)")
+
+
+def order_line(expected: float, source: str) -> str:
+    return f"Expected order {expected:g} in dx ({ORDER_RULE}); why: {source}."
 
 
 def _order_line(spec) -> list[str]:
     if spec.expected_order is not None:
-        return [order_line(spec.expected_order, spec.order_band, spec.order_source), ""]
+        return [order_line(spec.expected_order, spec.order_source), ""]
     return [f"Order: {spec.order_source}.", ""] if spec.order_source else []
 
 
-def falls_monotonically(errors) -> bool:
-    """Whether errors (coarse to fine; None where a metric has no reference) fall at every refinement over
-    the three finest runs."""
-    errors = list(errors)[-3:]
-    if any(e is None or not math.isfinite(e) for e in errors):
-        return True   # no reference: the three-grid estimate itself refuses oscillating values
-    return all(abs(b) < abs(a) for a, b in zip(errors, errors[1:]))
+NEGATIVE_EXTRAPOLATION = "withdrawn: the extrapolated value is negative, the runs' are not"
+NEGATIVE_GCI = "withdrawn (the extrapolated value is negative)"
+NO_GCI = "- (not converging)"
 
 
-NEGATIVE_EXTRAPOLATION = "not meaningful: the extrapolated value is negative, the runs' are not"
-NO_GCI = "- (the errors do not fall monotonically)"
+def _with_uncertainty(value, uncertainty, digits) -> str:
+    if value is None:
+        return "-"
+    return _fmt(value, digits) + ("" if uncertainty is None else f" +- {uncertainty:.2g}")
 
 
-def extrapolation_cells(extrapolated, gci, values, errors) -> tuple[str, str]:
-    """The Richardson extrapolation and GCI cells of a series (``values`` and ``errors`` coarse to fine): an
-    extrapolation below zero of a quantity that is never negative (an error norm, a speed) is no result, and a
-    GCI stands only where the errors fall monotonically."""
-    if extrapolated is not None and extrapolated < 0 and all(v is not None and v >= 0 for v in values):
-        extrapolated_cell = NEGATIVE_EXTRAPOLATION
-    else:
-        extrapolated_cell = _fmt(extrapolated, 6)
-    if gci is not None and not falls_monotonically(errors):
-        return extrapolated_cell, NO_GCI
-    return extrapolated_cell, _fmt(gci, 3)
-
-
-def _extrapolation(stats, runs, name) -> tuple[str, str]:
-    rows = [m for r in sorted(runs, key=lambda r: -r["parameters"]["dx"]) for m in r["metrics"] if m["name"] == name]
-    return extrapolation_cells(stats["extrapolated"], stats["gci"], [m.get("value") for m in rows],
-                               [m.get("error") for m in rows])
+def order_cells(label, runs, name, spec, params) -> list[str]:
+    """The orders-table row of one series (its runs hold the metric's rows): observed order, expected order
+    with its band, verdict (``ladder.series_verdict``), Richardson extrapolation and GCI with their
+    uncertainty, note."""
+    stats = metric_statistics(runs, name, spec.order_scatter if spec else ORDER_SCATTER)
+    verdict, _, note = series_verdict(spec, stats, params)
+    expected = spec.expected_order if spec else None
+    expected_cell = _fmt(expected) if expected is None or stats["band"] is None else \
+        f"{expected:g} +- {stats['band']:.2g}"
+    extrapolated = _with_uncertainty(stats["extrapolated"], stats["extrapolated_uncertainty"], 6)
+    gci = NO_GCI if stats["converging"] is False else _with_uncertainty(stats["gci"], stats["gci_uncertainty"], 3)
+    if "extrapolated value and GCI withdrawn" in stats["note"]:
+        extrapolated, gci = NEGATIVE_EXTRAPOLATION, NEGATIVE_GCI
+    shown = "**fail**" if verdict == "fail" else f"**{verdict}**" if verdict == "not converging" else verdict
+    return [label, _fmt(stats["observed_order"], 3), expected_cell, shown, extrapolated, gci, note]
 
 
 def _metric_table(case, name, groups) -> list[str]:
     spec = next((m for m in case.metrics if m.name == name), None)
-    expected = spec.expected_order if spec else None
     rows = [m for _, runs in groups for r in runs for m in r["metrics"] if m["name"] == name]
     lines = [f"### `{name}`" + (f" ({spec.doc})" if spec else ""), ""]
     if spec:
@@ -179,13 +180,8 @@ def _metric_table(case, name, groups) -> list[str]:
             lines.append(f"| {label} | {_fmt(r['parameters']['dx'])} | {r['particles']} | {r['steps']} | "
                          f"{r['loop_time_s']:.1f} | {_fmt(m.get('value'), 6)} | {_fmt(m.get('reference'), 6)} | "
                          f"{_fmt(m.get('error'))} | {_fmt(m.get('tolerance'))} | {shown} |")
-        stats = metric_statistics(runs, name)
-        judged = judge_order(stats["observed_order"], expected, spec.order_band if spec else 0.0) \
-            if len(runs) >= 2 else None
-        order_verdict = "reported" if judged is None else ("pass" if judged else "**fail**")
-        extrapolated, gci = _extrapolation(stats, runs, name)
-        footer.append(f"| {label} | {_fmt(stats['observed_order'], 3)} | {_fmt(expected)} | {order_verdict} | "
-                      f"{extrapolated} | {gci} | {stats['note']} |")
+        if len(runs) >= 2:
+            footer.append("| " + " | ".join(order_cells(label, runs, name, spec, runs[0]["parameters"])) + " |")
     return lines + footer + [""]
 
 
@@ -351,7 +347,7 @@ def _finest_records(case, summaries) -> list[dict]:
             verdicts.setdefault(metric_verdict(m), []).append(m["name"])
         judged = [o for o in orders if o["series"] == series and o["expected_order"] is not None]
         shown = "; ".join(f"{o['metric']} {_fmt(o['observed_order'], 2)} (expected {o['expected_order']:g}: "
-                          f"{'pass' if o['passed'] else '**fail**'})" for o in judged) or \
+                          f"{o['verdict'] if o['passed'] else '**' + o['verdict'] + '**'})" for o in judged) or \
             ("none expected" if len(runs) > 1 else "one run")
         records.append(finest.record(case, series, finest_run, len(runs), verdicts, shown,
                                      is_drift_run(case, finest_run["parameters"])))

@@ -4,21 +4,21 @@ A case page (``sphbench.campaign.report``) prints, per metric, every run's dx, p
 value, reference, error and bar: all that its convergence and work-precision plots draw. ``republish_page``
 reads those tables back and rewrites, in place, what a later layout of the report changed: the metric's bar
 said once where every row has the same, the expected order's sentence, a negative extrapolation of a quantity
-that is never negative and a GCI over errors that do not fall monotonically (both withdrawn), the two error
-plots with their caption, and the finest-rung table the index's matrix links to (from the case's piece).
-Everything else on the page (its case plots, its drift section) stays as it was published. The observed
-orders, extrapolations and GCIs stay the published ones: the tables' rounded values would shift them.
+the orders table, recomputed from the rows' errors and values under the current rule (report.order_cells:
+an order judged only on errors that fall, within its two-sided band; the extrapolation and GCI with their
+uncertainty; a negative extrapolated error norm withdrawn), the two error plots with their caption, and the
+finest-rung table the index's matrix links to (from the case's piece). The tables print four significant
+digits, so a recomputed order may differ from the one first published in its third. Everything else on the
+page (its case plots, its drift section) stays as it was published.
 """
 
 from __future__ import annotations
 
-import math
 import re
 from pathlib import Path
 
 from sphbench.campaign import finest
-from sphbench.campaign.report import (extrapolation_cells, order_line, varying_bar_line, _plot_errors,
-                                      _write_text)
+from sphbench.campaign.report import order_cells, order_line, varying_bar_line, _plot_errors, _write_text
 from sphbench.cases import get_case
 
 RUNS_HEAD = "| series | dx | particles | steps | loop time (s) | value | reference | error | tolerance | verdict |"
@@ -74,25 +74,16 @@ def _section(case, name: str, section: list[str], drift: set[str], figures: Path
         after_plot = False
         if line.startswith(OLD_BAR):
             out.append(varying_bar_line({r["metrics"][0]["tolerance"] for r in runs}, line[len(OLD_BAR):].rstrip(".")))
-        elif line.startswith("Expected order ") and OLD_ORDER in line:
-            expected, source = line[len("Expected order "):].split(OLD_ORDER, 1)
-            band = spec.order_band if spec is not None else 0.0
-            out.append(order_line(float(expected), band, source.rstrip(".")))
+        elif line.startswith("Expected order ") and (OLD_ORDER in line or "; why: " in line):
+            out.append(_order_sentence(line))
         else:
             out.append(line)
     start, end = _table(out, ORDERS_HEAD)
     for k in range(start, end):
-        cells = _cells(out[k])
-        mine = [r["metrics"][0] for r in runs if r["series"] == cells[0]]
-        extrapolated = _number(cells[4]) if _is_number(cells[4]) else None
-        gci = _number(cells[5]) if _is_number(cells[5]) else None
-        extrapolated_cell, gci_cell = extrapolation_cells(extrapolated, gci, [m["value"] for m in mine],
-                                                          [m["error"] for m in mine])
-        if extrapolated is not None:
-            cells[4] = extrapolated_cell
-        if gci is not None:
-            cells[5] = gci_cell
-        out[k] = "| " + " | ".join(cells) + " |"
+        label = _cells(out[k])[0]
+        mine = [r for r in runs if r["series"] == label]
+        if len(mine) >= 2:
+            out[k] = "| " + " | ".join(order_cells(label, mine, name, spec, _series_parameters(case, label))) + " |"
     while out and out[-1] == "":
         out.pop()
     out.append("")
@@ -115,11 +106,25 @@ def _section(case, name: str, section: list[str], drift: set[str], figures: Path
     return out
 
 
-def _is_number(cell: str) -> bool:
-    try:
-        return math.isfinite(float(cell))
-    except ValueError:
-        return False
+def _order_sentence(line: str) -> str:
+    """An expected order's sentence, of any earlier layout, in the current one."""
+    if OLD_ORDER in line:
+        expected, source = line[len("Expected order "):].split(OLD_ORDER, 1)
+    else:
+        expected, source = line[len("Expected order "):].split(" in dx", 1)[0], line.split("; why: ", 1)[1]
+    return order_line(float(expected), source.rstrip("."))
+
+
+def _series_parameters(case, label: str) -> dict:
+    """The case's default parameters with those a series label names (``alpha=60, kernel=wendland``): what a
+    bar on the series' extrapolated error reads."""
+    params = {p.name: p.default for p in case.parameters}
+    for item in label.split(", "):
+        key, _, text = item.partition("=")
+        spec = next((p for p in case.parameters if p.name == key), None)
+        if spec is not None:
+            params[key] = spec.parse(text)
+    return params
 
 
 def republish_page(out, case_name: str, records: list[dict]) -> Path | None:

@@ -14,14 +14,19 @@ from sphbench.evaluation.scoring import Metric
 
 REPORTED = None   # the tolerance of a value reported without a pass/fail bar (its spec says why)
 
-# How far below its expected order a ladder's observed order may fall and still pass. The ladders have three
-# rungs at refinement ratios r of 1.33 to 2, and a rung's error carries a scatter s of 15-20 % that is not
-# discretisation (particle disorder, the alignment of a measured clock, the sampling of peaks): the fitted
-# slope is then uncertain by about s / ln r, 0.2 to 0.7. The band is one-sided: converging faster than the
-# scheme's order is noted, not failed.
-ORDER_BAND = 0.5
-ORDER_BAND_SOURCE = ("one-sided band 0.5: the slope uncertainty s / ln r of three rungs at ratio r = 1.33-2 "
-                     "whose errors scatter by s = 15-20 %")
+# An observed order is the least-squares slope of a ladder's log-errors against log dx, judged only where the
+# errors fall at every refinement. A rung's error carries a scatter s of 15-20 % that is not discretisation
+# (particle disorder, the alignment of a measured clock, the sampling of peaks); with s = 0.2 on each
+# log-error, the slope's standard error is s / sqrt(sum (ln dx_i - mean ln dx)^2), and the band is two of
+# them on either side of the expected order (scoring.order_band): 0.81 for the ladder dx = 0.1, 0.075, 0.05,
+# 0.41 for three rungs at ratio 2. Converging faster than that band allows fails too: the errors are then not
+# in the asymptotic range the expected order describes (or that order is wrong).
+ORDER_SCATTER = 0.2
+ORDER_BAND_SOURCE = ("two-sided band 2 s / sqrt(sum (ln dx - mean ln dx)^2) around the expected order (two "
+                     "standard errors of the least-squares slope when each rung's log-error scatters by "
+                     "s = 0.2, the 15-20 % of a rung's error that is not discretisation), judged only on "
+                     "errors that fall at every refinement (on values that converge monotonically, by the "
+                     "three-grid Richardson condition, for a metric without a reference)")
 
 
 G = 9.81   # m/s^2, the gravity of every case (the thesis's value)
@@ -145,8 +150,11 @@ class MetricSpec:
     the resolved parameters returning either (a bar that holds for some variants only). ``source`` names the
     bar's origin (a reference's own accuracy, an experiment's repeatability, an independent simulation
     scored the same way, a derivation) or, for a reported metric, why no bar can be defended.
-    ``expected_order`` is the convergence order in dx a ladder should show, judged within ``order_band``;
+    ``expected_order`` is the convergence order in dx a ladder should show, judged within the band that
+    ``order_scatter`` (the log-scatter of a rung's error) and the ladder's dx give (ORDER_BAND_SOURCE);
     ``order_source`` says why that order is expected, or (with no expected order) why none is.
+    ``extrapolated_bar`` (a number or a function of the parameters) bounds the error Richardson-extrapolated
+    to dx -> 0 over a ladder (code verification against an exact solution); ``extrapolated_source`` derives it.
     """
 
     name: str
@@ -156,18 +164,27 @@ class MetricSpec:
     source: str = ""
     expected_order: float | None = None
     order_source: str = ""
-    order_band: float = ORDER_BAND
+    order_scatter: float = ORDER_SCATTER
+    extrapolated_bar: object = None
+    extrapolated_source: str = ""
 
     def __post_init__(self):
         if not self.source:
             raise ValueError(f"metric {self.name!r}: a bar needs its source, a reported metric its reason")
         if self.expected_order is not None and not self.order_source:
             raise ValueError(f"metric {self.name!r}: an expected order needs its source")
+        if self.extrapolated_bar is not None and not self.extrapolated_source:
+            raise ValueError(f"metric {self.name!r}: a bar on the extrapolated error needs its source")
 
     def bar(self, params) -> float | None:
         """The tolerance for a run with these resolved parameters (None: reported)."""
         tol = self.tolerance(params) if callable(self.tolerance) else self.tolerance
         return None if tol is None else float(tol)
+
+    def limit_bar(self, params) -> float | None:
+        """The bar on the error extrapolated to dx -> 0 for a series with these parameters (None: none)."""
+        bar = self.extrapolated_bar(params) if callable(self.extrapolated_bar) else self.extrapolated_bar
+        return None if bar is None else float(bar)
 
     def describe(self, params=None) -> dict:
         if callable(self.tolerance):
@@ -176,8 +193,11 @@ class MetricSpec:
             tol = self.tolerance
         return {"name": self.name, "unit": self.unit, "doc": self.doc, "tolerance": tol,
                 "verdict": "reported" if tol is None else "barred", "source": self.source,
-                "expected_order": self.expected_order, "order_band": self.order_band,
-                "order_source": self.order_source}
+                "expected_order": self.expected_order, "order_scatter": self.order_scatter,
+                "order_source": self.order_source,
+                "extrapolated_bar": self.limit_bar(params) if params is not None or not callable(
+                    self.extrapolated_bar) else "depends on the parameters",
+                "extrapolated_source": self.extrapolated_source}
 
 
 NOT_SCORED = "not scored: "   # description prefix of a declared metric that a run's parameters leave out

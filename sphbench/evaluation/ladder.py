@@ -8,7 +8,9 @@ from __future__ import annotations
 
 import re
 
-from sphbench.evaluation.scoring import grid_convergence_index, observed_order, richardson
+from sphbench.cases.base import ORDER_SCATTER
+from sphbench.evaluation.scoring import (extrapolation_spread, falls, grid_convergence_index, observed_order,
+                                         order_band, richardson)
 
 
 def rung_tag(rung: dict) -> str:
@@ -34,48 +36,142 @@ def ladder_series(summaries):
     return [({k: runs[0]["parameters"][k] for k in sorted(varying)}, runs) for runs in groups.values()]
 
 
-def metric_statistics(runs: list[dict], metric: str) -> dict:
-    """Convergence of one metric over one series: ``observed_order`` (the log-log fit of the error against dx
-    where the metric has a reference and at least two non-zero errors; otherwise the three-grid order of its
-    values), the Richardson ``extrapolated`` value and Roache's ``gci`` of the values on the three finest
-    runs, and a ``note`` when convergence is not monotone (the order is then NaN). None where there are too
-    few runs."""
-    rows = sorted(((r["parameters"]["dx"], m) for r in runs for m in r["metrics"] if m["name"] == metric),
+def _rows(runs, metric):
+    """(dx, metric row) of each run that scored ``metric``, coarse to fine."""
+    return sorted(((r["parameters"]["dx"], m) for r in runs for m in r["metrics"] if m["name"] == metric),
                   key=lambda row: -row[0])
-    out = {"observed_order": None, "extrapolated": None, "gci": None, "note": ""}
+
+
+def _fmt(values) -> str:
+    return ", ".join(f"{v:.3g}" for v in values)
+
+
+def _error_order(errors, scatter, out):
+    """The least-squares order of errors that fall at every refinement, its band and the error
+    Richardson-extrapolated to dx -> 0 at that order (with its spread over the band), into ``out``."""
+    dx, e = zip(*errors)
+    if not falls(e):
+        out.update(converging=False, note=f"not converging: the errors ({_fmt(e)}, coarse to fine) do not fall "
+                                          "at every refinement")
+        return
+    out.update(converging=True, observed_order=observed_order(dx, e).order, band=order_band(dx, scatter))
+    est = richardson(dx[-2:], e[-2:], order=out["observed_order"]).value
+    spread = extrapolation_spread(dx[-2:], e[-2:], out["observed_order"], out["band"])
+    if est < -1e-9 * e[-1]:   # an error norm below zero (beyond round-off) is no result
+        out["note"] = (f"extrapolated error withdrawn: {est:.3g} is below zero (the finest step falls faster than "
+                       "the order of the whole ladder)")
+    else:
+        out.update(extrapolated_error=max(est, 0.0), extrapolated_error_uncertainty=spread)
+
+
+def _value_order(values, scatter, out, has_reference):
+    """Richardson's extrapolation and Roache's GCI of the three finest values, with their spreads over the
+    band (for a metric without a reference, also its three-grid order and whether it converges), into
+    ``out``."""
+    dx, v = zip(*values)
+    try:
+        est = richardson(dx, v)
+    except ValueError as err:   # oscillating or diverging values: no order, no extrapolation
+        if has_reference:
+            out["note"] = f"values not extrapolated: {err}"
+        else:
+            out.update(converging=False, note=f"not converging: {err}")
+        return
+    band = order_band(dx, scatter)
+    if not has_reference:
+        out.update(converging=True, observed_order=est.order, band=band)
+    if est.value < 0 and all(x >= 0 for x in v):   # and so is the GCI, its distance to the finest value
+        out["note"] = (out["note"] + "; " if out["note"] else "") + (
+            f"extrapolated value and GCI withdrawn: {est.value:.3g} is below zero, the runs' values are not")
+        return
+    out.update(extrapolated=est.value, extrapolated_uncertainty=extrapolation_spread(dx, v, est.order, band))
+    if out["converging"]:   # a GCI stands only where the series converges
+        out.update(gci=grid_convergence_index(dx, v).fine,
+                   gci_uncertainty=extrapolation_spread(dx, v, est.order, band, estimate="gci"))
+
+
+def metric_statistics(runs: list[dict], metric: str, scatter: float = ORDER_SCATTER) -> dict:
+    """Convergence of one metric over one series. Where the metric has a reference and at least two non-zero
+    errors: whether the errors fall at every refinement (coarse to fine) and, only if they do, their
+    least-squares ``observed_order`` in dx, its two-sided ``band`` (scoring.order_band with the rungs' log
+    ``scatter``) and the ``extrapolated_error`` at dx -> 0 (Richardson on the two finest errors at that order;
+    withdrawn with a note where it is below zero). Without a reference: the three-grid order of the values,
+    judged only where they converge monotonically. Either way the Richardson ``extrapolated`` value and
+    Roache's ``gci`` of the three finest values, each with its ``..._uncertainty``: its spread when the order
+    moves across the band. ``converging`` is None where there are too few runs to say."""
+    rows = _rows(runs, metric)
+    out = {"observed_order": None, "converging": None, "band": None, "extrapolated": None,
+           "extrapolated_uncertainty": None, "extrapolated_error": None, "extrapolated_error_uncertainty": None,
+           "gci": None, "gci_uncertainty": None, "note": ""}
     has_reference = bool(rows) and rows[0][1].get("reference") is not None
     errors = [(dx, m["error"]) for dx, m in rows if m.get("error") not in (None, 0)]
     values = [(dx, m["value"]) for dx, m in rows if m.get("value") is not None][-3:]
     if has_reference and len(errors) >= 2:
-        try:
-            out["observed_order"] = observed_order(*zip(*errors)).order
-        except ValueError as err:
-            out.update(observed_order=float("nan"), note=str(err))
-    if len(values) >= 3:
-        try:
-            est = richardson(*zip(*values))
-            out.update(extrapolated=est.value, gci=grid_convergence_index(*zip(*values)).fine)
-            if not has_reference:
-                out["observed_order"] = est.order
-        except ValueError as err:   # e.g. oscillatory convergence: say so instead of an order
-            out["note"] = str(err)
-            if not has_reference:
-                out["observed_order"] = float("nan")
+        _error_order(errors, scatter, out)
+    if len(values) >= 3 and (out["converging"] is not False or not has_reference):
+        _value_order(values, scatter, out, has_reference)
     return out
 
 
-def judge_order(observed, expected, band) -> bool | None:
-    """Whether an observed order reaches its expected one within the one-sided band (None: nothing to judge,
-    i.e. no order is expected or none could be observed)."""
-    if expected is None or observed is None or observed != observed:   # NaN: non-monotone, not observed
-        return None if expected is None else False
-    return bool(observed >= expected - band - 1e-9)
+PASS, FAIL, NOT_CONVERGING, REPORTED = "pass", "fail", "not converging", "reported"
+
+
+def judge_order(observed, expected, band) -> str:
+    """The verdict on an order: ``reported`` where none is expected, ``not converging`` where none could be
+    observed (the errors do not fall: ``observed`` None or NaN), ``pass`` within ``expected +- band``,
+    ``fail`` outside it, slower or faster."""
+    if expected is None:
+        return REPORTED
+    if observed is None or observed != observed:
+        return NOT_CONVERGING
+    return PASS if abs(observed - expected) <= band + 1e-9 else FAIL
+
+
+def order_note(observed, expected, band) -> str:
+    """Why an order outside its band fails ('' inside it, or where nothing was judged)."""
+    if judge_order(observed, expected, band) != FAIL:
+        return ""
+    how = "faster" if observed > expected else "slower"
+    return (f"converges {how} than expected beyond the band ({observed:.3g} against {expected:g} +- {band:.2g}): "
+            "not the asymptotic range the expected order describes")
+
+
+def limit_verdict(stats, bar) -> tuple[str, str]:
+    """Whether the error extrapolated to dx -> 0 is within its a-priori ``bar`` (verdict, note)."""
+    if bar is None or stats["converging"] is not True:
+        return "", ""
+    if stats["extrapolated_error"] is None:
+        return FAIL, "no extrapolated error to judge against the a-priori bar"
+    e, u = stats["extrapolated_error"], stats["extrapolated_error_uncertainty"]
+    ok = e <= bar
+    return (PASS if ok else FAIL), (f"extrapolated error {e:.3g} +- {u:.2g} {'within' if ok else 'above'} "
+                                    f"the a-priori {bar:.3g}")
+
+
+def series_verdict(spec, stats, params) -> tuple[str, str, str]:
+    """The ladder's verdict on one metric of one series, the verdict on its extrapolated error alone ('' where
+    the metric bars none) and the note: the order's verdict (judge_order), failed also where the metric bars
+    its extrapolated error and that error exceeds the bar (code verification)."""
+    expected = spec.expected_order if spec is not None else None
+    verdict = judge_order(stats["observed_order"], expected, stats["band"])
+    notes = [stats["note"]] if stats["note"] else []
+    notes.append(order_note(stats["observed_order"], expected, stats["band"]))
+    if verdict == NOT_CONVERGING:
+        notes.append("an order is expected: the series fails")
+    limit, said = limit_verdict(stats, spec.limit_bar(params) if spec is not None else None)
+    if not said and stats["extrapolated_error"] is not None:
+        said = f"extrapolated error {stats['extrapolated_error']:.3g} +- {stats['extrapolated_error_uncertainty']:.2g}"
+    notes.append(said)
+    if verdict == PASS and limit == FAIL:
+        verdict = FAIL
+    return verdict, limit, "; ".join(n for n in notes if n)
 
 
 def ladder_orders(case, summaries):
     """Observed order of each metric that declares an expected order (or says why none is expected), per
-    convergence series (``metric_statistics``), judged against the expected order within its band:
-    ``passed`` is True or False, or None where no order is expected."""
+    convergence series (``metric_statistics``), judged against the expected order within its two-sided band
+    (``series_verdict``): ``verdict`` is pass, fail, not converging or reported; ``passed`` is True or False,
+    or None where no order is expected."""
     out = []
     for series, runs in ladder_series(summaries):
         if len(runs) < 2:
@@ -83,12 +179,14 @@ def ladder_orders(case, summaries):
         for spec in case.metrics:
             if spec.expected_order is None and not spec.order_source:
                 continue
-            stats = metric_statistics(runs, spec.name)
+            stats = metric_statistics(runs, spec.name, spec.order_scatter)
+            verdict, limit, note = series_verdict(spec, stats, runs[0]["parameters"])
             entry = {"metric": spec.name, "expected_order": spec.expected_order, "series": series,
-                     "band": spec.order_band if spec.expected_order is not None else None,
                      "order_source": spec.order_source}
             entry.update({k: v for k, v in stats.items() if v not in (None, "")})
-            entry["observed_order"] = stats["observed_order"]
-            entry["passed"] = judge_order(stats["observed_order"], spec.expected_order, spec.order_band)
+            entry.update(observed_order=stats["observed_order"], band=stats["band"], verdict=verdict,
+                         note=note, passed=None if verdict == REPORTED else verdict == PASS)
+            if limit:
+                entry.update(limit_verdict=limit, extrapolated_bar=spec.limit_bar(runs[0]["parameters"]))
             out.append(entry)
     return out

@@ -8,8 +8,9 @@ Everything here is pure numpy/scipy and independent of the SPH solver:
 * Time alignment -- :func:`align_time` (best shift against a reference whose
   clock origin is arbitrary) and :func:`align_by_threshold` (arrival time of a
   front).
-* Convergence -- :func:`observed_order`, :func:`richardson`,
-  :func:`grid_convergence_index`, and the containers :class:`ConvergenceStudy`
+* Convergence -- :func:`observed_order`, :func:`falls`, :func:`order_band`,
+  :func:`richardson`, :func:`grid_convergence_index`,
+  :func:`extrapolation_spread`, and the containers :class:`ConvergenceStudy`
   and :class:`WorkPrecision`.
 
 Conventions
@@ -49,6 +50,9 @@ __all__ = [
     "align_by_threshold",
     "refined_peak",
     "observed_order",
+    "falls",
+    "order_band",
+    "extrapolation_spread",
     "richardson",
     "grid_convergence_index",
     "ConvergenceStudy",
@@ -609,6 +613,48 @@ def observed_order(h, errors) -> OrderFit:
     ss_res, ss_tot = float(resid @ resid), float(((y - y.mean()) ** 2).sum())
     r2 = 1.0 - ss_res / ss_tot if ss_tot > 0 else 1.0
     return OrderFit(float(p), float(math.exp(logc)), float(r2))
+
+
+def falls(errors) -> bool:
+    """Whether errors (coarse to fine) fall in size at every refinement: the condition for judging an order."""
+    e = [abs(float(v)) for v in errors]
+    return all(b < a for a, b in zip(e, e[1:]))
+
+
+def order_band(h, scatter, coverage=2.0) -> float:
+    """Half-width of the two-sided band within which an observed order matches its expected one.
+
+    The order is the least-squares slope of ``ln e`` against ``ln h``. When each ``ln e`` scatters
+    independently by ``scatter`` about the power law (a rung's error off by a fraction s that is not
+    discretisation scatters its log by about s), the slope's standard error is
+    ``scatter / sqrt(sum (ln h_i - mean ln h)^2)``. The band is ``coverage`` such errors (2: a ladder of
+    exactly the expected order falls outside it about one time in twenty). For three rungs at one ratio r it
+    is ``coverage * scatter / (sqrt(2) ln r)``: 0.41 at r = 2, 0.70 at r = 1.5 for s = 0.2.
+    """
+    x = np.log(_array("h", h, min_len=2))
+    if not np.all(np.isfinite(x)):
+        raise ValueError("h: must be positive and finite")
+    spread = float(np.sqrt(((x - x.mean()) ** 2).sum()))
+    if spread == 0:
+        raise ValueError("h: values must be distinct")
+    if not (math.isfinite(scatter) and scatter > 0):
+        raise ValueError(f"scatter: must be positive and finite, got {scatter}")
+    return float(coverage * scatter / spread)
+
+
+def extrapolation_spread(h, f, order, band, estimate="value") -> float:
+    """Uncertainty of a Richardson ``estimate`` (``value``: the extrapolation; ``gci``: the fine GCI) of the
+    grid solutions ``f(h)`` whose order is known only within ``order +- band``: the largest change of the
+    estimate between the order and the band's two ends (infinite where the band reaches order 0, at which
+    the extrapolation diverges)."""
+    def at(p):
+        if estimate == "gci":
+            return grid_convergence_index(h, f, order=p).fine
+        return richardson(h, f, order=p).value
+    if order - band <= 0:
+        return math.inf
+    centre = at(order)
+    return float(max(abs(at(order - band) - centre), abs(at(order + band) - centre)))
 
 
 @dataclass
