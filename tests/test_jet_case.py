@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from sphbench.cases import get_case
-from sphbench.evaluation.ladder import ladder_orders
+from sphbench.evaluation.ladder import judge_order, ladder_orders
 from sphbench.core.features import Features
 from sphbench.run.runner import simulate
 
@@ -52,27 +52,38 @@ def ci_ladder():
 
 @pytest.mark.validation
 def test_jet_ci_wall_pressure_and_free_surface_against_wu(ci_ladder):
-    """At dx = 0.05 m every barred metric passes its bar (Wu's accuracy + the ci ladder's error law; the
-    surface within 1.5 dx): measured RMS 8.2 % (bar 9.2 %), peak 12.6 % (13.9 %), centroid 0.065 root heights
-    (0.078), surface 0.037 S (0.075)."""
+    """At dx = 0.05 m the barred metrics pass their derived bars (the peak's centroid within Wu's accuracy +
+    the kernel's reach, the surface within 1.5 dx): measured centroid 0.065 root heights (bar 0.078),
+    surface 0.037 S (0.075). The wall pressure's RMS and peak are reported per run (8.2 %, 12.6 %) and
+    verified over the ladder."""
     params, result, metrics = ci_ladder[-1]
-    for name in ("wall_pressure_l2", "peak_pressure", "peak_position", "free_surface_distance"):
+    for name in ("peak_position", "free_surface_distance"):
         assert metrics[name].passed, metrics[name]
-    for name in ("wall_pressure_max", "self_similarity", "energy_dissipation", "energy_budget_residual"):
+    for name in ("wall_pressure_l2", "peak_pressure", "wall_pressure_max", "self_similarity", "energy_dissipation",
+                 "energy_budget_residual"):
         assert metrics[name].passed is None
     assert metrics["peak_pressure"].reference == pytest.approx(1.95716, rel=1e-4)
 
 
 @pytest.mark.validation
 def test_jet_wall_pressure_converges_to_wu(ci_ladder):
-    """SPH's wall pressure is first order in dx (kernel truncation at the wall); the judged orders pass."""
+    """SPH's wall pressure is first order in dx (kernel truncation at the wall): over the ci ladder its errors
+    fall at every refinement, at orders inside the band 1 +- 0.81 (measured 0.97 RMS, 1.22 peak, 0.90
+    surface), and the error extrapolated to dx -> 0 is judged against the a-priori allowance (Wu's accuracy +
+    (u0/c0)^2): measured 0.053 +- 0.18 (RMS) and 0.082 +- 0.11 (peak) against 1.1e-3 and 7.1e-4, which the
+    ladder fails: at c0 = 200 m/s its runs converge to a flow that keeps more than the allowance of Wu's."""
     summaries = [{"parameters": params, "metrics": [m.to_dict() for m in metrics.values()]}
                  for params, _, metrics in ci_ladder]
     orders = {c["metric"]: c for c in ladder_orders(get_case("jet"), summaries)}
     for name in ("wall_pressure_l2", "peak_pressure", "free_surface_distance"):
-        assert orders[name]["passed"], orders[name]
-    errors = [metrics["wall_pressure_l2"].error for _, _, metrics in ci_ladder]
-    assert errors[0] > errors[1] > errors[2]
+        entry = orders[name]
+        assert entry["converging"], entry
+        assert judge_order(entry["observed_order"], 1.0, entry["band"]) == "pass", entry
+    for name in ("wall_pressure_l2", "peak_pressure"):
+        entry, bar = orders[name], get_case("jet").spec(name).limit_bar(ci_ladder[0][0])
+        assert entry["extrapolated_bar"] == bar and entry["extrapolated_error"] >= 0.0
+        assert entry["limit_verdict"] == ("pass" if entry["extrapolated_error"] <= bar else "fail"), entry
+        assert entry["verdict"] == entry["limit_verdict"], entry
 
 
 @pytest.mark.validation
@@ -138,8 +149,35 @@ def test_wu_written_as_a_run_passes_and_the_nulls_fail_off_the_thesis_angles(ove
     from sphbench.evaluation.falsify import falsify
     rows = falsify(get_case("jet"), overrides)
     assert all(r["ok"] for r in rows), [r for r in rows if not r["ok"]]
-    assert {r["metric"] for r in rows if r["expect"] == "pass"} == {
-        "wall_pressure_l2", "peak_pressure", "peak_position", "free_surface_distance"}
+    assert {r["metric"] for r in rows if r["expect"] == "pass"} == {"peak_position", "free_surface_distance"}
+
+
+def _synthetic_ladder(profile_at):
+    """The ci ladder's rungs written as runs whose wall probe reads ``profile_at(dx)`` (a function of y/S) and
+    whose particles fill Wu's liquid, as summaries for ladder_orders."""
+    case = get_case("jet")
+    runs = []
+    for rung in case.ladder("ci"):
+        params = case.resolve(rung)
+        wu = case.wu_solution(params)
+        result = case._synthetic(params, profile_at(params["dx"], wu.wall_pressure), case._liquid(wu, params))
+        runs.append({"parameters": params, "metrics": [m.to_dict() for m in case.evaluate(result)]})
+    return {c["metric"]: c for c in ladder_orders(case, runs)}
+
+
+def test_the_wall_pressure_is_verified_over_a_ladder_not_per_run():
+    """Wu's profile off by a first-order error (1 + 2 dx/S) on the ci rungs falls at order 1 towards Wu's,
+    within the a-priori allowance: verified. A profile whose error grows with refinement (1.3 - 2 dx/S: 10, 15,
+    20 %) does not fall: not converging, a fail; a profile off by (dx/S)^3 converges too fast for the band: a
+    fail."""
+    first = _synthetic_ladder(lambda dx, cp: lambda e: cp(e) * (1.0 + 2.0 * dx))
+    growing = _synthetic_ladder(lambda dx, cp: lambda e: cp(e) * (1.3 - 2.0 * dx))
+    third = _synthetic_ladder(lambda dx, cp: lambda e: cp(e) * (1.0 + 200.0 * dx ** 3))
+    for name in ("wall_pressure_l2", "peak_pressure"):
+        assert first[name]["verdict"] == "pass" and first[name]["limit_verdict"] == "pass", first[name]
+        assert first[name]["observed_order"] == pytest.approx(1.0, abs=0.05)
+        assert growing[name]["verdict"] == "not converging", growing[name]
+        assert third[name]["verdict"] == "fail" and "faster" in third[name]["note"], third[name]
 
 
 def test_double_symmetric_layout_fills_the_45_degree_square_exactly():

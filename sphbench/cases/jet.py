@@ -53,31 +53,16 @@ PEAK_LEVEL = 0.9       # the peak's position: centroid of the profile's excess o
 DOMAIN_MARGIN = 1.5
 ALPHA_RANGE = (3.0, 85.0)   # references.wu.jet's validated range
 
-# Discretisation allowance of the barred wall-pressure metrics, DERIVED from the ci ladder (45 degrees, 6 m
-# wedge, dx = 0.1, 0.075, 0.05 m at t_end = 0.2 s, i.e. dx/S = 0.1, 0.075, 0.05): each metric's errors e are
-# fitted by e = C (dx/S)^p (least squares in log-log, p the ladder's observed order), and the allowance at a
-# run's resolution is (1 + s) C (dx/S)^p with s = 0.2, the scatter of a rung's error that is not
-# discretisation (base.ORDER_BAND_SOURCE). The bar adds Wu's own error estimate (references.wu.jet's
-# error_estimate). A run passes when its error is within the scatter of the error law the ci ladder measured,
-# extrapolated to its dx: a run that stops converging fails at fine dx, however good the coarse rungs (on the
-# default ladder, 10 m at dx = 0.03 m, the law gives 7.5 % on the peak, against the measured 4.6 %). Other
-# angles: the law is applied to dx over the jet root's thickness (Wu's, 0.1115 S at 45 degrees, 0.105 at 50,
-# 0.038 at 80), the flow's thinnest feature; this transfer is an assumption (the ci ladder runs 45 degrees).
-ALLOWANCE_SCATTER = 0.2
-FIRST_ORDER = ("first order: SPH's kernel is truncated at the wall and in the corner (an O(eps) error of "
-               "the wall pressure); the ci ladder observes 1.2 on the peak, 0.97 on the RMS")
-ROOT_THICKNESS_45 = 0.1115
-CI_DX_OVER_S = (0.1, 0.075, 0.05)
-CI_ERRORS = {   # metric: its errors at dx/S = 0.1, 0.075, 0.05, measured once on the ci ladder (the fit's input)
-    "wall_pressure_l2": (0.1652, 0.0955, 0.0818),
-    "peak_pressure": (0.3036, 0.1545, 0.1261),
-}
-
-
-def error_law(name):
-    """(C, p) of the least-squares fit log e = log C + p log(dx/S) to the ci ladder's errors of ``name``."""
-    p, logc = np.polyfit(np.log(CI_DX_OVER_S), np.log(CI_ERRORS[name]), 1)
-    return float(np.exp(logc)), float(p)
+# The wall pressure is judged as code verification against Wu's exact solution (Roache): over a ladder, its
+# errors must fall at every refinement, at an order within the band around the first order of the kernel's
+# truncation at the wall (base.ORDER_BAND_SOURCE), and the error Richardson-extrapolated to dx -> 0 must lie
+# within what the discretisation does not remove (limit_allowance). A single run's error is reported: its
+# size at finite dx follows from constants of the scheme that no derivation gives.
+FIRST_ORDER = ("first order: SPH's kernel is truncated at the wall and in the corner, an O(eps) error of the "
+               "wall pressure")
+VERIFICATION = ("no bar per run: the discretisation error's constant is not derivable; a ladder verifies "
+                "it: errors that fall, the order in its band, and the error extrapolated to dx -> 0 within "
+                "the a-priori allowance")
 
 
 def _wu(params):
@@ -85,21 +70,23 @@ def _wu(params):
     return WuJet(params["alpha"]).solve()
 
 
-def _allowance(name, params):
-    """(1 + s) C (dx/S)^p for the metric ``name``, dx measured in jet-root thicknesses relative to 45 deg."""
-    c, p = error_law(name)
-    h = params["dx"] / (params["u0"] * params["t_end"]) * ROOT_THICKNESS_45 / _wu(params).jet.root_thickness
-    return (1.0 + ALLOWANCE_SCATTER) * c * h ** p
-
-
-def _bar_wall_pressure_l2(params):
+def limit_allowance(params, what):
+    """What the error extrapolated to dx -> 0 may keep (``what``: Wu's error-estimate entry of the metric):
+    Wu's own accuracy, / Wu's peak, plus the finite sound speed's correction to the mean flow, of order
+    Mach^2 = (u0/c0)^2 in a weakly compressible flow's low-Mach expansion (6e-4 at u0 = 5, c0 = 200 m/s).
+    The kernel's reach 2 kappa dx, which truncates the sums at the wall and in the corner, vanishes at
+    dx -> 0 and is not in it; nor is the acoustic ringing, whose window mean no derivation bounds, nor the
+    far boundaries' reflection: a ladder whose limit keeps them fails."""
     wu = _wu(params)
-    return wu.error_estimate["wall_pressure_max"]["total"] / wu.peak.value + _allowance("wall_pressure_l2", params)
+    return wu.error_estimate[what]["total"] / wu.peak.value + (params["u0"] / params["c0"]) ** 2
 
 
-def _bar_peak_pressure(params):
-    wu = _wu(params)
-    return wu.error_estimate["peak"]["total"] / wu.peak.value + _allowance("peak_pressure", params)
+def _limit_wall_pressure_l2(params):
+    return limit_allowance(params, "wall_pressure_max")
+
+
+def _limit_peak_pressure(params):
+    return limit_allowance(params, "peak")
 
 
 def _bar_peak_position(params):
@@ -161,12 +148,11 @@ def _jet_case():
                  "paper": paper},
         metrics=(
             MetricSpec("wall_pressure_l2", "", "RMS of P/(rho u0^2) minus Wu's over the wetted wall, / Wu's peak",
-                       _bar_wall_pressure_l2,
-                       source="Wu's own error estimate (references.wu.jet, the wall profile's max error, 5e-4 of "
-                              "the peak at 45 deg) + the discretisation allowance 1.2 C (dx/S)^p of the ci "
-                              "ladder's error law (C = 1.40, p = 0.97: JetCase CI_ERRORS; dx in jet-root "
-                              "thicknesses at other angles)",
-                       expected_order=1.0, order_source=FIRST_ORDER),
+                       source=VERIFICATION, expected_order=1.0, order_source=FIRST_ORDER,
+                       extrapolated_bar=_limit_wall_pressure_l2,
+                       extrapolated_source="derivation: Wu's own error estimate (references.wu.jet, the wall "
+                       "profile's max error, 5e-4 of the peak at 45 deg) + (u0/c0)^2, the finite sound speed's "
+                       "correction to the mean flow (JetCase limit_allowance)"),
             MetricSpec("wall_pressure_max", "", "max |P/(rho u0^2) minus Wu's| over the wetted wall, / Wu's peak",
                        source="the largest local error sits at the wall-symmetry corner and on the "
                               "acoustic ringing, which the mean over the window does not remove; it does not "
@@ -174,11 +160,11 @@ def _jet_case():
                        order_source="no order expected: the corner's kernel truncation and the ringing at "
                                     "fixed c0 do not vanish with dx"),
             MetricSpec("peak_pressure", "", "peak P/(rho u0^2) of the window-mean profile against Wu's "
-                       "(relative error)", _bar_peak_pressure,
-                       source="Wu's own error estimate of the peak (references.wu.jet, 8e-5 relative at 45 deg) + "
-                              "the discretisation allowance 1.2 C (dx/S)^p of the ci ladder's error law "
-                              "(C = 4.44, p = 1.22: JetCase CI_ERRORS; dx in jet-root thicknesses at other angles)",
-                       expected_order=1.0, order_source=FIRST_ORDER),
+                       "(relative error)", source=VERIFICATION, expected_order=1.0, order_source=FIRST_ORDER,
+                       extrapolated_bar=_limit_peak_pressure,
+                       extrapolated_source="derivation: Wu's own error estimate of the peak (references.wu.jet, "
+                       "8e-5 relative at 45 deg) + (u0/c0)^2, the finite sound speed's correction to the mean "
+                       "flow (JetCase limit_allowance)"),
             MetricSpec("peak_position", "", "centroid y/S of the mean profile's excess over 90 % of its maximum, "
                        "against Wu's, / Wu's jet-root height", _bar_peak_position,
                        source="derivation: Wu's own error estimate of the peak's height (references.wu.jet) + "
@@ -608,28 +594,28 @@ class JetCase(Case):
         squeezed = self._liquid(wu, params, lambda x, y: (x / 1.3, y / 1.3))
         raised = self._liquid(wu, params, lambda x, y: (x, y + shift))
         lowered = self._liquid(wu, params, lambda x, y: (x, np.maximum(y - shift, 0.0)))
-        profile = ("wall_pressure_l2", "peak_pressure")
+        # the wall pressure's l2 and peak are verified over a ladder, not barred per run: only the barred
+        # peak position and free surface can catch a single run's null
         make = self._synthetic
         return [
             NullPrediction("zero (no pressure, no particles)", make(params, lambda e: 0.0 * e, None),
-                           profile + ("peak_position", "free_surface_distance")),
+                           ("peak_position", "free_surface_distance")),
             NullPrediction("flat profile at Wu's mean, free-flight wedge",
                            make(params, lambda e: np.where(e <= extent, mean, 0.0), free_flight),
-                           profile + ("free_surface_distance",)),
+                           ("free_surface_distance",)),
             NullPrediction("Wu stretched by 1.3 in y/S (profile and surface)",
                            make(params, lambda e: cp(e / 1.3), stretched),
-                           ("wall_pressure_l2", "peak_position", "free_surface_distance")),
+                           ("peak_position", "free_surface_distance")),
             # not peak_position: at dx/S = 0.1 its bar (2 eps = 0.27 S) is wider than this squeeze's 0.24 S
             NullPrediction("Wu squeezed by 1/1.3 in y/S (profile and surface)",
-                           make(params, lambda e: cp(1.3 * e), squeezed),
-                           ("wall_pressure_l2", "free_surface_distance")),
+                           make(params, lambda e: cp(1.3 * e), squeezed), ("free_surface_distance",)),
             NullPrediction("Wu displaced up the wall by 0.3 root heights (profile and surface)",
                            make(params, lambda e: cp(np.maximum(e - shift, 0.0)), raised),
-                           ("wall_pressure_l2", "peak_position", "free_surface_distance")),
+                           ("peak_position", "free_surface_distance")),
             NullPrediction("Wu's profile scaled by 0.5, surface lowered by 0.3 root heights",
-                           make(params, lambda e: 0.5 * cp(e), lowered), profile + ("free_surface_distance",)),
+                           make(params, lambda e: 0.5 * cp(e), lowered), ("free_surface_distance",)),
             NullPrediction("Wu's profile scaled by 2, surface raised by 0.3 root heights",
-                           make(params, lambda e: 2.0 * cp(e), raised), profile + ("free_surface_distance",)),
+                           make(params, lambda e: 2.0 * cp(e), raised), ("free_surface_distance",)),
         ]
 
     def reference_prediction(self, params):
@@ -637,8 +623,7 @@ class JetCase(Case):
         wu = self.wu_solution(params)
         return NullPrediction("Wu's profile and surface", self._synthetic(params, wu.wall_pressure,
                                                                              self._liquid(wu, params)),
-                              ("wall_pressure_l2", "peak_pressure", "peak_position", "free_surface_distance"),
-                              expect="pass")
+                              ("peak_position", "free_surface_distance"), expect="pass")
 
 
 JET = _jet_case()

@@ -58,8 +58,9 @@ def _error_order(errors, scatter, out):
     est = richardson(dx[-2:], e[-2:], order=out["observed_order"]).value
     spread = extrapolation_spread(dx[-2:], e[-2:], out["observed_order"], out["band"])
     if est < -1e-9 * e[-1]:   # an error norm below zero (beyond round-off) is no result
-        out["note"] = (f"extrapolated error withdrawn: {est:.3g} is below zero (the finest step falls faster than "
-                       "the order of the whole ladder)")
+        out.update(extrapolated_below_zero=True,
+                   note=f"extrapolated error withdrawn: {est:.3g} is below zero (the finest step falls faster "
+                        "than the order of the whole ladder)")
     else:
         out.update(extrapolated_error=max(est, 0.0), extrapolated_error_uncertainty=spread)
 
@@ -102,6 +103,7 @@ def metric_statistics(runs: list[dict], metric: str, scatter: float = ORDER_SCAT
     rows = _rows(runs, metric)
     out = {"observed_order": None, "converging": None, "band": None, "extrapolated": None,
            "extrapolated_uncertainty": None, "extrapolated_error": None, "extrapolated_error_uncertainty": None,
+           "extrapolated_below_zero": False,
            "gci": None, "gci_uncertainty": None, "note": ""}
     has_reference = bool(rows) and rows[0][1].get("reference") is not None
     errors = [(dx, m["error"]) for dx, m in rows if m.get("error") not in (None, 0)]
@@ -140,6 +142,8 @@ def limit_verdict(stats, bar) -> tuple[str, str]:
     """Whether the error extrapolated to dx -> 0 is within its a-priori ``bar`` (verdict, note)."""
     if bar is None or stats["converging"] is not True:
         return "", ""
+    if stats["extrapolated_below_zero"]:   # withdrawn as a value, but below any bar >= 0
+        return PASS, f"extrapolated error below zero, within the a-priori {bar:.3g}"
     if stats["extrapolated_error"] is None:
         return FAIL, "no extrapolated error to judge against the a-priori bar"
     e, u = stats["extrapolated_error"], stats["extrapolated_error_uncertainty"]
@@ -183,7 +187,7 @@ def ladder_orders(case, summaries):
             verdict, limit, note = series_verdict(spec, stats, runs[0]["parameters"])
             entry = {"metric": spec.name, "expected_order": spec.expected_order, "series": series,
                      "order_source": spec.order_source}
-            entry.update({k: v for k, v in stats.items() if v not in (None, "")})
+            entry.update({k: v for k, v in stats.items() if v is not None and v != ""})
             entry.update(observed_order=stats["observed_order"], band=stats["band"], verdict=verdict,
                          note=note, passed=None if verdict == REPORTED else verdict == PASS)
             if limit:
