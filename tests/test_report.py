@@ -288,6 +288,9 @@ def test_a_published_page_is_re_rendered_from_its_own_tables(tmp_path, monkeypat
     row = next(line for line in page.splitlines() if line.startswith("| diffusion=rusanov | 0.415 |"))
     assert f"| 1 +- 0.41 | **fail** | {NEGATIVE_EXTRAPOLATION} | {NEGATIVE_GCI} |" in row and "-0.0015" not in page
     assert "converges slower than expected beyond the band" in row
+    # and so in the finest-rung table and the index, from the piece's records
+    assert "spurious_speed 0.41 (expected 1: **fail**)" in page.split("## Verdicts at the finest rung")[1]
+    assert "spurious_speed 0.41 (expected 1: **fail**)" in (tmp_path / "index.md").read_text()
     # the plots drawn again without the drift run, each once with its caption; the rest of the page kept
     assert drawn == [["diffusion=rusanov"], ["diffusion=rusanov"]]
     for plot in ("convergence_spurious_speed", "work_precision_spurious_speed"):

@@ -333,6 +333,14 @@ def _case_plots(case, groups, figures: Path) -> list[str]:
     return lines
 
 
+def orders_summary(orders) -> str:
+    """The finest-rung table's cell of a series' judged orders (``ladder.ladder_orders`` entries: metric,
+    observed_order, expected_order, verdict), e.g. ``h_error 0.98 (expected 1: pass)``."""
+    return "; ".join(f"{o['metric']} {_fmt(o['observed_order'], 2)} (expected {o['expected_order']:g}: "
+                     f"{o['verdict'] if o['verdict'] == 'pass' else '**' + o['verdict'] + '**'})"
+                     for o in orders if o["expected_order"] is not None)
+
+
 def _finest_records(case, summaries) -> list[dict]:
     """One record per series of a case (``sphbench.campaign.finest``): its finest run's verdicts, its cost and
     machine, and the series' judged convergence orders (``ladder.ladder_orders``)."""
@@ -345,9 +353,7 @@ def _finest_records(case, summaries) -> list[dict]:
         verdicts = {}
         for m in finest_run["metrics"]:
             verdicts.setdefault(metric_verdict(m), []).append(m["name"])
-        judged = [o for o in orders if o["series"] == series and o["expected_order"] is not None]
-        shown = "; ".join(f"{o['metric']} {_fmt(o['observed_order'], 2)} (expected {o['expected_order']:g}: "
-                          f"{o['verdict'] if o['passed'] else '**' + o['verdict'] + '**'})" for o in judged) or \
+        shown = orders_summary([o for o in orders if o["series"] == series]) or \
             ("none expected" if len(runs) > 1 else "one run")
         records.append(finest.record(case, series, finest_run, len(runs), verdicts, shown,
                                      is_drift_run(case, finest_run["parameters"])))

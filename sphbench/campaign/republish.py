@@ -7,7 +7,8 @@ said once where every row has the same, the expected order's sentence, a negativ
 the orders table, recomputed from the rows' errors and values under the current rule (report.order_cells:
 an order judged only on errors that fall, within its two-sided band; the extrapolation and GCI with their
 uncertainty; a negative extrapolated error norm withdrawn), the two error plots with their caption, and the
-finest-rung table the index's matrix links to (from the case's piece). The tables print four significant
+finest-rung table the index's matrix links to (from the case's piece, whose records take the orders judged
+again: the index reads them there). The tables print four significant
 digits, so a recomputed order may differ from the one first published in its third. Everything else on the
 page (its case plots, its drift section) stays as it was published.
 """
@@ -18,7 +19,9 @@ import re
 from pathlib import Path
 
 from sphbench.campaign import finest
-from sphbench.campaign.report import order_cells, order_line, varying_bar_line, _plot_errors, _write_text
+from sphbench.campaign.published import piece_path, read_piece, write_piece
+from sphbench.campaign.report import (order_cells, order_line, orders_summary, varying_bar_line, _plot_errors,
+                                      _write_text)
 from sphbench.cases import get_case
 
 RUNS_HEAD = "| series | dx | particles | steps | loop time (s) | value | reference | error | tolerance | verdict |"
@@ -59,7 +62,9 @@ def _table(section: list[str], head: str) -> tuple[int, int]:
     return start, end
 
 
-def _section(case, name: str, section: list[str], drift: set[str], figures: Path) -> list[str]:
+def _section(case, name: str, section: list[str], drift: set[str], figures: Path) -> tuple[list[str], list[dict]]:
+    """The metric's section in the current layout, and its series' judged orders (series label, metric,
+    observed_order, expected_order, verdict)."""
     spec = next((m for m in case.metrics if m.name == name), None)
     start, end = _table(section, RUNS_HEAD)
     runs = _runs(section[start:end], name)
@@ -79,11 +84,16 @@ def _section(case, name: str, section: list[str], drift: set[str], figures: Path
         else:
             out.append(line)
     start, end = _table(out, ORDERS_HEAD)
+    orders = []
     for k in range(start, end):
         label = _cells(out[k])[0]
         mine = [r for r in runs if r["series"] == label]
         if len(mine) >= 2:
-            out[k] = "| " + " | ".join(order_cells(label, mine, name, spec, _series_parameters(case, label))) + " |"
+            cells = order_cells(label, mine, name, spec, _series_parameters(case, label))
+            out[k] = "| " + " | ".join(cells) + " |"
+            orders.append({"series": label, "metric": name, "observed_order": _number(cells[1]),
+                           "expected_order": spec.expected_order if spec else None,
+                           "verdict": cells[3].strip("*")})
     while out and out[-1] == "":
         out.pop()
     out.append("")
@@ -103,7 +113,7 @@ def _section(case, name: str, section: list[str], drift: set[str], figures: Path
             path, said = plotted
             out += [f"![{name}: {what}]({case.name}/{path.name})", ""]
             out += [f"*{said[0].upper()}{said[1:]}.*", ""] if said else []
-    return out
+    return out, orders
 
 
 def _order_sentence(line: str) -> str:
@@ -145,13 +155,35 @@ def republish_page(out, case_name: str, records: list[dict]) -> Path | None:
                                           or re.match(r"- M\d+: ", line))]
     while head and head[-1] == "":
         head.pop()
-    keys = finest.machine_keys(records)
-    page = [*head, "", *finest.page_machines(keys), *finest.page_table(records, keys)]
     figures = Path(out) / case_name
+    body, orders = [], []
     for section in sections:
         heading = section[0]
         if heading.startswith("### `") and any(line == RUNS_HEAD for line in section):
-            page += _section(case, heading[len("### `"):].split("`", 1)[0], section, drift, figures)
+            rendered, judged = _section(case, heading[len("### `"):].split("`", 1)[0], section, drift, figures)
+            body += rendered
+            orders += judged
         else:
-            page += section
+            body += section
+    records = _with_orders(case, records, orders)
+    _keep_records(out, case_name, records)
+    keys = finest.machine_keys(records)
+    page = [*head, "", *finest.page_machines(keys), *finest.page_table(records, keys), *body]
     return _write_text(path, "\n".join(page).rstrip("\n") + "\n")
+
+
+def _with_orders(case, records: list[dict], orders: list[dict]) -> list[dict]:
+    """The finest-run records with their series' orders as judged again (a series none was judged for, a
+    single run say, keeps its cell)."""
+    out = []
+    for r in records:
+        mine = [o for m in case.metrics for o in orders if o["series"] == r["series"] and o["metric"] == m.name]
+        out.append({**r, "orders": orders_summary(mine) or r["orders"]} if mine else r)
+    return out
+
+
+def _keep_records(out, case_name: str, records: list[dict]) -> None:
+    """The records into the case's piece, where the index reads them."""
+    piece = read_piece(piece_path(out, case_name))
+    if piece is not None and "page" in piece:
+        write_piece(out, case_name, {"page": {**piece["page"], "finest": records}})
