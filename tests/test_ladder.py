@@ -103,3 +103,9 @@ def test_an_extrapolated_error_above_its_a_priori_bar_fails_the_ladder():
     assert strict["extrapolated_error"] == pytest.approx(limit)
     assert strict["verdict"] == "fail" and strict["limit_verdict"] == "fail" and "above the a-priori" in strict["note"]
     assert loose["verdict"] == "pass" and loose["limit_verdict"] == "pass"
+
+
+def test_too_few_errors_are_reported_not_judged():
+    """A ladder whose errors are all zero but one (an exact match) shows no order: reported, not a fail."""
+    entry = _order([0.0, 0.0, 0.01])
+    assert entry["verdict"] == "reported" and entry["passed"] is None and "too few" in entry["note"]

@@ -42,7 +42,7 @@ def _rows(runs, metric):
                   key=lambda row: -row[0])
 
 
-def _fmt(values) -> str:
+def _listed(values) -> str:
     return ", ".join(f"{v:.3g}" for v in values)
 
 
@@ -51,7 +51,7 @@ def _error_order(errors, scatter, out):
     Richardson-extrapolated to dx -> 0 at that order (with its spread over the band), into ``out``."""
     dx, e = zip(*errors)
     if not falls(e):
-        out.update(converging=False, note=f"not converging: the errors ({_fmt(e)}, coarse to fine) do not fall "
+        out.update(converging=False, note=f"not converging: the errors ({_listed(e)}, coarse to fine) do not fall "
                                           "at every refinement")
         return
     out.update(converging=True, observed_order=observed_order(dx, e).order, band=order_band(dx, scatter))
@@ -157,6 +157,9 @@ def series_verdict(spec, stats, params) -> tuple[str, str, str]:
     the metric bars none) and the note: the order's verdict (judge_order), failed also where the metric bars
     its extrapolated error and that error exceeds the bar (code verification)."""
     expected = spec.expected_order if spec is not None else None
+    if stats["converging"] is None:   # too few runs, or errors all but one zero: nothing to judge
+        said = "too few rungs with a non-zero error to observe an order"
+        return REPORTED, "", f"{said}; {stats['note']}" if stats["note"] else said
     verdict = judge_order(stats["observed_order"], expected, stats["band"])
     notes = [stats["note"]] if stats["note"] else []
     notes.append(order_note(stats["observed_order"], expected, stats["band"]))
