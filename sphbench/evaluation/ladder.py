@@ -158,7 +158,7 @@ def series_verdict(spec, stats, params) -> tuple[str, str, str]:
     its extrapolated error and that error exceeds the bar (code verification)."""
     expected = spec.expected_order if spec is not None else None
     if stats["converging"] is None:   # too few runs, or errors all but one zero: nothing to judge
-        said = "too few rungs with a non-zero error to observe an order"
+        said = "too few rungs (with a non-zero error, where there is a reference) to observe an order"
         return REPORTED, "", f"{said}; {stats['note']}" if stats["note"] else said
     verdict = judge_order(stats["observed_order"], expected, stats["band"])
     notes = [stats["note"]] if stats["note"] else []
