@@ -358,8 +358,10 @@ def test_convergence_study():
     h = np.array([0.04, 0.02, 0.01])
     s = ConvergenceStudy("pressure L2", h, 0.5 * h**1.2, expected_order=2.0)
     assert s.fit.order == pytest.approx(1.2, rel=1e-10)
-    assert not s.passes()  # 1.2 < 2.0 - 0.5
-    assert s.passes(tolerance=0.8)  # 1.2 >= 1.2 despite round-off
+    assert not s.passes()  # 1.2 < 2.0 - 0.41, the band of three rungs at ratio 2
+    assert s.passes(band=0.8)  # 1.2 >= 1.2 despite round-off
+    assert not ConvergenceStudy("fast", h, 0.5 * h**3, expected_order=2.0).passes()   # 3 > 2 + 0.41
+    assert not ConvergenceStudy("rising", h, [0.1, 0.2, 0.05], expected_order=1.0).passes(band=5.0)
     d = s.to_dict()
     assert d["passed"] is False and d["order"] == pytest.approx(1.2, rel=1e-10)
     json.dumps(d, allow_nan=False)

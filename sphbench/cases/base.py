@@ -9,7 +9,7 @@ from dataclasses import dataclass, field
 from sphbench.core.kernels import KERNELS
 from sphbench.core.limits import RUN_CFL_LIMIT
 from sphbench.core.scheme import DIFFUSIONS
-from sphbench.evaluation.scoring import Metric
+from sphbench.evaluation.scoring import ORDER_SCATTER, Metric
 
 
 REPORTED = None   # the tolerance of a value reported without a pass/fail bar (its spec says why)
@@ -20,8 +20,8 @@ REPORTED = None   # the tolerance of a value reported without a pass/fail bar (i
 # log-error, the slope's standard error is s / sqrt(sum (ln dx_i - mean ln dx)^2), and the band is two of
 # them on either side of the expected order (scoring.order_band): 0.81 for the ladder dx = 0.1, 0.075, 0.05,
 # 0.41 for three rungs at ratio 2. Converging faster than that band allows fails too: the errors are then not
-# in the asymptotic range the expected order describes (or that order is wrong).
-ORDER_SCATTER = 0.2
+# in the asymptotic range the expected order describes (or that order is wrong). ORDER_SCATTER (0.2) is
+# scoring's.
 ORDER_BAND_SOURCE = ("two-sided band 2 s / sqrt(sum (ln dx - mean ln dx)^2) around the expected order (two "
                      "standard errors of the least-squares slope when each rung's log-error scatters by "
                      "s = 0.2, the 15-20 % of a rung's error that is not discretisation), judged only on "

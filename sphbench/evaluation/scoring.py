@@ -50,6 +50,7 @@ __all__ = [
     "align_by_threshold",
     "refined_peak",
     "observed_order",
+    "ORDER_SCATTER",
     "falls",
     "order_band",
     "extrapolation_spread",
@@ -615,6 +616,11 @@ def observed_order(h, errors) -> OrderFit:
     return OrderFit(float(p), float(math.exp(logc)), float(r2))
 
 
+# The log-scatter of a rung's error that is not discretisation (15-20 %): the default of order_band's
+# scatter (sphbench.cases.base.ORDER_BAND_SOURCE).
+ORDER_SCATTER = 0.2
+
+
 def falls(errors) -> bool:
     """Whether errors (coarse to fine) fall in size at every refinement: the condition for judging an order."""
     e = [abs(float(v)) for v in errors]
@@ -683,18 +689,21 @@ class ConvergenceStudy:
     def fit(self) -> OrderFit:
         return observed_order(self.h, self.errors)
 
-    def passes(self, tolerance: float = 0.5) -> bool:
-        """True if the fitted order >= ``expected_order - tolerance``.
+    def passes(self, band: float | None = None) -> bool:
+        """True if the errors fall at every refinement and the fitted order lies within
+        ``expected_order +- band`` (default: :func:`order_band` of ``h`` with a log-scatter of
+        ORDER_SCATTER).
 
         A round-off slack of 1e-9 is allowed so that an order fitted as
-        1.1999999999 passes a threshold of exactly 1.2.
+        1.1999999999 passes a band edge of exactly 1.2.
         """
         if self.expected_order is None:
             raise ValueError("expected_order: not set, cannot judge the study")
-        tolerance = float(tolerance)
-        if not (math.isfinite(tolerance) and tolerance >= 0):
-            raise ValueError(f"tolerance: must be non-negative and finite, got {tolerance}")
-        return bool(self.fit.order >= self.expected_order - tolerance - 1e-9)
+        band = order_band(self.h, ORDER_SCATTER) if band is None else float(band)
+        if not (math.isfinite(band) and band >= 0):
+            raise ValueError(f"band: must be non-negative and finite, got {band}")
+        coarse_to_fine = self.errors[np.argsort(-self.h)]
+        return falls(coarse_to_fine) and bool(abs(self.fit.order - self.expected_order) <= band + 1e-9)
 
     def to_dict(self) -> dict:
         """JSON-serialisable summary (``passed`` is None without an expectation)."""
