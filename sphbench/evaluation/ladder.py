@@ -168,9 +168,9 @@ def series_verdict(spec, stats, params) -> tuple[str, str, str]:
     limit, said = limit_verdict(stats, spec.limit_bar(params) if spec is not None else None)
     if not said and stats["extrapolated_error"] is not None:
         said = f"extrapolated error {stats['extrapolated_error']:.3g} +- {stats['extrapolated_error_uncertainty']:.2g}"
-    notes.append(said)
     if verdict == PASS and limit == FAIL:
-        verdict = FAIL
+        verdict, said = FAIL, f"order within the band, but the {said}"
+    notes.append(said)
     return verdict, limit, "; ".join(n for n in notes if n)
 
 
