@@ -152,7 +152,8 @@ def _jet_case():
                        extrapolated_bar=_limit_wall_pressure_l2,
                        extrapolated_source="derivation: Wu's own error estimate (references.wu.jet, the wall "
                        "profile's max error, 5e-4 of the peak at 45 deg) + (u0/c0)^2, the finite sound speed's "
-                       "correction to the mean flow (JetCase limit_allowance)"),
+                       "correction to the mean flow; the acoustic ringing, which no derivation bounds, is not "
+                       "allowed for (jet.limit_allowance)"),
             MetricSpec("wall_pressure_max", "", "max |P/(rho u0^2) minus Wu's| over the wetted wall, / Wu's peak",
                        source="the largest local error sits at the wall-symmetry corner and on the "
                               "acoustic ringing, which the mean over the window does not remove; it does not "
@@ -164,7 +165,8 @@ def _jet_case():
                        extrapolated_bar=_limit_peak_pressure,
                        extrapolated_source="derivation: Wu's own error estimate of the peak (references.wu.jet, "
                        "8e-5 relative at 45 deg) + (u0/c0)^2, the finite sound speed's correction to the mean "
-                       "flow (JetCase limit_allowance)"),
+                       "flow; the acoustic ringing, which no derivation bounds, is not allowed for "
+                       "(jet.limit_allowance)"),
             MetricSpec("peak_position", "", "centroid y/S of the mean profile's excess over 90 % of its maximum, "
                        "against Wu's, / Wu's jet-root height", _bar_peak_position,
                        source="derivation: Wu's own error estimate of the peak's height (references.wu.jet) + "
