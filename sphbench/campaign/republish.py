@@ -68,6 +68,7 @@ def _section(case, name: str, section: list[str], drift: set[str], figures: Path
     observed_order, expected_order, verdict)."""
     spec = next((m for m in case.metrics if m.name == name), None)
     start, end = _table(section, RUNS_HEAD)
+    section = section[:start] + [_rejudged(case, spec, line) for line in section[start:end]] + section[end:]
     runs = _runs(section[start:end], name)
     out = []
     after_plot = False   # the caption under a plot goes with it, whatever its wording
@@ -78,7 +79,9 @@ def _section(case, name: str, section: list[str], drift: set[str], figures: Path
         if after_plot and (line == "" or (line.startswith("*") and line.endswith(".*"))):
             continue
         after_plot = False
-        if line.startswith(OLD_BAR):
+        if spec is not None and spec.tolerance is None and line.startswith(("Bar ", "Reported, no bar")):
+            out.append(f"Reported, no bar: {spec.source}.")   # the metric's bar was withdrawn since
+        elif line.startswith(OLD_BAR):
             out.append(varying_bar_line({r["metrics"][0]["tolerance"] for r in runs}, line[len(OLD_BAR):].rstrip(".")))
         elif line.startswith("Expected order ") and (OLD_ORDER in line or "; why: " in line):
             out.append(_order_sentence(line))
@@ -115,6 +118,48 @@ def _section(case, name: str, section: list[str], drift: set[str], figures: Path
             out += [f"![{name}: {what}]({case.name}/{path.name})", ""]
             out += [f"*{said[0].upper()}{said[1:]}.*", ""] if said else []
     return out, orders
+
+
+def current_verdict(case, spec, series_label: str, verdict: str) -> str:
+    """A published run's verdict under the metric's current declaration, where that can be told from the page
+    alone: a metric now reported (no bar for any variant) is reported; a pass or fail of a metric now declared
+    chaotic for that series is one run of it, indeterminate. Otherwise the published verdict stands (a bar
+    that changed with its error's definition needs the runs again)."""
+    if spec is None:
+        return verdict
+    if spec.tolerance is None and not callable(spec.tolerance):
+        return "reported"
+    if verdict in ("pass", "fail") and spec.is_chaotic(_series_parameters(case, series_label)):
+        return "indeterminate"
+    return verdict
+
+
+def _rejudged(case, spec, line: str) -> str:
+    """A runs-table row with its verdict (and, for a metric now reported, its bar) under ``current_verdict``."""
+    cells = _cells(line)
+    verdict = current_verdict(case, spec, cells[0], cells[9].strip("*"))
+    if verdict == cells[9].strip("*"):
+        return line
+    if verdict == "reported":
+        cells[8] = "-"
+    cells[9] = f"**{verdict}**" if verdict == "fail" else verdict
+    return "| " + " | ".join(cells) + " |"
+
+
+def _rejudged_record(case, record: dict) -> dict:
+    """A finest-run record with its metrics' verdicts under ``current_verdict``."""
+    lists = {"pass": list(record["passed"]), "fail": list(record["failed"])}
+    counts = dict(record["verdicts"])
+    for verdict, names in (("pass", record["passed"]), ("fail", record["failed"])):
+        for name in names:
+            spec = next((m for m in case.metrics if m.name == name), None)
+            now = current_verdict(case, spec, record["series"], verdict)
+            if now != verdict:
+                lists[verdict].remove(name)
+                counts[verdict] -= 1
+                counts[now] = counts.get(now, 0) + 1
+    return {**record, "passed": lists["pass"], "failed": lists["fail"],
+            "verdicts": {k: v for k, v in counts.items() if v}}
 
 
 def _order_sentence(line: str) -> str:
@@ -167,7 +212,7 @@ def republish_page(out, case_name: str, records: list[dict]) -> Path | None:
             orders += judged
         else:
             body += section
-    records = _with_orders(case, records, orders)
+    records = _with_orders(case, [_rejudged_record(case, r) for r in records], orders)
     _keep_records(out, case_name, records)
     keys = finest.machine_keys(records)
     page = [*head, "", *finest.page_machines(keys), *finest.page_table(records, keys),

@@ -171,13 +171,15 @@ _IMPACT = (f"over the impact window, Zhou's t = arrival - 0.1 s to arrival + sqr
 P2_METRICS = (
     MetricSpec("P2_peak", "", f"largest wall pressure at P2 / (rho g H) {_IMPACT}, error against Zhou's",
                tolerance=zhou_bar(PEAK_BAR),
-               source=f"the pointwise spread of two independent digitisations of this sensor (Zhou 1999 by "
+               source=f"the experiment's record's own uncertainty: the pointwise spread of two independent "
+                      f"digitisations of this sensor (Zhou 1999 by "
                       f"OpenMPS, Buchner 2002 P1 by TrixiParticles: {DIGITISATION_SPREAD_P2:g} rho g H RMS after "
                       "their best alignment): the uncertainty of any one value read from the record",
                order_source=_NO_ORDER),
     MetricSpec("P2_peak_time", "s", f"time of the largest wall pressure at P2 {_IMPACT}, error against Zhou's "
                "(on the fitted clock)", tolerance=zhou_bar(PEAK_TIME_BAR),
-               source=f"the records' relative timing on their common clock, {RELATIVE_TIMING * 1e3:g} ms (the "
+               source=f"the experiment's records' relative timing on their common clock, {RELATIVE_TIMING * 1e3:g} "
+                      "ms (the "
                       "spread of the origins that the arrivals at H1, H2 and P2 place); Zhou's top is two "
                       "near-equal maxima 23 ms apart, so the peak's time is as sharp as his digitised top allows",
                order_source=_NO_ORDER),
