@@ -316,3 +316,28 @@ def test_an_installed_copy_has_no_published_report_to_write(tmp_path, capsys, mo
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "no source checkout" in err and "--out" in err
     assert not (tmp_path / "site-packages").exists()
+
+
+def test_a_republished_run_takes_its_metric_s_current_declaration():
+    """From the page alone: a metric whose bar was withdrawn is reported (its bar cell emptied), a pass of a
+    metric now chaotic for that series is one run of it (indeterminate), and anything else stands as
+    published; the finest-run records' lists and counts follow."""
+    from sphbench.campaign.republish import _rejudged, _rejudged_record, current_verdict
+    jet, bubble = get_case("jet"), get_case("bubble")
+    withdrawn, kept = jet.spec("wall_pressure_l2"), jet.spec("peak_position")
+    assert withdrawn.bar(jet.resolve({})) is None and kept.bar(jet.resolve({})) is not None
+    row = "| diffusion=rusanov | 0.05 | 19900 | 602 | 34.6 | 0.08 | 0 | 0.08 | 0.09197 | pass |"
+    assert _rejudged(jet, withdrawn, row) == "| diffusion=rusanov | 0.05 | 19900 | 602 | 34.6 | 0.08 | 0 | 0.08 | - | reported |"
+    assert _rejudged(jet, kept, row) == row
+    offset = bubble.spec("centroid_offset")
+    assert current_verdict(bubble, offset, "diffusion=rusanov, interface=none, top=closed", "**fail**".strip("*")) \
+        == "indeterminate"
+    assert current_verdict(bubble, offset, "diffusion=rusanov, interface=cohesion, top=closed", "pass") == "pass"
+    record = {"series": "diffusion=rusanov, interface=none, top=closed", "passed": ["start_acceleration"],
+              "failed": ["centroid_offset"], "verdicts": {"pass": 1, "fail": 1, "reported": 4}}
+    again = _rejudged_record(bubble, record)
+    assert again["passed"] == ["start_acceleration"] and again["failed"] == []
+    assert again["verdicts"] == {"pass": 1, "indeterminate": 1, "reported": 4}
+    jet_record = {"series": "diffusion=rusanov", "passed": ["wall_pressure_l2", "peak_position"], "failed": [],
+                  "verdicts": {"pass": 2, "reported": 4}}
+    assert _rejudged_record(jet, jet_record)["verdicts"] == {"pass": 1, "reported": 5}
