@@ -12,7 +12,7 @@ import pytest
 
 from sphbench import cli
 from sphbench.cases import get_case
-from sphbench.cases.dambreak import (BARS, CLOCK_BOUND, CLOCK_ORIGIN, DIGITISATION_SPREAD_P2, ENVELOPE_BARS,
+from sphbench.cases.dambreak import (BARS, CLOCK_BOUND, FRONT_BAR, CLOCK_ORIGIN, DIGITISATION_SPREAD_P2, ENVELOPE_BARS,
                                      ENVELOPE_TAU, IMPACT_SPAN, IMPULSE_BAR, IMPULSE_TIMING, PEAK_BAR, PEAK_TIME_BAR, PLATEAU_END,
                                      RECORD_RMS, RELATIVE_TIMING, RHO, T_END, TIMING_ERRORS, VOF_ERRORS, WINDOW,
                                      ZHOU_METRICS, G, fit_clock, impact_windows, zhou_records,
@@ -157,8 +157,8 @@ def test_the_skill_table_of_zhous_records():
     because it ranks the VoF run below a flat line."""
     table = skill_table(get_case("dambreak"))
     assert table.violations() == []
-    assert table.untested == ["front_error"]   # Martin & Moyce's front: no independent prediction of it
-    vof, buchner = (c.label for c in table.of("independent"))
+    assert table.untested == []
+    vof, buchner, ritter = (c.label for c in table.of("independent"))
     climatology = next(c.label for c in table.of("null") if c.label.startswith("climatology"))
     for metric in ("H1_envelope_error", "H2_envelope_error"):
         assert table.beats_every_null(vof, metric), metric
@@ -168,6 +168,8 @@ def test_the_skill_table_of_zhous_records():
     plateau = table.errors[(climatology, "P2_plateau")]
     assert plateau == pytest.approx(0.009, abs=1e-3) and plateau < DIGITISATION_SPREAD_P2
     assert table.errors[(vof, "P2_error")] > table.errors[(climatology, "P2_error")]
+    # Ritter's front beats the nulls on Martin & Moyce's front and fails its bar: it runs ahead of a real one
+    assert table.beats_every_null(ritter, "front_error") and table.errors[(ritter, "front_error")] > FRONT_BAR
 
 
 @pytest.mark.data

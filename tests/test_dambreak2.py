@@ -47,7 +47,7 @@ def test_dambreak2_skill_table_holds_the_claim():
     independent prediction beats every null and the climatology on each barred metric of those records."""
     table = skill_table(get_case("dambreak2"))
     assert table.violations() == []
-    assert table.untested == ["front_error", "energy_gain"]
+    assert table.untested == ["energy_gain"]   # a conservation check: no measured record
 
 
 def test_dambreak2_takes_its_gauges_and_zhou_metrics_from_dambreak():

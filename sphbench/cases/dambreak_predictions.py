@@ -8,8 +8,12 @@
   asked nothing of them. After its last sample (1.805 s) it holds its last value, which only the reported
   RMS reads (the impact and the plateau end by 1.39 s).
 
-Both are dimensionless in their files (t sqrt(g/H), h/H, p/(rho g H), H = 0.6 m); the front is not predicted
-(NaN, read as no water).
+* Ritter's (1892) shallow-water dam break, a theory: the front runs at 2 sqrt(g H) from the release, a
+  prediction of Martin & Moyce's front only (it is known to run ahead of measured fronts: no bed friction, no
+  vertical acceleration), carrying the VoF's heights as Buchner's run does.
+
+Both records are dimensionless in their files (t sqrt(g/H), h/H, p/(rho g H), H = 0.6 m); neither predicts
+the front (NaN, read as no water).
 """
 
 from __future__ import annotations
@@ -46,10 +50,14 @@ def dambreak_predictions(case, params) -> list[NullPrediction]:
     # the reported metrics of the same records are targets too: the skill table shows how they rank
     heights_targets = ("H1_envelope_error", "H2_envelope_error", "H1_error", "H2_error")
     p2_targets = ("P2_peak", "P2_peak_time", "P2_impulse", "P2_plateau", "P2_error")
+    ritter_front = np.minimum(params["column_width"] + 2.0 * math.sqrt(G * H) * t, params["tank_length"])
+    ritter_run = {**heights, "P2": vof_run["P2"], "front": ritter_front}
     return [
         NullPrediction("Fluent VoF (Abdolmaleki et al. 2004): H1, H2, P2",
                        case.synthetic(params, vof_run, diagnostics=diagnostics), heights_targets + p2_targets,
                        expect="skill"),
         NullPrediction("Buchner (2002) P1, the same sensor: P2",
                        case.synthetic(params, buchner_run, diagnostics=diagnostics), p2_targets, expect="skill"),
+        NullPrediction("Ritter (1892) shallow-water theory: the front", case.synthetic(params, ritter_run,
+                       diagnostics=diagnostics), ("front_error",), expect="skill"),
     ]
