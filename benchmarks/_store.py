@@ -6,7 +6,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from sphbench.run.result import RunResult
-from sphbench.run.runner import run_scored
+from sphbench.workflow.scored import run_scored
 
 
 def run_or_load(case, params, path: Path, progress=None) -> RunResult:

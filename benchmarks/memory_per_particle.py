@@ -1,4 +1,4 @@
-"""Measures what sphbench.run.estimate assumes: bytes per particle in the time loop and one core's throughput.
+"""Measures what sphbench.workflow.estimate assumes: bytes per particle in the time loop and one core's throughput.
 
     NUMBA_NUM_THREADS=1 python benchmarks/memory_per_particle.py [case] [dx ...]
 

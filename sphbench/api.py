@@ -17,13 +17,11 @@ import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from sphbench.usage import UsageError
+
 __all__ = ["Ensemble", "Ladder", "Run", "UsageError", "case_inputs", "describe_case", "get_case", "input_errors",
            "list_cases", "plan_sweep", "read_result", "rerun", "run_case", "run_ensemble", "run_ladder", "score_external",
            "score_result", "sweep"]
-
-
-class UsageError(ValueError):
-    """Bad input that no other module names: an output path, an unknown probe name, a bad option value."""
 
 
 def _notice(text: str) -> None:
@@ -179,7 +177,7 @@ def _check_writable(path: Path) -> Path:
 def _check_sizes(case, overrides_list) -> None:
     """Each run of a sweep or ladder fits in memory: refused before the first starts, not when its turn comes
     (each run announces its own size when it starts)."""
-    from sphbench.run.estimate import check_run_size
+    from sphbench.workflow.estimate import check_run_size
     for overrides in overrides_list:
         check_run_size(case, case.resolve(overrides), announce=False)
 
@@ -224,7 +222,7 @@ def _run_to(case, resolved, path, numbered, overwrite, probes, progress, device,
     """Run to ``path``, claimed first (``sphbench.run.outputs``) and held until the result is written: a
     concurrent run to a ``numbered`` name takes the next number, to another path is refused."""
     from sphbench.run.outputs import OutputError, claim_output
-    from sphbench.run.runner import run_scored
+    from sphbench.workflow.scored import run_scored
     path = _check_writable(path)   # first: exists() fails on a name too long for the file system
     try:
         claim, notice = claim_output(path, numbered=numbered, overwrite=overwrite)
@@ -246,7 +244,7 @@ def read_result(path):
     """A result file (``RunResult``) checked against its layout and its case (what scoring, plotting, export
     and rerun need); UsageError with the reader's one line when it cannot be used."""
     from sphbench.run.result import ResultFileError, RunResult
-    from sphbench.run.schema import check_result_case
+    from sphbench.workflow.result_checks import check_result_case
     try:
         result = RunResult.read(path)
         check_result_case(result, path)
@@ -345,7 +343,7 @@ def run_ensemble(case, params, size, *, scheme=None, probes=(), out=None, progre
     from sphbench.evaluation.ensemble import judge_rows
     from sphbench.evaluation.user_reference import references_of
     from sphbench.run.ensemble_summary import write_summary
-    from sphbench.run.resume import reuse_finished
+    from sphbench.workflow.resume import reuse_finished
     from sphbench.user_paths import writable_folder
     size = check_ensemble(size)
     case = _case(case)
@@ -414,7 +412,7 @@ def run_ladder(case, name, params=None, *, scheme=None, probes=(), out=None, pro
     run again); ``each(run)`` is called after every run (the command line prints it)."""
     from sphbench.evaluation.ladder import ladder_orders
     from sphbench.evaluation.user_reference import references_of
-    from sphbench.run.resume import reuse_finished
+    from sphbench.workflow.resume import reuse_finished
     case = _case(case)
     base = overrides_with_scheme(params, scheme)
     check_probes(probes)
@@ -445,9 +443,9 @@ def run_ladder(case, name, params=None, *, scheme=None, probes=(), out=None, pro
 
 def score_external(case, folders) -> Ladder:
     """Score other codes' runs of ``case`` (folders of CSV files and a manifest.toml,
-    ``sphbench.evaluation.external``); several folders are a ladder and get observed orders. The runs are
+    ``sphbench.workflow.external``); several folders are a ladder and get observed orders. The runs are
     ``ExternalRun`` records (``summary()``, ``metrics``, ``manifest``)."""
-    from sphbench.evaluation.external import ExternalInputError, score_external as score_folder
+    from sphbench.workflow.external import ExternalInputError, score_external as score_folder
     from sphbench.evaluation.ladder import ladder_orders
     case = _case(case)
     if isinstance(folders, (str, Path)):

@@ -151,7 +151,7 @@ def build_parser():
                                      "case's reference",
                        description="sphbench score FILE.h5 scores a sphbench result file (and stores the metrics "
                                    "in it); sphbench score CASE --external DIR [DIR ...] scores runs of any code, "
-                                   "each a folder of CSV files and a manifest.toml (sphbench.evaluation.external; sphbench "
+                                   "each a folder of CSV files and a manifest.toml (sphbench.workflow.external; sphbench "
                                    "describe CASE --inputs lists what to write), with the same scoring and "
                                    "verdicts; several folders are a ladder and get observed orders.")
     s.add_argument("file", metavar="FILE|CASE", help="a result file (.h5); with --external, the case the folders "
@@ -177,7 +177,7 @@ def build_parser():
                                                        "as a time series of points for ParaView or VisIt")
     e.add_argument("--external", metavar="DIR", help="instead of the CSV export, write DIR as an external run's "
                                                      "folder (manifest.toml and the files the case's scoring "
-                                                     "reads, sphbench.evaluation.external): score CASE --external DIR "
+                                                     "reads, sphbench.workflow.external): score CASE --external DIR "
                                                      "scores it")
     e.add_argument("--overwrite", action="store_true", help="with --external: also replace another result's "
                                                             "export in DIR (another code's files never)")
@@ -602,7 +602,7 @@ def cmd_export(args):
         writable_folder("--xdmf", Path(args.file).parent)
     if args.external:
         writable_folder("--external", args.external)
-        from sphbench.evaluation.external import export_external
+        from sphbench.workflow.external import export_external
         try:
             paths = export_external(result, args.external, overwrite=args.overwrite)
         except ValueError as err:
@@ -639,7 +639,7 @@ def _describe_inputs(case, args):
         print(json.dumps({"case": case.name, "parameters": overrides, "inputs": [s.describe() for s in specs]},
                          default=_json_default))
         return 0
-    from sphbench.evaluation.external import DIAGNOSTICS, FINAL_STATE, MANIFEST, POINTS_SUFFIX, SNAPSHOTS
+    from sphbench.workflow.external import DIAGNOSTICS, FINAL_STATE, MANIFEST, POINTS_SUFFIX, SNAPSHOTS
     barred = {m.name for m in case.metrics if m.bar(params) is not None}
     shown = json.dumps(overrides) if overrides else "the defaults"
     print(f"{case.name}: what the scoring reads from a run (parameters: {shown}); another code writes it as "
@@ -770,7 +770,7 @@ def cmd_report(args):
     from sphbench.campaign.report import build_report
     from sphbench.campaign.store import ResultStore
     from sphbench.campaign.stability import load_limits
-    from sphbench.evaluation.external import ExternalInputError
+    from sphbench.workflow.external import ExternalInputError
     from sphbench.campaign.report import ReportFolderError, reassemble, report_folder
     from sphbench.run.result import ResultFileError
     from sphbench.run.schema import StoreFileError

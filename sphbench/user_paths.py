@@ -14,7 +14,7 @@ import tempfile
 from pathlib import Path
 from urllib.parse import urlsplit
 
-from sphbench.api import UsageError
+from sphbench.usage import UsageError
 
 # the longest suffix sphbench adds to a name it is given: a result's checkpoint and the atomic writes'
 # temporary companion (".NAME.tmp-PID-XXXXXXXX.h5")

@@ -139,7 +139,7 @@ def test_ladder_sweep_and_external_runs(tmp_path):
     assert api.sweep("hydrostatic", ladder="none", params=["dx=0.1"], fixed={"t_end": 0.02}, results=store,
                      log=lines.append)["ran"] == 0   # already in the store
 
-    from sphbench.evaluation.external import export_external
+    from sphbench.workflow.external import export_external
     folders = []
     for run in ladder.runs[:2]:
         folders.append(tmp_path / f"external_{run.parameters['dx']}")

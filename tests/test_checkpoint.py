@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 import sphbench.run.runner as runner
+from sphbench.workflow.scored import run_scored
 import sphbench.run.steppers as steppers
 from sphbench.cases import get_case
 from sphbench.run.checkpoint import CheckpointError
@@ -104,7 +105,7 @@ def test_run_scored_removes_its_checkpoint(tmp_path, monkeypatch):
         return written
 
     monkeypatch.setattr(runner.checkpoints, "save", spy)
-    result, _ = runner.run_scored(case, params, out, progress=False)
+    result, _ = run_scored(case, params, out, progress=False)
     assert out.exists() and result.stable
     assert saved and all(saved)   # one was written (every t_end / 20), so its removal is what is tested
     assert not (tmp_path / "h.h5.checkpoint").exists()

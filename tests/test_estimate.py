@@ -7,7 +7,7 @@ import re
 import pytest
 
 from sphbench.cases import CASES, get_case
-from sphbench.run import estimate as est
+from sphbench.workflow import estimate as est
 
 
 @pytest.mark.parametrize("name", sorted(CASES))

@@ -1,4 +1,4 @@
-"""Scoring other codes' runs (``sphbench.evaluation.external``, ``score CASE --external DIR``): the interchange folder
+"""Scoring other codes' runs (``sphbench.workflow.external``, ``score CASE --external DIR``): the interchange folder
 round-trips every case's scoring exactly, the published VoF series scores to the errors the dam break states,
 bad input is one line naming the file, and ``describe --inputs`` declares what every metric reads."""
 
@@ -15,7 +15,7 @@ import pytest
 from sphbench import cli
 from sphbench.cases import CASES, get_case
 from sphbench.cases.dambreak import VOF_ERRORS, G, RHO
-from sphbench.evaluation.external import (MANIFEST, ExternalInputError, _placeholder, evaluate_omitting, export_external,
+from sphbench.workflow.external import (MANIFEST, ExternalInputError, _placeholder, evaluate_omitting, export_external,
                                manifest_text, score_external)
 from sphbench.run.result import RunResult, Snapshot
 

@@ -383,7 +383,7 @@ def test_a_stability_limit_with_no_stable_cfl_is_read(tmp_path):
 @pytest.fixture(scope="module")
 def dambreak_folder(tmp_path_factory):
     """The dam break's reference (to t_end = 2.1 s, every 0.005 s) written as another code's folder."""
-    from sphbench.evaluation.external import export_external
+    from sphbench.workflow.external import export_external
     case = get_case("dambreak")
     params = case.resolve(case.falsification_parameters()[0])
     folder = tmp_path_factory.mktemp("external") / "dambreak"
@@ -461,7 +461,7 @@ def test_the_manifest_keeps_the_codes_scheme_apart_from_the_cases_parameters(dam
     assert cli.main(["score", "dambreak", "--external", str(folder), "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     assert out["external"]["scheme"] == {"kernel": "Wendland C2", "diffusion": "delta-SPH", "cfl": 0.2}
-    from sphbench.evaluation.external import score_external
+    from sphbench.workflow.external import score_external
     summary = score_external(folder).summary()
     assert not {"kernel", "diffusion", "cfl", "viscosity", "delta", "dt"} & set(summary["parameters"])
     assert summary["parameters"]["dx"] > 0 and "t_end" in summary["parameters"]
@@ -472,7 +472,7 @@ def test_the_manifest_keeps_the_codes_scheme_apart_from_the_cases_parameters(dam
 
 
 def test_a_sphbench_runs_manifest_states_its_scheme_in_the_scheme_table():
-    from sphbench.evaluation.external import manifest_text
+    from sphbench.workflow.external import manifest_text
     text = manifest_text("hydrostatic", {"dx": 0.1, "t_end": 1.0, "kernel": "gaussian", "cfl": 1.0}, "sphbench",
                          "1", 0.1, 100, 1.0, "CPU")
     parameters, scheme = text.split("[parameters]\n")[1].split("[scheme]\n")

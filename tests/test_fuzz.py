@@ -140,7 +140,7 @@ ROWS = [
 def result_file(tmp_path_factory):
     """A small finished result (hydrostatic, 100 particles, to t = 0.05 s)."""
     from sphbench.cases import get_case
-    from sphbench.run.runner import run_scored
+    from sphbench.workflow.scored import run_scored
     case = get_case("hydrostatic")
     path = tmp_path_factory.mktemp("result") / "h.h5"
     run_scored(case, case.resolve({"dx": 0.1, "t_end": 0.05}), path, progress=False)

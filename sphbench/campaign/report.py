@@ -200,9 +200,9 @@ def _plot_errors(groups, spec, name, x_of, path: Path, xlabel: str, title: str, 
 
 
 def external_groups(folders) -> dict:
-    """External runs (``sphbench.evaluation.external``) scored and grouped for the report: {case: [(code and hardware,
+    """External runs (``sphbench.workflow.external``) scored and grouped for the report: {case: [(code and hardware,
     summaries)]}, one group per code, version and hardware named by the manifests."""
-    from sphbench.evaluation.external import score_external
+    from sphbench.workflow.external import score_external
     out = {}
     for folder in folders:
         run = score_external(folder)
@@ -434,7 +434,7 @@ def build_report(store_root, out, cases=None, note: str = "", external=()) -> Pa
     """Write the pages of the store's cases (or of ``cases``) and their pieces
     (``sphbench.campaign.published``), and assemble the index from every piece in ``out``: the pages of
     cases this store does not hold stay as they were published. ``external``: folders of other codes' runs
-    (``sphbench.evaluation.external``) shown beside the store's."""
+    (``sphbench.workflow.external``) shown beside the store's."""
     store = ResultStore(store_root)
     out = Path(out)
     outside = external_groups(external)

@@ -102,7 +102,7 @@ def run_job(case_name: str, overrides: dict, path: str, device: str = "cpu") -> 
     or has finished meanwhile, is not run twice (``busy``: why)."""
     from sphbench.cases import get_case
     from sphbench.run import checksum, outputs
-    from sphbench.run.runner import run_scored
+    from sphbench.workflow.scored import run_scored
     case = get_case(case_name)
     path = Path(path)
     outputs.remove_stale(path.parent)

@@ -240,14 +240,14 @@ INPUT_KINDS = ("probe", "diagnostic", "final_state", "snapshots")
 @dataclass(frozen=True)
 class InputSpec:
     """What a case's ``score()`` reads from a run, declared once (``Case.inputs``): another code's user reads
-    it to know what to write (``sphbench describe CASE --inputs``) and ``sphbench.evaluation.external`` reads a folder of
+    it to know what to write (``sphbench describe CASE --inputs``) and ``sphbench.workflow.external`` reads a folder of
     CSV files by it.
 
     ``kind`` is a probe or diagnostic time series (``name`` is its key), the final particle state or the
     snapshots (their particle arrays are the ``columns``). ``metrics`` are the metrics it feeds; ``sampling``
     says what the scoring needs of its samples, and for a time series ``every`` (s: its typical interval at most
     this) and ``span`` ((t0, t1) s: its samples from t0 or before to t1 or after) say it for a program to check
-    (``sphbench.evaluation.external``; None: any). ``series_unit`` is the unit a sphbench series states for all
+    (``sphbench.workflow.external``; None: any). ``series_unit`` is the unit a sphbench series states for all
     its columns together where they differ (``"m, m/s, m^2"``), accepted beside each column's own. ``points``:
     one column per sensor point, any number of them, located by ``<name>_points.csv``. ``optional``: ``score()``
     scores without it (the metrics it feeds are then reported, or not scored, by the case itself)."""
@@ -382,7 +382,7 @@ class Case:
 
     def inputs(self, params) -> tuple:
         """What :meth:`score` reads from a run at the resolved ``params``: :class:`InputSpec` records (override
-        in a case; ``sphbench describe CASE --inputs``, ``sphbench.evaluation.external``)."""
+        in a case; ``sphbench describe CASE --inputs``, ``sphbench.workflow.external``)."""
         raise NotImplementedError(f"case {self.name!r} declares no inputs")
 
     def spec(self, name) -> MetricSpec:

@@ -8,9 +8,8 @@ from __future__ import annotations
 
 import re
 
-from sphbench.cases.base import ORDER_SCATTER
-from sphbench.evaluation.scoring import (extrapolation_spread, falls, grid_convergence_index, observed_order,
-                                         order_band, richardson)
+from sphbench.evaluation.scoring import (ORDER_SCATTER, extrapolation_spread, falls, grid_convergence_index,
+                                         observed_order, order_band, richardson)
 
 
 def rung_tag(rung: dict) -> str:

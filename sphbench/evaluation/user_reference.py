@@ -33,7 +33,7 @@ from pathlib import Path
 
 import numpy as np
 
-from sphbench.evaluation.external import ExternalInputError, read_table
+from sphbench.evaluation.tables import ExternalInputError, read_table
 from sphbench.evaluation.scoring import Metric, series_errors
 from sphbench.run import checksum
 

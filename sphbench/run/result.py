@@ -443,7 +443,7 @@ class RunResult:
     def read(cls, path: str | os.PathLike) -> "RunResult":
         """Load a result file, checked against its layout (``_ResultReader``: every attribute and dataset of
         its type and shape); raises ResultFileError, one line naming the file and what is wrong, if it is not
-        one. ``sphbench.run.schema.check_result_case`` checks it against its case."""
+        one. ``sphbench.workflow.result_checks.check_result_case`` checks it against its case."""
         path = Path(path)
         with cls.open_file(path) as f:
             try:

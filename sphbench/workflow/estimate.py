@@ -19,7 +19,7 @@ import sys
 from dataclasses import dataclass
 from pathlib import Path
 
-from sphbench.api import UsageError
+from sphbench.usage import UsageError
 
 # Peak resident bytes per particle in the time loop: the slope of the peak resident memory against the
 # particle count over dambreak runs of 7 200 to 115 200 particles (benchmarks/memory_per_particle.py, one

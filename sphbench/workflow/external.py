@@ -63,13 +63,13 @@ import hashlib
 import io
 import json
 import math
-import re
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
+from sphbench.evaluation.tables import ExternalInputError, read_table
 from sphbench.run.config import parameter_table
 from sphbench.run.result import RunResult, Series, Snapshot, safe_file_name, atomic_target
 from sphbench.run.schema import read_utf8
@@ -90,10 +90,6 @@ DIMENSIONLESS = ("", "-", "1")
 INTEGER_ARRAYS = ("phase", "id")
 # how many samples an omitted time series is replaced by (its metrics are then reported as not scored)
 _PLACEHOLDER_SAMPLES = 101
-
-
-class ExternalInputError(ValueError):
-    """An external run's folder that cannot be scored: one line naming the file and what is wrong."""
 
 
 # --------------------------------------------------------------------------------------------- manifest
@@ -192,110 +188,6 @@ def read_manifest(folder) -> Manifest:
     if not isinstance(omit, list) or not all(isinstance(o, str) for o in omit):
         raise ExternalInputError(f"{path}: 'omit' must be a list of input names such as [\"front\"]")
     return Manifest(path, data["case"], params, code, run, tuple(omit), dict(scheme))
-
-
-# ------------------------------------------------------------------------------------------------ tables
-@dataclass
-class Table:
-    """A CSV file read: its ``#`` comments, column labels and units, and its numbers (rows x columns)."""
-
-    path: Path
-    comments: list
-    labels: list
-    units: list
-    data: np.ndarray
-    lines: list = field(default_factory=list)   # the file's line number of each row
-
-    def index(self, label):
-        return self.labels.index(label) if label in self.labels else None
-
-
-_HEADER = re.compile(r"(.*?)\s*\[([^\[\]]*)\]\s*")
-
-
-def _split_label(cell: str) -> tuple[str, str]:
-    m = _HEADER.fullmatch(cell.strip())
-    return (m[1].strip(), m[2].strip()) if m else (cell.strip(), "")
-
-
-def read_table(path, time=True) -> Table:
-    """A CSV file of the interchange format; with ``time``, its first column must be ``time_s`` (finite,
-    strictly increasing, at least one row)."""
-    path = Path(path)
-    text = read_utf8(path, ExternalInputError)   # a spreadsheet's byte-order mark dropped
-    comments, header, rows, lines = [], None, [], []
-    for number, line in enumerate(text.splitlines(), start=1):
-        stripped = line.strip()
-        if not stripped:
-            continue
-        if stripped.startswith("#"):
-            comments.append(stripped[1:].strip())
-            continue
-        cells = next(csv.reader([line]))
-        if header is None:
-            header = cells
-            continue
-        if len(cells) != len(header):
-            raise ExternalInputError(f"{path}: line {number} has {len(cells)} fields, the header {len(header)}")
-        rows.append(cells)
-        lines.append(number)
-    if header is None:
-        raise ExternalInputError(f"{path}: no header line (expected "
-                                 f"{'time_s,<column> [<unit>],...' if time else '<column> [<unit>],...'})")
-    labels, units = map(list, zip(*(_split_label(c) for c in header)))
-    seen = set()
-    for label in labels:
-        if not label:
-            raise ExternalInputError(f"{path}: the header has an empty column label")
-        if label in seen:
-            raise ExternalInputError(f"{path}: column {label!r} appears twice in the header")
-        seen.add(label)
-    data = _numbers(path, rows, lines, len(header))
-    inf = np.argwhere(np.isinf(data))
-    if inf.size:   # NaN is a missing value; inf is no measurement
-        i, j = inf[0]
-        raise ExternalInputError(f"{path}: line {lines[i]}: column {labels[j]!r} is {float(data[i, j])!r}; values "
-                                 "must be finite or NaN (missing)")
-    table = Table(path, comments, labels, units, data, lines)
-    if time:
-        first = (labels[0], units[0])
-        if first not in (("time_s", ""), ("time", "s"), ("time_s", "s")):
-            raise ExternalInputError(f"{path}: the first column is {header[0].strip()!r}; it must be time_s "
-                                     "(seconds)")
-        if not rows:
-            raise ExternalInputError(f"{path}: no data rows")
-        t = data[:, 0]
-        bad = np.nonzero(~np.isfinite(t))[0]
-        if bad.size:
-            raise ExternalInputError(f"{path}: line {lines[bad[0]]}: time_s is {float(t[bad[0]])!r}; times must be "
-                                     "finite")
-        back = np.nonzero(np.diff(t) <= 0.0)[0]
-        if back.size:
-            k = back[0] + 1
-            raise ExternalInputError(f"{path}: line {lines[k]}: time_s {float(t[k])!r} after {float(t[k - 1])!r}; "
-                                     "times must be strictly increasing")
-    return table
-
-
-def _numbers(path, rows, lines, width) -> np.ndarray:
-    if not rows:
-        return np.empty((0, width))
-    try:
-        return np.array(rows, dtype=np.float64)
-    except ValueError:
-        pass
-    out = np.empty((len(rows), width))
-    for i, row in enumerate(rows):
-        for j, cell in enumerate(row):
-            cell = cell.strip()
-            if not cell:
-                out[i, j] = math.nan   # an empty cell is a missing value
-                continue
-            try:
-                out[i, j] = float(cell)
-            except ValueError:
-                raise ExternalInputError(f"{path}: line {lines[i]}: {cell!r} is not a number") from None
-    return out
 
 
 def _unit_ok(unit, column, spec) -> bool:
@@ -682,7 +574,7 @@ def manifest_text(case, parameters, code, version, dx, particles, wall_time_s, h
                   t_reached=None, omit=(), code_extra=None, scheme=None) -> str:
     """The text of a ``manifest.toml``. ``parameters`` that are sphbench's numerical scheme (``SCHEME_KEYS``:
     a sphbench run's) go to [scheme], beside ``scheme``."""
-    lines = ["# an external run for sphbench score CASE --external DIR (sphbench.evaluation.external)",
+    lines = ["# an external run for sphbench score CASE --external DIR (sphbench.workflow.external)",
              f"case = {_toml_value(case)}"]
     if omit:
         lines.append(f"omit = {_toml_value(list(omit))}")
@@ -811,7 +703,7 @@ def export_external(result: RunResult, folder, code="sphbench", version=None, ha
     folder = Path(folder)
     files = {}   # path: text, checked against the folder before any is written
     ident = export_id(result)
-    head = [f"{code} run of {case.name}, {EXPORT_MARK} {__version__} (sphbench.evaluation.external), "
+    head = [f"{code} run of {case.name}, {EXPORT_MARK} {__version__} (sphbench.workflow.external), "
             f"{EXPORT_OF} {ident}"]
     for spec in case.inputs(params):
         if spec.kind in ("probe", "diagnostic"):

@@ -1,0 +1,55 @@
+"""A case's run as the user asks for it: its scene built (with the user's probes and references, and an
+ensemble twin's round-off start), its size checked before any allocation, simulated with a checkpoint,
+scored by its case and written atomically."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from sphbench.cases.base import MetricDeclarationError
+from sphbench.evaluation import user_reference
+from sphbench.run import twins
+from sphbench.run.result import RunResult
+from sphbench.run import runner
+from sphbench.run.user_probes import add_user_probes
+from sphbench.workflow.estimate import check_run_size
+
+
+def run_scored(case, params, path, progress=None, user_probes=(), device="cpu",
+               references=(), announce=None) -> tuple[RunResult, str]:
+    """Build the case's scene, simulate it, score a stable run and write the result file (atomically).
+
+    ``user_probes``: probe texts (``sphbench.run.user_probes``) added to the scene: recorded, not scored.
+    ``references``: a user's measured series of probes (``sphbench.evaluation.user_reference.Reference``),
+    checked before the run and scored after it beside the case's metrics.
+    ``announce``: called once the scene is built, as the run starts (what the caller says only then).
+
+    Returns the result and why it could not be scored ("" when scored, or unstable): a run whose scoring
+    fails (e.g. its data set is missing) is still written, to be scored later with ``sphbench score``.
+    """
+    checkpoint = Path(path).with_name(Path(path).name + ".checkpoint")
+    check_run_size(case, params)   # before any particle array: refuse what cannot fit, announce what is large
+    scene = case.build(params)
+    twins.perturb(scene, params.get("twin", 0))   # an ensemble's twin k > 0 starts off by round-off
+    add_user_probes(scene, user_probes)
+    user_reference.attach(scene, references)
+    if announce:
+        announce()
+    result = runner.simulate(scene, case=case.name, parameters=params, progress=progress, checkpoint=checkpoint,
+                             device=device)
+    scoring_error = ""
+    if result.stable:
+        try:
+            result.metrics = [m.to_dict() for m in case.evaluate(result)]
+        except MetricDeclarationError:   # a bug in the case, not in the run: say so loudly
+            result.write(path)
+            raise
+        except Exception as err:   # a missing data set must not lose the run
+            scoring_error = str(err)
+        try:   # checked before the run; a file changed meanwhile must not lose it either
+            result.metrics += [m.to_dict() for m in user_reference.score(result)[0]]
+        except user_reference.UserReferenceError as err:
+            scoring_error = "; ".join(filter(None, (scoring_error, str(err))))
+    result.write(path)
+    checkpoint.unlink(missing_ok=True)   # the result is on disk: nothing left to resume
+    return result, scoring_error
