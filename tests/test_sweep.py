@@ -3,6 +3,7 @@ and the stability bisection."""
 
 import json
 import shutil
+import types
 
 import pytest
 
@@ -230,3 +231,15 @@ def test_a_store_of_stability_limits_alone_is_reported(tmp_path, capsys):
     capsys.readouterr()
     assert main(["report", "--results", str(tmp_path / "empty"), "--out", str(out)]) == 2
     assert "no runs and no stability limits" in capsys.readouterr().err
+
+
+def test_a_sweep_line_names_a_chaotic_metric_s_one_run_indeterminate():
+    """A chaotic metric's one run is neither a pass nor a fail: the sweep's line says which are so."""
+    from sphbench.campaign.sweep import _log_outcome
+    lines = []
+    job = types.SimpleNamespace(case="bubble", overrides={"dx": 0.2})
+    outcome = {"stable": True, "failed": [], "indeterminate": ["centroid_offset"], "reported": ["rise"],
+               "scoring_error": "", "particles": 1500, "steps": 2334, "setup_time_s": 0.0, "compile_time_s": 0.0,
+               "loop_time_s": 18.0}
+    _log_outcome(job, outcome, 1, 1, lines.append)
+    assert "indeterminate (one run of a chaotic metric): centroid_offset, reported (no bar): 1" in lines[0]

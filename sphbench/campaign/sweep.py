@@ -120,6 +120,7 @@ def run_job(case_name: str, overrides: dict, path: str, device: str = "cpu") -> 
             "loop_time_s": result.loop_time_s,
             "particles": result.particles, "steps": result.steps, "scoring_error": scoring_error,
             "failed": [m["name"] for m in result.metrics if metric_verdict(m) == "fail"],
+            "indeterminate": [m["name"] for m in result.metrics if metric_verdict(m) == "indeterminate"],
             "reported": [m["name"] for m in result.metrics if metric_verdict(m) == "reported"]}
 
 
@@ -203,6 +204,8 @@ def _log_outcome(job, outcome, done, total, log) -> None:
         return
     status = "stable" if outcome["stable"] else "UNSTABLE"
     failed = f", failed: {', '.join(outcome['failed'])}" if outcome["failed"] else ""
+    if outcome.get("indeterminate"):   # a chaotic metric's one run: judged on an ensemble only
+        failed += f", indeterminate (one run of a chaotic metric): {', '.join(outcome['indeterminate'])}"
     if outcome.get("reported"):
         failed += f", reported (no bar): {len(outcome['reported'])}"
     if outcome["scoring_error"]:
