@@ -115,7 +115,11 @@ def assemble_index(out, stability_header: Callable[[], list[str]]) -> Path:
     records = [r for n in with_page for r in page_records(n, pieces[n])]
     lines = ["# sphbench results", "",
              f"Assembled {time.strftime('%Y-%m-%d %H:%M')} from the published pages of {len(with_page)} cases "
-             f"({runs} runs); each was made from a results store, as listed under \"How the pages were made\".",
+             f"({runs} runs); each was made from a results store, as listed under \"How the pages were made\". "
+             "A page is rendered again from its own tables when the report's layout or a metric's declaration "
+             "changes and its runs are not repeated: a metric whose bar was withdrawn since reads reported, one "
+             "declared chaotic since reads indeterminate for its single runs, and its orders are judged again "
+             "by the current rule; an error whose definition changed needs the runs again.",
              "", *finest.matrix(records), *finest.tables(records),
              "## Cases", "", *[pieces[n]["page"]["case_line"] for n in with_page], "",
              "## How the pages were made", ""]
