@@ -56,3 +56,16 @@ def test_files_that_are_not_pieces_are_left_alone(tmp_path):
         write_piece(tmp_path, "jet", {"page": _page(MADE_A, "jet")})   # never written over
     with pytest.raises(ValueError, match="parts: must be among page, sweeps, stability"):
         write_piece(tmp_path, "jet", {"pages": {}})
+
+
+def test_the_index_links_the_studies_beside_the_case_pages(tmp_path):
+    """A published page that is no case's (a study) is linked from the index by its title; case pages and the
+    index itself are not studies."""
+    write_piece(tmp_path, "jet", {"page": _page(MADE_A, "jet")})
+    (tmp_path / "jet.md").write_text("# jet\n")
+    (tmp_path / "ensembles.md").write_text("# Which metrics are chaotic\n\ntext\n")
+    text = assemble_index(tmp_path, list).read_text()
+    studies = text.split("## Studies\n\n")[1].split("\n\n")[0]
+    assert studies == "- [Which metrics are chaotic](ensembles.md)"
+    assemble_index(tmp_path, list)   # again, with index.md there: still one study
+    assert (tmp_path / "index.md").read_text().count("](ensembles.md)") == 1

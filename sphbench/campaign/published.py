@@ -104,6 +104,16 @@ def page_records(case: str, piece: dict) -> list[dict]:
     return finest.records_of_rows(case, page.get("summary_rows", []), page["made"]["machine"])
 
 
+def _studies(out, cases) -> list[str]:
+    """The section linking the published pages that are no case's (a study: ensembles, sound speeds, a
+    parameter sweep), each by its title, its first line."""
+    pages = sorted(p for p in Path(out).glob("*.md") if p.stem not in cases and p.name != "index.md")
+    if not pages:
+        return []
+    titles = [(p.name, p.read_text(encoding="utf-8").partition("\n")[0].lstrip("# ").strip()) for p in pages]
+    return ["## Studies", "", *[f"- [{title or name}]({name})" for name, title in titles], ""]
+
+
 def assemble_index(out, stability_header: Callable[[], list[str]]) -> Path:
     """``out/index.md`` from every piece in ``out``: the case x scheme matrix of verdicts, the ladders' and the
     drift runs' tables, the case list, how each piece was made, the sweeps and the stability map
@@ -122,6 +132,7 @@ def assemble_index(out, stability_header: Callable[[], list[str]]) -> Path:
              "by the current rule; an error whose definition changed needs the runs again.",
              "", *finest.matrix(records), *finest.tables(records),
              "## Cases", "", *[pieces[n]["page"]["case_line"] for n in with_page], "",
+             *_studies(out, with_page),
              "## How the pages were made", ""]
     made_of: dict[str, tuple[dict, list[str]]] = {}
     for name, piece in pieces.items():
