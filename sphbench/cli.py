@@ -97,11 +97,7 @@ class _Parser(argparse.ArgumentParser):
         raise SystemExit(EXIT_BAD_INPUT)
 
 
-def build_parser():
-    parser = _Parser(prog="sphbench", description="Validation benchmarks for 2D SPH of violent wave impacts")
-    parser.add_argument("--version", action="version", version=f"sphbench {__version__}")
-    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
-    sub.add_parser("list", help="list the cases")
+def _describe_parser(sub):
     d = sub.add_parser("describe", help="a case's parameters, ladders and metrics")
     d.add_argument("case", help="a case name (sphbench list)")
     d.add_argument("--json", action="store_true", help="print one JSON object instead")
@@ -112,6 +108,9 @@ def build_parser():
     d.add_argument("--set", dest="sets", action="append", default=[], metavar="KEY=VALUE",
                    help="the parameters at which the bars (and, with --inputs, the inputs) are given; the bars "
                         "of some metrics depend on them (default: the case's defaults)")
+
+
+def _run_parser(sub):
     r = sub.add_parser("run", help="run a case (or a ladder of resolutions) and score it")
     r.add_argument("case", nargs="?", help="the case (or given by --config)")
     r.add_argument("--config", help="a TOML file with the case, its parameters, scheme, probes and output "
@@ -139,6 +138,9 @@ def build_parser():
                    help="exit with status 4 when a barred metric or a judged convergence order fails")
     _device_option(r)
     _reference_option(r)
+
+
+def _rerun_parser(sub):
     q = sub.add_parser("rerun", help="repeat a run from the parameters and probes stored in its result file")
     q.add_argument("file", help="a result file (.h5)")
     q.add_argument("--out", help="result file (default: results/, named by the run's non-default parameters, "
@@ -147,6 +149,9 @@ def build_parser():
     q.add_argument("--json", action="store_true", help="print one JSON summary object as the last line")
     q.add_argument("--no-progress", action="store_true", help="no progress bar (shown on a terminal)")
     q.add_argument("--strict", action="store_true", help="exit with status 4 when a barred metric fails")
+
+
+def _score_parser(sub):
     s = sub.add_parser("score", help="score a result file, or another code's runs (--external), against the "
                                      "case's reference",
                        description="sphbench score FILE.h5 scores a sphbench result file (and stores the metrics "
@@ -162,6 +167,9 @@ def build_parser():
     s.add_argument("--json", action="store_true", help="print one JSON object instead")
     s.add_argument("--strict", action="store_true", help="exit with status 4 when a barred metric (or, for a "
                                                          "ladder, a judged order) fails")
+
+
+def _falsify_parser(sub):
     f = sub.add_parser("falsify", help="score null predictions (zero, flat, delayed, scaled) to show that "
                                        "the case's bars discriminate")
     f.add_argument("case", help="a case name (sphbench list)")
@@ -170,6 +178,9 @@ def build_parser():
     f.add_argument("--cfl", type=_cfl, help=_CFL_HELP)
     f.add_argument("--t-end", dest="t_end", type=_positive_float("--t-end"), help=_T_END_HELP)
     f.add_argument("--json", action="store_true", help="print one JSON object instead")
+
+
+def _export_parser(sub):
     e = sub.add_parser("export", help="CSV files of a result's probes and diagnostics")
     e.add_argument("file", help="a result file (.h5)")
     e.add_argument("--out", help="output directory (default: beside the file)")
@@ -181,6 +192,9 @@ def build_parser():
                                                      "scores it")
     e.add_argument("--overwrite", action="store_true", help="with --external: also replace another result's "
                                                             "export in DIR (another code's files never)")
+
+
+def _plot_parser(sub):
     p = sub.add_parser("plot", help="PNG plots of a result file")
     p.add_argument("file", help="a result file (.h5)")
     p.add_argument("--out", help="output directory (default: beside the file)")
@@ -192,6 +206,9 @@ def build_parser():
                                                            "is found, else gif)")
     p.add_argument("--fps", type=_positive_float("--fps"), default=10.0,
                    help="animation frames per second [1/s] (default 10)")
+
+
+def _acoustic_parser(sub):
     a = sub.add_parser("acoustic", help="whether wall-pressure peaks are the model's acoustics or the flow's: "
                                         "two results of one set-up at two sound speeds")
     a.add_argument("files", nargs=2, metavar="FILE", help="two result files (.h5) that differ only in sound speed "
@@ -201,6 +218,9 @@ def build_parser():
     a.add_argument("--window", nargs=2, type=float, metavar=("T0", "T1"),
                    help="look for the peak in T0 <= t <= T1 [s] (default: the whole run)")
     a.add_argument("--json", action="store_true", help="print one JSON object instead")
+
+
+def _sweep_parser(sub):
     w = sub.add_parser("sweep", help="runs of ladder x scheme variants x parameters into a results store")
     w.add_argument("case", help="a case name (sphbench list)")
     w.add_argument("--ladder", default="ci", help="ci, default or paper (default: ci); none: no ladder, "
@@ -223,6 +243,9 @@ def build_parser():
     w.add_argument("--results", default="results/store", help="results store (default results/store)")
     w.add_argument("--dry-run", action="store_true", help="list the runs and which are done, run nothing")
     _device_option(w)
+
+
+def _stability_parser(sub):
     t = sub.add_parser("stability", help="largest stable CFL of a case and scheme, by bisection")
     t.add_argument("case", help="a case name (sphbench list)")
     t.add_argument("--dx", type=_positive_float("--dx"), help=_DX_HELP)
@@ -244,6 +267,9 @@ def build_parser():
     t.add_argument("--results", default="results/store", help="results store the limit is saved in (default "
                                                               "results/store)")
     _device_option(t)
+
+
+def _report_parser(sub):
     o = sub.add_parser("report", help="tables, convergence and work-precision plots of a results store")
     o.add_argument("--results", default="results/store", help="results store (default results/store)")
     o.add_argument("--out", help="the report's folder (default results/report; the package's own docs/results "
@@ -257,6 +283,24 @@ def build_parser():
     o.add_argument("--external", nargs="+", default=[], metavar="DIR",
                    help="other codes' runs (score CASE --external DIR's folders) beside the store's: one line per "
                         "code and hardware in the error plots, and a table of them")
+
+
+def build_parser():
+    parser = _Parser(prog="sphbench", description="Validation benchmarks for 2D SPH of violent wave impacts")
+    parser.add_argument("--version", action="version", version=f"sphbench {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    sub.add_parser("list", help="list the cases")
+    _describe_parser(sub)
+    _run_parser(sub)
+    _rerun_parser(sub)
+    _score_parser(sub)
+    _falsify_parser(sub)
+    _export_parser(sub)
+    _plot_parser(sub)
+    _acoustic_parser(sub)
+    _sweep_parser(sub)
+    _stability_parser(sub)
+    _report_parser(sub)
     return parser
 
 
