@@ -135,21 +135,10 @@ def _simulate(scene, case, parameters, progress, checkpoint, checkpoint_interval
     if progress is not False:
         announce_compilation()   # a cold numba cache compiles for minutes before the bar shows: say so
     monitor = StabilityMonitor(scene, solver.walls)
-    p = scene.particles
     dt = scene.time_step()
     budget = solver.features.energy_budget
-    loop = LoopState(t=0.0, step=0, state=np.stack((p.x, p.y, p.u, p.v, p.rho)).astype(np.float64),
-                     ids=np.arange(p.count), next_output=scene.output_interval,
-                     pending_snapshots=sorted(scene.snapshot_times),
-                     budget_work=np.zeros(3) if budget else None)
-    saved = checkpoints.load(checkpoint, scene) if checkpoint else None
-    resumed_at = None
-    if saved is not None:
-        loop = saved
-        solver.reorder(loop.ids)   # masses and phases follow the particles' order (see LoopState)
-        resumed_at = loop.t
-        print(f"sphbench: resuming from checkpoint {checkpoint} at t = {loop.t:.6g} s of {scene.t_end:g} s "
-              f"(step {loop.step})", file=sys.stderr)
+    loop, saved = _starting_loop(scene, solver, checkpoint, budget)
+    resumed_at = loop.t if saved is not None else None
     # after a resume's re-sort: a device takes the masses and phases in this order
     steps = (DeviceSteps if device == "cuda" else HostSteps)(solver, monitor, scene)
     # compile_time_s: numba compiles a kernel (or loads it from its cache) on its first call, which is in this
@@ -236,32 +225,43 @@ def _simulate(scene, case, parameters, progress, checkpoint, checkpoint_interval
         steps.sync(loop)
     loop_time = earlier_loop_time + time.perf_counter() - loop0
 
+    timing = {"wall_time_s": earlier_loop_time + time.perf_counter() - wall0,   # a resumed run: all its loops
+              "setup_time_s": setup_time, "compile_time_s": compile_time, "loop_time_s": loop_time}
+    return _run_result(scene, solver, loop, recorder, steps.evaluations, dt, device, resumed_at, timing,
+                       diagnosis, case=case or scene.name, parameters=dict(parameters or {}))
+
+
+def _starting_loop(scene, solver, checkpoint, budget) -> tuple[LoopState, LoopState | None]:
+    """The loop's state at t = 0, or the checkpoint's where one of this scene can be resumed (the solver's
+    masses and phases re-sorted to its particles' order); and the checkpoint's state, None if none."""
+    p = scene.particles
+    loop = LoopState(t=0.0, step=0, state=np.stack((p.x, p.y, p.u, p.v, p.rho)).astype(np.float64),
+                     ids=np.arange(p.count), next_output=scene.output_interval,
+                     pending_snapshots=sorted(scene.snapshot_times),
+                     budget_work=np.zeros(3) if budget else None)
+    saved = checkpoints.load(checkpoint, scene) if checkpoint else None
+    if saved is None:
+        return loop, None
+    solver.reorder(saved.ids)   # masses and phases follow the particles' order (see LoopState)
+    print(f"sphbench: resuming from checkpoint {checkpoint} at t = {saved.t:.6g} s of {scene.t_end:g} s "
+          f"(step {saved.step})", file=sys.stderr)
+    return saved, saved
+
+
+def _run_result(scene, solver, loop, recorder, evaluations, dt, device, resumed_at, timing, diagnosis, *, case,
+                parameters) -> RunResult:
+    """The finished (or failed) run as a result: its series, final state, solver record and timing."""
     probes, diags = recorder.series()
     final = _state_arrays(loop.state, loop.ids, solver.phase)
     final["mass"] = solver.mass.copy()
     return RunResult(
-        case=case or scene.name,
-        parameters=dict(parameters or {}),
-        scene=scene.describe(),
+        case=case, parameters=parameters, scene=scene.describe(),
         solver={**scene.scheme.describe(), "dt": dt, "device": device,
                 "card": device_name() if device == "cuda" else None,
                 "cfl_effective": dt * scene.max_sound_speed / scene.eps,
                 "features": solver.features.as_dict(), "wall_reflections": loop.reflections,
                 "resumed_at": resumed_at},
-        wall_time_s=earlier_loop_time + time.perf_counter() - wall0,   # a resumed run: all its pieces' loops
-        setup_time_s=setup_time,
-        compile_time_s=compile_time,
-        loop_time_s=loop_time,
-        particles=p.count,
-        ghosts_mean=loop.ghosts_total / max(loop.outputs, 1),
-        steps=loop.step,
-        rhs_evaluations=steps.evaluations,
-        t_reached=loop.t,
-        stable=diagnosis is None,
-        diagnosis=diagnosis,
-        probes=probes,
-        diagnostics=diags,
-        snapshots=loop.snapshots,
-        final_state=final,
-        machine=machine_info(),
-    )
+        **timing, particles=scene.particles.count, ghosts_mean=loop.ghosts_total / max(loop.outputs, 1),
+        steps=loop.step, rhs_evaluations=evaluations, t_reached=loop.t, stable=diagnosis is None,
+        diagnosis=diagnosis, probes=probes, diagnostics=diags, snapshots=loop.snapshots, final_state=final,
+        machine=machine_info())
