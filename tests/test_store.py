@@ -182,3 +182,30 @@ def test_export_external_never_writes_over_another_codes_folder(store, tmp_path,
     (linked / "manifest.toml").symlink_to(foreign / "manifest.toml")
     assert main(["export", first, "--external", str(linked), "--overwrite"]) == 2
     assert (foreign / "manifest.toml").read_text() == 'case = "hydrostatic"\n[code]\nname = "MySPH"\n'
+
+
+@pytest.mark.slow
+def test_sigterm_to_a_sweep_s_process_stops_its_workers_runs_with_their_checkpoints(tmp_path):
+    """A scheduler's kill reaches the sweep's own process only: it passes the signal on, so the workers' runs
+    stop after their step, each with its checkpoint (resumed by the next sweep), instead of running to their
+    end while the sweep waits."""
+    import subprocess
+    import sys
+    import time
+    store = tmp_path / "store"
+    cmd = [sys.executable, "-m", "sphbench", "sweep", "hydrostatic", "--ladder", "ci", "--rungs", "2",
+           "--set", "t_end=200", "--jobs", "2", "--results", str(store)]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            env={**os.environ, "NUMBA_NUM_THREADS": "1"})
+    deadline = time.time() + 240
+    while len(list(store.rglob("*.checkpoint"))) < 2 and time.time() < deadline:   # both runs under way
+        time.sleep(0.5)
+    assert len(list(store.rglob("*.checkpoint"))) == 2, proc.communicate(timeout=600)
+    started = time.time()
+    proc.send_signal(signal.SIGTERM)
+    out, err = proc.communicate(timeout=120)
+    assert proc.returncode == 128 + signal.SIGTERM, err
+    assert time.time() - started < 60   # the runs (about 10 min each here) did not run on
+    assert not list(store.rglob("*.h5")) and len(list(store.rglob("*.checkpoint"))) == 2
+    row = json.loads((store / "sweeps.jsonl").read_text().splitlines()[-1])
+    assert row["interrupted"] is True and row["ran"] == 0

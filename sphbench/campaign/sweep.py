@@ -15,6 +15,9 @@ from __future__ import annotations
 
 import itertools
 import json
+import multiprocessing
+import os
+import signal
 import time
 from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
@@ -23,6 +26,7 @@ from pathlib import Path
 from sphbench.cases.base import CaseError
 from sphbench.campaign.store import CORRUPT, DONE, SWEEP_LOG, ResultStore
 from sphbench.core.scheme import Scheme
+from sphbench.run.interrupt import Terminated
 from sphbench.run.schema import Checks, StoreFileError, read_json_lines
 from sphbench.evaluation.scoring import metric_verdict
 
@@ -189,6 +193,14 @@ def _run_jobs(todo, workers, scheduler, executor, log, device, finished: list) -
             if not outcome.get("busy"):
                 finished.append(job)
             _log_outcome(job, outcome, k, len(todo), log)
+    except Terminated:
+        # SIGTERM to this process alone (a scheduler's kill, not a terminal's Ctrl-C, which reaches every
+        # worker): pass it on, so that each worker's run stops after its step with its checkpoint instead of
+        # this process waiting for runs of hours to end
+        if isinstance(owned, ProcessPoolExecutor):
+            for worker in multiprocessing.active_children():
+                os.kill(worker.pid, signal.SIGTERM)
+        raise
     finally:
         if isinstance(owned, ProcessPoolExecutor):   # an interrupted sweep drops the runs not yet started
             owned.shutdown(wait=True, cancel_futures=True)
