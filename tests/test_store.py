@@ -195,17 +195,23 @@ def test_sigterm_to_a_sweep_s_process_stops_its_workers_runs_with_their_checkpoi
     store = tmp_path / "store"
     cmd = [sys.executable, "-m", "sphbench", "sweep", "hydrostatic", "--ladder", "ci", "--rungs", "2",
            "--set", "t_end=200", "--jobs", "2", "--results", str(store)]
-    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    # its own session: a failure below kills the sweep and its workers whole, leaving no run behind
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
                             env={**os.environ, "NUMBA_NUM_THREADS": "1"})
-    deadline = time.time() + 240
-    while len(list(store.rglob("*.checkpoint"))) < 2 and time.time() < deadline:   # both runs under way
-        time.sleep(0.5)
-    assert len(list(store.rglob("*.checkpoint"))) == 2, proc.communicate(timeout=600)
-    started = time.time()
-    proc.send_signal(signal.SIGTERM)
-    out, err = proc.communicate(timeout=120)
+    try:
+        deadline = time.time() + 240
+        while len(list(store.rglob("*.checkpoint"))) < 2 and time.time() < deadline:   # both runs under way
+            time.sleep(0.5)
+        assert len(list(store.rglob("*.checkpoint"))) == 2
+        started = time.time()
+        proc.send_signal(signal.SIGTERM)
+        out, err = proc.communicate(timeout=120)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
     assert proc.returncode == 128 + signal.SIGTERM, err
-    assert time.time() - started < 60   # the runs (about 10 min each here) did not run on
+    assert time.time() - started < 60   # the runs (minutes each) did not run on
     assert not list(store.rglob("*.h5")) and len(list(store.rglob("*.checkpoint"))) == 2
     row = json.loads((store / "sweeps.jsonl").read_text().splitlines()[-1])
     assert row["interrupted"] is True and row["ran"] == 0
