@@ -110,3 +110,15 @@ def test_classifier_on_constructed_shapes():
         _classify([(0.0, 0.1), (0.6, 0.3), (0.8, 0.28), (0.7, 0.2), (1.0, 0.1)])
     with pytest.raises(ValueError, match="water side"):
         _classify([(0.0, 0.1), (1.5, 0.1), (1.0, 0.1)])
+
+
+def test_an_onset_under_a_background_stays_at_the_impact():
+    """A slowly rising background above 10 % of a small peak (a closed tank's compressed air under a weak
+    impact) would walk the foot of the rise back by seconds: the onset is the threshold's own crossing
+    instead, inside the window, never before it."""
+    t = np.arange(0.0, 1.0, 1e-4)
+    background = 40.0 * t                        # mbar: above 10 % of the 60 mbar peak after 0.15 s
+    p = background + _impact(t, onset=0.7, peak=60.0 - 28.0, plateau=0.0)
+    onset = impact_onset(t, p, 50.0, window=(0.5, 0.9))
+    assert 0.5 <= onset and onset == pytest.approx(0.7 + 0.5e-3 * (50.0 - 28.0) / 32.0, abs=2e-4)
+    assert impact_onset(t, p, 50.0) > 0.69        # without a window, too, the rise is looked for near the peak

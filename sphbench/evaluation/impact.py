@@ -4,7 +4,9 @@ The experiment's time origin is "the first instant of the impact". A simulation 
 rule applied to its own wall pressure, never by hand:
 
     onset = the first upward crossing of ``fraction`` x (the first peak), where the first peak is the
-            maximum within ``peak_window`` seconds after the signal first exceeds ``threshold``,
+            maximum within ``peak_window`` seconds after the signal first exceeds ``threshold``, found
+            within ``peak_window`` before that (an impact's rise); where the signal stays above that level
+            longer, the onset is the threshold's own crossing,
 
 with the crossing interpolated linearly between samples. The threshold keeps the quiet approach (hydrostatic
 rise, acoustic noise) out; the fraction puts the origin at the foot of the rise rather than at the threshold,
@@ -46,11 +48,25 @@ def impact_onset(t, p, threshold, *, fraction=0.1, peak_window=0.005, window=Non
     in_window = (t >= t[first]) & (t <= t[first] + peak_window)
     peak = float(p[in_window].max())
     level = fraction * peak
+    # walk back down the rise to the crossing of the level, no further than an impact's rise lasts
+    # (peak_window) nor out of the window
+    earliest = t[first] - peak_window if window is None else max(t[first] - peak_window, window[0])
     k = first
-    while k > 0 and p[k - 1] >= level:   # walk back down the rise to the crossing of the level
+    while k > 0 and p[k - 1] >= level and t[k - 1] >= earliest:
         k -= 1
     if k == 0:
         return float(t[0])
+    if p[k - 1] >= level:
+        # above the level for longer than a rise (a background, such as a closed tank's compressed air, under
+        # a small peak): the foot is not the impact's, so the onset is the threshold's own crossing
+        return _upward_crossing(t, p, first, threshold)
+    return float(t[k - 1] + (level - p[k - 1]) * (t[k] - t[k - 1]) / (p[k] - p[k - 1]))
+
+
+def _upward_crossing(t, p, k, level) -> float:
+    """The time p rises through ``level`` between samples k - 1 and k (t[k] where p[k - 1] is not below it)."""
+    if k == 0 or p[k - 1] >= level:
+        return float(t[k])
     return float(t[k - 1] + (level - p[k - 1]) * (t[k] - t[k - 1]) / (p[k] - p[k - 1]))
 
 
