@@ -122,3 +122,15 @@ def test_an_onset_under_a_background_stays_at_the_impact():
     onset = impact_onset(t, p, 50.0, window=(0.5, 0.9))
     assert 0.5 <= onset and onset == pytest.approx(0.7 + 0.5e-3 * (50.0 - 28.0) / 32.0, abs=2e-4)
     assert impact_onset(t, p, 50.0) > 0.69        # without a window, too, the rise is looked for near the peak
+
+
+def test_a_reading_above_the_threshold_when_the_window_opens_is_no_impact():
+    """The two-phase tank's air reads above the threshold all along: no rise through it in the window, so
+    no impact is identified (rather than an onset at the window's first sample). A rise after a dip counts,
+    the background's own return included: the threshold is absolute."""
+    t = np.arange(0.0, 1.0, 1e-4)
+    background = np.full(t.size, 30.0)
+    with pytest.raises(ValueError, match=r"never rises through 20 within \[0.5, 0.9\] s"):
+        impact_onset(t, background, 20.0, window=(0.5, 0.9))
+    dip = np.where((t > 0.6) & (t < 0.7), 5.0, 30.0) + _impact(t, onset=0.75, peak=100.0, plateau=0.0)
+    assert impact_onset(t, dip, 20.0, window=(0.5, 0.9)) == pytest.approx(0.7, abs=2e-4)

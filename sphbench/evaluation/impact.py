@@ -11,8 +11,9 @@ rule applied to its own wall pressure, never by hand:
 with the crossing interpolated linearly between samples. The threshold keeps the quiet approach (hydrostatic
 rise, acoustic noise) out; the fraction puts the origin at the foot of the rise rather than at the threshold,
 so the clock does not depend on how high the threshold was set (a test checks it). Only crossings within
-``window`` (the span the wave can reach the wall in, from its celerity) count: a spike outside it, from the
-start-up's acoustics or a splash, is not the impact.
+``window`` (the span the wave can reach the wall in, from its celerity) count, and only as rises through the
+threshold: a spike outside it, from the start-up's acoustics or a splash, is not the impact, nor is a reading
+already above the threshold when the window opens (a background).
 """
 
 from __future__ import annotations
@@ -39,11 +40,16 @@ def impact_onset(t, p, threshold, *, fraction=0.1, peak_window=0.005, window=Non
     if not peak_window > 0.0:
         raise ValueError(f"peak_window: must be positive, got {peak_window!r}")
     allowed = np.ones(t.size, bool) if window is None else (t >= window[0]) & (t <= window[1])
-    above = np.nonzero((p >= threshold) & allowed)[0]
+    reaching = p >= threshold
+    if window is not None:   # a rise through the threshold inside the window; a reading above it already
+        reaching[1:] &= ~reaching[:-1]   # when the window opens is a background, not the impact's rise
+        reaching[0] = False
+    above = np.nonzero(reaching & allowed)[0]
     if above.size == 0:
         span = "" if window is None else f" within [{window[0]:g}, {window[1]:g}] s"
         peak = np.nanmax(p[allowed]) if allowed.any() else np.nan
-        raise ValueError(f"threshold: the pressure never reaches {threshold:g}{span} (max {peak:g})")
+        rises = "reaches" if window is None else "rises through"
+        raise ValueError(f"threshold: the pressure never {rises} {threshold:g}{span} (max {peak:g})")
     first = int(above[0])
     in_window = (t >= t[first]) & (t <= t[first] + peak_window)
     peak = float(p[in_window].max())
