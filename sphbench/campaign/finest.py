@@ -34,9 +34,10 @@ def series_label(series: dict) -> str:
 
 
 def configuration_of(series: dict) -> str:
-    """The series' parameters that are not its scheme (a tank's top, an angle, a run's length)."""
-    return series_label({k: v for k, v in series.items() if k not in SCHEME_KEYS}) if \
-        any(k not in SCHEME_KEYS for k in series) else ""
+    """The series' parameters that are not its scheme (a tank's top, an angle, a run's length), nor its twin
+    (a record is an ensemble's twin 0: the configuration is the same for all its twins)."""
+    own = {k: v for k, v in series.items() if k not in SCHEME_KEYS and k != "twin"}
+    return series_label(own) if own else ""
 
 
 def machine_name(machine: dict) -> str:
