@@ -184,7 +184,6 @@ def test_export_external_never_writes_over_another_codes_folder(store, tmp_path,
     assert (foreign / "manifest.toml").read_text() == 'case = "hydrostatic"\n[code]\nname = "MySPH"\n'
 
 
-@pytest.mark.slow
 def test_sigterm_to_a_sweep_s_process_stops_its_workers_runs_with_their_checkpoints(tmp_path):
     """A scheduler's kill reaches the sweep's own process only: it passes the signal on, so the workers' runs
     stop after their step, each with its checkpoint (resumed by the next sweep), instead of running to their
