@@ -17,10 +17,16 @@ def test_a_signal_is_recorded_and_the_previous_handler_restored():
 
 
 def test_a_second_signal_interrupts_at_once():
-    with pytest.raises(KeyboardInterrupt):
-        with StopRequests():
-            signal.raise_signal(signal.SIGINT)
-            signal.raise_signal(signal.SIGINT)
+    """The second signal gets the behaviour from before: Python's KeyboardInterrupt here, set explicitly, as a
+    test worker's process may carry another test's (or its runner's) SIGINT handler."""
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            with StopRequests():
+                signal.raise_signal(signal.SIGINT)
+                signal.raise_signal(signal.SIGINT)
+    finally:
+        signal.signal(signal.SIGINT, previous)
 
 
 def test_interrupted_says_where_its_checkpoint_is_and_survives_pickling():
