@@ -333,6 +333,18 @@ def check_ensemble(size) -> int:
     return size
 
 
+def _reused_or_run(case, params, target, probes, progress, device, references) -> "Run":
+    """A ladder's rung or an ensemble's twin: the finished run among ``target`` and its numbered names,
+    rescored, not run again; else run to ``target`` (numbered, never overwritten). A run with measured series
+    of its own runs again: they are scored as the run ends."""
+    from sphbench.workflow.resume import reuse_finished
+    finished = None if references else reuse_finished(case, params, target, probes, device)
+    if finished:
+        _notice(f"{finished[1]} was finished earlier with these parameters: rescored, not rerun")
+        return Run(case.name, params, finished[1], finished[0])
+    return _run_to(case, params, target, True, False, probes, progress, device, references)
+
+
 def run_ensemble(case, params, size, *, scheme=None, probes=(), out=None, progress=False, device="cpu",
                  references=(), each=None) -> Ensemble:
     """Run ``size`` round-off twins of a run (twin 0 is the plain run, bit for bit) into the folder ``out``
@@ -343,7 +355,6 @@ def run_ensemble(case, params, size, *, scheme=None, probes=(), out=None, progre
     from sphbench.evaluation.ensemble import judge_rows
     from sphbench.evaluation.user_reference import references_of
     from sphbench.run.ensemble_summary import write_summary
-    from sphbench.workflow.resume import reuse_finished
     from sphbench.user_paths import writable_folder
     size = check_ensemble(size)
     case = _case(case)
@@ -360,12 +371,7 @@ def run_ensemble(case, params, size, *, scheme=None, probes=(), out=None, progre
     for twin in range(size):
         twin_params = case.resolve({**overrides, "twin": twin})
         target = outdir / f"{run_name(case, twin_params)}.h5"
-        finished = None if references else reuse_finished(case, twin_params, target, probes, device)
-        if finished:
-            _notice(f"{finished[1]} was finished earlier with these parameters: rescored, not rerun")
-            runs.append(Run(case.name, twin_params, finished[1], finished[0]))
-        else:
-            runs.append(_run_to(case, twin_params, target, True, False, probes, progress, device, references))
+        runs.append(_reused_or_run(case, twin_params, target, probes, progress, device, references))
         if each is not None:
             each(runs[-1])
     judgements = [j.to_dict() for j in judge_rows([r.metrics for r in runs])] if all(r.metrics for r in runs) \
@@ -412,7 +418,6 @@ def run_ladder(case, name, params=None, *, scheme=None, probes=(), out=None, pro
     run again); ``each(run)`` is called after every run (the command line prints it)."""
     from sphbench.evaluation.ladder import ladder_orders
     from sphbench.evaluation.user_reference import references_of
-    from sphbench.workflow.resume import reuse_finished
     case = _case(case)
     base = overrides_with_scheme(params, scheme)
     check_probes(probes)
@@ -429,13 +434,7 @@ def run_ladder(case, name, params=None, *, scheme=None, probes=(), out=None, pro
         resolved = case.resolve(merged)
         # named by every non-default parameter (the user's as well as the rung's), numbered, never overwritten
         target = outdir / f"{run_name(case, resolved)}.h5"
-        # (a rung with measured series of its own runs again: they are scored as the run ends)
-        finished = None if references else reuse_finished(case, resolved, target, probes, device)
-        if finished:   # a rerun of the ladder: a rung already written is rescored, not run again
-            _notice(f"{finished[1]} was finished earlier with these parameters: rescored, not rerun")
-            runs.append(Run(case.name, resolved, finished[1], finished[0]))
-        else:
-            runs.append(_run_to(case, resolved, target, True, False, probes, progress, device, references))
+        runs.append(_reused_or_run(case, resolved, target, probes, progress, device, references))
         if each is not None:
             each(runs[-1])
     return Ladder(case.name, runs, ladder_orders(case, [r.summary() for r in runs]))
