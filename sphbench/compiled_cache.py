@@ -26,7 +26,8 @@ def jitted_sources(root: Path | None = None) -> list[Path]:
     files = []
     for package in _PACKAGES:
         for path in sorted((root / package).rglob("*.py")):
-            if "njit" in path.read_text(encoding="utf-8", errors="replace"):
+            text = path.read_text(encoding="utf-8", errors="replace")
+            if "njit" in text or "overload" in text:   # overload: the compile-time choices (core.specialise)
                 files.append(path)
     return files
 

@@ -16,8 +16,8 @@ from sphbench.core.features import Features
 from sphbench.core.memory import keep_freed_memory
 from sphbench.core.neighbours import build_cell_list, grid_bounds
 from sphbench.core.phases import eos_table, phase_pressure, phase_sound_speed
-from sphbench.core.physics import (DeltaSPH, Multiphase, Visibility, pair_rhs, reinitialised_density,
-                                   renormalised_density_gradient)
+from sphbench.core.physics import pair_rhs, reinitialised_density, renormalised_density_gradient
+from sphbench.core.records import Cells, DeltaSPH, Multiphase, Selection, Sorted, Support, Visibility, terms
 from sphbench.core.walls import WallSet, convex_zone_tags, generate_ghosts, mapped_gradient
 
 @nb.njit(cache=True, parallel=True)
@@ -118,6 +118,20 @@ class Neighbourhood:
     def visibility(self):
         return None if self.tags is None else Visibility(self.fluid_tags, self.tags)
 
+    @property
+    def particles(self) -> Sorted:
+        """The sorted particles as the kernels take them."""
+        return Sorted(self.n_fluid, self.rank, self.order, self.x, self.y, self.u, self.v, self.rho, self.p, self.vol)
+
+    @property
+    def cells(self) -> Cells:
+        return Cells(self.start, *self.grid)
+
+    @property
+    def selection(self) -> Selection:
+        """Which neighbours the density sums count (own phase, Guilcher's rule)."""
+        return Selection(self.phase, self.fluid_tags, self.tags)
+
 
 class Solver:
     """The compiled right-hand side of one scene."""
@@ -131,6 +145,7 @@ class Solver:
         self.kind = scene.scheme.kernel_obj.kind
         self.eps = float(scene.eps)
         self.radius = float(scene.support)
+        self.support = Support(self.eps, self.kind, self.radius)
         self.phases = scene.phase_list
         self.eos_table = eos_table(self.phases)
         self.phase = scene.particles.phase.copy() if f.multiphase else None
@@ -202,12 +217,9 @@ class Solver:
             nb_ = self.neighbourhood(t, state)
         delta = self.delta_inputs(nb_)
         budget = True if self.features.energy_budget else None
-        ncx, ncy = nb_.grid[3:]   # the symmetric loop walks cells by index, not by position
-        rates, p_wall, p_visc, p_diff = pair_rhs(
-            nb_.n_fluid, nb_.rank, nb_.order, nb_.x, nb_.y, nb_.u, nb_.v, nb_.rho, nb_.p, nb_.vol, nb_.start,
-            ncx, ncy, self.eps, self.kind, self.radius, self.gravity, nb_.c, delta, self.coefficients.viscosity,
-            nb_.visibility, budget, self.eos_table, self.multiphase_inputs(nb_), self.coefficients.plain_gradient,
-            nb.get_num_threads())
+        inputs = terms(self.eos_table, self.gravity, nb_.c, delta, self.coefficients.viscosity, nb_.visibility, budget,
+                       self.multiphase_inputs(nb_), self.coefficients.plain_gradient)
+        rates, p_wall, p_visc, p_diff = pair_rhs(nb_.particles, nb_.cells, self.support, inputs, nb.get_num_threads())
         if budget is not None:
             self.power = np.array([p_wall.sum(), p_visc.sum(), p_diff.sum()])
         self.rhs_evaluations += 1
@@ -222,10 +234,8 @@ class Solver:
         without delta-SPH): a pair pass over the fluid, mapped to the ghosts through their sources."""
         if self.features.diffusion != "delta":
             return None
-        ncx, ncy = nb_.grid[3:]
-        gx, gy = renormalised_density_gradient(nb_.n_fluid, nb_.rank, nb_.order, nb_.x, nb_.y, nb_.rho, nb_.vol,
-                                               nb_.start, ncx, ncy, self.eps, self.kind, self.radius,
-                                               nb_.visibility, nb_.phase, nb.get_num_threads())
+        gx, gy = renormalised_density_gradient(nb_.particles, nb_.cells, self.support, nb_.selection,
+                                               nb.get_num_threads())
         ggx, ggy = _map_ghost_gradients(gx, gy, nb_.ghost_source, nb_.ghost_map)
         return DeltaSPH(self.coefficients.delta, np.concatenate((gx, ggx))[nb_.order],
                         np.concatenate((gy, ggy))[nb_.order])
@@ -240,6 +250,4 @@ class Solver:
     def reinitialised_density(self, t, state) -> np.ndarray:
         """The fluid densities after Chen et al.'s re-initialisation (eqs. 5.11-5.12) of ``state``."""
         nb_ = self.neighbourhood(t, state)
-        return reinitialised_density(nb_.n_fluid, nb_.rank, nb_.x, nb_.y, nb_.rho, nb_.p, nb_.vol, nb_.start,
-                                     *nb_.grid, self.eps, self.kind, self.radius, nb_.visibility, self.eos_table,
-                                     nb_.phase)
+        return reinitialised_density(nb_.particles, nb_.cells, self.support, nb_.selection, self.eos_table)
