@@ -52,8 +52,7 @@ def main(dx=0.0125):
         memory[label] = solver.workspace_bytes / p.count
         if label == "rusanov":
             nbh = solver.neighbourhood(0.0, state)
-            args = (nbh.n_fluid, nbh.rank, nbh.x, nbh.y, nbh.vol, nbh.start, *nbh.grid, solver.eps, solver.kind,
-                    solver.radius)
+            args = (nbh.particles, nbh.cells, solver.support)
             kernel_gradient_sum(*args)
             times["bare pair loop"] = best_time(lambda: kernel_gradient_sum(*args))
             memory["bare pair loop"] = nbh.nbytes() / p.count

@@ -40,8 +40,7 @@ def _record(benchmark, n):
 def bare_rate():
     solver, state = _solver()
     nbh = solver.neighbourhood(0.0, state)
-    cells = (nbh.start, *nbh.grid)
-    args = (nbh.n_fluid, nbh.rank, nbh.x, nbh.y, nbh.vol, *cells, solver.eps, solver.kind, solver.radius)
+    args = (nbh.particles, nbh.cells, solver.support)
     kernel_gradient_sum(*args)
     best = min(_timed(lambda: kernel_gradient_sum(*args)) for _ in range(20))
     return state.shape[1] / best
@@ -56,8 +55,7 @@ def _timed(fn):
 def test_bare_pair_loop(benchmark):
     solver, state = _solver()
     nbh = solver.neighbourhood(0.0, state)
-    cells = (nbh.start, *nbh.grid)
-    args = (nbh.n_fluid, nbh.rank, nbh.x, nbh.y, nbh.vol, *cells, solver.eps, solver.kind, solver.radius)
+    args = (nbh.particles, nbh.cells, solver.support)
     benchmark(kernel_gradient_sum, *args)
     _record(benchmark, state.shape[1])
 

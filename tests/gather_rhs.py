@@ -15,39 +15,32 @@ from sphbench.core.physics import density_gradient_at
 
 
 @nb.njit(cache=True, parallel=True)
-def gather_pair_rhs(n_fluid, rank, fields, cells, geometry, gravity, rusanov, delta, viscosity, visibility, ghosts,
-                    table, multiphase, plain):
+def gather_pair_rhs(particles, cells, support, terms):
     """drho, du, dv and the three powers of every fluid particle (``particle_rates``'s arguments)."""
-    out = np.empty((6, n_fluid))
-    for i in nb.prange(n_fluid):
+    out = np.empty((6, particles.n_fluid))
+    for i in nb.prange(particles.n_fluid):
         (out[0, i], out[1, i], out[2, i], out[3, i], out[4, i], out[5, i]) = particle_rates(
-            i, rank[i], fields, cells, geometry, gravity, rusanov, delta, viscosity, visibility, ghosts, table,
-            multiphase, plain)
+            i, particles.rank[i], particles, cells, support, terms)
     return out
 
 
 @nb.njit(cache=True, parallel=True)
-def gather_density_gradient(n_fluid, rank, xs, ys, rhos, vols, cells, geometry, visibility, phase):
+def gather_density_gradient(particles, cells, support, selection):
     """The renormalised density gradient of every fluid particle, gathered particle by particle over all its
     neighbours (``density_gradient_at``, as the CUDA kernels run it): the oracle of the solver's symmetric
     ``physics.renormalised_density_gradient``."""
-    gx = np.empty(n_fluid)
-    gy = np.empty(n_fluid)
-    for i in nb.prange(n_fluid):
-        gx[i], gy[i] = density_gradient_at(i, rank[i], xs, ys, rhos, vols, cells, geometry, visibility, phase)
+    gx = np.empty(particles.n_fluid)
+    gy = np.empty(particles.n_fluid)
+    for i in nb.prange(particles.n_fluid):
+        gx[i], gy[i] = density_gradient_at(i, particles.rank[i], particles, cells, support, selection)
     return gx, gy
 
 
 def gather_derivatives(solver, t, state):
     """``Solver.derivatives`` with the gather kernel: d(state)/dt and the powers (walls, viscosity, diffusion)."""
     nbh = solver.neighbourhood(t, state)
-    ghosts = (nbh.order, nbh.n_fluid) if solver.features.energy_budget else None
-    fields = (nbh.x, nbh.y, nbh.u, nbh.v, nbh.rho, nbh.p, nbh.vol)
-    out = gather_pair_rhs(
-        nbh.n_fluid, nbh.rank, fields, (nbh.start, *nbh.grid), (solver.eps, solver.kind, solver.radius),
-        solver.gravity, nbh.c, solver.delta_inputs(nbh), solver.coefficients.viscosity, nbh.visibility, ghosts,
-        solver.eos_table, solver.multiphase_inputs(nbh), solver.coefficients.plain_gradient)
-    drho, du, dv, p_wall, p_visc, p_diff = out
+    terms = solver.pair_terms(nbh.c, solver.density_gradients(nbh), nbh.visibility, nbh.phase)
+    drho, du, dv, p_wall, p_visc, p_diff = gather_pair_rhs(nbh.particles, nbh.cells, solver.support, terms)
     rates = np.stack((state[2], state[3], du, dv, drho))
-    powers = None if ghosts is None else np.array([p_wall.sum(), p_visc.sum(), p_diff.sum()])
+    powers = None if terms.budget is None else np.array([p_wall.sum(), p_visc.sum(), p_diff.sum()])
     return rates, powers

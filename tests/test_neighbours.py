@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from sphbench.core.neighbours import CellList, build_cell_list, grid_bounds, half_stencil, spatial_order
-from sphbench.core.physics import TILE_COLUMNS
+from sphbench.core.walk import TILE_COLUMNS
 
 
 def brute_force_pairs(x, y, radius):

@@ -111,13 +111,9 @@ def test_the_symmetric_density_gradient_agrees_with_the_gather_to_round_off(labe
     scene = SCENES[label]()
     solver = Solver(scene)
     nbh = solver.neighbourhood(0.01, _perturbed_state(scene))
-    ncx, ncy = nbh.grid[3:]
-    geometry = (solver.eps, solver.kind, solver.radius)
-    symmetric = renormalised_density_gradient(nbh.n_fluid, nbh.rank, nbh.order, nbh.x, nbh.y, nbh.rho, nbh.vol,
-                                              nbh.start, ncx, ncy, *geometry, nbh.visibility, nbh.phase,
+    symmetric = renormalised_density_gradient(nbh.particles, nbh.cells, solver.support, nbh.selection,
                                               nb.get_num_threads())
-    gathered = gather_density_gradient(nbh.n_fluid, nbh.rank, nbh.x, nbh.y, nbh.rho, nbh.vol, (nbh.start, *nbh.grid),
-                                       geometry, nbh.visibility, nbh.phase)
+    gathered = gather_density_gradient(nbh.particles, nbh.cells, solver.support, nbh.selection)
     assert np.all(_relative_difference(np.array(symmetric), np.array(gathered)) < ROUND_OFF)
     assert np.all(np.abs(gathered).max(axis=1) > 0.0)   # jittered densities: a gradient to compare
 
@@ -133,9 +129,6 @@ def test_the_gradient_bar_sees_a_displacement_of_one_billionth_of_a_spacing():
 
     def gradient(s):
         nbh = solver.neighbourhood(0.0, s)
-        ncx, ncy = nbh.grid[3:]
-        return np.array(renormalised_density_gradient(nbh.n_fluid, nbh.rank, nbh.order, nbh.x, nbh.y, nbh.rho,
-                                                      nbh.vol, nbh.start, ncx, ncy, solver.eps, solver.kind,
-                                                      solver.radius, nbh.visibility, nbh.phase, 1))
+        return np.array(renormalised_density_gradient(nbh.particles, nbh.cells, solver.support, nbh.selection, 1))
 
     assert np.max(_relative_difference(gradient(state), gradient(moved))) > ROUND_OFF

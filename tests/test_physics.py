@@ -201,9 +201,7 @@ def test_renormalised_gradient_is_exact_for_a_linear_field(kernel):
     scene = make_scene(x, y, zeros, zeros, rho, mass, kernel=kernel, diffusion="delta")
     solver = Solver(scene)
     nb_ = solver.neighbourhood(0.0, np.stack((x, y, zeros, zeros, rho)))
-    gx, gy = renormalised_density_gradient(nb_.n_fluid, nb_.rank, nb_.order, nb_.x, nb_.y, nb_.rho, nb_.vol,
-                                           nb_.start, *nb_.grid[3:], solver.eps, solver.kind, solver.radius, None,
-                                           None, 2)
+    gx, gy = renormalised_density_gradient(nb_.particles, nb_.cells, solver.support, nb_.selection, 2)
     # everywhere, even at the free edge: L^-1 corrects the incomplete support exactly
     np.testing.assert_allclose(gx, grad[0], rtol=1e-9)
     np.testing.assert_allclose(gy, grad[1], rtol=1e-9)

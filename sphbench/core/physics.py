@@ -236,9 +236,9 @@ def density_gradient_at(i, si, particles, cells, support, selection):
     one particle over all its neighbours. The CUDA backend's kernel inlines it (one thread a particle, no
     scatter), and tests/gather_rhs.py holds the CPU's symmetric pass to it."""
     kernel_constants = gradient_constants(support.eps, support.kind)
-    sums = gather(_gradient_gather, (particles, support, kernel_constants, selection, i, si),
-                  particles.x[si], particles.y[si], cells, (0.0, 0.0, 0.0, 0.0, 0.0, 0.0))
-    return renormalised(*sums)
+    l00, l01, l10, l11, sx, sy = gather(_gradient_gather, (particles, support, kernel_constants, selection, i, si),
+                                        particles.x[si], particles.y[si], cells, (0.0, 0.0, 0.0, 0.0, 0.0, 0.0))
+    return renormalised(l00, l01, l10, l11, sx, sy)
 
 
 # ------------------------------------------------------------------------ Chen et al.'s re-initialisation

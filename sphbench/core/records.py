@@ -9,6 +9,9 @@ a new position in every kernel.
 from __future__ import annotations
 
 from collections import namedtuple
+from dataclasses import fields
+
+from sphbench.core.scheme import Coefficients
 
 Sorted = namedtuple("Sorted", "n_fluid rank order x y u v rho p vol")
 Sorted.__doc__ = ("Fluid particles and ghosts sorted by cell: ``order`` maps a sorted slot to its combined index "
@@ -20,36 +23,44 @@ Cells.__doc__ = "The cell list over ncx x ncy cells of ``size`` from (xmin, ymin
 Support = namedtuple("Support", "eps kind radius")
 Support.__doc__ = "The kernel: smoothing length eps, its kind (``kernels.GAUSSIAN``, ``WENDLAND``), its support radius."
 
-Terms = namedtuple("Terms", "gx gy sound_speed delta grad_x grad_y viscosity fluid_tags tags budget table phase "
-                             "cohesion pair_viscosity phase_delta plain")
+# What an evaluation gives the pair terms (the sorted particles' arrays), then the scheme's coefficients
+# (``scheme.Coefficients``, several phases' flattened): a coefficient the scheme adds is a field here with no edit.
+EVALUATION_FIELDS = ("gx", "gy", "sound_speed", "grad_x", "grad_y", "fluid_tags", "tags", "budget", "table", "phase",
+                     "cohesion", "pair_viscosity", "phase_delta")
+Terms = namedtuple("Terms", EVALUATION_FIELDS + tuple(f.name for f in fields(Coefficients) if f.name != "multiphase"))
 Terms.__doc__ = """The inputs of the pair terms (``sphbench.core.terms``), built by ``terms``; None where unused.
 
 Flat (arrays, numbers and None, no record inside): numba's parallel loops cannot take a tuple inside a tuple.
   gx, gy          gravity
   sound_speed     the sound speed of every sorted particle (the Rusanov flux)
-  delta           delta c0 eps (delta-SPH), with grad_x, grad_y the renormalised density gradient of every
-                  sorted particle
-  viscosity       alpha eps c0 rho0 (one phase; 1 for several, whose pairs have theirs in ``pair_viscosity``)
+  grad_x, grad_y  the renormalised density gradient of every sorted particle (delta-SPH)
   fluid_tags, tags  Guilcher's convex-corner rule (``Visibility``)
   budget          True: the pairs' powers into the fluid's energy (walls, viscosity, diffusion)
   table           the phases' EOS rows (``phases.eos_table``; one row for one fluid); always given
   phase           the phase of every sorted particle (several phases), with per phase ``cohesion`` (a) and
                   ``phase_delta`` (delta c0 eps), per pair of phases ``pair_viscosity`` (alpha eps c_kl rho_kl)
-  plain           True: Chen et al.'s plain pressure gradient -1/rho_i sum_j P_j grad W V_j"""
+and every field of ``scheme.Coefficients`` but ``multiphase``: ``viscosity`` (alpha eps c0 rho0 for one phase,
+1 for several, whose pairs have theirs in ``pair_viscosity``), ``delta`` (delta c0 eps), ``plain_gradient``..."""
 
 
-def terms(table, gravity=None, sound_speed=None, delta=None, viscosity=None, visibility=None, budget=None,
-          multiphase=None, plain=None) -> Terms:
-    """The ``Terms`` of a scene's evaluation, from its inputs (each None where unused): ``gravity`` (gx, gy),
-    ``delta`` a ``DeltaSPH``, ``visibility`` a ``Visibility``, ``multiphase`` a ``Multiphase``."""
+def terms(coefficients: Coefficients, table, gravity=None, sound_speed=None, gradient=None, visibility=None,
+          budget=None, phase=None) -> Terms:
+    """The ``Terms`` of one evaluation: the scheme's ``coefficients`` and the evaluation's inputs (each None where
+    unused): ``gravity`` (gx, gy), ``gradient`` (x, y) of delta-SPH, ``visibility`` a ``Visibility``, ``phase``
+    of the sorted particles (several phases)."""
     gx, gy = (None, None) if gravity is None else gravity
-    coefficient, grad_x, grad_y = (None, None, None) if delta is None else delta
+    grad_x, grad_y = (None, None) if gradient is None else gradient
     fluid_tags, tags = (None, None) if visibility is None else visibility
-    phase, cohesion, pair_viscosity, phase_delta = (None,) * 4 if multiphase is None else multiphase
-    if multiphase is not None and viscosity is not None:
-        viscosity = 1.0   # each pair's coefficient is its phases' (pair_viscosity)
-    return Terms(gx, gy, sound_speed, coefficient, grad_x, grad_y, viscosity, fluid_tags, tags, budget, table, phase,
-                 cohesion, pair_viscosity, phase_delta, plain)
+    given = {name: getattr(coefficients, name) for name in Terms._fields if hasattr(coefficients, name)}
+    cohesion = pair_viscosity = phase_delta = None
+    if phase is not None:
+        per_phase = coefficients.multiphase
+        cohesion, pair_viscosity, phase_delta = per_phase.cohesion, per_phase.viscosity, per_phase.delta
+        if given["viscosity"] is not None:
+            given["viscosity"] = 1.0   # each pair's coefficient is its phases' (pair_viscosity)
+    return Terms(gx=gx, gy=gy, sound_speed=sound_speed, grad_x=grad_x, grad_y=grad_y, fluid_tags=fluid_tags, tags=tags,
+                 budget=budget, table=table, phase=phase, cohesion=cohesion, pair_viscosity=pair_viscosity,
+                 phase_delta=phase_delta, **given)
 
 
 Selection = namedtuple("Selection", "phase fluid_tags tags")

@@ -17,7 +17,7 @@ from sphbench.core.memory import keep_freed_memory
 from sphbench.core.neighbours import build_cell_list, grid_bounds
 from sphbench.core.phases import eos_table, phase_pressure, phase_sound_speed
 from sphbench.core.physics import pair_rhs, reinitialised_density, renormalised_density_gradient
-from sphbench.core.records import Cells, DeltaSPH, Multiphase, Selection, Sorted, Support, Visibility, terms
+from sphbench.core.records import Cells, Selection, Sorted, Support, Terms, Visibility, terms
 from sphbench.core.walls import WallSet, convex_zone_tags, generate_ghosts, mapped_gradient
 
 @nb.njit(cache=True, parallel=True)
@@ -215,37 +215,32 @@ class Solver:
         nb_ = self._take_kept(t, state)
         if nb_ is None:
             nb_ = self.neighbourhood(t, state)
-        delta = self.delta_inputs(nb_)
-        budget = True if self.features.energy_budget else None
-        inputs = terms(self.eos_table, self.gravity, nb_.c, delta, self.coefficients.viscosity, nb_.visibility, budget,
-                       self.multiphase_inputs(nb_), self.coefficients.plain_gradient)
+        inputs = self.pair_terms(nb_.c, self.density_gradients(nb_), nb_.visibility, nb_.phase)
         rates, p_wall, p_visc, p_diff = pair_rhs(nb_.particles, nb_.cells, self.support, inputs, nb.get_num_threads())
-        if budget is not None:
+        if inputs.budget is not None:
             self.power = np.array([p_wall.sum(), p_visc.sum(), p_diff.sum()])
         self.rhs_evaluations += 1
         # the temporaries, not the returned rates: the neighbourhood and pair_rhs's per-slot sums (3, 6 with a budget)
-        self.workspace_bytes = nb_.nbytes() + (6 if budget else 3) * 8 * nb_.x.size
-        if delta is not None:   # the gradient pass's five per-slot sums; the gradients of the fluid and ghosts, sorted
-            self.workspace_bytes += 5 * 8 * nb_.x.size + 2 * (delta.grad_x.nbytes + delta.grad_y.nbytes)
+        self.workspace_bytes = nb_.nbytes() + (6 if inputs.budget else 3) * 8 * nb_.x.size
+        if inputs.grad_x is not None:   # the gradient pass's five per-slot sums; the fluid and ghosts' gradients, sorted
+            self.workspace_bytes += 5 * 8 * nb_.x.size + 2 * (inputs.grad_x.nbytes + inputs.grad_y.nbytes)
         return rates, nb_
 
-    def delta_inputs(self, nb_) -> DeltaSPH | None:
-        """delta-SPH's coefficient and the renormalised density gradients of the sorted particles (None
-        without delta-SPH): a pair pass over the fluid, mapped to the ghosts through their sources."""
+    def pair_terms(self, sound_speed, gradient, visibility, phase) -> Terms:
+        """The pair terms' inputs (``records.Terms``): this scene's coefficients, gravity and budget, with one
+        evaluation's sorted arrays (each None where unused). The CUDA solver builds its own through this too."""
+        budget = True if self.features.energy_budget else None
+        return terms(self.coefficients, self.eos_table, self.gravity, sound_speed, gradient, visibility, budget, phase)
+
+    def density_gradients(self, nb_) -> tuple[np.ndarray, np.ndarray] | None:
+        """delta-SPH's renormalised density gradients (x, y) of the sorted particles (None without delta-SPH):
+        a pair pass over the fluid, mapped to the ghosts through their sources."""
         if self.features.diffusion != "delta":
             return None
         gx, gy = renormalised_density_gradient(nb_.particles, nb_.cells, self.support, nb_.selection,
                                                nb.get_num_threads())
         ggx, ggy = _map_ghost_gradients(gx, gy, nb_.ghost_source, nb_.ghost_map)
-        return DeltaSPH(self.coefficients.delta, np.concatenate((gx, ggx))[nb_.order],
-                        np.concatenate((gy, ggy))[nb_.order])
-
-    def multiphase_inputs(self, nb_) -> Multiphase | None:
-        """The sorted particles' phases and the phases' coefficients (None for one phase)."""
-        if not self.features.multiphase:
-            return None
-        phases = self.coefficients.multiphase
-        return Multiphase(nb_.phase, phases.cohesion, phases.viscosity, phases.delta)
+        return np.concatenate((gx, ggx))[nb_.order], np.concatenate((gy, ggy))[nb_.order]
 
     def reinitialised_density(self, t, state) -> np.ndarray:
         """The fluid densities after Chen et al.'s re-initialisation (eqs. 5.11-5.12) of ``state``."""

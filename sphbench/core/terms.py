@@ -169,7 +169,7 @@ def viscosity_scale(terms):
 def pair_rates(terms, support, own, other, pair):
     """The scene's terms of one pair, for both particles (``PairRates``)."""
     MULTI = given(terms, "phase")
-    PLAIN = given(terms, "plain")
+    PLAIN = given(terms, "plain_gradient")
     VISCOSITY = given(terms, "viscosity")
     RUSANOV = given(terms, "sound_speed")
     GRAVITY = given(terms, "gx")

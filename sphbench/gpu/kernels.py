@@ -6,7 +6,7 @@ constants: numba prunes the branches of a term the scene does not use before it 
 unused term is not compiled (the CPU path gets the same from passing None).
 
 The physics is the CPU solver's own: ghosts from ``walls.emit_ghosts``, the pair sums from
-``gather.particle_rates``, the density gradient from ``physics.density_gradient_at``, the EOS from
+``gather.particle_rates`` (the terms of ``core.terms``), the density gradient from ``physics.density_gradient_at``, the EOS from
 ``phases``. Only the order of the additions differs from the CPU's symmetric loop (round-off).
 """
 
@@ -42,38 +42,31 @@ phase_sound_speed = device_function(_phase_sound_speed)
 
 @dataclass(frozen=True)
 class Flags:
-    """What the scene uses: the kernels' compile-time constants."""
+    """What the scene uses: the compile-time constants of the kernels that build the neighbourhood (the pair
+    terms pick theirs by the type of their ``records.Terms``, ``core.specialise``)."""
 
     multiphase: bool
-    gravity: bool
     rusanov: bool
     delta: bool
-    viscosity: bool
     visibility: bool
     budget: bool
-    plain: bool
     concave: bool
     floor: bool
 
     @classmethod
     def of(cls, features, coefficients) -> "Flags":
-        return cls(multiphase=features.multiphase, gravity=features.gravity,
-                   rusanov=features.diffusion == "rusanov", delta=features.diffusion == "delta",
-                   viscosity=features.viscosity, visibility=features.convex_corners, budget=features.energy_budget,
-                   plain=bool(coefficients.plain_gradient), concave=features.concave_corners,
+        return cls(multiphase=features.multiphase, rusanov=features.diffusion == "rusanov",
+                   delta=features.diffusion == "delta", visibility=features.convex_corners,
+                   budget=features.energy_budget, concave=features.concave_corners,
                    floor=coefficients.density_floor > 0.0)
 
 
 def kernel_sources(flags: Flags) -> dict:
     """The kernels for a scene with these ``flags``, by name (uncompiled Python functions)."""
     MULTI = flags.multiphase
-    GRAVITY = flags.gravity
     RUSANOV = flags.rusanov
     DELTA = flags.delta
-    VISCOSITY = flags.viscosity
-    VISIBILITY = flags.visibility
     BUDGET = flags.budget
-    PLAIN = flags.plain
     CONCAVE = flags.concave
     FLOOR = flags.floor
 
@@ -229,15 +222,11 @@ def kernel_sources(flags: Flags) -> dict:
             k = order[s]
             tags[s] = -1 if k < n else ghost_tags[k - n]
 
-    def density_gradients(rank, sorted_, cells, geometry, visibility, phs, grad):
+    def density_gradients(particles, cells, support, selection, grad):
         """delta-SPH's renormalised density gradient of every fluid particle (fluid order)."""
         i = cuda.grid(1)
-        if i >= rank.size:
-            return
-        xs, ys, us, vs, rhos, ps, vols = sorted_
-        vis = visibility if VISIBILITY else None
-        ph = phs if MULTI else None
-        grad[0, i], grad[1, i] = gradient_of(i, rank[i], xs, ys, rhos, vols, cells, geometry, vis, ph)
+        if i < particles.n_fluid:
+            grad[0, i], grad[1, i] = gradient_of(i, particles.rank[i], particles, cells, support, selection)
 
     def sort_gradients(order, n, grad, source, gmap, totals, grad_sorted):
         """The gradients of the sorted particles: a ghost's from its source's (grad_g = M grad_src + b)."""
@@ -252,27 +241,17 @@ def kernel_sources(flags: Flags) -> dict:
             g = k - n
             grad_sorted[0, s], grad_sorted[1, s] = ghost_gradient(gmap, g, grad[0, source[g]], grad[1, source[g]])
 
-    def rhs(rank, order, sorted_, cells, geometry, g, cs, delta_sph, viscosity, visibility, table, multiphase,
-            rates, power, stage):
+    def rhs(particles, cells, support, terms, rates, power, stage):
         """d(x, y, u, v, rho)/dt of every fluid particle (fluid order); with the energy budget the powers of
-        walls, viscosity and diffusion summed into ``power[stage]``."""
+        walls, viscosity and diffusion summed into ``power[stage]``. The terms are those ``terms`` holds
+        (``core.terms.pair_rates`` picks them by its type): a new term needs no edit here."""
         i = cuda.grid(1)
-        n = rank.size
-        if i >= n:
+        if i >= particles.n_fluid:
             return
-        si = rank[i]
-        gravity = g if GRAVITY else None
-        rusanov = cs if RUSANOV else None
-        delta = delta_sph if DELTA else None
-        visc = viscosity if VISCOSITY else None   # several phases: 1, their pair coefficients are in multiphase
-        vis = visibility if VISIBILITY else None
-        ghosts = (order, n) if BUDGET else None
-        mp = multiphase if MULTI else None
-        plain = True if PLAIN else None
-        drho, du, dv, p_wall, p_visc, p_diff = rates_of(i, si, sorted_, cells, geometry, gravity, rusanov, delta,
-                                                        visc, vis, ghosts, table, mp, plain)
-        rates[0, i] = sorted_[2][si]
-        rates[1, i] = sorted_[3][si]
+        si = particles.rank[i]
+        drho, du, dv, p_wall, p_visc, p_diff = rates_of(i, si, particles, cells, support, terms)
+        rates[0, i] = particles.u[si]
+        rates[1, i] = particles.v[si]
         rates[2, i] = du
         rates[3, i] = dv
         rates[4, i] = drho
@@ -281,15 +260,11 @@ def kernel_sources(flags: Flags) -> dict:
             cuda.atomic.add(power, (stage, 1), p_visc)
             cuda.atomic.add(power, (stage, 2), p_diff)
 
-    def reinitialise(rank, sorted_, cells, geometry, visibility, table, phs, state):
+    def reinitialise(particles, cells, support, selection, table, state):
         """Chen et al.'s density re-initialisation of every fluid particle, into the state's density row."""
         i = cuda.grid(1)
-        if i >= rank.size:
-            return
-        xs, ys, us, vs, rhos, ps, vols = sorted_
-        vis = visibility if VISIBILITY else None
-        ph = phs if MULTI else None
-        state[4, i] = reinitialised_of(i, rank[i], (xs, ys, rhos, ps, vols), cells, geometry, vis, table, ph)
+        if i < particles.n_fluid:
+            state[4, i] = reinitialised_of(i, particles.rank[i], particles, cells, support, selection, table)
 
     def stage_state(state, h, k, out):
         """out = state + h k (the RK4 stages), the CPU's operations in its order."""

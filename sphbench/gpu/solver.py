@@ -20,7 +20,7 @@ import math
 import numpy as np
 
 from sphbench.core.neighbours import _MAX_CELLS_PER_PARTICLE
-from sphbench.core.physics import DeltaSPH, Multiphase, Visibility
+from sphbench.core.records import Cells, Selection, Sorted, Terms, Visibility
 from sphbench.core.solver import Solver
 from sphbench.gpu.backend import cuda_module
 from sphbench.gpu.kernels import SCAN_BLOCK, Flags, kernel_sources
@@ -74,13 +74,7 @@ class CudaSolver:
         self.tangent, self.normal, self.length = up(w.tangent), up(w.normal), up(w.length)
         self.cc_point, self.cc_walls = up(w.cc_point), up(w.cc_walls)
         self.gravity = cpu.gravity or (0.0, 0.0)
-        c = cpu.coefficients
-        self.viscosity = 0.0 if c.viscosity is None else float(c.viscosity)
-        if cpu.features.multiphase:
-            self.viscosity = 1.0   # the pair coefficients are in the multiphase inputs
-            mp = c.multiphase
-            self.multiphase_coefficients = (up(mp.cohesion), up(mp.viscosity), up(mp.delta))
-        self.delta_coefficient = 0.0 if c.delta is None else float(c.delta)
+        self._resident = {}   # the pair terms' host arrays (EOS table, phase coefficients), copied once
         sc = scene.scheme
         self.limits = up(np.array([*sc.density_band, sc.max_mach, *scene.domain], dtype=np.float64))
         self.wall_tolerance = sc.wall_tolerance * scene.dx   # reflected within it, fatal beyond (as on the CPU)
@@ -197,23 +191,35 @@ class CudaSolver:
         n = self.n
         m = n + self.capacity
         self._neighbourhood(t, state)
-        visibility = Visibility(self.fluid_tags, self.tags)
-        cells = (self.start, *self.grid)
-        geometry = (self.cpu.eps, self.cpu.kind, self.cpu.radius)
-        if self.flags.delta:
-            k["density_gradients"][_blocks(n), THREADS](self.rank, self.sorted, cells, geometry, visibility,
-                                                         self.sorted_phase, self.grad)
+        particles, cells, selection = self._sorted_records()
+        f = self.flags
+        if f.delta:
+            k["density_gradients"][_blocks(n), THREADS](particles, cells, self.cpu.support, selection, self.grad)
             k["sort_gradients"][_blocks(m), THREADS](self.order, n, self.grad, self.ghosts[6], self.ghosts[8],
                                                       self.totals, self.grad_sorted)
-        delta = DeltaSPH(self.delta_coefficient, self.grad_sorted[0], self.grad_sorted[1])
-        if self.flags.multiphase:
-            multiphase = Multiphase(self.sorted_phase, *self.multiphase_coefficients)
-        else:   # not read (the kernel prunes it), but a kernel argument must have a type
-            multiphase = Multiphase(self.sorted_phase, self.table[0], self.table, self.table[0])
-        k["rhs"][_blocks(n), THREADS](self.rank, self.order, self.sorted, cells, geometry, self.gravity,
-                                       self.sound, delta, self.viscosity, visibility, self.table, multiphase,
-                                       rates, self.power, stage)
+        terms = self.cpu.pair_terms(self.sound if f.rusanov else None,
+                                    (self.grad_sorted[0], self.grad_sorted[1]) if f.delta else None,
+                                    Visibility(self.fluid_tags, self.tags) if f.visibility else None,
+                                    self.sorted_phase if f.multiphase else None)
+        k["rhs"][_blocks(n), THREADS](particles, cells, self.cpu.support, self._on_device(terms), rates, self.power,
+                                       stage)
         self.evaluations += 1
+
+    def _sorted_records(self):
+        """The sorted particles, the cell list and the neighbour selection as the kernels take them."""
+        f = self.flags
+        particles = Sorted(self.n, self.rank, self.order, *self.sorted)
+        selection = Selection(self.sorted_phase if f.multiphase else None, self.fluid_tags if f.visibility else None,
+                              self.tags if f.visibility else None)
+        return particles, Cells(self.start, *self.grid), selection
+
+    def _on_device(self, terms: Terms) -> Terms:
+        """``terms`` with its host arrays (the scene's: EOS table, phase coefficients) on the device, copied once."""
+        for name, value in terms._asdict().items():
+            if isinstance(value, np.ndarray) and name not in self._resident:
+                self._resident[name] = self.cuda.to_device(value)
+        return terms._replace(**{name: self._resident[name] for name, value in terms._asdict().items()
+                                 if isinstance(value, np.ndarray)})
 
     def derivatives(self, t, state) -> tuple[np.ndarray, np.ndarray | None]:
         """d(state)/dt of a host state (5, n), and the budget's powers (None without the budget): for tests."""
@@ -234,9 +240,9 @@ class CudaSolver:
             if self.report.copy_to_host()[GHOSTS_NEEDED] <= self.capacity:
                 break
             self._allocate_ghosts(int(1.5 * self.report.copy_to_host()[GHOSTS_NEEDED]) + 1024)
-        self.k["reinitialise"][_blocks(self.n), THREADS](
-            self.rank, self.sorted, (self.start, *self.grid), (self.cpu.eps, self.cpu.kind, self.cpu.radius),
-            Visibility(self.fluid_tags, self.tags), self.table, self.sorted_phase, self.state)
+        particles, cells, selection = self._sorted_records()
+        self.k["reinitialise"][_blocks(self.n), THREADS](particles, cells, self.cpu.support, selection, self.table,
+                                                         self.state)
 
     def _reset_report(self):
         self.report.copy_to_device(np.array(empty_report()))
