@@ -10,10 +10,12 @@ physical change (a step moves a particle by about 0.1 dx, 1e-3 of the domain). T
 summed by atomics in no fixed order: 1e-10 of their largest magnitude.
 """
 
+import contextlib
 import json
 import os
 import subprocess
 import sys
+import types
 from pathlib import Path
 
 import numba
@@ -122,6 +124,18 @@ class _PtxOnly:
     def to_device(self, values):
         return np.array(values).view(_HostArray)
 
+    @contextlib.contextmanager
+    def device_of_the_cc(self):
+        """numba-cuda compiles the device functions an overload builds (``core.specialise``) for the current
+        device's compute capability, which it asks the driver for: here a device of ``cc`` answers."""
+        import numba.cuda.dispatcher as dispatcher
+        asked = dispatcher.get_current_device
+        dispatcher.get_current_device = lambda: types.SimpleNamespace(compute_capability=self.cc)
+        try:
+            yield
+        finally:
+            dispatcher.get_current_device = asked
+
     def device_array(self, shape, dtype=np.float64):
         return np.zeros(shape, dtype).view(_HostArray)
 
@@ -133,7 +147,8 @@ class _PtxOnly:
                 def launch(*args):
                     signature = tuple(numba.typeof(_plain(a)) for a in args)
                     if (fn.__name__, signature) not in ptx_only.compiled:
-                        ptx, _ = ptx_only.cuda.compile_ptx(fn, signature, cc=ptx_only.cc)
+                        with ptx_only.device_of_the_cc():
+                            ptx, _ = ptx_only.cuda.compile_ptx(fn, signature, cc=ptx_only.cc)
                         ptx_only.compiled[fn.__name__, signature] = len(ptx)
                 return launch
         return Launch()
