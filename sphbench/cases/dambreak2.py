@@ -103,6 +103,13 @@ class DamBreak2Case(DamBreakCase):
         if params["tank_length"] / params["dx"] < 20:
             raise CaseError(f"parameter 'dx' must be <= {params['tank_length'] / 20:g} m (20 spacings along the "
                             "tank)")
+        if params["interface"] == "cohesion" and params["top"] == "open":
+            # measured (docs/results/twophase_blowups.md): at t = 0 the air over the column accelerates at
+            # 5.8e4 m/s^2 and the air as a whole is pushed up by 5.9e3 N/m against its weight, 51 N/m
+            raise CaseError("parameter 'top': interface = cohesion needs top = closed: the cohesive air's pair "
+                            "pressure exceeds the water's by a rho_air^2 (cohesion P0) at their interface and "
+                            "only a lid holds the air against it; with an open top the air is thrown out of "
+                            "the tank")
 
     def rest_pressure(self, params, x, y, phase):
         """Hydrostatic pressure: the air column's weight above, plus the water's below its surface."""
