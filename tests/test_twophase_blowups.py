@@ -46,3 +46,36 @@ def test_cohesive_air_is_pushed_off_the_water_at_rest():
     assert 2.0e3 < layer_none < 4.0e3
     assert 5.0e4 < layer_cohesion < 7.0e4
     assert lift_cohesion > 100 and lift_cohesion > 10 * lift_none
+
+
+# ---------------------------------------------------------------------- dambreak2, Chen's variant with an open top
+def test_chen_with_an_open_top_is_refused():
+    case = get_case("dambreak2")
+    with pytest.raises(CaseError, match=r"parameter 'top': interface = chen needs top = closed"):
+        case.resolve({"dx": 0.06, "interface": "chen", "top": "open"})
+    case.resolve({"dx": 0.06, "interface": "chen"})   # closed: accepted (stable at ci to t_end)
+
+
+def test_chen_floor_leaves_an_expanded_air_particle_and_its_ghosts_without_pressure():
+    """The cause: Chen's EOS floor at rho0 gives an air particle below its rest density, and every ghost the
+    walls make of it, exactly zero pressure, so neither the air nor the wall resists its expansion (at the
+    right wall's foot at t = 0.63 s: 0.95 -> 0.69 rho0 in 40 steps); the thesis's model (no floor) pulls it
+    back with the tension P0 ((rho/rho0)^1.4 - 1)."""
+    case = get_case("dambreak2")
+    for interface in ("chen", "none"):
+        scene = case.build(case.resolve({"dx": 0.06, "interface": interface}))
+        p = scene.particles
+        state = np.stack((p.x, p.y, p.u, p.v, p.rho)).astype(np.float64)
+        corner = np.argmin(np.hypot(p.x - 3.22, p.y))   # the air particle in the right wall's foot
+        assert p.phase[corner] == AIR
+        state[4, corner] = 0.8 * scene.phases[AIR].eos.rho0
+        nbh = Solver(scene).neighbourhood(0.0, state)
+        ghosts = np.flatnonzero((nbh.order >= nbh.n_fluid)
+                                & (nbh.ghost_source[np.maximum(nbh.order - nbh.n_fluid, 0)] == corner))
+        assert ghosts.size >= 3   # the floor's, the wall's and the corner's images
+        pressure = nbh.p[np.append(ghosts, nbh.rank[corner])]
+        if interface == "chen":
+            assert np.all(pressure == 0.0)
+        else:
+            p0 = scene.phases[AIR].background_pressure
+            assert np.all(pressure < -0.2 * p0)

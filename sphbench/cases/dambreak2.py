@@ -110,6 +110,12 @@ class DamBreak2Case(DamBreakCase):
                             "pressure exceeds the water's by a rho_air^2 (cohesion P0) at their interface and "
                             "only a lid holds the air against it; with an open top the air is thrown out of "
                             "the tank")
+        if params["interface"] == "chen" and params["top"] == "open":
+            # measured (docs/results/twophase_blowups.md): an air particle at the right wall's foot expands from
+            # 0.95 to 0.69 rho0 in 40 steps at zero pressure (t = 0.63 s); closed, the air stays above 0.93 rho0
+            raise CaseError("parameter 'top': interface = chen needs top = closed: with an open top the air sits "
+                            "at its rest density, where Chen's floor sets its pressure (and its ghosts') to zero, "
+                            "so nothing resists an air particle's expansion and the air tears below 0.7 rho0")
 
     def rest_pressure(self, params, x, y, phase):
         """Hydrostatic pressure: the air column's weight above, plus the water's below its surface."""
