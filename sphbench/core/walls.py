@@ -269,19 +269,43 @@ def emit_ghosts(i, fill, out_at, fluid, walls, radius, gx, gy, table, phase, con
     convex corner points, convex corner walls), ``out`` = the ghosts' (x, y, u, v, rho, vol, source, tag,
     gradient map). Inlined, and its arrays packed in tuples for that: numba inlines no function of more than
     about 32 arguments, and a call passed ~25 arrays with their reference counts, which cost more than the
-    ghosts themselves (measured: 2.5 ms for 10 000 particles and 2 100 ghosts, 0.7 us a call).
+    ghosts themselves (measured: 2.5 ms for 10 000 particles and 2 100 ghosts, 0.7 us a call). The helpers
+    below are inlined too, so the CUDA kernels compile the same arithmetic.
 
     A ghost takes its source's phase, so its density follows the source's EOS."""
+    eos = eos_row(table, phase_of(phase, i))
+    count, mirrored = _emit_mirrors(i, fill, out_at, fluid, walls, radius, gx, gy, eos, out, want_map)
+    if concave:
+        count = _emit_concave_corners(i, fill, out_at, count, mirrored, fluid, walls, gx, gy, eos, out, want_map)
+    return _emit_convex_corners(i, fill, out_at, count, fluid, walls, radius, gx, gy, eos, out, want_map)
+
+
+@nb.njit(cache=True, inline="always")
+def _write_ghost(out, k, xg, yg, ug, vg, rhog, volg, source, tag):
+    """Slot k of the ghost arrays (all but the gradient map). Indexed, not unpacked: with ``out`` unpacked
+    here, the inlined copies wrote garbage into the source and tag arrays (numba 0.6x, found by test_walls)."""
+    out[0][k] = xg
+    out[1][k] = yg
+    out[2][k] = ug
+    out[3][k] = vg
+    out[4][k] = rhog
+    out[5][k] = volg
+    out[6][k] = source
+    out[7][k] = tag
+
+
+@nb.njit(cache=True, inline="always")
+def _emit_mirrors(i, fill, out_at, fluid, walls, radius, gx, gy, eos, out, want_map):
+    """Particle i's mirror ghost in each wall it is within reach of and projects on; (how many, bit mask of
+    those walls) (bit w set: mirrored in wall w; scenes have at most 64 walls)."""
     x, y, u, v, rho, vol = fluid
     origin, tang, nrm, length, wvel, wacc, cc_point, cc_walls = walls
-    ox, oy, ou, ov, orho, ovol, osrc, otag, omap = out
-    rho0, c0, gamma, linear = eos_row(table, phase_of(phase, i))
-    nw = origin.shape[0]
+    rho0, c0, gamma, linear = eos
     count = 0
     xi = x[i]
     yi = y[i]
-    mirrored = 0  # bit w set: particle i mirrors in wall w (scenes have at most 64 walls)
-    for w in range(nw):
+    mirrored = 0
+    for w in range(origin.shape[0]):
         d = (xi - origin[w, 0]) * nrm[w, 0] + (yi - origin[w, 1]) * nrm[w, 1]
         if not (0.0 <= d < radius and _on_segment(xi, yi, origin[w, 0], origin[w, 1], tang[w, 0], tang[w, 1],
                                                   length[w])):
@@ -291,29 +315,43 @@ def emit_ghosts(i, fill, out_at, fluid, walls, radius, gx, gy, table, phase, con
             k = out_at + count
             nx = nrm[w, 0]
             ny = nrm[w, 1]
-            ox[k] = xi - 2.0 * d * nx
-            oy[k] = yi - 2.0 * d * ny
             un = (u[i] - wvel[w, 0]) * nx + (v[i] - wvel[w, 1]) * ny
-            ou[k] = u[i] - 2.0 * un * nx
-            ov[k] = v[i] - 2.0 * un * ny
             fx = gx - wacc[w, 0]
             fy = gy - wacc[w, 1]
-            orho[k] = hydrostatic_density(rho[i], -2.0 * d * (fx * nx + fy * ny), rho0, c0, gamma, linear)
-            ovol[k] = vol[i]
-            osrc[k] = i
-            otag[k] = _mirror_tag(xi, yi, w, cc_point, cc_walls, radius)
+            _write_ghost(out, k, xi - 2.0 * d * nx, yi - 2.0 * d * ny, u[i] - 2.0 * un * nx, v[i] - 2.0 * un * ny,
+                         hydrostatic_density(rho[i], -2.0 * d * (fx * nx + fy * ny), rho0, c0, gamma, linear),
+                         vol[i], i, _mirror_tag(xi, yi, w, cc_point, cc_walls, radius))
             if want_map:
-                c = sound_speed(rho[i], rho0, c0, gamma, linear)
-                g = 2.0 * rho[i] * (fx * nx + fy * ny) / (c * c)
-                omap[k, 0] = 1.0 - 2.0 * nx * nx
-                omap[k, 1] = -2.0 * nx * ny
-                omap[k, 2] = -2.0 * nx * ny
-                omap[k, 3] = 1.0 - 2.0 * ny * ny
-                omap[k, 4] = g * nx
-                omap[k, 5] = g * ny
+                _mirror_map(out[8], k, nx, ny, rho[i], fx, fy, rho0, c0, gamma, linear)
         count += 1
-    # concave corners: mirror of the mirror, kept where it lies behind both walls
-    for a in range(nw if concave else 0):
+    return count, mirrored
+
+
+@nb.njit(cache=True, inline="always")
+def _mirror_map(omap, k, nx, ny, rho_i, fx, fy, rho0, c0, gamma, linear):
+    """Gradient map of a mirror in a wall of normal n, body force (fx, fy) relative to the wall:
+    grad_g = R grad_i + b, R the reflection, b from the hydrostatic density's normal gradient."""
+    c = sound_speed(rho_i, rho0, c0, gamma, linear)
+    g = 2.0 * rho_i * (fx * nx + fy * ny) / (c * c)
+    omap[k, 0] = 1.0 - 2.0 * nx * nx
+    omap[k, 1] = -2.0 * nx * ny
+    omap[k, 2] = -2.0 * nx * ny
+    omap[k, 3] = 1.0 - 2.0 * ny * ny
+    omap[k, 4] = g * nx
+    omap[k, 5] = g * ny
+
+
+@nb.njit(cache=True, inline="always")
+def _emit_concave_corners(i, fill, out_at, count, mirrored, fluid, walls, gx, gy, eos, out, want_map):
+    """Concave corners: for each pair of walls particle i mirrors in (bits of ``mirrored``), the mirror of the
+    mirror, kept where it lies behind both walls; the ghost count so far, ``count``, updated."""
+    x, y, u, v, rho, vol = fluid
+    origin, tang, nrm, length, wvel, wacc, cc_point, cc_walls = walls
+    rho0, c0, gamma, linear = eos
+    nw = origin.shape[0]
+    xi = x[i]
+    yi = y[i]
+    for a in range(nw):
         if not (mirrored >> a) & 1:
             continue
         for b in range(a + 1, nw):
@@ -331,27 +369,32 @@ def emit_ghosts(i, fill, out_at, fluid, walls, radius, gx, gy, table, phase, con
                 continue
             if fill:
                 k = out_at + count
-                ox[k] = xab
-                oy[k] = yab
                 una = (u[i] - wvel[a, 0]) * nrm[a, 0] + (v[i] - wvel[a, 1]) * nrm[a, 1]
                 ua = u[i] - 2.0 * una * nrm[a, 0]
                 va = v[i] - 2.0 * una * nrm[a, 1]
                 unb = (ua - wvel[b, 0]) * nrm[b, 0] + (va - wvel[b, 1]) * nrm[b, 1]
-                ou[k] = ua - 2.0 * unb * nrm[b, 0]
-                ov[k] = va - 2.0 * unb * nrm[b, 1]
                 phia = (gx - wacc[a, 0]) * (xa - xi) + (gy - wacc[a, 1]) * (ya - yi)
                 phib = (gx - wacc[b, 0]) * (xab - xa) + (gy - wacc[b, 1]) * (yab - ya)
                 rhoa = hydrostatic_density(rho[i], phia, rho0, c0, gamma, linear)
-                orho[k] = hydrostatic_density(rhoa, phib, rho0, c0, gamma, linear)
-                ovol[k] = vol[i]
-                osrc[k] = i
-                otag[k] = -1
+                _write_ghost(out, k, xab, yab, ua - 2.0 * unb * nrm[b, 0], va - 2.0 * unb * nrm[b, 1],
+                             hydrostatic_density(rhoa, phib, rho0, c0, gamma, linear), vol[i], i, -1)
                 if want_map:
-                    _compose_maps(omap, k, nrm[a, 0], nrm[a, 1], nrm[b, 0], nrm[b, 1], rho[i], rhoa,
+                    _compose_maps(out[8], k, nrm[a, 0], nrm[a, 1], nrm[b, 0], nrm[b, 1], rho[i], rhoa,
                                   gx - wacc[a, 0], gy - wacc[a, 1], gx - wacc[b, 0], gy - wacc[b, 1],
                                   rho0, c0, gamma, linear)
             count += 1
-    # convex corners: point ghost for particles that project on neither wall
+    return count
+
+
+@nb.njit(cache=True, inline="always")
+def _emit_convex_corners(i, fill, out_at, count, fluid, walls, radius, gx, gy, eos, out, want_map):
+    """Convex corners: a point ghost through the corner for a particle within reach of it that projects on
+    neither of its walls; the ghost count so far, ``count``, updated."""
+    x, y, u, v, rho, vol = fluid
+    origin, tang, nrm, length, wvel, wacc, cc_point, cc_walls = walls
+    rho0, c0, gamma, linear = eos
+    xi = x[i]
+    yi = y[i]
     for k in range(cc_walls.shape[0]):
         cx = cc_point[k, 0]
         cy = cc_point[k, 1]
@@ -365,24 +408,27 @@ def emit_ghosts(i, fill, out_at, fluid, walls, radius, gx, gy, table, phase, con
             continue
         if fill:
             m = out_at + count
-            ox[m] = 2.0 * cx - xi
-            oy[m] = 2.0 * cy - yi
-            ou[m] = -u[i]
-            ov[m] = -v[i]
-            orho[m] = hydrostatic_density(rho[i], gx * (ox[m] - xi) + gy * (oy[m] - yi), rho0, c0, gamma, linear)
-            ovol[m] = vol[i]
-            osrc[m] = i
-            otag[m] = 3 * k + 2
+            px = 2.0 * cx - xi
+            py = 2.0 * cy - yi
+            _write_ghost(out, m, px, py, -u[i], -v[i],
+                         hydrostatic_density(rho[i], gx * (px - xi) + gy * (py - yi), rho0, c0, gamma, linear),
+                         vol[i], i, 3 * k + 2)
             if want_map:
-                c = sound_speed(rho[i], rho0, c0, gamma, linear)
-                omap[m, 0] = -1.0
-                omap[m, 1] = 0.0
-                omap[m, 2] = 0.0
-                omap[m, 3] = -1.0
-                omap[m, 4] = 2.0 * rho[i] * gx / (c * c)
-                omap[m, 5] = 2.0 * rho[i] * gy / (c * c)
+                _point_map(out[8], m, rho[i], gx, gy, rho0, c0, gamma, linear)
         count += 1
     return count
+
+
+@nb.njit(cache=True, inline="always")
+def _point_map(omap, k, rho_i, gx, gy, rho0, c0, gamma, linear):
+    """Gradient map of a point ghost through a convex corner: grad_g = -grad_i + b."""
+    c = sound_speed(rho_i, rho0, c0, gamma, linear)
+    omap[k, 0] = -1.0
+    omap[k, 1] = 0.0
+    omap[k, 2] = 0.0
+    omap[k, 3] = -1.0
+    omap[k, 4] = 2.0 * rho_i * gx / (c * c)
+    omap[k, 5] = 2.0 * rho_i * gy / (c * c)
 
 
 @nb.njit(cache=True, inline="always")
@@ -414,6 +460,14 @@ def _compose_maps(omap, k, nax, nay, nbx, nby, rho_i, rho_a, fax, fay, fbx, fby,
     omap[k, 5] = rb01 * bax + rb11 * bay + gb * nby
 
 
+@nb.njit(cache=True, inline="always")
+def _ghost_arrays(count, want_map):
+    """Uninitialised ghost arrays for ``count`` ghosts, ``emit_ghosts``' ``out``: (x, y, u, v, rho, vol, source,
+    tag, gradient map), the map empty unless wanted."""
+    return (np.empty(count), np.empty(count), np.empty(count), np.empty(count), np.empty(count), np.empty(count),
+            np.empty(count, np.int64), np.empty(count, np.int64), np.empty((count if want_map else 0, 6)))
+
+
 @nb.njit(cache=True, parallel=True)
 def generate_ghosts(x, y, u, v, rho, vol, origin, tang, nrm, length, wvel, wacc, cc_point, cc_walls, radius,
                     gx, gy, table, phase, concave, want_map):
@@ -430,9 +484,7 @@ def generate_ghosts(x, y, u, v, rho, vol, origin, tang, nrm, length, wvel, wacc,
     offsets = np.zeros(n + 1, np.int64)
     fluid = (x, y, u, v, rho, vol)
     walls = (origin, tang, nrm, length, wvel, wacc, cc_point, cc_walls)
-    dummy_f = np.empty(0)
-    dummy_i = np.empty(0, np.int64)
-    no_output = (dummy_f, dummy_f, dummy_f, dummy_f, dummy_f, dummy_f, dummy_i, dummy_i, np.empty((0, 6)))
+    no_output = _ghost_arrays(0, False)   # the counting pass writes nothing
     for i in nb.prange(n):
         # most particles are in the bulk: a cheap necessary test (scalars, see crossed_distance) spares them emit_ghosts
         near = False
@@ -445,21 +497,11 @@ def generate_ghosts(x, y, u, v, rho, vol, origin, tang, nrm, length, wvel, wacc,
         offsets[i + 1] = emit_ghosts(i, False, 0, fluid, walls, radius, gx, gy, table, phase, concave, no_output, False)
     for i in range(n):
         offsets[i + 1] += offsets[i]
-    ng = offsets[n]
-    ox = np.empty(ng)
-    oy = np.empty(ng)
-    ou = np.empty(ng)
-    ov = np.empty(ng)
-    orho = np.empty(ng)
-    ovol = np.empty(ng)
-    osrc = np.empty(ng, np.int64)
-    otag = np.empty(ng, np.int64)
-    omap = np.empty((ng if want_map else 0, 6))
-    out = (ox, oy, ou, ov, orho, ovol, osrc, otag, omap)
+    out = _ghost_arrays(offsets[n], want_map)
     for i in nb.prange(n):
         if offsets[i + 1] > offsets[i]:
             emit_ghosts(i, True, offsets[i], fluid, walls, radius, gx, gy, table, phase, concave, out, want_map)
-    return ox, oy, ou, ov, orho, ovol, osrc, otag, omap
+    return out
 
 
 @nb.njit(cache=True, inline="always")
