@@ -10,11 +10,27 @@ from sphbench.evaluation.ladder import ladder_orders, metric_statistics
 from sphbench.evaluation.scoring import extrapolation_spread, falls, observed_order, order_band, richardson
 
 
+class _Toy(Case):
+    """Only declarations are read here: Case's abstract methods are stubs."""
+
+    def build(self, params):
+        raise NotImplementedError
+
+    def score(self, result):
+        raise NotImplementedError
+
+    def inputs(self, params):
+        return ()
+
+    def null_predictions(self, params):
+        return []
+
+
 def _case(extrapolated_bar=None):
     spec = MetricSpec("e", "", "an error norm", tolerance=None, source="reported", expected_order=1.0,
                       order_source="first-order scheme", extrapolated_bar=extrapolated_bar,
                       extrapolated_source="derivation" if extrapolated_bar is not None else "")
-    return Case(name="toy", parameters=(Parameter("dx", 0.1, "m", "spacing", low=0.0),), metrics=(spec,))
+    return _Toy(name="toy", parameters=(Parameter("dx", 0.1, "m", "spacing", low=0.0),), metrics=(spec,))
 
 
 def _runs(errors, dx=(0.04, 0.02, 0.01)):

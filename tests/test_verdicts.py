@@ -12,7 +12,14 @@ from sphbench.run.result import Series
 
 
 class _Toy(Case):
-    """A probe 'h' scored against h_ref(t) = sin(t) on [0, 3]; 'spread' reported."""
+    """A probe 'h' scored against h_ref(t) = sin(t) on [0, 3]; 'spread' reported. It builds no scene and
+    declares no inputs (Case's abstract methods): only its scoring is tested."""
+
+    def build(self, params):
+        raise NotImplementedError("a toy case builds no scene")
+
+    def inputs(self, params):
+        return ()
 
     def score(self, result):
         params = result.parameters

@@ -1,16 +1,20 @@
-"""The benchmark cases, by name."""
+"""The benchmark cases, by name.
 
-from .base import Case, CaseError
-from .beach import BEACH
-from .bubble import BUBBLE
-from .dambreak import DAMBREAK
-from .dambreak2 import DAMBREAK2
-from .hydrostatic import HYDROSTATIC
-from .hydrostatic2 import HYDROSTATIC2
-from .jet import JET
-from .soliton import SOLITON
+Each case's class registers itself when its module is imported (``Case.__init_subclass__``); every module of
+this package is imported here, so a new case is one module and no registry line. ``CASES`` lists the cases in
+the order of their names, the order of the command line's listings, the report and the tests.
+"""
 
-CASES = {case.name: case for case in (BEACH, BUBBLE, DAMBREAK, DAMBREAK2, HYDROSTATIC, HYDROSTATIC2, JET, SOLITON)}
+import importlib
+import pkgutil
+
+from .base import CASES, Case, CaseError
+
+for _module in sorted(info.name for info in pkgutil.iter_modules(__path__)):
+    importlib.import_module(f"{__name__}.{_module}")
+# by name, whatever order the modules' imports of each other registered them in
+for _name in sorted(CASES):
+    CASES[_name] = CASES.pop(_name)
 
 
 def get_case(name: str) -> Case:

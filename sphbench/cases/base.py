@@ -3,8 +3,9 @@ build a scene, name its reference and score a result."""
 
 from __future__ import annotations
 
+import abc
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 from sphbench.core.kernels import KERNELS
 from sphbench.core.limits import RUN_CFL_LIMIT
@@ -300,28 +301,73 @@ def particles_input(kind, arrays, metrics, sampling="", doc="", optional_arrays=
     return InputSpec(kind, kind, cols, tuple(metrics), sampling, doc, **kw)
 
 
-@dataclass
-class Case:
-    """Base class of the benchmark cases."""
+def _named(declared, name, missing):
+    """The declaration (a parameter, a metric) called ``name``; else ``missing(the declared names)`` raised."""
+    for item in declared:
+        if item.name == name:
+            return item
+    raise missing(", ".join(item.name for item in declared))
+
+
+#: every benchmark case by name, in the order their classes were defined (``Case.__init_subclass__``);
+#: ``sphbench.cases`` imports every module of the package and then puts them in the order of their names
+CASES: dict[str, "Case"] = {}
+
+
+class Case(abc.ABC):
+    """Base class of the benchmark cases.
+
+    A case is a subclass that names itself, ``class DamBreakCase(Case, name="dambreak")``, declares its
+    ``summary``, ``reference``, ``parameters``, ``ladders`` and ``metrics`` as class attributes and provides
+    the abstract methods: naming it registers its one instance in ``CASES``, so a new case is one module of
+    ``sphbench.cases`` and no registry line. A subclass without a name (a shared base, a test's toy case) is
+    not registered; its instances may take the declarations as keywords, ``Toy(name="toy", metrics=...)``."""
 
     # a tank at rest: the report plots its spurious speed against time (long-time stability), and the long
     # runs' drift against t sqrt(g / H), H the parameter ``rest_depth`` names
     at_rest = False
     rest_depth = "depth"
 
-    name: str = ""
-    summary: str = ""
-    reference: str = ""
-    parameters: tuple = ()
-    ladders: dict = field(default_factory=dict)   # name -> list of parameter overrides, coarse to fine
-    metrics: tuple = ()
+    name = ""
+    summary = ""
+    reference = ""
+    parameters = ()
+    ladders = {}   # name -> list of parameter overrides, coarse to fine (read only: ``ladder`` hands out copies)
+    metrics = ()
+    DECLARATIONS = ("name", "summary", "reference", "parameters", "ladders", "metrics")
+
+    def __init_subclass__(cls, /, name=None, **kwargs):
+        super().__init_subclass__(**kwargs)
+        if name is None:
+            return
+        if name in CASES:
+            raise TypeError(f"case {name!r} is declared twice: by {type(CASES[name]).__qualname__} and by "
+                            f"{cls.__qualname__}")
+        cls.name = name
+        CASES[name] = cls()   # TypeError here where the class lacks one of the abstract methods
+
+    def __init__(self, **declarations):
+        unknown = sorted(set(declarations) - set(self.DECLARATIONS))
+        if unknown:
+            raise TypeError(f"{type(self).__name__}: unknown declarations {', '.join(unknown)}; known: "
+                            + ", ".join(self.DECLARATIONS))
+        for key, value in declarations.items():
+            setattr(self, key, value)
+
+    @classmethod
+    def registered(cls) -> "Case":
+        """The one instance the class registered under its name (``CASES``)."""
+        case = CASES.get(cls.name)
+        if type(case) is not cls:
+            raise TypeError(f"{cls.__qualname__} registered no case: name it, class {cls.__name__}(Case, name=...)")
+        return case
+
+    def __repr__(self):
+        return f"{type(self).__name__}(name={self.name!r})"
 
     def parameter(self, name) -> Parameter:
-        for p in self.parameters:
-            if p.name == name:
-                return p
-        raise CaseError(f"case {self.name!r} has no parameter {name!r}; known: "
-                        + ", ".join(p.name for p in self.parameters))
+        return _named(self.parameters, name, lambda known: CaseError(
+            f"case {self.name!r} has no parameter {name!r}; known: {known}"))
 
     def resolve(self, overrides=None) -> dict:
         """All parameters, defaults replaced by the validated overrides (values or command-line strings)."""
@@ -373,24 +419,27 @@ class Case:
     def check(self, params):
         """Cross-parameter checks (override in a case)."""
 
+    @abc.abstractmethod
     def build(self, params):
-        raise NotImplementedError
+        """The scene (``sphbench.core.scene.Scene``) of a run at the resolved ``params``."""
 
+    @abc.abstractmethod
     def score(self, result) -> list:
-        """The declared metrics of a result, each built with :meth:`metric` (override in a case)."""
-        raise NotImplementedError
+        """The declared metrics of a result, each built with :meth:`metric`."""
 
+    @abc.abstractmethod
     def inputs(self, params) -> tuple:
-        """What :meth:`score` reads from a run at the resolved ``params``: :class:`InputSpec` records (override
-        in a case; ``sphbench describe CASE --inputs``, ``sphbench.workflow.external``)."""
-        raise NotImplementedError(f"case {self.name!r} declares no inputs")
+        """What :meth:`score` reads from a run at the resolved ``params``: :class:`InputSpec` records
+        (``sphbench describe CASE --inputs``, ``sphbench.workflow.external``)."""
 
     def spec(self, name) -> MetricSpec:
-        for m in self.metrics:
-            if m.name == name:
-                return m
-        raise MetricDeclarationError(f"case {self.name!r} declares no metric {name!r}; declared: "
-                                     + ", ".join(m.name for m in self.metrics))
+        return _named(self.metrics, name, lambda known: MetricDeclarationError(
+            f"case {self.name!r} declares no metric {name!r}; declared: {known}"))
+
+    def barred(self, params) -> tuple:
+        """The names of the metrics with a bar at the resolved ``params`` (the others are reported), in their
+        declared order."""
+        return tuple(m.name for m in self.metrics if m.bar(params) is not None)
 
     def metric(self, name, params, value, reference, error, description="", unit=None) -> Metric:
         """A declared metric's score, with the bar and source of its declaration."""
@@ -433,10 +482,10 @@ class Case:
         ladder's coarsest rung by default; a case adds the variants whose bars differ."""
         return [self.ladder("ci")[0]] if "ci" in self.ladders else [{}]
 
+    @abc.abstractmethod
     def null_predictions(self, params) -> list:
         """Synthetic results that know nothing of the physics (``sphbench.evaluation.falsify.NullPrediction``), each
         naming the barred metrics it must fail."""
-        raise NotImplementedError(f"case {self.name!r} has no null predictions")
 
     def reference_prediction(self, params):
         """The reference written as a run (a ``NullPrediction`` expected to pass its targets), or None where

@@ -118,7 +118,7 @@ def bottom(x):
     return np.where(np.asarray(x) < TOE, 0.0, (np.asarray(x) - TOE) * SLOPE)
 
 
-def _beach_case():
+def _beach_parameters():
     params = (
         Parameter("depth", kimmoun.GEOMETRY["depth_single_phase"], "m",
                   "still-water depth h over the flat bottom (experiment 0.7185, thesis single phase 0.713)",
@@ -135,42 +135,7 @@ def _beach_case():
         *[p for p in scheme_parameters(dx=0.05, cfl=1.0, t_end=9.5) if p.name != "snapshots"],
         *two_phase_parameters(air_density=1.29, top=None),   # model = two_phase: the top is closed at 3 m
     )
-    return BeachCase(
-        name="beach",
-        summary="solitary wave breaking on a 1/14.85 beach against a wall (Kimmoun et al.), single or two phase",
-        reference="values the thesis reports for Kimmoun et al.'s experiment, with their windows and the bounds "
-                  "it writes (references.kimmoun); impact clock from the wall pressure within the wave's "
-                  "arrival window",
-        parameters=params,
-        ladders={
-            "ci": [{"dx": 0.05}],
-            "default": [{"dx": 0.01}, {"dx": 0.005}],
-            # Table 4.2 (single phase, h = 0.713) and Table 5.3 (two phase, the experiment's h)
-            "paper": [{"dx": 0.0025, "dt": 1e-4}, {"dx": 0.002, "dt": 5e-5}, {"dx": 0.0015, "dt": 2e-5},
-                      {"dx": 0.005, "dt": 1.5e-5, "model": "two_phase", "depth": 0.7185},
-                      {"dx": 0.004, "dt": 1e-5, "model": "two_phase", "depth": 0.7185},
-                      {"dx": 0.003, "dt": 6e-6, "model": "two_phase", "depth": 0.7185}],
-        },
-        metrics=tuple(_band_spec(r) for r in kimmoun.EXPERIMENT)
-        + (MetricSpec("spurious_peaks", "", "peaks near t = 0.025, 0.035 s above 1.5 x the P10 plateau",
-                      lambda p: 0.0 if p["model"] == "two_phase" else None,
-                      source="two phase: the experiment's P10 shows no such peak (thesis 4.4.5, 5.6: they are the "
-                             "single-phase model's air cavity closing without air), bar 0 peaks; single phase: "
-                             "reported, the peaks are the model's known defect (the thesis's single-phase SPH has two)",
-                      expected_order=None, order_source=NO_ORDER),
-           MetricSpec("impact_type", "", "0 slosh, 1 flip-through, 2 air pocket, 3 aerated (experiment: 2)",
-                      source="the type comes from this suite's heuristic classification of the water's free "
-                             "surface, a level line of its colour (sphbench.evaluation.impact.classify_impact), "
-                             "never checked against the experiment's images at any resolution; an ordinal code has "
-                             "no error scale",
-                      expected_order=None, order_source=NO_ORDER),
-           MetricSpec("onset", "s", "simulated time of the impact onset (thesis 8.88 / 8.953 s)",
-                      source="8.88 s (single phase) and 8.953 s (two phase) are the thesis's own SPH "
-                             "onsets, not measurements, and neither the thesis nor its digest states the "
-                             "experiment's clock or how its paddle and pressure records were synchronised, so no "
-                             "bar on the absolute time can be defended; every other score is on t - onset",
-                      expected_order=None, order_source=NO_ORDER)),
-    )
+    return params
 
 
 @dataclass
@@ -194,7 +159,41 @@ class CrestProbe(Probe):
         return np.array([x[k], y[k], speed])
 
 
-class BeachCase(Case):
+class BeachCase(Case, name="beach"):
+    summary = "solitary wave breaking on a 1/14.85 beach against a wall (Kimmoun et al.), single or two phase"
+    reference = ("values the thesis reports for Kimmoun et al.'s experiment, with their windows and the bounds "
+                 "it writes (references.kimmoun); impact clock from the wall pressure within the wave's "
+                 "arrival window")
+    parameters = _beach_parameters()
+    ladders = {
+        "ci": [{"dx": 0.05}],
+        "default": [{"dx": 0.01}, {"dx": 0.005}],
+        # Table 4.2 (single phase, h = 0.713) and Table 5.3 (two phase, the experiment's h)
+        "paper": [{"dx": 0.0025, "dt": 1e-4}, {"dx": 0.002, "dt": 5e-5}, {"dx": 0.0015, "dt": 2e-5},
+                  {"dx": 0.005, "dt": 1.5e-5, "model": "two_phase", "depth": 0.7185},
+                  {"dx": 0.004, "dt": 1e-5, "model": "two_phase", "depth": 0.7185},
+                  {"dx": 0.003, "dt": 6e-6, "model": "two_phase", "depth": 0.7185}],
+    }
+    metrics = (tuple(_band_spec(r) for r in kimmoun.EXPERIMENT)
+        + (MetricSpec("spurious_peaks", "", "peaks near t = 0.025, 0.035 s above 1.5 x the P10 plateau",
+                      lambda p: 0.0 if p["model"] == "two_phase" else None,
+                      source="two phase: the experiment's P10 shows no such peak (thesis 4.4.5, 5.6: they are the "
+                             "single-phase model's air cavity closing without air), bar 0 peaks; single phase: "
+                             "reported, the peaks are the model's known defect (the thesis's single-phase SPH has two)",
+                      expected_order=None, order_source=NO_ORDER),
+           MetricSpec("impact_type", "", "0 slosh, 1 flip-through, 2 air pocket, 3 aerated (experiment: 2)",
+                      source="the type comes from this suite's heuristic classification of the water's free "
+                             "surface, a level line of its colour (sphbench.evaluation.impact.classify_impact), "
+                             "never checked against the experiment's images at any resolution; an ordinal code has "
+                             "no error scale",
+                      expected_order=None, order_source=NO_ORDER),
+           MetricSpec("onset", "s", "simulated time of the impact onset (thesis 8.88 / 8.953 s)",
+                      source="8.88 s (single phase) and 8.953 s (two phase) are the thesis's own SPH "
+                             "onsets, not measurements, and neither the thesis nor its digest states the "
+                             "experiment's clock or how its paddle and pressure records were synchronised, so no "
+                             "bar on the absolute time can be defended; every other score is on t - onset",
+                      expected_order=None, order_source=NO_ORDER)))
+
     def two_phase(self, params) -> bool:
         return params["model"] == "two_phase"
 
@@ -446,7 +445,7 @@ class BeachCase(Case):
     def null_predictions(self, params):
         from sphbench.evaluation.falsify import CLIMATOLOGY, NullPrediction, time_series_nulls
         from sphbench.run.result import Series
-        barred = {m.name for m in self.metrics if m.bar(params) is not None}
+        barred = set(self.barred(params))
         pressures = {r.name for r in kimmoun.EXPERIMENT if r.sensor} & barred
         ref = self.experiment_record(params)
         t = ref["P10"].time
@@ -493,7 +492,7 @@ class BeachCase(Case):
 
     def reference_prediction(self, params):
         from sphbench.evaluation.falsify import NullPrediction
-        barred = tuple(m.name for m in self.metrics if m.bar(params) is not None)
+        barred = self.barred(params)
         return NullPrediction("Kimmoun's reported values as a record", self._result(
             params, self.experiment_record(params)), barred, expect="pass")
 
@@ -502,7 +501,7 @@ class BeachCase(Case):
         plateaus of 50, 50 and 25 mbar at P11, P10, P9 from the onset, the run-up 6.08 a and the crest speed
         2.5 m/s; scored on the barred metrics it gives a value for (the run-up's lower bound)."""
         from sphbench.evaluation.falsify import NullPrediction
-        barred = {m.name for m in self.metrics if m.bar(params) is not None}
+        barred = set(self.barred(params))
         sph = {r.name: r.value for r in kimmoun.THESIS_SINGLE_PHASE_SPH}
         targets = tuple(sorted(set(sph) & barred))
         if not targets:
@@ -657,4 +656,4 @@ def drop_jitter(x, y, step):
     return x[keep], y[keep]
 
 
-BEACH = _beach_case()
+BEACH = BeachCase.registered()

@@ -53,62 +53,14 @@ START_WINDOW = 0.6                                  # t sqrt(g/R) of the initial
 AIR_DENSITY = round(WATER_DENSITY * (GAMMA_AIR / WATER_GAMMA) * (14.0 / 198.0) ** 2, 4)   # 0.9999 kg/m^3
 
 
-def _bubble_case():
+def _bubble_parameters():
     params = (
         Parameter("radius", 1.0, "m", "bubble radius R", low=0.0, high=100.0),
         Parameter("c_water_factor", 14.0, "", "c_w / sqrt(g R) (Grenier et al.: 14)", low=1.0, high=1000.0),
         *two_phase_parameters(air_density=AIR_DENSITY, top="closed"),
         *shared_scheme_parameters(dx=0.1, cfl=1.0, t_end=1.0),
     )
-    return BubbleCase(
-        name="bubble",
-        summary="rising air bubble in water, with and without cohesion (no digitised reference interface)",
-        reference="potential-flow start (added mass), adiabatic expansion of the air, symmetry",
-        parameters=params,
-        ladders={
-            "ci": [{"dx": 0.2}, {"dx": 0.1}],
-            "default": [{"dx": 0.1}, {"dx": 0.05}],
-            # thesis: dx/R = 0.05, dt = 1e-4 s, t sqrt(g/R) up to 4
-            "paper": [{"dx": 0.05, "dt": 1e-4, "t_end": 4.0 / math.sqrt(G)}],
-        },
-        metrics=(
-            MetricSpec("start_acceleration", "", "initial centroid acceleration / potential-flow a0 - 1",
-                       tolerance=TOLERANCES["start"], source=START_SOURCE, expected_order=None,
-                       order_source="no order expected: the bar is the potential-flow start's model error "
-                                    "(confinement, window), which refinement does not remove"),
-            MetricSpec("area_error", "", "|A / A_adiabatic - 1| of the bubble at t_end",
-                       tolerance=lambda p: row_share(p) + 0.01 if p["interface"] == "cohesion" else None,
-                       source=AREA_SOURCE, expected_order=None,
-                       order_source="no order expected: the area counts the detected bubble, whose losses are "
-                                    "the interface model's, not a discretisation error"),
-            MetricSpec("outside_fraction", "", "air particles outside the bubble at t_end",
-                       tolerance=lambda p: row_share(p) if p["interface"] == "cohesion" else None,
-                       source="with cohesion: the thesis (Figs. 5.5-5.6) and Grenier et al. (2009) show a bubble "
-                              "with no detached air; the bar allows the air of one particle row around half "
-                              "the perimeter, pi R dx / (pi R^2) / 2 = dx / (2 R) (0.05 at dx = 0.1 R). Without "
-                              "cohesion reported, no bar: the air scatters into the water (the thesis's own "
-                              "result for the plain model), by an amount no reference gives",
-                       expected_order=None, order_source="no order expected: scattering is a model error of the "
-                                                         "interface treatment"),
-            MetricSpec("centroid_offset", "", "|x_c - 3R| / R at t_end",
-                       tolerance=lambda p: row_share(p),
-                       source="derivation: set-up and scheme are symmetric about x = 3R, so the centroid stays "
-                              "on the axis up to round-off amplified by the interface's instability; the bar "
-                              "is the offset of the whole bubble moved by half a lattice cell, dx / (2 R)",
-                       expected_order=None, order_source="no order expected: the reference is exactly zero "
-                                                         "(symmetry); the error is amplified round-off",
-                       chaotic=chaotic.bubble_centroid, chaotic_source=chaotic.BUBBLE_CENTROID),
-            MetricSpec("mirror_distance", "", "mean distance to the nearest mirrored bubble particle / dx",
-                       source="zero on the symmetric lattice, but the particles' "
-                              "disorder puts a mirror image between lattice sites at a distance no derivation "
-                              "bounds once the lattice has been stirred; the centroid's offset is the barred "
-                              "symmetry check"),
-            MetricSpec("rise", "", "(y_c(t_end) - y_c(0)) / R",
-                       source="past the potential-flow start (barred as start_acceleration "
-                              "over t sqrt(g/R) <= 0.6) no reference rise exists: the thesis and Grenier et al. "
-                              "show shapes without printed positions"),
-        ),
-    )
+    return params
 
 
 def bubble_particles(x, y, phase, dx):
@@ -155,7 +107,72 @@ class BubbleProbe(Probe):
                          float((m / rho[inside]).sum()), 1.0 - inside.size / max(n_air, 1)])
 
 
-class BubbleCase(Case):
+START_SOURCE = ("derivation: the potential-flow start of a circular cylinder in unbounded fluid (C_m = 1); the "
+                "bottom 1R below and the walls 2R beside the bubble raise C_m by 10-25 % (image-method "
+                "estimates), a / a0 >= 0.8, and over the fit's window (t sqrt(g/R) <= 0.6, a rise of 0.18 R) "
+                "the bubble's motion and deformation change its added mass at the relative order of that "
+                "rise, 0.1: 0.2 + 0.1")
+
+AREA_SOURCE = ("derivation, with cohesion: the bubble's area is the volume of its detected air particles, whose "
+               "mass is exact but for the air outside (allowed one particle row around half the perimeter, dx / "
+               "(2 R), as outside_fraction), and whose density departs from the adiabatic one at the "
+               "centroid's hydrostatic pressure only by the dynamic pressure rho_w U^2 / 2 and the interface's "
+               "cushion rho_w g eps / (2 sqrt(pi)), each < 0.5 % of gamma P_abs at ci: dx / (2 R) + 0.01. "
+               "Over ci's rise (about 1 R) the adiabatic expansion itself is a few per cent, so the bar checks "
+               "that the air keeps its mass and volume, not its expansion. Without cohesion reported, no bar: "
+               "the scattered air leaves the detected bubble (the plain model's result, no reference)")
+
+TOLERANCES = {"start": 0.3}
+
+
+class BubbleCase(Case, name="bubble"):
+    summary = "rising air bubble in water, with and without cohesion (no digitised reference interface)"
+    reference = "potential-flow start (added mass), adiabatic expansion of the air, symmetry"
+    parameters = _bubble_parameters()
+    ladders = {
+        "ci": [{"dx": 0.2}, {"dx": 0.1}],
+        "default": [{"dx": 0.1}, {"dx": 0.05}],
+        # thesis: dx/R = 0.05, dt = 1e-4 s, t sqrt(g/R) up to 4
+        "paper": [{"dx": 0.05, "dt": 1e-4, "t_end": 4.0 / math.sqrt(G)}],
+    }
+    metrics = (
+        MetricSpec("start_acceleration", "", "initial centroid acceleration / potential-flow a0 - 1",
+                   tolerance=TOLERANCES["start"], source=START_SOURCE, expected_order=None,
+                   order_source="no order expected: the bar is the potential-flow start's model error "
+                                "(confinement, window), which refinement does not remove"),
+        MetricSpec("area_error", "", "|A / A_adiabatic - 1| of the bubble at t_end",
+                   tolerance=lambda p: row_share(p) + 0.01 if p["interface"] == "cohesion" else None,
+                   source=AREA_SOURCE, expected_order=None,
+                   order_source="no order expected: the area counts the detected bubble, whose losses are "
+                                "the interface model's, not a discretisation error"),
+        MetricSpec("outside_fraction", "", "air particles outside the bubble at t_end",
+                   tolerance=lambda p: row_share(p) if p["interface"] == "cohesion" else None,
+                   source="with cohesion: the thesis (Figs. 5.5-5.6) and Grenier et al. (2009) show a bubble "
+                          "with no detached air; the bar allows the air of one particle row around half "
+                          "the perimeter, pi R dx / (pi R^2) / 2 = dx / (2 R) (0.05 at dx = 0.1 R). Without "
+                          "cohesion reported, no bar: the air scatters into the water (the thesis's own "
+                          "result for the plain model), by an amount no reference gives",
+                   expected_order=None, order_source="no order expected: scattering is a model error of the "
+                                                     "interface treatment"),
+        MetricSpec("centroid_offset", "", "|x_c - 3R| / R at t_end",
+                   tolerance=lambda p: row_share(p),
+                   source="derivation: set-up and scheme are symmetric about x = 3R, so the centroid stays "
+                          "on the axis up to round-off amplified by the interface's instability; the bar "
+                          "is the offset of the whole bubble moved by half a lattice cell, dx / (2 R)",
+                   expected_order=None, order_source="no order expected: the reference is exactly zero "
+                                                     "(symmetry); the error is amplified round-off",
+                   chaotic=chaotic.bubble_centroid, chaotic_source=chaotic.BUBBLE_CENTROID),
+        MetricSpec("mirror_distance", "", "mean distance to the nearest mirrored bubble particle / dx",
+                   source="zero on the symmetric lattice, but the particles' "
+                          "disorder puts a mirror image between lattice sites at a distance no derivation "
+                          "bounds once the lattice has been stirred; the centroid's offset is the barred "
+                          "symmetry check"),
+        MetricSpec("rise", "", "(y_c(t_end) - y_c(0)) / R",
+                   source="past the potential-flow start (barred as start_acceleration "
+                          "over t sqrt(g/R) <= 0.6) no reference rise exists: the thesis and Grenier et al. "
+                          "show shapes without printed positions"),
+    )
+
     def phases(self, params):
         c_w = params["c_water_factor"] * math.sqrt(G * params["radius"])
         return air_water_phases(c_w, params)
@@ -321,7 +338,7 @@ class BubbleCase(Case):
     def reference_prediction(self, params):
         """The potential-flow start on the axis, the adiabatic area, no air outside."""
         return NullPrediction("potential-flow start, adiabatic area", self._synthetic(params),
-                              tuple(m.name for m in self.metrics if m.bar(params) is not None), expect="pass")
+                              self.barred(params), expect="pass")
 
     def falsification_parameters(self):
         rung = self.ladder("ci")[0]
@@ -366,21 +383,4 @@ def row_share(params):
     return params["dx"] / (2.0 * params["radius"])
 
 
-START_SOURCE = ("derivation: the potential-flow start of a circular cylinder in unbounded fluid (C_m = 1); the "
-                "bottom 1R below and the walls 2R beside the bubble raise C_m by 10-25 % (image-method "
-                "estimates), a / a0 >= 0.8, and over the fit's window (t sqrt(g/R) <= 0.6, a rise of 0.18 R) "
-                "the bubble's motion and deformation change its added mass at the relative order of that "
-                "rise, 0.1: 0.2 + 0.1")
-
-AREA_SOURCE = ("derivation, with cohesion: the bubble's area is the volume of its detected air particles, whose "
-               "mass is exact but for the air outside (allowed one particle row around half the perimeter, dx / "
-               "(2 R), as outside_fraction), and whose density departs from the adiabatic one at the "
-               "centroid's hydrostatic pressure only by the dynamic pressure rho_w U^2 / 2 and the interface's "
-               "cushion rho_w g eps / (2 sqrt(pi)), each < 0.5 % of gamma P_abs at ci: dx / (2 R) + 0.01. "
-               "Over ci's rise (about 1 R) the adiabatic expansion itself is a few per cent, so the bar checks "
-               "that the air keeps its mass and volume, not its expansion. Without cohesion reported, no bar: "
-               "the scattered air leaves the detected bubble (the plain model's result, no reference)")
-
-TOLERANCES = {"start": 0.3}
-
-BUBBLE = _bubble_case()
+BUBBLE = BubbleCase.registered()

@@ -306,7 +306,7 @@ def tank_metadata(params):
             "sensor": {"wall": "right", "centre": params["sensor_height"], "diameter": params["sensor_size"]}}
 
 
-def _dambreak_case():
+def _dambreak_parameters():
     params = (
         Parameter("column_height", 0.6, "m", "initial water column height H", low=0.0, high=100.0),
         Parameter("column_width", 1.2, "m", "initial water column width L", low=0.0, high=100.0),
@@ -318,18 +318,7 @@ def _dambreak_case():
         # wall pressure of a coarse run is dominated by acoustic noise
         *scheme_parameters(dx=0.03, cfl=1.0, t_end=T_END, viscosity=0.02),
     )
-    return DamBreakCase(
-        name="dambreak",
-        summary="dam break on a wall, against Zhou et al. (1999) heights and wall pressure",
-        reference="Zhou, De Kat & Buchner (1999) MARIN experiment (digitised); Martin & Moyce (1952) front",
-        parameters=params,
-        ladders={
-            "ci": [{"dx": 0.04}, {"dx": 0.03}, {"dx": 0.02}],
-            "default": [{"dx": 0.024}, {"dx": 0.016}, {"dx": 0.012}],
-            "paper": [{"dx": 0.012}],
-        },
-        metrics=DAMBREAK_METRICS,
-    )
+    return params
 
 
 def zhou_records(H):
@@ -400,7 +389,17 @@ def front_reference(H, L, t_end, tank_length):
     return t_mm[keep], x_mm[keep]
 
 
-class DamBreakCase(Case):
+class DamBreakCase(Case, name="dambreak"):
+    summary = "dam break on a wall, against Zhou et al. (1999) heights and wall pressure"
+    reference = "Zhou, De Kat & Buchner (1999) MARIN experiment (digitised); Martin & Moyce (1952) front"
+    parameters = _dambreak_parameters()
+    ladders = {
+        "ci": [{"dx": 0.04}, {"dx": 0.03}, {"dx": 0.02}],
+        "default": [{"dx": 0.024}, {"dx": 0.016}, {"dx": 0.012}],
+        "paper": [{"dx": 0.012}],
+    }
+    metrics = DAMBREAK_METRICS
+
     @staticmethod
     def sound_speed(params):
         # c0 = factor * sqrt(2 g H), the largest (free-fall) speed: 34.3 m/s for the default factor 10,
@@ -671,9 +670,9 @@ class DamBreakCase(Case):
 
     def reference_prediction(self, params):
         """Zhou's records on the release clock and Martin & Moyce's front, written as probes."""
-        barred = tuple(m.name for m in self.metrics if m.bar(params) is not None)
+        barred = self.barred(params)
         return NullPrediction("Zhou et al. and Martin & Moyce written as probes",
                               self.synthetic(params, self.reference_series(params)), barred, expect="pass")
 
 
-DAMBREAK = _dambreak_case()
+DAMBREAK = DamBreakCase.registered()

@@ -33,9 +33,10 @@ from .twophase import (AIR, WATER, air_water_phases, describe_sound_speeds, rest
                        two_phase_parameters)
 
 INTERFACE_TIMES = (1.65, 4.8, 7.36)   # t sqrt(g/H) of the thesis's interface figures
+THESIS_HEIGHT = 0.6   # m, the column height H of the thesis's run (its paper rung's dt)
 
 
-def _dambreak2_case():
+def _dambreak2_parameters():
     params = (
         DAMBREAK.parameter("column_height"),
         DAMBREAK.parameter("column_width"),
@@ -45,34 +46,7 @@ def _dambreak2_case():
         *two_phase_parameters(air_density=1.0, top="closed"),
         *shared_scheme_parameters(dx=0.03, cfl=1.0, t_end=T_END, viscosity=0.0),
     )
-    H = 0.6
-    return DamBreak2Case(
-        name="dambreak2",
-        summary="dam break with air (two phase), against Zhou et al. (1999) heights and wall pressure",
-        reference="Zhou, De Kat & Buchner (1999) MARIN experiment (digitised); energy must not grow",
-        parameters=params,
-        ladders={
-            "ci": [{"dx": 0.06}],
-            "default": [{"dx": 0.03}, {"dx": 0.02}],
-            # thesis: dx about 0.012 m, dt sqrt(g/H) = 8e-5
-            "paper": [{"dx": 0.012, "dt": 8e-5 * math.sqrt(H / G)}],
-        },
-        metrics=(
-            *DAMBREAK.metrics,
-            MetricSpec("energy_gain", "", "largest rise of the total energy (kinetic + potential + internal, both "
-                       "phases) above its start / released potential energy", tolerance=ENERGY_GAIN_BAR,
-                       source=ENERGY_GAIN_SOURCE,
-                       order_source="no order expected: the rise is zero in exact arithmetic; what is left is "
-                                    "the time integration's error, not a discretisation error in dx"),
-            MetricSpec("energy_loss", "", "total energy lost by t_end / released potential energy",
-                       source="the loss is the scheme's dissipation (Rusanov/density diffusion, "
-                              "viscosity, the Chen variant's re-initialisation) plus the physical loss of the "
-                              "breaking and the impacts, and no measurement of this experiment's energy exists "
-                              "to bar it against",
-                       order_source="no order expected: a physical loss (breaking, impact) plus numerical "
-                                    "dissipation, with no reference value"),
-        ),
-    )
+    return params
 
 
 # energy_gain's bar, a derivation and a stated choice: in the tank, closed or with an open top but no inflow,
@@ -93,7 +67,32 @@ ENERGY_GAIN_SOURCE = ("derivation: no force but gravity (held in the potential e
                       "flow and the energy's sampling at outputs")
 
 
-class DamBreak2Case(DamBreakCase):
+class DamBreak2Case(DamBreakCase, name="dambreak2"):
+    summary = "dam break with air (two phase), against Zhou et al. (1999) heights and wall pressure"
+    reference = "Zhou, De Kat & Buchner (1999) MARIN experiment (digitised); energy must not grow"
+    parameters = _dambreak2_parameters()
+    ladders = {
+        "ci": [{"dx": 0.06}],
+        "default": [{"dx": 0.03}, {"dx": 0.02}],
+        # thesis: dx about 0.012 m, dt sqrt(g/H) = 8e-5
+        "paper": [{"dx": 0.012, "dt": 8e-5 * math.sqrt(THESIS_HEIGHT / G)}],
+    }
+    metrics = (
+        *DAMBREAK.metrics,
+        MetricSpec("energy_gain", "", "largest rise of the total energy (kinetic + potential + internal, both "
+                   "phases) above its start / released potential energy", tolerance=ENERGY_GAIN_BAR,
+                   source=ENERGY_GAIN_SOURCE,
+                   order_source="no order expected: the rise is zero in exact arithmetic; what is left is "
+                                "the time integration's error, not a discretisation error in dx"),
+        MetricSpec("energy_loss", "", "total energy lost by t_end / released potential energy",
+                   source="the loss is the scheme's dissipation (Rusanov/density diffusion, "
+                          "viscosity, the Chen variant's re-initialisation) plus the physical loss of the "
+                          "breaking and the impacts, and no measurement of this experiment's energy exists "
+                          "to bar it against",
+                   order_source="no order expected: a physical loss (breaking, impact) plus numerical "
+                                "dissipation, with no reference value"),
+    )
+
     def phases(self, params):
         c_w = math.sqrt(WATER_GAMMA * params["background_ratio"] * G * params["column_height"])
         return air_water_phases(c_w, params)
@@ -204,7 +203,7 @@ class DamBreak2Case(DamBreakCase):
         """Zhou's records and Martin & Moyce's front as probes, the total energy decaying as a dissipative run's."""
         t = self._times(params)
         total = self._start_energy(params) - 0.3 * self.released_energy(params) * t / t[-1]
-        barred = tuple(m.name for m in self.metrics if m.bar(params) is not None)
+        barred = self.barred(params)
         return NullPrediction("Zhou et al. and Martin & Moyce as probes, energy decaying",
                               self.synthetic(params, self.reference_series(params),
                                              diagnostics=self._energy(params, total)), barred, expect="pass")
@@ -238,4 +237,4 @@ class DamBreak2Case(DamBreakCase):
         return written
 
 
-DAMBREAK2 = _dambreak2_case()
+DAMBREAK2 = DamBreak2Case.registered()

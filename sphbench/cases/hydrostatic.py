@@ -41,53 +41,13 @@ from .blocks import WATER_DENSITY, water, water_at_rest, water_column
 
 
 
-def _hydrostatic_case():
+def _hydrostatic_parameters():
     params = (
         Parameter("depth", 1.0, "m", "water depth H", low=0.0, high=100.0),
         Parameter("width", 1.0, "m", "tank width", low=0.0, high=1000.0),
         *scheme_parameters(dx=0.05, cfl=1.0, t_end=1.0),
     )
-    return HydrostaticCase(
-        name="hydrostatic",
-        summary="water column at rest in a tank; exact weakly-compressible hydrostatics",
-        reference="exact Tait hydrostatic column (references.hydrostatic), round-off accurate",
-        parameters=params,
-        ladders={
-            "ci": [{"dx": 0.1}, {"dx": 0.05}, {"dx": 0.025}],
-            "default": [{"dx": 0.05}, {"dx": 0.025}, {"dx": 0.0125}],
-            "paper": [{"dx": 0.04}, {"dx": 0.02}, {"dx": 0.01}],
-        },
-        metrics=(
-            MetricSpec("pressure_error", "", "RMS of particle pressure minus exact, / (rho0 g H)",
-                       tolerance=lambda p: pressure_bound(p["kappa"] * p["dx"], p["depth"]),
-                       source=PRESSURE_SOURCE, expected_order=1.5,
-                       order_source="the bound's order: a pressure distortion rho0 g eps (order 1) over a "
-                                    "surface layer holding a share 3 eps / H of the particles (order 1/2 in RMS)"),
-            MetricSpec("spurious_speed", "", "max particle speed at t_end / sqrt(g H)",
-                       tolerance=lambda p: speed_bound(p["kappa"] * p["dx"], HydrostaticCase.sound_speed(p),
-                                                       p["depth"]),
-                       source="derivation: the surface layer's unbalanced acceleration, at most g, acts for the "
-                              "acoustic time of a kernel, eps / c0, before the pressure rebalances it: "
-                              "|u| <= g eps / c0 (0.0047 sqrt(g H) at dx = 0.05 m, c0 = 10 sqrt(2 g H))",
-                       expected_order=1.0, order_source="g eps / c0 is first order in dx at fixed kappa and c0"),
-            MetricSpec("wall_force_error", "", "|F_left - F_exact| / F_exact",
-                       tolerance=lambda p: force_bound(p["kappa"] * p["dx"], p["depth"]),
-                       source="derivation: the wall's mirror ghosts carry the particles' pressure to the "
-                              "wall (exactly, for a linear profile), so |F - F_exact| <= integral |P - P_exact| "
-                              "dy <= H RMS(P - P_exact) (Cauchy-Schwarz), and with the pressure bound, "
-                              "|F - F_exact| / (rho0 g H^2 / 2) <= 2 (eps / H) sqrt(3 eps / H) (0.059 at dx = "
-                              "0.05 m)",
-                       expected_order=1.5, order_source="the pressure bound's order (1.5), which the force "
-                                                        "inherits"),
-            MetricSpec("surface_error", "", "|free surface at mid-tank - H| / dx", tolerance=0.5,
-                       source="derivation: the surface can move only by the column's compressibility (a "
-                              "fraction g eps / c0^2 ~ 1e-4 of a spacing) and the gauge reads it to 0.1 dx; 0.5 "
-                              "dx is a row of particles lifted or sunk out of its lattice cell",
-                       expected_order=None,
-                       order_source="no order expected: the error is below the gauge's 0.1 dx resolution, "
-                                    "a quantised reading has no convergence to observe"),
-        ),
-    )
+    return params
 
 
 PRESSURE_SOURCE = ("derivation: SPH sums of a linear field are exact where the kernel's support (3 eps) is "
@@ -112,7 +72,46 @@ def force_bound(eps, depth):
     return 2.0 * pressure_bound(eps, depth)
 
 
-class HydrostaticCase(Case):
+class HydrostaticCase(Case, name="hydrostatic"):
+    summary = "water column at rest in a tank; exact weakly-compressible hydrostatics"
+    reference = "exact Tait hydrostatic column (references.hydrostatic), round-off accurate"
+    parameters = _hydrostatic_parameters()
+    ladders = {
+        "ci": [{"dx": 0.1}, {"dx": 0.05}, {"dx": 0.025}],
+        "default": [{"dx": 0.05}, {"dx": 0.025}, {"dx": 0.0125}],
+        "paper": [{"dx": 0.04}, {"dx": 0.02}, {"dx": 0.01}],
+    }
+    metrics = (
+        MetricSpec("pressure_error", "", "RMS of particle pressure minus exact, / (rho0 g H)",
+                   tolerance=lambda p: pressure_bound(p["kappa"] * p["dx"], p["depth"]),
+                   source=PRESSURE_SOURCE, expected_order=1.5,
+                   order_source="the bound's order: a pressure distortion rho0 g eps (order 1) over a "
+                                "surface layer holding a share 3 eps / H of the particles (order 1/2 in RMS)"),
+        MetricSpec("spurious_speed", "", "max particle speed at t_end / sqrt(g H)",
+                   tolerance=lambda p: speed_bound(p["kappa"] * p["dx"], HydrostaticCase.sound_speed(p),
+                                                   p["depth"]),
+                   source="derivation: the surface layer's unbalanced acceleration, at most g, acts for the "
+                          "acoustic time of a kernel, eps / c0, before the pressure rebalances it: "
+                          "|u| <= g eps / c0 (0.0047 sqrt(g H) at dx = 0.05 m, c0 = 10 sqrt(2 g H))",
+                   expected_order=1.0, order_source="g eps / c0 is first order in dx at fixed kappa and c0"),
+        MetricSpec("wall_force_error", "", "|F_left - F_exact| / F_exact",
+                   tolerance=lambda p: force_bound(p["kappa"] * p["dx"], p["depth"]),
+                   source="derivation: the wall's mirror ghosts carry the particles' pressure to the "
+                          "wall (exactly, for a linear profile), so |F - F_exact| <= integral |P - P_exact| "
+                          "dy <= H RMS(P - P_exact) (Cauchy-Schwarz), and with the pressure bound, "
+                          "|F - F_exact| / (rho0 g H^2 / 2) <= 2 (eps / H) sqrt(3 eps / H) (0.059 at dx = "
+                          "0.05 m)",
+                   expected_order=1.5, order_source="the pressure bound's order (1.5), which the force "
+                                                    "inherits"),
+        MetricSpec("surface_error", "", "|free surface at mid-tank - H| / dx", tolerance=0.5,
+                   source="derivation: the surface can move only by the column's compressibility (a "
+                          "fraction g eps / c0^2 ~ 1e-4 of a spacing) and the gauge reads it to 0.1 dx; 0.5 "
+                          "dx is a row of particles lifted or sunk out of its lattice cell",
+                   expected_order=None,
+                   order_source="no order expected: the error is below the gauge's 0.1 dx resolution, "
+                                "a quantised reading has no convergence to observe"),
+    )
+
     at_rest = True
 
     def reference_for(self, params):
@@ -268,8 +267,7 @@ class HydrostaticCase(Case):
 
     def reference_prediction(self, params):
         """The lattice at the exact Tait densities, at rest, with the exact wall force and surface height."""
-        return NullPrediction("exact lattice at rest", self._synthetic(params),
-                              tuple(m.name for m in self.metrics if m.bar(params) is not None), expect="pass")
+        return NullPrediction("exact lattice at rest", self._synthetic(params), self.barred(params), expect="pass")
 
 
-HYDROSTATIC = _hydrostatic_case()
+HYDROSTATIC = HydrostaticCase.registered()

@@ -67,7 +67,7 @@ from .twophase import (AIR, WATER, air_water_phases, check_whole_spacings, descr
 
 
 
-def _hydrostatic2_case():
+def _hydrostatic2_parameters():
     params = (
         Parameter("water_depth", 1.0, "m", "water depth H_w", low=0.0, high=100.0),
         Parameter("air_height", 1.0, "m", "air layer height H_air above the water", low=0.0, high=100.0),
@@ -80,57 +80,87 @@ def _hydrostatic2_case():
         # its momentum change (31 % off -12.66 N/m at dx 0.05 without, 8 % with, measured)
         *shared_scheme_parameters(dx=0.05, cfl=1.0, t_end=1.5, viscosity=0.02),
     )
-    thesis_dt = {0.04: 2e-4, 0.02: 1e-4, 0.01: 5e-5}
-    return Hydrostatic2Case(
-        name="hydrostatic2",
-        summary="water under air at rest in a tank; exact two-fluid hydrostatics",
-        reference="exact Tait hydrostatics of a two-layer stack (references.hydrostatic), round-off accurate",
-        parameters=params,
-        ladders={
-            "ci": [{"dx": 0.1}, {"dx": 0.0625}, {"dx": 0.05}],
-            "default": [{"dx": 0.04}, {"dx": 0.02}, {"dx": 0.01}],
-            # Table 5.1: the thesis's dt (CFL 1.41 with c_air = 374 m/s, see the module docstring)
-            "paper": [{"dx": dx, "dt": dt} for dx, dt in thesis_dt.items()],
-        },
-        metrics=(
-            MetricSpec("interface_force_error", "", "|F_air->water - (-rho_air g H_air L)| / (rho_air g H_air L)",
-                       tolerance=force_bar, source=FORCE_SOURCE, expected_order=None,
-                       order_source="no order expected: the error is the air's momentum change over the window "
-                                    "(a settling residue), not a discretisation error"),
-            MetricSpec("water_pressure_error", "", "RMS(P - P_exact) / (rho_w g H_w) over the water",
-                       tolerance=lambda p: pressure_bound(p["kappa"] * p["dx"], p["water_depth"]),
-                       source="derivation (as the single-phase tank): SPH sums of a linear field are exact "
-                              "where the kernel's support is full; the water within 3 eps of its surface (a "
-                              "share 3 eps / H_w) carries a distortion of order rho_w g eps, so RMS / (rho_w g "
-                              "H_w) <= (eps / H_w) sqrt(3 eps / H_w) (0.030 at dx = 0.05 m)",
-                       expected_order=1.5, order_source="the bound's order: a distortion of order eps over a "
-                                                        "share of order eps of the particles, in RMS"),
-            MetricSpec("air_pressure_error", "", "RMS(P - P_exact) / (rho_w g H_w) over the air",
-                       source="in water units the air's whole hydrostatic range, rho_air g "
-                              "H_air = 12.66 Pa, is 0.0013 rho_w g H_w, so any bar the water's derivation "
-                              "gives (0.030 at dx 0.05 m, 23 times that range) cannot tell the air's pressure "
-                              "from zero; the air is barred on its own scale (air_pressure_error_own_scale)"),
-            MetricSpec("air_pressure_error_own_scale", "", "RMS(P - P_exact) / (rho_air g H_air) over the air",
-                       tolerance=lambda p: pressure_bound(p["kappa"] * p["dx"], p["air_height"]),
-                       source="derivation: the single-phase tank's consistency bound applied to the air column "
-                              "in its own units, (eps / H_air) sqrt(3 eps / H_air) of rho_air g H_air (0.030 "
-                              "at dx = 0.05 m): what SPH owes a resting air layer; the sigma = 1 form's "
-                              "cushion at the interface (rho_w g eps / (2 sqrt(pi)), 15 times the air's range "
-                              "at dx 0.05 m) is a model error that this bar exposes, not one it allows",
-                       expected_order=None, order_source=AIR_ORDER_SOURCE),
-            MetricSpec("interface_gap", "", "(lowest air particle - highest water particle) / dx at t_end",
-                       source="one spacing at rest, but the sigma = 1 form carries the "
-                              "water's pressure across the interface and the air settles on that cushion a "
-                              "few spacings up; no derivation fixes how far"),
-            MetricSpec("interface_speed", "", "max speed within 3 eps of the interface / sqrt(g H_w)",
-                       tolerance=speed_bar, source=SPEED_SOURCE, expected_order=None,
-                       order_source="no order expected: the residual speed is what remains of the start-up "
-                                    "kick after the viscous damping of the run, not a consistency error"),
-        ),
+    return params
+
+
+THESIS_DT = {0.04: 2e-4, 0.02: 1e-4, 0.01: 5e-5}   # dx -> dt of Table 5.1
+
+
+def force_bar(params):
+    """The air's momentum balance over the window T = t_end / 2 (module docstring of FORCE_SOURCE)."""
+    eps = params["kappa"] * params["dx"]
+    return 2.0 * math.sqrt(2.0 * G * eps) / (G * 0.5 * params["t_end"])
+
+
+FORCE_SOURCE = ("derivation: by the air's momentum balance (slip side walls push only horizontally) the window "
+                "mean of F_air->water differs from -M_air g by the air's momentum change over the window T = "
+                "t_end / 2 over its weight's impulse, 2 |v| / (g T) for a mean air speed |v| reversing within "
+                "the window; the bar allows a mean air speed up to the free-fall speed over one smoothing "
+                "length, sqrt(2 g eps), a motion below the kernel's scale (0.31 at dx = 0.05 m, t_end 1.5 s)")
+
+
+def speed_bar(params):
+    """g eps / c_w in units of sqrt(g H_w) (SPEED_SOURCE)."""
+    return speed_bound(params["kappa"] * params["dx"], params["c_water"], params["water_depth"])
+
+
+SPEED_SOURCE = ("derivation (as the single-phase tank, with the water's sound speed): the unbalanced "
+                "acceleration of a truncated kernel, at most g, acts for the acoustic time eps / c_w before the "
+                "pressure rebalances it, |u| <= g eps / c_w (0.0069 sqrt(g H_w) at dx = 0.05 m); the thesis "
+                "reports the residual accelerations near the interface vanish once settled")
+
+AIR_ORDER_SOURCE = ("no order expected: at ci the air is not at rest but bounces as one column on the sigma = 1 "
+                    "form's cushion (module docstring): the error at t_end is the phase of that bounce (0.10 in "
+                    "flight to 7.8 at a landing, dx 0.1 m; 0.08-0.97 at dx 0.0625 m), which moves with dx; the ci ladder's observed "
+                    "order (-0.89) is that phase, not a convergence")
+
+
+class Hydrostatic2Case(Case, name="hydrostatic2"):
+    summary = "water under air at rest in a tank; exact two-fluid hydrostatics"
+    reference = "exact Tait hydrostatics of a two-layer stack (references.hydrostatic), round-off accurate"
+    parameters = _hydrostatic2_parameters()
+    ladders = {
+        "ci": [{"dx": 0.1}, {"dx": 0.0625}, {"dx": 0.05}],
+        "default": [{"dx": 0.04}, {"dx": 0.02}, {"dx": 0.01}],
+        # Table 5.1: the thesis's dt (CFL 1.41 with c_air = 374 m/s, see the module docstring)
+        "paper": [{"dx": dx, "dt": dt} for dx, dt in THESIS_DT.items()],
+    }
+    metrics = (
+        MetricSpec("interface_force_error", "", "|F_air->water - (-rho_air g H_air L)| / (rho_air g H_air L)",
+                   tolerance=force_bar, source=FORCE_SOURCE, expected_order=None,
+                   order_source="no order expected: the error is the air's momentum change over the window "
+                                "(a settling residue), not a discretisation error"),
+        MetricSpec("water_pressure_error", "", "RMS(P - P_exact) / (rho_w g H_w) over the water",
+                   tolerance=lambda p: pressure_bound(p["kappa"] * p["dx"], p["water_depth"]),
+                   source="derivation (as the single-phase tank): SPH sums of a linear field are exact "
+                          "where the kernel's support is full; the water within 3 eps of its surface (a "
+                          "share 3 eps / H_w) carries a distortion of order rho_w g eps, so RMS / (rho_w g "
+                          "H_w) <= (eps / H_w) sqrt(3 eps / H_w) (0.030 at dx = 0.05 m)",
+                   expected_order=1.5, order_source="the bound's order: a distortion of order eps over a "
+                                                    "share of order eps of the particles, in RMS"),
+        MetricSpec("air_pressure_error", "", "RMS(P - P_exact) / (rho_w g H_w) over the air",
+                   source="in water units the air's whole hydrostatic range, rho_air g "
+                          "H_air = 12.66 Pa, is 0.0013 rho_w g H_w, so any bar the water's derivation "
+                          "gives (0.030 at dx 0.05 m, 23 times that range) cannot tell the air's pressure "
+                          "from zero; the air is barred on its own scale (air_pressure_error_own_scale)"),
+        MetricSpec("air_pressure_error_own_scale", "", "RMS(P - P_exact) / (rho_air g H_air) over the air",
+                   tolerance=lambda p: pressure_bound(p["kappa"] * p["dx"], p["air_height"]),
+                   source="derivation: the single-phase tank's consistency bound applied to the air column "
+                          "in its own units, (eps / H_air) sqrt(3 eps / H_air) of rho_air g H_air (0.030 "
+                          "at dx = 0.05 m): what SPH owes a resting air layer; the sigma = 1 form's "
+                          "cushion at the interface (rho_w g eps / (2 sqrt(pi)), 15 times the air's range "
+                          "at dx 0.05 m) is a model error that this bar exposes, not one it allows",
+                   expected_order=None, order_source=AIR_ORDER_SOURCE),
+        MetricSpec("interface_gap", "", "(lowest air particle - highest water particle) / dx at t_end",
+                   source="one spacing at rest, but the sigma = 1 form carries the "
+                          "water's pressure across the interface and the air settles on that cushion a "
+                          "few spacings up; no derivation fixes how far"),
+        MetricSpec("interface_speed", "", "max speed within 3 eps of the interface / sqrt(g H_w)",
+                   tolerance=speed_bar, source=SPEED_SOURCE, expected_order=None,
+                   order_source="no order expected: the residual speed is what remains of the start-up "
+                                "kick after the viscous damping of the run, not a consistency error"),
     )
 
-
-class Hydrostatic2Case(Case):
     at_rest = True
     rest_depth = "water_depth"
 
@@ -320,35 +350,7 @@ class Hydrostatic2Case(Case):
     def reference_prediction(self, params):
         """The initial lattice at the exact two-layer densities, at rest, reading the exact force."""
         return NullPrediction("exact two-layer lattice at rest", self._synthetic(params),
-                              tuple(m.name for m in self.metrics if m.bar(params) is not None), expect="pass")
+                              self.barred(params), expect="pass")
 
 
-def force_bar(params):
-    """The air's momentum balance over the window T = t_end / 2 (module docstring of FORCE_SOURCE)."""
-    eps = params["kappa"] * params["dx"]
-    return 2.0 * math.sqrt(2.0 * G * eps) / (G * 0.5 * params["t_end"])
-
-
-FORCE_SOURCE = ("derivation: by the air's momentum balance (slip side walls push only horizontally) the window "
-                "mean of F_air->water differs from -M_air g by the air's momentum change over the window T = "
-                "t_end / 2 over its weight's impulse, 2 |v| / (g T) for a mean air speed |v| reversing within "
-                "the window; the bar allows a mean air speed up to the free-fall speed over one smoothing "
-                "length, sqrt(2 g eps), a motion below the kernel's scale (0.31 at dx = 0.05 m, t_end 1.5 s)")
-
-
-def speed_bar(params):
-    """g eps / c_w in units of sqrt(g H_w) (SPEED_SOURCE)."""
-    return speed_bound(params["kappa"] * params["dx"], params["c_water"], params["water_depth"])
-
-
-SPEED_SOURCE = ("derivation (as the single-phase tank, with the water's sound speed): the unbalanced "
-                "acceleration of a truncated kernel, at most g, acts for the acoustic time eps / c_w before the "
-                "pressure rebalances it, |u| <= g eps / c_w (0.0069 sqrt(g H_w) at dx = 0.05 m); the thesis "
-                "reports the residual accelerations near the interface vanish once settled")
-
-AIR_ORDER_SOURCE = ("no order expected: at ci the air is not at rest but bounces as one column on the sigma = 1 "
-                    "form's cushion (module docstring): the error at t_end is the phase of that bounce (0.10 in "
-                    "flight to 7.8 at a landing, dx 0.1 m; 0.08-0.97 at dx 0.0625 m), which moves with dx; the ci ladder's observed "
-                    "order (-0.89) is that phase, not a convergence")
-
-HYDROSTATIC2 = _hydrostatic2_case()
+HYDROSTATIC2 = Hydrostatic2Case.registered()

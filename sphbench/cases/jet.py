@@ -114,7 +114,7 @@ def peak_centroid(eta, cp, level=PEAK_LEVEL):
     return float(np.trapezoid(w * eta, eta) / np.trapezoid(w, eta))
 
 
-def _jet_case():
+def _jet_parameters():
     params = (
         Parameter("alpha", 45.0, "deg", "angle between the free surface and the symmetry axis (Wu's reference is "
                   "validated over 3 to 85 deg)", low=ALPHA_RANGE[0], high=ALPHA_RANGE[1], low_inclusive=True),
@@ -127,6 +127,11 @@ def _jet_case():
         *[p for p in scheme_parameters(dx=0.05, cfl=1.0, t_end=0.2, viscosity=0.0)
           if p.name not in ("sound_speed_factor",)],
     )
+    return params
+
+
+def _jet_paper_ladder():
+    """The thesis's runs: Table 3.1's convergence series, Fig. 3.7's variants, Fig. 3.11's CFL sweep."""
     paper = []
     for alpha, row in THESIS.items():   # Table 3.1: one convergence series per angle
         domain = {"alpha": alpha, "Lx": row["Lx"], "Ly": row["Ly"], "c0": row["c0"]}
@@ -137,74 +142,73 @@ def _jet_case():
               for diffusion in ("rusanov", "delta") for viscosity in (0.0, VARIANT_VISCOSITY)]
     # Fig. 3.11: the CFL sweep at dx = 0.02 m (stable from 0.47 to 1.2; diverges above about 1.5)
     paper += [{**at45, "dx": 0.02, "cfl": cfl} for cfl in (0.4699, 0.7519, 0.9398, 1.2030, 1.5, 1.8)]
-    return JetCase(
-        name="jet",
-        summary="triangular jet impact on a wall, against Wu's self-similar solution",
-        reference="Wu (2007) self-similar incompressible solution (references.wu.jet)",
-        parameters=params,
-        ladders={"ci": [{"dx": 0.1}, {"dx": 0.075}, {"dx": 0.05}],
-                 "default": [{"dx": 0.05, "Lx": 10.0, "Ly": 10.0}, {"dx": 0.03, "Lx": 10.0, "Ly": 10.0},
-                             {"dx": 0.02, "Lx": 10.0, "Ly": 10.0}],
-                 "paper": paper},
-        metrics=(
-            MetricSpec("wall_pressure_l2", "", "RMS of P/(rho u0^2) minus Wu's over the wetted wall, / Wu's peak",
-                       source=VERIFICATION, expected_order=1.0, order_source=FIRST_ORDER,
-                       extrapolated_bar=_limit_wall_pressure_l2,
-                       extrapolated_source="derivation: Wu's own error estimate (references.wu.jet, the wall "
-                       "profile's max error, 5e-4 of the peak at 45 deg) + (u0/c0)^2, the finite sound speed's "
-                       "correction to the mean flow; the acoustic ringing, which no derivation bounds, is not "
-                       "allowed for (jet.limit_allowance)"),
-            MetricSpec("wall_pressure_max", "", "max |P/(rho u0^2) minus Wu's| over the wetted wall, / Wu's peak",
-                       source="the largest local error sits at the wall-symmetry corner and on the "
-                              "acoustic ringing, which the mean over the window does not remove; it does not "
-                              "converge (order 0.1 from dx 0.05 to 0.03 m) and no derivation bounds it",
-                       order_source="no order expected: the corner's kernel truncation and the ringing at "
-                                    "fixed c0 do not vanish with dx"),
-            MetricSpec("peak_pressure", "", "peak P/(rho u0^2) of the window-mean profile against Wu's "
-                       "(relative error)", source=VERIFICATION, expected_order=1.0, order_source=FIRST_ORDER,
-                       extrapolated_bar=_limit_peak_pressure,
-                       extrapolated_source="derivation: Wu's own error estimate of the peak (references.wu.jet, "
-                       "8e-5 relative at 45 deg) + (u0/c0)^2, the finite sound speed's correction to the mean "
-                       "flow; the acoustic ringing, which no derivation bounds, is not allowed for "
-                       "(jet.limit_allowance)"),
-            MetricSpec("peak_position", "", "centroid y/S of the mean profile's excess over 90 % of its maximum, "
-                       "against Wu's, / Wu's jet-root height", _bar_peak_position,
-                       source="derivation: Wu's own error estimate of the peak's height (references.wu.jet) + "
-                              "the kernel's reach 2 eps = 2 kappa dx, over which a wall probe averages (truncated "
-                              "by the corner and the jet), / Wu's jet-root height; not from the ladder, whose "
-                              "errors grow with refinement (0.029, 0.049, 0.065 at dx = 0.1, 0.075, 0.05 m)",
-                       expected_order=1.0, order_source="first order: a centroid of the profile's excess moves "
-                       "like the profile's O(eps) error"),
-            MetricSpec("free_surface_distance", "", "mean distance of the free-surface particles to Wu's surface, / S",
-                       _bar_free_surface,
-                       source="derivation: the particles flagged as surface (sphbench.evaluation.surface) are the outer row, "
-                              "dx/2 inside the surface they represent, and the next, 3 dx/2 inside; a surface "
-                              "whose flagged particles lie on average deeper than the second row's 1.5 dx is "
-                              "displaced from Wu's (whose own kinematic residual is 4e-6 to 1.3e-4)",
-                       expected_order=1.0,
-                       order_source="first order: the flagged layer's depth is proportional to dx"),
-            MetricSpec("self_similarity", "", "spread of P/(rho u0^2)(y/S) between t = 0.5, 0.75, 1 t_end",
-                       source="the exact flow has no spread, but the instantaneous profiles carry the "
-                              "acoustic ringing of weak compressibility (of the order of the peak at ci "
-                              "resolution), whose size no derivation bounds",
-                       order_source="no order expected: the ringing is set by c0 and its damping by the "
-                                    "dx-dependent diffusion, not by dx alone"),
-            MetricSpec("energy_dissipation", "", "energy lost to viscosity and diffusion, / impact energy",
-                       source="the thesis prints no dissipation for this layout (only 0.05 % of E(0) "
-                              "for its 150 m^2 jet with viscosity), and no derivation gives its size",
-                       expected_order=1.0,
-                       order_source="first order: Rusanov's flux and the artificial viscosity dissipate in "
-                                    "proportion to eps"),
-            MetricSpec("energy_budget_residual", "", "closure of E(t) - E(0) against the budgeted work",
-                       source="the residual is RK4's local error in the work integrals (constants from "
-                              "fifth time derivatives nobody knows) plus the non-smooth events of ghosts "
-                              "appearing and leaving; no derivation bounds it",
-                       order_source="no order expected: ghost events, not dx, set the residual"),
-        ),
+    return paper
+
+
+class JetCase(Case, name="jet"):
+    summary = "triangular jet impact on a wall, against Wu's self-similar solution"
+    reference = "Wu (2007) self-similar incompressible solution (references.wu.jet)"
+    parameters = _jet_parameters()
+    ladders = {"ci": [{"dx": 0.1}, {"dx": 0.075}, {"dx": 0.05}],
+               "default": [{"dx": 0.05, "Lx": 10.0, "Ly": 10.0}, {"dx": 0.03, "Lx": 10.0, "Ly": 10.0},
+                           {"dx": 0.02, "Lx": 10.0, "Ly": 10.0}],
+               "paper": _jet_paper_ladder()}
+    metrics = (
+        MetricSpec("wall_pressure_l2", "", "RMS of P/(rho u0^2) minus Wu's over the wetted wall, / Wu's peak",
+                   source=VERIFICATION, expected_order=1.0, order_source=FIRST_ORDER,
+                   extrapolated_bar=_limit_wall_pressure_l2,
+                   extrapolated_source="derivation: Wu's own error estimate (references.wu.jet, the wall "
+                   "profile's max error, 5e-4 of the peak at 45 deg) + (u0/c0)^2, the finite sound speed's "
+                   "correction to the mean flow; the acoustic ringing, which no derivation bounds, is not "
+                   "allowed for (jet.limit_allowance)"),
+        MetricSpec("wall_pressure_max", "", "max |P/(rho u0^2) minus Wu's| over the wetted wall, / Wu's peak",
+                   source="the largest local error sits at the wall-symmetry corner and on the "
+                          "acoustic ringing, which the mean over the window does not remove; it does not "
+                          "converge (order 0.1 from dx 0.05 to 0.03 m) and no derivation bounds it",
+                   order_source="no order expected: the corner's kernel truncation and the ringing at "
+                                "fixed c0 do not vanish with dx"),
+        MetricSpec("peak_pressure", "", "peak P/(rho u0^2) of the window-mean profile against Wu's "
+                   "(relative error)", source=VERIFICATION, expected_order=1.0, order_source=FIRST_ORDER,
+                   extrapolated_bar=_limit_peak_pressure,
+                   extrapolated_source="derivation: Wu's own error estimate of the peak (references.wu.jet, "
+                   "8e-5 relative at 45 deg) + (u0/c0)^2, the finite sound speed's correction to the mean "
+                   "flow; the acoustic ringing, which no derivation bounds, is not allowed for "
+                   "(jet.limit_allowance)"),
+        MetricSpec("peak_position", "", "centroid y/S of the mean profile's excess over 90 % of its maximum, "
+                   "against Wu's, / Wu's jet-root height", _bar_peak_position,
+                   source="derivation: Wu's own error estimate of the peak's height (references.wu.jet) + "
+                          "the kernel's reach 2 eps = 2 kappa dx, over which a wall probe averages (truncated "
+                          "by the corner and the jet), / Wu's jet-root height; not from the ladder, whose "
+                          "errors grow with refinement (0.029, 0.049, 0.065 at dx = 0.1, 0.075, 0.05 m)",
+                   expected_order=1.0, order_source="first order: a centroid of the profile's excess moves "
+                   "like the profile's O(eps) error"),
+        MetricSpec("free_surface_distance", "", "mean distance of the free-surface particles to Wu's surface, / S",
+                   _bar_free_surface,
+                   source="derivation: the particles flagged as surface (sphbench.evaluation.surface) are the outer row, "
+                          "dx/2 inside the surface they represent, and the next, 3 dx/2 inside; a surface "
+                          "whose flagged particles lie on average deeper than the second row's 1.5 dx is "
+                          "displaced from Wu's (whose own kinematic residual is 4e-6 to 1.3e-4)",
+                   expected_order=1.0,
+                   order_source="first order: the flagged layer's depth is proportional to dx"),
+        MetricSpec("self_similarity", "", "spread of P/(rho u0^2)(y/S) between t = 0.5, 0.75, 1 t_end",
+                   source="the exact flow has no spread, but the instantaneous profiles carry the "
+                          "acoustic ringing of weak compressibility (of the order of the peak at ci "
+                          "resolution), whose size no derivation bounds",
+                   order_source="no order expected: the ringing is set by c0 and its damping by the "
+                                "dx-dependent diffusion, not by dx alone"),
+        MetricSpec("energy_dissipation", "", "energy lost to viscosity and diffusion, / impact energy",
+                   source="the thesis prints no dissipation for this layout (only 0.05 % of E(0) "
+                          "for its 150 m^2 jet with viscosity), and no derivation gives its size",
+                   expected_order=1.0,
+                   order_source="first order: Rusanov's flux and the artificial viscosity dissipate in "
+                                "proportion to eps"),
+        MetricSpec("energy_budget_residual", "", "closure of E(t) - E(0) against the budgeted work",
+                   source="the residual is RK4's local error in the work integrals (constants from "
+                          "fifth time derivatives nobody knows) plus the non-smooth events of ghosts "
+                          "appearing and leaving; no derivation bounds it",
+                   order_source="no order expected: ghost events, not dx, set the residual"),
     )
 
-
-class JetCase(Case):
     def check(self, params):
         if params["dx"] * 10 > min(params["Lx"], params["Ly"]):
             raise CaseError(f"parameter 'dx' must be <= min(Lx, Ly)/10, got {params['dx']:g} m")
@@ -628,7 +632,7 @@ class JetCase(Case):
                               ("peak_position", "free_surface_distance"), expect="pass")
 
 
-JET = _jet_case()
+JET = JetCase.registered()
 
 
 def _wall_probe_heights(result):

@@ -212,7 +212,7 @@ def broke_tolerance(params):
     return None if must_break(params) is None else 0.0
 
 
-def _soliton_case():
+def _soliton_parameters():
     params = (
         Parameter("depth", 0.1, "m", "still-water depth h", low=0.0, high=10.0),
         Parameter("amplitude_ratio", 0.25, "", "a/h of the generated wave", low=0.0, high=0.78),
@@ -225,109 +225,108 @@ def _soliton_case():
                   "fully nonlinear wave (a cleaner wave at large a/h)", choices=("first", "grimshaw", "exact")),
         *scheme_parameters(dx=0.0125, cfl=0.5, t_end=4.0),
     )
-    return SolitonCase(
-        name="soliton",
-        summary="solitary wave from a Goring piston, propagation and run-up on a wall",
-        reference="solitary-wave theory (first order by default), Goring's law, fully nonlinear and Su & Mirie "
-                  "run-up (references.soliton)",
-        parameters=params,
-        ladders={
-            # 6, 8 and 10 particles per depth, to t = 3.2 s (every barred score's window ends by 3.16 s at
-            # the defaults; the reflection's, reported, is left out): about ten minutes on one core
-            "ci": [{"dx": 0.1 / 6, "t_end": 3.2}, {"dx": 0.0125, "t_end": 3.2}, {"dx": 0.01, "t_end": 3.2}],
-            "default": [{"dx": 0.005, "flume_length": 5.0, "t_end": 7.0},
-                        {"dx": 0.0033333, "flume_length": 5.0, "t_end": 7.0},
-                        {"dx": 0.0025, "flume_length": 5.0, "t_end": 7.0}],
-            # Table 4.1: the dx ladder at a/h = 0.25 with its time steps, then the amplitudes at dx = 0.0025 m
-            "paper": [{"dx": dx, "dt": dt, "flume_length": 5.0, "t_end": 7.0}
-                      for dx, dt in zip((0.0025, 0.002, 0.0015, 0.001), (1.5e-4, 1.2e-4, 1e-4, 6e-5))]
-            + [{"dx": 0.0025, "dt": 1.5e-4, "flume_length": 5.0, "t_end": 7.0, "amplitude_ratio": ratio}
-               for ratio in (0.3, 0.35, 0.4, 0.5, 0.6, 0.7, 0.75)],
-        },
-        metrics=(
-            MetricSpec("amplitude_error", "", "|crest - a| / a at the gauge nearest 2 m clear of the wall's "
-                       "reflection (first pass)",
-                       _when_recorded("amplitude_error",
-                                      lambda p: first_order_accuracy(p["amplitude_ratio"])["amplitude"]),
-                       source=AMPLITUDE_SOURCE, expected_order=1.0,
-                       order_source="first order: the Rusanov density diffusion, the only dissipation here, is "
-                                    "first order in dx (the error levels off at the piston's generation error)"),
-            MetricSpec("arrival_error", "", "crest arrival time error there, / (1 / (k c))",
-                       _when_recorded("arrival_error", arrival_tolerance),
-                       source="derivation, the first-order theory's own accuracy: its celerity sqrt(g (h + a)) "
-                              "exceeds the fully nonlinear wave's (references.soliton, theory 'exact') by dc/c "
-                              "(0.16 % at a/h = 0.25), so over the travel x + lambda the crest times of the two "
-                              "theories differ by k (x + lambda) dc/c units of 1/(k c) (0.020 at a/h = 0.25, x = 2 m)",
-                       expected_order=None,
-                       order_source="no order expected: the crest time is sampled every 0.01 s (1/(k c) = 0.21 s at a/h = 0.25) "
-                                    "and refined by a parabola, and the bar is the theories' own celerity gap"),
-            MetricSpec("elevation_l2", "", "RMS elevation error / a over the crest window there",
-                       _when_recorded("elevation_l2", lambda p: first_order_accuracy(p["amplitude_ratio"])["l2"]
-                                      + first_order_accuracy(p["amplitude_ratio"])["amplitude"]),
-                       source="derivation, the first-order theory's own accuracy: the RMS distance / a between the "
-                              "first-order and the fully nonlinear wave of the same amplitude over the same "
-                              "+-2/(k c) window (0.031 at a/h = 0.25), plus the amplitude uncertainty of "
-                              "amplitude_error",
-                       expected_order=None,
-                       order_source="no order expected: bounded below by the distance between the first-order "
-                                    "target and the physical wave (3 % of a at a/h = 0.25)"),
-            MetricSpec("amplitude_loss", "", "crest loss between the first and the last gauge clear of the "
-                       "wall's reflection, / a",
-                       _when_recorded("amplitude_loss",
-                                      lambda p: first_order_accuracy(p["amplitude_ratio"])["amplitude"]),
-                       source="potential flow conserves a solitary wave's amplitude exactly; the wave the "
-                              "first-order paddle makes settles to a steady wave only within the theory's "
-                              "amplitude uncertainty (that of amplitude_error)",
-                       expected_order=1.0,
-                       order_source="first order: the loss is numerical dissipation, the Rusanov density "
-                                    "diffusion's, first order in dx"),
-            MetricSpec("runup", "m", "maximum run-up on the wall above still water vs the fully nonlinear "
-                       "collision (a/h <= 0.4) or Su & Mirie",
-                       _when_recorded("runup", lambda p: runup_tolerance(p["amplitude_ratio"])),
-                       source="the reference's accuracy (fully nonlinear collision: 1e-8 h; Su & Mirie beyond "
-                              "a/h = 0.4: their 0.46 % gap to it at 0.4 grown as eps^4) plus the incident "
-                              "amplitude's first-order uncertainty (amplitude_error) times d ln R / d ln a",
-                       expected_order=None,
-                       order_source="no order expected: the run-up converges (three-grid order of the values "
-                                    "3.3 at ci) to that of the wave the SPH piston makes, about 1.4 % above the "
-                                    "target, so its error against the reference changes sign on the ladder"),
-            MetricSpec("reflection_loss", "", "reflected crest / incident crest - 1 at the last gauge",
-                       source="the thesis's -5.6 % is its own SPH, not a reference; the exact "
-                              "collision's reflected wave is not computed at the gauge here",
-                       expected_order=None, order_source="no order expected: reported, no reference"),
-            MetricSpec("wall_pressure_max", "Pa", "maximum pressure at the wall's probe (0.5 dx above the "
-                       "foot): its rise above the probe's hydrostatic level vs the fully nonlinear collision's at "
-                       "the run's own amplitude (its crest at the scored gauge)",
-                       _when_recorded("wall_pressure_max", lambda p: wall_pressure_tolerance(p["amplitude_ratio"])),
-                       source="derivation from the fully nonlinear head-on collision (references.soliton_"
-                              "collision: the foot pressure rho (g h - d phi_bed/dt), the velocity vanishing "
-                              "there; 1e-6 accurate) of the wave the run made, its amplitude the crest at the "
-                              "scored gauge (a run whose wave is 21 % low cannot pass on the target's pressure); "
-                              "the probe 0.5 dx up reads rho g 0.5 dx less (exact at the bed, where the fluid's "
-                              "vertical acceleration vanishes); error on the rise above rho g (h - 0.5 dx); bar: "
-                              "the first-order amplitude uncertainty of that crest as the wave at the wall times "
-                              "d ln R / d ln a, an upper bound of d ln(p - rho g h) / d ln a (1.7 % at a/h = "
-                              "0.25); reported beyond a/h = 0.4 (no reference)",
-                       expected_order=1.0,
-                       order_source="first order: the Rusanov density diffusion and the probe's kernel average "
-                                    "over the wall's boundary layer are first order in dx"),
-            MetricSpec("broke", "", "1 if a crest particle outran the wave (overturning) before the wall",
-                       _when_recorded("broke", broke_tolerance),
-                       source="a/h <= 0.70, must not break (theory): no solitary wave below the highest (a/h = "
-                              "0.833) overturns, its crest particle moves at c a / (h + a) < c, and 0.70 plus the "
-                              "first-order amplitude uncertainty stays below the highest wave; judged only once "
-                              "the crest has arrived (above half the target amplitude at the last scored gauge, "
-                              "within +-2/(k c) of its time): no wave is no verdict of not breaking, NaN. "
-                              "a/h >= 0.75, must break, for the thesis's first-order wave at 40 particles per "
-                              "depth or finer: its SPH breaks from 0.75 (thesis 4.3.3, Fig. 4.8, the limit "
-                              "'between about 0.70 and 0.75'), an independent simulation; reported between "
-                              "0.70 and 0.75, and above 0.75 for another wave or a coarser run",
-                       expected_order=None, order_source="no order expected: a 0/1 verdict"),
-        ),
+    return params
+
+
+class SolitonCase(Case, name="soliton"):
+    summary = "solitary wave from a Goring piston, propagation and run-up on a wall"
+    reference = ("solitary-wave theory (first order by default), Goring's law, fully nonlinear and Su & Mirie "
+                 "run-up (references.soliton)")
+    parameters = _soliton_parameters()
+    ladders = {
+        # 6, 8 and 10 particles per depth, to t = 3.2 s (every barred score's window ends by 3.16 s at
+        # the defaults; the reflection's, reported, is left out): about ten minutes on one core
+        "ci": [{"dx": 0.1 / 6, "t_end": 3.2}, {"dx": 0.0125, "t_end": 3.2}, {"dx": 0.01, "t_end": 3.2}],
+        "default": [{"dx": 0.005, "flume_length": 5.0, "t_end": 7.0},
+                    {"dx": 0.0033333, "flume_length": 5.0, "t_end": 7.0},
+                    {"dx": 0.0025, "flume_length": 5.0, "t_end": 7.0}],
+        # Table 4.1: the dx ladder at a/h = 0.25 with its time steps, then the amplitudes at dx = 0.0025 m
+        "paper": [{"dx": dx, "dt": dt, "flume_length": 5.0, "t_end": 7.0}
+                  for dx, dt in zip((0.0025, 0.002, 0.0015, 0.001), (1.5e-4, 1.2e-4, 1e-4, 6e-5))]
+        + [{"dx": 0.0025, "dt": 1.5e-4, "flume_length": 5.0, "t_end": 7.0, "amplitude_ratio": ratio}
+           for ratio in (0.3, 0.35, 0.4, 0.5, 0.6, 0.7, 0.75)],
+    }
+    metrics = (
+        MetricSpec("amplitude_error", "", "|crest - a| / a at the gauge nearest 2 m clear of the wall's "
+                   "reflection (first pass)",
+                   _when_recorded("amplitude_error",
+                                  lambda p: first_order_accuracy(p["amplitude_ratio"])["amplitude"]),
+                   source=AMPLITUDE_SOURCE, expected_order=1.0,
+                   order_source="first order: the Rusanov density diffusion, the only dissipation here, is "
+                                "first order in dx (the error levels off at the piston's generation error)"),
+        MetricSpec("arrival_error", "", "crest arrival time error there, / (1 / (k c))",
+                   _when_recorded("arrival_error", arrival_tolerance),
+                   source="derivation, the first-order theory's own accuracy: its celerity sqrt(g (h + a)) "
+                          "exceeds the fully nonlinear wave's (references.soliton, theory 'exact') by dc/c "
+                          "(0.16 % at a/h = 0.25), so over the travel x + lambda the crest times of the two "
+                          "theories differ by k (x + lambda) dc/c units of 1/(k c) (0.020 at a/h = 0.25, x = 2 m)",
+                   expected_order=None,
+                   order_source="no order expected: the crest time is sampled every 0.01 s (1/(k c) = 0.21 s at a/h = 0.25) "
+                                "and refined by a parabola, and the bar is the theories' own celerity gap"),
+        MetricSpec("elevation_l2", "", "RMS elevation error / a over the crest window there",
+                   _when_recorded("elevation_l2", lambda p: first_order_accuracy(p["amplitude_ratio"])["l2"]
+                                  + first_order_accuracy(p["amplitude_ratio"])["amplitude"]),
+                   source="derivation, the first-order theory's own accuracy: the RMS distance / a between the "
+                          "first-order and the fully nonlinear wave of the same amplitude over the same "
+                          "+-2/(k c) window (0.031 at a/h = 0.25), plus the amplitude uncertainty of "
+                          "amplitude_error",
+                   expected_order=None,
+                   order_source="no order expected: bounded below by the distance between the first-order "
+                                "target and the physical wave (3 % of a at a/h = 0.25)"),
+        MetricSpec("amplitude_loss", "", "crest loss between the first and the last gauge clear of the "
+                   "wall's reflection, / a",
+                   _when_recorded("amplitude_loss",
+                                  lambda p: first_order_accuracy(p["amplitude_ratio"])["amplitude"]),
+                   source="potential flow conserves a solitary wave's amplitude exactly; the wave the "
+                          "first-order paddle makes settles to a steady wave only within the theory's "
+                          "amplitude uncertainty (that of amplitude_error)",
+                   expected_order=1.0,
+                   order_source="first order: the loss is numerical dissipation, the Rusanov density "
+                                "diffusion's, first order in dx"),
+        MetricSpec("runup", "m", "maximum run-up on the wall above still water vs the fully nonlinear "
+                   "collision (a/h <= 0.4) or Su & Mirie",
+                   _when_recorded("runup", lambda p: runup_tolerance(p["amplitude_ratio"])),
+                   source="the reference's accuracy (fully nonlinear collision: 1e-8 h; Su & Mirie beyond "
+                          "a/h = 0.4: their 0.46 % gap to it at 0.4 grown as eps^4) plus the incident "
+                          "amplitude's first-order uncertainty (amplitude_error) times d ln R / d ln a",
+                   expected_order=None,
+                   order_source="no order expected: the run-up converges (three-grid order of the values "
+                                "3.3 at ci) to that of the wave the SPH piston makes, about 1.4 % above the "
+                                "target, so its error against the reference changes sign on the ladder"),
+        MetricSpec("reflection_loss", "", "reflected crest / incident crest - 1 at the last gauge",
+                   source="the thesis's -5.6 % is its own SPH, not a reference; the exact "
+                          "collision's reflected wave is not computed at the gauge here",
+                   expected_order=None, order_source="no order expected: reported, no reference"),
+        MetricSpec("wall_pressure_max", "Pa", "maximum pressure at the wall's probe (0.5 dx above the "
+                   "foot): its rise above the probe's hydrostatic level vs the fully nonlinear collision's at "
+                   "the run's own amplitude (its crest at the scored gauge)",
+                   _when_recorded("wall_pressure_max", lambda p: wall_pressure_tolerance(p["amplitude_ratio"])),
+                   source="derivation from the fully nonlinear head-on collision (references.soliton_"
+                          "collision: the foot pressure rho (g h - d phi_bed/dt), the velocity vanishing "
+                          "there; 1e-6 accurate) of the wave the run made, its amplitude the crest at the "
+                          "scored gauge (a run whose wave is 21 % low cannot pass on the target's pressure); "
+                          "the probe 0.5 dx up reads rho g 0.5 dx less (exact at the bed, where the fluid's "
+                          "vertical acceleration vanishes); error on the rise above rho g (h - 0.5 dx); bar: "
+                          "the first-order amplitude uncertainty of that crest as the wave at the wall times "
+                          "d ln R / d ln a, an upper bound of d ln(p - rho g h) / d ln a (1.7 % at a/h = "
+                          "0.25); reported beyond a/h = 0.4 (no reference)",
+                   expected_order=1.0,
+                   order_source="first order: the Rusanov density diffusion and the probe's kernel average "
+                                "over the wall's boundary layer are first order in dx"),
+        MetricSpec("broke", "", "1 if a crest particle outran the wave (overturning) before the wall",
+                   _when_recorded("broke", broke_tolerance),
+                   source="a/h <= 0.70, must not break (theory): no solitary wave below the highest (a/h = "
+                          "0.833) overturns, its crest particle moves at c a / (h + a) < c, and 0.70 plus the "
+                          "first-order amplitude uncertainty stays below the highest wave; judged only once "
+                          "the crest has arrived (above half the target amplitude at the last scored gauge, "
+                          "within +-2/(k c) of its time): no wave is no verdict of not breaking, NaN. "
+                          "a/h >= 0.75, must break, for the thesis's first-order wave at 40 particles per "
+                          "depth or finer: its SPH breaks from 0.75 (thesis 4.3.3, Fig. 4.8, the limit "
+                          "'between about 0.70 and 0.75'), an independent simulation; reported between "
+                          "0.70 and 0.75, and above 0.75 for another wave or a coarser run",
+                   expected_order=None, order_source="no order expected: a 0/1 verdict"),
     )
 
-
-class SolitonCase(Case):
     @staticmethod
     def sound_speed(params):
         h = params["depth"]
@@ -633,7 +632,7 @@ class SolitonCase(Case):
         t_start = self.crest_time(params, params["flume_length"]) - params["k_lambda"] * width
         runup_nulls = time_series_nulls(t, ref["runup"], t_start, delay)
         pressure_nulls = time_series_nulls(t, ref["pressure"], t_start, delay)
-        barred = {m.name for m in self.metrics if m.bar(params) is not None}
+        barred = set(self.barred(params))
         fails = {   # which barred metrics each standard null must fail (no crest arrives: no verdict on broke)
             "zero": {"amplitude_error", "arrival_error", "elevation_l2", "runup", "wall_pressure_max", "broke"},
             "flat at the mean": {"amplitude_error", "arrival_error", "elevation_l2", "runup",
@@ -708,4 +707,4 @@ class SolitonCase(Case):
                        and not (m.name == "broke" and must_break(params)))
         return NullPrediction("the theory as a run", result, barred, expect="pass")
 
-SOLITON = _soliton_case()
+SOLITON = SolitonCase.registered()
