@@ -180,10 +180,16 @@ def _falsify_parser(sub):
     f.add_argument("--json", action="store_true", help="print one JSON object instead")
 
 
+def _result_file_parser(sub, name, help):
+    """A command that reads a result file and writes beside it (export, plot): its FILE and --out."""
+    parser = sub.add_parser(name, help=help)
+    parser.add_argument("file", help="a result file (.h5)")
+    parser.add_argument("--out", help="output directory (default: beside the file)")
+    return parser
+
+
 def _export_parser(sub):
-    e = sub.add_parser("export", help="CSV files of a result's probes and diagnostics")
-    e.add_argument("file", help="a result file (.h5)")
-    e.add_argument("--out", help="output directory (default: beside the file)")
+    e = _result_file_parser(sub, "export", "CSV files of a result's probes and diagnostics")
     e.add_argument("--xdmf", action="store_true", help="also write FILE.xdmf beside the result: its snapshots "
                                                        "as a time series of points for ParaView or VisIt")
     e.add_argument("--external", metavar="DIR", help="instead of the CSV export, write DIR as an external run's "
@@ -195,9 +201,7 @@ def _export_parser(sub):
 
 
 def _plot_parser(sub):
-    p = sub.add_parser("plot", help="PNG plots of a result file")
-    p.add_argument("file", help="a result file (.h5)")
-    p.add_argument("--out", help="output directory (default: beside the file)")
+    p = _result_file_parser(sub, "plot", "PNG plots of a result file")
     p.add_argument("--animate", action="store_true", help="also an animation of the snapshots (MP4 with ffmpeg, "
                                                           "else GIF)")
     p.add_argument("--colour", default="pressure", choices=("pressure", "phase", "speed"),
@@ -684,7 +688,7 @@ def _describe_inputs(case, args):
                          default=_json_default))
         return 0
     from sphbench.workflow.external import DIAGNOSTICS, FINAL_STATE, MANIFEST, POINTS_SUFFIX, SNAPSHOTS
-    barred = {m.name for m in case.metrics if m.bar(params) is not None}
+    barred = set(case.barred(params))
     shown = json.dumps(overrides) if overrides else "the defaults"
     print(f"{case.name}: what the scoring reads from a run (parameters: {shown}); another code writes it as "
           f"a folder with {MANIFEST} for sphbench score {case.name} --external DIR")

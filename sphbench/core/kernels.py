@@ -108,18 +108,11 @@ def kernel_f(r, eps, kind):
 
 
 @nb.njit(cache=True)
-def _w_array(r, eps, kind):
+def _on_array(r, eps, kind, gradient):
+    """``kernel_f`` (``gradient``) or ``kernel_w`` at every distance of ``r``, in its shape."""
     out = np.empty_like(r)
     for k in range(r.size):
-        out.flat[k] = kernel_w(r.flat[k], eps, kind)
-    return out
-
-
-@nb.njit(cache=True)
-def _f_array(r, eps, kind):
-    out = np.empty_like(r)
-    for k in range(r.size):
-        out.flat[k] = kernel_f(r.flat[k], eps, kind)
+        out.flat[k] = kernel_f(r.flat[k], eps, kind) if gradient else kernel_w(r.flat[k], eps, kind)
     return out
 
 
@@ -146,13 +139,13 @@ class Kernel:
         return self.support_factor * eps
 
     def w(self, r, eps: float) -> np.ndarray:
-        return _w_array(np.asarray(r, dtype=np.float64), float(eps), self.kind)
+        return _on_array(np.asarray(r, dtype=np.float64), float(eps), self.kind, False)
 
     def gradient(self, dx, dy, eps: float):
         """grad W at the offset (dx, dy) = x_i - x_j, returned as (gx, gy)."""
         dx = np.asarray(dx, dtype=np.float64)
         dy = np.asarray(dy, dtype=np.float64)
-        f = _f_array(np.atleast_1d(np.hypot(dx, dy)), float(eps), self.kind).reshape(np.shape(dx))
+        f = _on_array(np.atleast_1d(np.hypot(dx, dy)), float(eps), self.kind, True).reshape(np.shape(dx))
         return f * dx, f * dy
 
 

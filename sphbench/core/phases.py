@@ -131,18 +131,21 @@ def phase_density(p, table, k):
 
 
 @nb.njit(cache=True)
+def _each_particle(values, phase, table, to_density):
+    """Each particle's phase law applied to its value: density from pressure (``to_density``), else the
+    thermodynamic pressure from density."""
+    out = np.empty(values.size)
+    for s in range(values.size):
+        k = phase_of(phase, s)
+        out[s] = phase_density(values[s], table, k) if to_density else phase_thermodynamic_pressure(values[s], table, k)
+    return out
+
+
 def pressures(rho, phase, table):
     """The thermodynamic pressure of every particle (cohesion included): what a snapshot records."""
-    out = np.empty(rho.size)
-    for s in range(rho.size):
-        out[s] = phase_thermodynamic_pressure(rho[s], table, phase_of(phase, s))
-    return out
+    return _each_particle(rho, phase, table, False)
 
 
-@nb.njit(cache=True)
 def densities(p, phase, table):
     """Density of every particle at the (thermodynamic) pressures p: initial states at rest."""
-    out = np.empty(p.size)
-    for s in range(p.size):
-        out[s] = phase_density(p[s], table, phase_of(phase, s))
-    return out
+    return _each_particle(p, phase, table, True)

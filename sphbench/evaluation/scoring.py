@@ -490,6 +490,17 @@ def _check_order(order):
     return order
 
 
+def _grids_and_order(h, f, order):
+    """The grids (three at least where the order is observed, else two) and the order: ``order`` checked,
+    or observed on the three finest grids where it is None."""
+    if order is None:
+        h, f = _grids(h, f, min_len=3)
+        return h, f, _three_grid_order(h, f)
+    p = _check_order(order)
+    h, f = _grids(h, f, min_len=2)
+    return h, f, p
+
+
 def _three_grid_order(h, f):
     """Observed order from the three finest grids (Roache/Celik).
 
@@ -548,12 +559,7 @@ def richardson(h, f, order=None) -> RichardsonEstimate:
     raises :class:`OscillatoryConvergenceError` rather than returning a
     meaningless extrapolation.
     """
-    if order is None:
-        h, f = _grids(h, f, min_len=3)
-        p = _three_grid_order(h, f)
-    else:
-        p = _check_order(order)
-        h, f = _grids(h, f, min_len=2)
+    h, f, p = _grids_and_order(h, f, order)
     denom = math.expm1(p * math.log(h[1] / h[0]))  # r21**p - 1
     value = float(f[0] + (f[0] - f[1]) / denom)
     return RichardsonEstimate(value, p, abs(value - float(f[0])))
@@ -571,12 +577,7 @@ def grid_convergence_index(h, f, order=None, safety_factor=None) -> GCI:
     The order is observed (three grids needed) unless ``order`` is given.
     Only the three finest grids are used.
     """
-    if order is None:
-        h, f = _grids(h, f, min_len=3)
-        p = _three_grid_order(h, f)
-    else:
-        p = _check_order(order)
-        h, f = _grids(h, f, min_len=2)
+    h, f, p = _grids_and_order(h, f, order)
     three = h.size >= 3
     if safety_factor is None:
         fs = 1.25 if three else 3.0

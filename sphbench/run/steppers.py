@@ -19,6 +19,13 @@ from sphbench.core.neighbours import spatial_order
 from sphbench.gpu.report import report_flags
 
 
+def _forwarded(holder, name):
+    """A property that reads and sets ``self.<holder>.<name>``: the right-hand side evaluations, which each
+    backend counts where it evaluates them."""
+    return property(lambda self: getattr(getattr(self, holder), name),
+                    lambda self, count: setattr(getattr(self, holder), name, count))
+
+
 class _BudgetedStep:
     """RK4 step that also integrates the energy budget's powers with the same weights (fourth order)."""
 
@@ -99,13 +106,7 @@ class HostSteps:
     def sync(self, loop):
         """Nothing to copy: the host holds the state."""
 
-    @property
-    def evaluations(self):
-        return self.solver.rhs_evaluations
-
-    @evaluations.setter
-    def evaluations(self, count):
-        self.solver.rhs_evaluations = count
+    evaluations = _forwarded("solver", "rhs_evaluations")
 
 
 class DeviceSteps:
@@ -148,10 +149,4 @@ class DeviceSteps:
     def sync(self, loop):
         loop.state = self.gpu.host_state()
 
-    @property
-    def evaluations(self):
-        return self.gpu.evaluations
-
-    @evaluations.setter
-    def evaluations(self, count):
-        self.gpu.evaluations = count
+    evaluations = _forwarded("gpu", "evaluations")
