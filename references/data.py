@@ -303,19 +303,27 @@ def verify_manifest(folder: str | os.PathLike | None = None) -> list[str]:
     return sorted(manifest)
 
 
+def content_lines(text: str, comments: list):
+    """(line number from 1, line) of each line of a CSV text that holds cells: blank lines are skipped, and
+    the text of each ``#`` line is appended to ``comments``. The packaged data and other codes' CSV files
+    (``sphbench.evaluation.tables``) are read alike."""
+    for number, line in enumerate(text.splitlines(), start=1):
+        stripped = line.strip()
+        if not stripped:
+            continue
+        if stripped.startswith("#"):
+            comments.append(stripped[1:].strip())
+            continue
+        yield number, line
+
+
 def _parse(text: str, columns: tuple[str, str], where: str) -> tuple[list[str], np.ndarray]:
     """Split a CSV text into its ``#`` header lines and an (n, 2) float array."""
     header: list[str] = []
     found = None
     rows: list[tuple[float, float]] = []
-    for lineno, raw in enumerate(text.splitlines(), start=1):
-        line = raw.strip()
-        if not line:
-            continue
-        if line.startswith("#"):
-            header.append(line[1:].strip())
-            continue
-        cells = [c.strip() for c in line.split(",")]
+    for lineno, raw in content_lines(text, header):
+        cells = [c.strip() for c in raw.strip().split(",")]
         if found is None:
             found = tuple(cells)
             if found != columns:

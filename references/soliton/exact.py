@@ -247,30 +247,28 @@ class BabenkoSolution:
             dz[i0:i0 + chunk] = (1 + m) + r[:, 1]
         return z.reshape(shape), dz.reshape(shape)
 
+    def _cached(self, key, make):
+        """``make()``, computed once and kept under ``key`` (the instance is frozen: set past its guard)."""
+        value = self.__dict__.get(key)
+        if value is None:
+            value = make()
+            object.__setattr__(self, key, value)
+        return value
+
     @property
     def _trunc(self):
-        t = self.__dict__.get("_trunc_cache")
-        if t is None:
-            t = self._truncated()
-            object.__setattr__(self, "_trunc_cache", t)
-        return t
+        return self._cached("_trunc_cache", self._truncated)
 
     @property
     def _xi_of_x(self):
-        s = self.__dict__.get("_xi_of_x_cache")
-        if s is None:
-            s = make_interp_spline(self.x, self.xi, k=5)  # initial guess only
-            object.__setattr__(self, "_xi_of_x_cache", s)
-        return s
+        return self._cached("_xi_of_x_cache", lambda: make_interp_spline(self.x, self.xi, k=5))  # initial guess only
 
     @property
     def _eta_of_x(self):
-        s = self.__dict__.get("_eta_of_x_cache")
-        if s is None:
+        def spline():
             xf, ef, _, _ = self.fine_surface(4)  # round-off-level interpolation
-            s = make_interp_spline(xf, ef, k=5)
-            object.__setattr__(self, "_eta_of_x_cache", s)
-        return s
+            return make_interp_spline(xf, ef, k=5)
+        return self._cached("_eta_of_x_cache", spline)
 
     def inverse_map(self, x, y, tol: float = 1e-14, maxiter: int = 30):
         """``zeta`` with ``z(zeta) = x + i y`` (y from the still-water level, bed at -1).

@@ -97,6 +97,8 @@ from typing import ClassVar
 
 import numpy as np
 
+from .._validate import NOT_A_NUMBER, as_real
+
 from . import solver as wu_solver
 from .bem import evaluate
 
@@ -479,13 +481,10 @@ def clear_cache(*, disk: bool = False) -> None:
 # the reference object
 # ------------------------------------------------------------------------------------------
 def _real(name: str, value, what: str, lo: float, hi: float) -> float:
-    if isinstance(value, bool):
-        raise ValueError(f"{name} must be a real number ({what}) in [{lo:g}, {hi:g}], got {value}")
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a real number ({what}) in [{lo:g}, {hi:g}], got {value!r}") from None
-    if not (math.isfinite(v) and lo <= v <= hi):
+    v, problem = as_real(value)
+    if problem == NOT_A_NUMBER:
+        raise ValueError(f"{name} must be a real number ({what}) in [{lo:g}, {hi:g}], got {value!r}")
+    if problem or not lo <= v <= hi:
         raise ValueError(f"{name} must be in [{lo:.6g}, {hi:.6g}] ({what}), got {value}")
     return v
 

@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
+from references.data import content_lines
 from sphbench.run.schema import read_utf8
 
 
@@ -51,13 +52,7 @@ def read_table(path, time=True) -> Table:
     path = Path(path)
     text = read_utf8(path, ExternalInputError)   # a spreadsheet's byte-order mark dropped
     comments, header, rows, lines = [], None, [], []
-    for number, line in enumerate(text.splitlines(), start=1):
-        stripped = line.strip()
-        if not stripped:
-            continue
-        if stripped.startswith("#"):
-            comments.append(stripped[1:].strip())
-            continue
+    for number, line in content_lines(text, comments):
         cells = next(csv.reader([line]))
         if header is None:
             header = cells

@@ -26,13 +26,13 @@ shift, window, column, bars and SHA-256 are stored in the result (``scene.metada
 from __future__ import annotations
 
 import csv
-import math
 import os
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from references._validate import NOT_FINITE, as_real
 from sphbench.evaluation.tables import ExternalInputError, read_table
 from sphbench.evaluation.scoring import Metric, series_errors
 from sphbench.run import checksum
@@ -81,14 +81,10 @@ class Reference:
 
 # ----------------------------------------------------------------------------------------------- parsing
 def _number(where, key, value):
-    if isinstance(value, bool):
-        raise UserReferenceError(f"{where}: {key} must be a number, got {value!r}")
-    try:
-        number = float(value)
-    except (TypeError, ValueError):
-        raise UserReferenceError(f"{where}: {key} must be a number, got {value!r}") from None
-    if not math.isfinite(number):
-        raise UserReferenceError(f"{where}: {key} must be finite, got {value!r}")
+    number, problem = as_real(value)
+    if problem:
+        raise UserReferenceError(f"{where}: {key} must be {'finite' if problem == NOT_FINITE else 'a number'}, "
+                                 f"got {value!r}")
     return number
 
 
