@@ -343,8 +343,13 @@ class Case(abc.ABC):
         if name in CASES:
             raise TypeError(f"case {name!r} is declared twice: by {type(CASES[name]).__qualname__} and by "
                             f"{cls.__qualname__}")
+        # checked here: ABCMeta marks the class abstract only once this hook has run, so cls() would succeed
+        missing = sorted({m for base in cls.__mro__[1:] for m in getattr(base, "__abstractmethods__", ())
+                          if getattr(getattr(cls, m, None), "__isabstractmethod__", False)})
+        if missing:
+            raise TypeError(f"case {name!r} ({cls.__qualname__}) lacks the abstract methods {', '.join(missing)}")
         cls.name = name
-        CASES[name] = cls()   # TypeError here where the class lacks one of the abstract methods
+        CASES[name] = cls()
 
     def __init__(self, **declarations):
         unknown = sorted(set(declarations) - set(self.DECLARATIONS))
