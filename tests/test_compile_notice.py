@@ -16,7 +16,7 @@ SCRIPT = textwrap.dedent("""
 
     announce_compilation()
     numba.njit(lambda x: x + 1.0)(1.0)
-    kernels._w_array(np.array([0.1]), 0.2, kernels.WENDLAND)
+    kernels._on_array(np.array([0.1]), 0.2, kernels.WENDLAND, False)
 """)
 
 

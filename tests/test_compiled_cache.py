@@ -61,7 +61,7 @@ def test_with_no_writable_cache_folder_kernels_compile_uncached_with_one_line(tm
     code = ("import tempfile; tempfile.tempdir = %r\n"
             "import numpy as np, sphbench, numba.core.config as c\n"
             "from sphbench.core import kernels\n"
-            "print(sphbench.NUMBA_CACHE, float(kernels._w_array(np.array([0.5]), 1.0, 0)[0]) > 0)\n" % str(blocker))
+            "print(sphbench.NUMBA_CACHE, float(kernels._on_array(np.array([0.5]), 1.0, 0, False)[0]) > 0)\n" % str(blocker))
     env = {**os.environ, "XDG_CACHE_HOME": str(blocker)}
     env.pop("NUMBA_CACHE_DIR", None)
     run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=600)
