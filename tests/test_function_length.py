@@ -1,16 +1,10 @@
-"""No function in sphbench/ or references/ runs over 120 lines (decorators aside, its docstring counted), but
-for the allow-list: functions of the pair loops being rewritten (issue 33). An entry that is no longer too long,
-or gone, fails too, so the list empties as they are split."""
+"""No function in sphbench/ or references/ runs over 120 lines (decorators aside, its docstring counted)."""
 
 import ast
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 LIMIT = 120
-ALLOWED = {   # (file, function): split these, then delete their lines here
-    ("sphbench/core/physics.py", "pair_rhs"),
-    ("sphbench/gpu/kernels.py", "kernel_sources"),
-}
 
 
 def long_functions(root: Path = ROOT) -> dict:
@@ -26,10 +20,8 @@ def long_functions(root: Path = ROOT) -> dict:
     return out
 
 
-def test_no_function_is_over_120_lines_but_the_allowed():
-    found = long_functions()
-    assert {key: n for key, n in found.items() if key not in ALLOWED} == {}
-    assert sorted(ALLOWED - set(found)) == [], "split or gone: remove it from ALLOWED"
+def test_no_function_is_over_120_lines():
+    assert long_functions() == {}
 
 
 def test_a_long_function_is_found(tmp_path):

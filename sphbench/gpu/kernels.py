@@ -63,12 +63,15 @@ class Flags:
 
 def kernel_sources(flags: Flags) -> dict:
     """The kernels for a scene with these ``flags``, by name (uncompiled Python functions)."""
+    return {**_ghost_kernels(flags), **_sorting_kernels(flags), **_visibility_kernels(flags), **_pair_kernels(flags),
+            **_step_kernels(flags)}
+
+
+def _ghost_kernels(flags: Flags) -> dict:
+    """The ghosts: counted per fluid particle, then emitted from their offsets (``walls.emit_ghosts``)."""
     MULTI = flags.multiphase
-    RUSANOV = flags.rusanov
     DELTA = flags.delta
-    BUDGET = flags.budget
     CONCAVE = flags.concave
-    FLOOR = flags.floor
 
     def count_ghosts(fluid, mass, walls, radius, g, table, phase, no_ghosts, counts):
         """Volumes (V = m / rho), and how many ghosts each fluid particle has."""
@@ -104,6 +107,15 @@ def kernel_sources(flags: Flags) -> dict:
             return
         ph = phase if MULTI else None
         emit(i, True, offsets[i], fluid, walls, radius, g[0], g[1], table, ph, CONCAVE, out, DELTA)
+
+    return {fn.__name__: fn for fn in (count_ghosts, emit_ghosts)}
+
+
+def _sorting_kernels(flags: Flags) -> dict:
+    """The cell list: prefix sums, binning, scatter and each cell in index order; the sorted fields and tags."""
+    MULTI = flags.multiphase
+    RUSANOV = flags.rusanov
+    FLOOR = flags.floor
 
     def scan_blocks(values, sums, block_totals):
         """Inclusive prefix sum within each block of SCAN_BLOCK values (Hillis-Steele) into ``sums[k + 1]``,
@@ -209,6 +221,12 @@ def kernel_sources(flags: Flags) -> dict:
             r = max(r, floor * table[ph, 0])
         ps[s] = phase_pressure(r, table, ph)
 
+    return {fn.__name__: fn for fn in (scan_blocks, add_block_offsets, bin_particles, scatter, sort_cells, assemble)}
+
+
+def _visibility_kernels(flags: Flags) -> dict:
+    """Guilcher's convex-corner zones: of the fluid particles, then of the sorted slots."""
+
     def tag_zones(x, y, walls, radius, fluid_tags):
         """The convex-corner zone of every fluid particle (``walls.zone_tag``)."""
         i = cuda.grid(1)
@@ -221,6 +239,13 @@ def kernel_sources(flags: Flags) -> dict:
         if s < totals[0]:
             k = order[s]
             tags[s] = -1 if k < n else ghost_tags[k - n]
+
+    return {fn.__name__: fn for fn in (tag_zones, tag_sorted)}
+
+
+def _pair_kernels(flags: Flags) -> dict:
+    """The pair sums, one thread a fluid particle: delta-SPH's gradients, the right-hand side, Chen's re-initialisation."""
+    BUDGET = flags.budget
 
     def density_gradients(particles, cells, support, selection, grad):
         """delta-SPH's renormalised density gradient of every fluid particle (fluid order)."""
@@ -265,6 +290,13 @@ def kernel_sources(flags: Flags) -> dict:
         i = cuda.grid(1)
         if i < particles.n_fluid:
             state[4, i] = reinitialised_of(i, particles.rank[i], particles, cells, support, selection, table)
+
+    return {fn.__name__: fn for fn in (density_gradients, sort_gradients, rhs, reinitialise)}
+
+
+def _step_kernels(flags: Flags) -> dict:
+    """The RK4 stages and combination, the walls' reflections, the monitor's and the crossings' checks."""
+    MULTI = flags.multiphase
 
     def stage_state(state, h, k, out):
         """out = state + h k (the RK4 stages), the CPU's operations in its order."""
@@ -345,8 +377,5 @@ def kernel_sources(flags: Flags) -> dict:
                 cuda.atomic.min(report, FIRST_CROSSING, float(i))
                 return
 
-    kernels = (count_ghosts, emit_ghosts, scan_blocks, add_block_offsets, bin_particles, scatter, sort_cells,
-               assemble, tag_zones, tag_sorted, density_gradients, sort_gradients, rhs, reinitialise, stage_state,
-               combine, reflect, monitor, crossings)
-    return {fn.__name__: fn for fn in kernels}
+    return {fn.__name__: fn for fn in (stage_state, combine, reflect, monitor, crossings)}
 
