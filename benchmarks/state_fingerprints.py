@@ -16,11 +16,13 @@ import argparse
 import hashlib
 import json
 import sys
+from pathlib import Path
 
 import numpy as np
 
-from sphbench.cases import CASES
-from sphbench.run.runner import simulate
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))   # this tree's sphbench, not an installed one
+from sphbench.cases import CASES  # noqa: E402
+from sphbench.run.runner import simulate  # noqa: E402
 
 STEPS = 12
 VARIANTS = {

@@ -95,8 +95,13 @@ def _rhs_visit(particles, support, terms, acc, own, a, b, fluid_a, fluid_b, pair
 
 @nb.njit(cache=True, inline="always")
 def _rhs_end(acc, a, fluid_a, sums):
-    for row in range(acc.shape[0]):   # three rows, six with the budget
-        acc[row, a] += sums[row]
+    acc[RHO, a] += sums[0]
+    acc[FORCE_X, a] += sums[1]
+    acc[FORCE_Y, a] += sums[2]
+    if acc.shape[0] > WALL:   # the budget's rows
+        acc[WALL, a] += sums[3]
+        acc[VISCOUS, a] += sums[4]
+        acc[DIFFUSION, a] += sums[5]
 
 
 @nb.njit(cache=True, parallel=True, fastmath=PAIR_FASTMATH)
@@ -172,8 +177,11 @@ def _gradient_visit(particles, support, selection, acc, own, a, b, fluid_a, flui
 @nb.njit(cache=True, inline="always")
 def _gradient_end(acc, a, fluid_a, sums):
     if fluid_a:
-        for row in range(5):
-            acc[row, a] += sums[row]
+        acc[0, a] += sums[0]
+        acc[1, a] += sums[1]
+        acc[2, a] += sums[2]
+        acc[3, a] += sums[3]
+        acc[4, a] += sums[4]
 
 
 @nb.njit(cache=True, inline="always")

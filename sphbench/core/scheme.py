@@ -3,8 +3,9 @@
 This module is the one place where a scheme is chosen. ``Scheme.from_parameters`` builds it from a case's
 resolved parameters, and ``Scheme.variant_overrides`` reads a sweep's variant string (``delta+visc``) into
 those parameters. ``Scheme.coefficients`` turns the dimensionless choices into the dimensional coefficients
-handed to the compiled kernels. Adding a term means adding a field here (with its check), its coefficient in
-``coefficients``, its feature flag in ``features`` and its branch in ``physics``.
+handed to the compiled kernels. Adding a pair term means a field here (with its check) and its coefficient in
+``coefficients``, which ``records.Terms`` carries to the kernels, and its function in ``core/terms.py``
+(docs/adding_a_term.md).
 
 Variant strings are ``+``-joined tokens: a diffusion (``none``, ``rusanov``, ``delta``), a kernel
 (``gaussian``, ``wendland``), ``visc`` (artificial viscosity VARIANT_VISCOSITY) or ``visc=ALPHA``, ``linear``

@@ -17,30 +17,31 @@ import numba as nb
 import numpy as np
 
 from sphbench.core.kernels import kernel_f, kernel_w
-from sphbench.core.neighbours import neighbour_rows
+from sphbench.core.records import Support
+from sphbench.core.walk import gather
 from sphbench.core.phases import phase_internal_energy, phase_of
 
 
+@nb.njit(cache=True, inline="always")
+def _shepard_visit(context, s, sums):
+    particles, field, support, x, y = context
+    dx = x - particles.x[s]
+    dy = y - particles.y[s]
+    r2 = dx * dx + dy * dy
+    if r2 >= support.radius * support.radius:
+        return sums
+    wv = kernel_w(math.sqrt(r2), support.eps, support.kind) * particles.vol[s]
+    return sums[0] + field[s] * wv, sums[1] + wv
+
+
 @nb.njit(cache=True, parallel=True)
-def interpolate(px, py, xs, ys, vols, field, start, xmin, ymin, size, ncx, ncy, eps, kind, radius):
-    """Shepard-interpolated ``field`` and colour sum at the points (px, py)."""
+def interpolate(px, py, particles, cells, support, field):
+    """Shepard-interpolated ``field`` (of the sorted particles) and colour sum at the points (px, py)."""
     value = np.zeros(px.size)
     colour = np.zeros(px.size)
-    r2max = radius * radius
     for k in nb.prange(px.size):
-        row_lo, row_hi, col_lo, col_hi = neighbour_rows(px[k], py[k], xmin, ymin, size, ncx, ncy)
-        num = 0.0
-        den = 0.0
-        for row in range(row_lo, row_hi):
-            for s in range(start[row * ncx + col_lo], start[row * ncx + col_hi]):
-                dx = px[k] - xs[s]
-                dy = py[k] - ys[s]
-                r2 = dx * dx + dy * dy
-                if r2 >= r2max:
-                    continue
-                wv = kernel_w(math.sqrt(r2), eps, kind) * vols[s]
-                num += field[s] * wv
-                den += wv
+        num, den = gather(_shepard_visit, (particles, field, support, px[k], py[k]), px[k], py[k], cells,
+                          (0.0, 0.0))
         colour[k] = den
         value[k] = num / den if den > 0.0 else 0.0
     return value, colour
@@ -96,8 +97,8 @@ class ProbeContext:
         """(Shepard-interpolated field, colour) at points; ``field`` names a neighbourhood array or is one."""
         nbh = self.neighbourhood
         values = getattr(nbh, field) if isinstance(field, str) else field
-        return interpolate(np.asarray(px, float), np.asarray(py, float), nbh.x, nbh.y, nbh.vol,
-                           values, nbh.start, *nbh.grid, self.eps, self.kind, self.radius)
+        return interpolate(np.asarray(px, float), np.asarray(py, float), nbh.particles, nbh.cells,
+                           Support(self.eps, self.kind, self.radius), values)
 
     def liquid_colour(self, px, py):
         """About 1 in the liquid, 1/2 on its surface, 0 outside: the colour in one phase, else the
@@ -312,33 +313,33 @@ class FrontPosition(Probe):
         return np.array([float(x.max()) + 0.5 * self.dx])
 
 
+@nb.njit(cache=True, inline="always")
+def _interphase_visit(context, s, sums):
+    particles, phase, support, si, by_phase = context
+    if phase[s] != by_phase:
+        return sums
+    dx = particles.x[si] - particles.x[s]
+    dy = particles.y[si] - particles.y[s]
+    r2 = dx * dx + dy * dy
+    if r2 >= support.radius * support.radius or r2 == 0.0:
+        return sums
+    w = (-(particles.p[si] + particles.p[s]) * kernel_f(math.sqrt(r2), support.eps, support.kind)
+         * particles.vol[si] * particles.vol[s])
+    return sums[0] + w * dx, sums[1] + w * dy
+
+
 @nb.njit(cache=True)
-def interphase_force(n_fluid, rank, xs, ys, ps, vols, phase, start, xmin, ymin, size, ncx, ncy, eps, kind,
-                     radius, on_phase, by_phase):
+def interphase_force(particles, cells, support, phase, on_phase, by_phase):
     """Force (N/m) of the particles of ``by_phase`` on those of ``on_phase``: the pressure pairs across the
     two phases, F = -sum_{i in on} sum_{j in by} (P_i + P_j) grad_i W_ij V_i V_j (thesis eq. 5.15 without
     its misprinted 1 / (rho_i rho_j)); ghosts count as their source's phase (the wall's mirror fluid)."""
-    fx = 0.0
-    fy = 0.0
-    r2max = radius * radius
-    for i in range(n_fluid):
-        si = rank[i]
-        if phase[si] != on_phase:
-            continue
-        row_lo, row_hi, col_lo, col_hi = neighbour_rows(xs[si], ys[si], xmin, ymin, size, ncx, ncy)
-        for row in range(row_lo, row_hi):
-            for s in range(start[row * ncx + col_lo], start[row * ncx + col_hi]):
-                if phase[s] != by_phase:
-                    continue
-                dx = xs[si] - xs[s]
-                dy = ys[si] - ys[s]
-                r2 = dx * dx + dy * dy
-                if r2 >= r2max or r2 == 0.0:
-                    continue
-                w = -(ps[si] + ps[s]) * kernel_f(math.sqrt(r2), eps, kind) * vols[si] * vols[s]
-                fx += w * dx
-                fy += w * dy
-    return fx, fy
+    force = (0.0, 0.0)
+    for i in range(particles.n_fluid):
+        si = particles.rank[i]
+        if phase[si] == on_phase:
+            force = gather(_interphase_visit, (particles, phase, support, si, by_phase), particles.x[si],
+                           particles.y[si], cells, force)
+    return force
 
 
 @dataclass
@@ -358,9 +359,8 @@ class InterphaseForce(Probe):
         nbh = ctx.neighbourhood
         if nbh.phase is None:
             raise ValueError(f"probe {self.name!r}: an interphase force needs a scene with several phases")
-        return np.array(interphase_force(nbh.n_fluid, nbh.rank, nbh.x, nbh.y, nbh.p, nbh.vol, nbh.phase,
-                                         nbh.start, *nbh.grid, ctx.eps, ctx.kind, ctx.radius, self.on_phase,
-                                         self.by_phase))
+        return np.array(interphase_force(nbh.particles, nbh.cells, Support(ctx.eps, ctx.kind, ctx.radius), nbh.phase,
+                                         self.on_phase, self.by_phase))
 
     def describe(self):
         return {**super().describe(), "on_phase": self.on_phase, "by_phase": self.by_phase}
