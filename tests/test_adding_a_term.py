@@ -38,6 +38,8 @@ CHECK = textwrap.dedent("""
     from sphbench.core.solver import Solver
     from sphbench.core.scheme import Scheme
     import dataclasses, sys
+    import sphbench
+    assert sphbench.__file__.startswith(sys.argv[2]), sphbench.__file__   # the edited copy, not this tree
     sys.path.insert(0, sys.argv[1])
     from gather_rhs import gather_derivatives
     case = get_case("hydrostatic")
@@ -88,8 +90,9 @@ def test_the_example_term_is_two_package_files_and_runs_on_both_pair_loops(tmp_p
     touched = _apply(copy)
     assert touched == {"sphbench/core/scheme.py", "sphbench/core/terms.py"}
     env = {**os.environ, "PYTHONPATH": str(copy), "NUMBA_CACHE_DIR": str(tmp_path / "cache")}
-    out = subprocess.run([sys.executable, "-c", CHECK, str(ROOT / "tests")], env=env, capture_output=True, text=True,
-                         timeout=900)
+    # run from tmp_path: ``python -c`` puts the working folder first on the path, ahead of PYTHONPATH
+    out = subprocess.run([sys.executable, "-c", CHECK, str(ROOT / "tests"), str(copy)], env=env, capture_output=True,
+                         text=True, timeout=900, cwd=tmp_path)
     assert out.returncode == 0, out.stderr[-3000:]
     agree = [float(line.split()[1]) for line in out.stdout.splitlines() if line.startswith("agree")]
     change = [float(line.split()[1]) for line in out.stdout.splitlines() if line.startswith("change")]
