@@ -68,13 +68,6 @@ Selection.__doc__ = ("Which neighbours a sum counts: those of the particle's own
                      "particles; None: all), and those Guilcher's rule lets it see (``fluid_tags``, ``tags`` as in "
                      "``Visibility``; None without convex corners).")
 
-DeltaSPH = namedtuple("DeltaSPH", "coefficient grad_x grad_y")
-DeltaSPH.__doc__ = "delta c0 eps, and the renormalised density gradient (x, y) of every sorted particle."
-
-Multiphase = namedtuple("Multiphase", "phase cohesion viscosity delta")
-Multiphase.__doc__ = ("The phase of every sorted particle; per phase the cohesion coefficient a and delta c0 eps; "
-                      "per pair of phases the viscosity coefficient alpha eps c_kl rho_kl.")
-
 Visibility = namedtuple("Visibility", "fluid_tags tags")
 Visibility.__doc__ = ("Guilcher's convex-corner rule: the zone tag of every fluid particle, and the tag of every "
                       "sorted particle (-1: seen by all); a tagged ghost is seen only from its own zone.")

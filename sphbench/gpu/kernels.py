@@ -1,9 +1,9 @@
 """The CUDA kernels of one scene, as Python sources for numba-cuda: one thread per particle, slot or cell.
 
 ``kernel_sources(flags)`` returns plain functions; ``sphbench.gpu.solver`` compiles them with ``cuda.jit``
-(and tests/test_gpu.py compiles them to PTX for an H100 without one). The scene's features are closure
-constants: numba prunes the branches of a term the scene does not use before it types the kernel, so an
-unused term is not compiled (the CPU path gets the same from passing None).
+(and tests/test_gpu.py compiles them to PTX for an H100 without one). The features of the ghosts and the
+cell list are closure constants, which numba folds before it types a kernel; the pair kernels take the CPU
+solver's records, whose types choose the terms (``core.specialise``): an unused term is not compiled.
 
 The physics is the CPU solver's own: ghosts from ``walls.emit_ghosts``, the pair sums from
 ``gather.particle_rates`` (the terms of ``core.terms``), the density gradient from ``physics.density_gradient_at``, the EOS from
