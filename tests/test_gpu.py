@@ -181,7 +181,17 @@ PTX_SCENES = {   # between them every feature the kernels prune
 @gpu_sim
 @pytest.mark.parametrize("label", sorted(PTX_SCENES))
 def test_every_kernel_compiles_to_ptx_for_an_h100(label):
+    """In a fresh process. In a full run, in a worker that had run other test files first, numba-cuda once
+    failed to type the pair terms' overloads (``core.specialise``) for two of these scenes; alone, and in a
+    process that first compiled the same terms for the CPU, they compile. A known defect, not yet isolated."""
     _toolkit_or_skip()
+    code = f"import sys; sys.path.insert(0, {str(HERE)!r}); import test_gpu; test_gpu._compile_every_kernel({label!r})"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=600, cwd=HERE.parent)
+    assert out.returncode == 0, out.stderr[-3000:]
+
+
+def _compile_every_kernel(label):
+    """Compile every kernel of a PTX_SCENES scene to PTX for an H100 (no device needed)."""
     from sphbench.gpu.solver import CudaSolver
     name, overrides = PTX_SCENES[label]
     if overrides is None:
