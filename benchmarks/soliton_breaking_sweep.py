@@ -6,8 +6,9 @@
 A wave "broke" when a particle outran the wave (speed above the celerity c) before the crest reached the wall:
 an overturning crest (the case's ``broke`` metric). The thesis finds the threshold between a/h = 0.70 and 0.75
 at dx = 0.0025 m on the 5 m flume (McCowan's limit 0.78; the exact highest solitary wave 0.833). Bisection
-halves the bracket [low, high] until it is narrower than the tolerance; every run lands in its own result file
-and is read back when the sweep is restarted. Runs that blow up count as broken and are listed as such.
+halves the bracket [low, high] (its top run first) until it is narrower than the tolerance; every run lands in
+its own result file and is read back when the sweep is restarted. Runs that blow up count as broken and are
+listed as such.
 """
 
 from __future__ import annotations
@@ -53,12 +54,13 @@ def main(argv=None):
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     low, high = args.low, args.high
-    if breaks(case, low, args, out):
-        print(f"the wave already breaks at the bracket's low end a/h = {low:g}: lower --low")
-        return 1
+    # the top first: where it does not break there is no threshold to bisect, and the low end is not needed
     if not breaks(case, high, args, out):
         print(f"no breaking up to a/h = {high:g} at dx = {args.dx:g} m (the thesis: from 0.75 at dx = 0.0025 m)")
         return 0
+    if breaks(case, low, args, out):
+        print(f"the wave already breaks at the bracket's low end a/h = {low:g}: lower --low")
+        return 1
     while high - low > args.tolerance:
         mid = round(0.5 * (low + high), 4)
         low, high = (low, mid) if breaks(case, mid, args, out) else (mid, high)
