@@ -361,6 +361,10 @@ class SolitonCase(Case, name="soliton"):
     def gauges(self, params):
         return _gauges(params)
 
+    def scored_gauges(self, params):
+        """The gauges whose first-pass crest the wall's reflection leaves alone: the crest scores' gauges."""
+        return _scored_gauges(params)
+
     def check(self, params):
         if params["dx"] * 6 > params["depth"]:
             raise CaseError(f"parameter 'dx' must resolve the depth with >= 6 particles (dx <= "
