@@ -112,6 +112,9 @@ soliton_studies() {
         echo "## Breaking threshold, bisection on a/h (5 m flume; the thesis: 0.70 < a/h <= 0.75 at dx = 2.5 mm)"
         echo
         sed 's/^/    /' "$breaking/table.txt"
+        echo
+        echo "The ladder to 32 particles per depth, where the wave breaks from a/h = 0.75 as the thesis's does at 40,"
+        echo "and where the wave's energy goes: [soliton_ladder.md](soliton_ladder.md)."
     } > docs/results/soliton_studies.md
 }
 part "soliton studies" soliton_studies

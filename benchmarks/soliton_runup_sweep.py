@@ -61,6 +61,9 @@ def _plot(case, rows, out: Path):
         mine = [r for r in rows if r["per_depth"] == n]
         ax.plot([r["ratio"] for r in mine], [r["runup"] for r in mine], "os^vD"[k % 5], mfc="none",
                 label=f"SPH, {n:.0f} per depth (dx = {mine[0]['dx']:g} m)")
+    broken = [r for r in rows if r["broke"] == 1.0]
+    if broken:   # a breaker's jet up the wall, not a solitary wave's run-up
+        ax.plot([r["ratio"] for r in broken], [r["runup"] for r in broken], "rx", ms=9, label="broke before the wall")
     ax.set_xlabel("a / h")
     ax.set_ylabel("maximum run-up / h")
     ax.legend(fontsize=8)
@@ -72,9 +75,15 @@ def _plot(case, rows, out: Path):
             mine = sorted((r for r in rows if r["ratio"] == ratio), key=lambda r: r["per_depth"])
             line, = ax.plot([r["per_depth"] for r in mine], [r["runup"] for r in mine], "o-", label=f"a/h = {ratio:g}")
             ax.axhline(_su_mirie_or_exact(case, ratio, h), color=line.get_color(), ls="--", lw=0.8)
+            ax.plot([r["per_depth"] for r in mine if r["broke"] == 1.0],
+                    [r["runup"] for r in mine if r["broke"] == 1.0], "rx", ms=9)
+        ax.axvline(40.0, color="k", ls=":", lw=0.8, label="the thesis's 40 per depth")
         ax.set_xscale("log")
+        ticks = sorted(set(resolutions) | {40.0})
+        ax.set_xticks(ticks, [f"{n:g}" for n in ticks])
+        ax.minorticks_off()
         ax.set_xlabel("particles per depth, h / dx")
-        ax.set_ylabel("maximum run-up / h (dashed: the case's reference)")
+        ax.set_ylabel("maximum run-up / h (dashed: the case's reference; x: broke)")
         ax.legend(fontsize=8)
         ax.grid(alpha=0.3, which="both")
     return save_figure(fig, out / "runup_sweep.png")
@@ -112,7 +121,7 @@ def main(argv=None):
             rise = metrics.get("runup", {}).get("value", float("nan"))
             broke = metrics.get("broke", {}).get("value", float("nan"))
             h = params["depth"]
-            rows.append({"dx": dx, "ratio": ratio, "depth": h, "per_depth": round(h / dx, 6),
+            rows.append({"dx": dx, "ratio": ratio, "depth": h, "per_depth": round(h / dx, 6), "broke": broke,
                          "runup": rise / h if rise is not None else float("nan")})
             print(f"dx = {dx:<8g} a/h = {ratio:<5g} run-up/h = {rows[-1]['runup']:.4f} (reference "
                   f"{_su_mirie_or_exact(case, ratio, h):.4f})  broke = {broke}  stable = {result.stable}  "
