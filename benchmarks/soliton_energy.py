@@ -26,6 +26,8 @@ from pathlib import Path
 import numpy as np
 
 from sphbench.cases import get_case
+from sphbench.cases.base import G
+from sphbench.cases.blocks import WATER_DENSITY
 from sphbench.run import runner
 from sphbench.run.result import RunResult
 
@@ -69,14 +71,14 @@ def wave_energy(case, params, result):
     work = result.diagnostics["energy_budget"].values
     piston, h, L = case.piston(params), params["depth"], params["flume_length"]
     stroke = np.asarray(piston.position(t)) - float(piston.position(0.0))
-    rest_rise = 1000.0 * 9.81 * h * h * L * stroke / (2.0 * (L - stroke))   # the case's water: rho0 1000
+    rest_rise = WATER_DENSITY * G * h * h * L * stroke / (2.0 * (L - stroke))
     return t, energy - energy[0] - work[:, REFLECTION] - rest_rise
 
 
 def first_order_energy(params) -> float:
     """The first-order solitary wave's energy (J/m): kinetic = potential = (2/3) rho g a^2 / k."""
     h, eps = params["depth"], params["amplitude_ratio"]
-    return 8.0 / (3.0 * np.sqrt(3.0)) * 1000.0 * 9.81 * h ** 3 * eps ** 1.5
+    return 8.0 / (3.0 * np.sqrt(3.0)) * WATER_DENSITY * G * h ** 3 * eps ** 1.5
 
 
 def table(case, params, result) -> list[str]:
