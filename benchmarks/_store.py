@@ -9,10 +9,10 @@ from sphbench.run.result import RunResult
 from sphbench.workflow.scored import run_scored
 
 
-def run_or_load(case, params, path: Path, progress=None) -> RunResult:
+def run_or_load(case, params, path: Path, progress=None, energy_budget=False) -> RunResult:
     if path.exists():
         return RunResult.read(path)
-    result, scoring_error = run_scored(case, params, path, progress=progress)
+    result, scoring_error = run_scored(case, params, path, progress=progress, energy_budget=energy_budget)
     if scoring_error:   # the run is on disk; the sweeps need its scores
         raise RuntimeError(f"{path}: written but not scored: {scoring_error}")
     return result

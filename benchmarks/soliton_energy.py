@@ -20,7 +20,6 @@ the script is run again.
 from __future__ import annotations
 
 import argparse
-import dataclasses
 from pathlib import Path
 
 import numpy as np
@@ -28,24 +27,9 @@ import numpy as np
 from sphbench.cases import get_case
 from sphbench.cases.base import G
 from sphbench.cases.blocks import WATER_DENSITY
-from sphbench.run import runner
-from sphbench.run.result import RunResult
+from _store import run_or_load
 
 WALL, VISCOUS, DIFFUSION, REFLECTION = range(4)   # the energy_budget diagnostic's columns
-
-
-def budget_run(case, params, path: Path) -> RunResult:
-    """The soliton case's run with the energy budget, scored by the case, at ``path`` (or read back from it)."""
-    if path.exists():
-        return RunResult.read(path)
-    scene = dataclasses.replace(case.build(params), energy_budget=True)
-    checkpoint = path.with_name(path.name + ".checkpoint")
-    result = runner.simulate(scene, case=case.name, parameters=params, checkpoint=checkpoint)
-    if result.stable:   # the case's scores too: the run-up sweep reads them
-        result.metrics = [m.to_dict() for m in case.evaluate(result)]
-    result.write(path)
-    checkpoint.unlink(missing_ok=True)
-    return result
 
 
 def first_pass(case, params, result, x):
@@ -129,7 +113,7 @@ def main(argv=None):
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     name = f"soliton_a{args.ratio:g}_dx{args.dx:g}_L{args.flume_length:g}_{args.theory}_{args.diffusion}.h5"
-    result = budget_run(case, params, out / name)
+    result = run_or_load(case, params, out / name, energy_budget=True)
     print(f"a/h = {args.ratio:g}, dx = {args.dx:g} m ({params['depth'] / args.dx:.0f} per depth), "
           f"{args.theory} wave, {args.diffusion} diffusion: {result.particles} particles, {result.steps} steps, "
           f"{result.wall_time_s:.0f} s")

@@ -28,7 +28,7 @@ from references.soliton import runup
 from sphbench.cases import get_case
 from sphbench.campaign.plotting import save_figure
 from _store import run_or_load
-from soliton_energy import budget_run, table as energy_table
+from soliton_energy import table as energy_table
 
 
 def _crests(case, params, result):
@@ -113,10 +113,8 @@ def main(argv=None):
             params = case.resolve({"dx": dx, "amplitude_ratio": ratio, "flume_length": args.flume_length,
                                    "wave_theory": args.theory})
             name = f"soliton_a{ratio:g}_dx{dx:g}_L{args.flume_length:g}_{args.theory}"
-            if args.energy_budget:
-                result = budget_run(case, params, out / f"{name}_budget.h5")
-            else:
-                result = run_or_load(case, params, out / f"{name}.h5")
+            name += "_budget" if args.energy_budget else ""
+            result = run_or_load(case, params, out / f"{name}.h5", energy_budget=args.energy_budget)
             metrics = {m["name"]: m for m in result.metrics}
             rise = metrics.get("runup", {}).get("value", float("nan"))
             broke = metrics.get("broke", {}).get("value", float("nan"))

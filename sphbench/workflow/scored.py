@@ -4,6 +4,7 @@ scored by its case and written atomically."""
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
 from sphbench.cases.base import MetricDeclarationError
@@ -16,13 +17,16 @@ from sphbench.workflow.estimate import check_run_size
 
 
 def run_scored(case, params, path, progress=None, user_probes=(), device="cpu",
-               references=(), announce=None) -> tuple[RunResult, str]:
+               references=(), announce=None, energy_budget=False) -> tuple[RunResult, str]:
     """Build the case's scene, simulate it, score a stable run and write the result file (atomically).
 
     ``user_probes``: probe texts (``sphbench.run.user_probes``) added to the scene: recorded, not scored.
     ``references``: a user's measured series of probes (``sphbench.evaluation.user_reference.Reference``),
     checked before the run and scored after it beside the case's metrics.
     ``announce``: called once the scene is built, as the run starts (what the caller says only then).
+    ``energy_budget``: record the work of the walls, the viscosity and the diffusion beside the energy (the
+    ``energy_budget`` diagnostic), in a case that does not already; a scene with cohesion, Chen's interface or
+    the weighted interface refuses it (their work is not in the budget).
 
     Returns the result and why it could not be scored ("" when scored, or unstable): a run whose scoring
     fails (e.g. its data set is missing) is still written, to be scored later with ``sphbench score``.
@@ -30,6 +34,8 @@ def run_scored(case, params, path, progress=None, user_probes=(), device="cpu",
     checkpoint = Path(path).with_name(Path(path).name + ".checkpoint")
     check_run_size(case, params)   # before any particle array: refuse what cannot fit, announce what is large
     scene = case.build(params)
+    if energy_budget and not scene.energy_budget:   # replace: the scene checks the budget against its physics
+        scene = dataclasses.replace(scene, energy_budget=True)
     twins.perturb(scene, params.get("twin", 0))   # an ensemble's twin k > 0 starts off by round-off
     add_user_probes(scene, user_probes)
     user_reference.attach(scene, references)
