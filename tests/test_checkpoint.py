@@ -154,3 +154,40 @@ def test_a_checkpoint_of_another_version_is_refused(tmp_path, monkeypatch):
     monkeypatch.setattr(sphbench, "__version__", "999.0")
     with pytest.raises(CheckpointError, match="another scene or version"):
         runner.simulate(case.build(params), progress=False, checkpoint=path)
+
+
+def test_a_checkpoint_written_by_other_code_is_refused(tmp_path, monkeypatch):
+    """Same scene, same version string, edited sources: the halves of the run would be two solvers'."""
+    import sphbench.run.checkpoint as checkpoint
+    case, params, scene = _scene()
+    path = _interrupted_run(tmp_path, monkeypatch, scene)
+    monkeypatch.setattr(checkpoint, "code_key", lambda: "0123456789abcdef")
+    with pytest.raises(CheckpointError, match="written by other sphbench code .*0123456789abcdef"):
+        runner.simulate(case.build(params), progress=False, checkpoint=path)
+
+
+def test_a_checkpoint_that_does_not_say_its_code_is_refused(tmp_path, monkeypatch):
+    import h5py
+    case, params, scene = _scene()
+    path = _interrupted_run(tmp_path, monkeypatch, scene)
+    with h5py.File(path, "r+") as f:
+        del f.attrs["code"]
+    with pytest.raises(CheckpointError, match=r"other sphbench code \(sources unrecorded"):
+        runner.simulate(case.build(params), progress=False, checkpoint=path)
+
+
+def test_the_code_key_changes_with_the_simulating_sources_only(tmp_path):
+    import shutil
+    import sphbench.run.checkpoint as checkpoint
+    package = tmp_path / "sphbench"
+    shutil.copytree(Path(checkpoint.__file__).resolve().parent.parent, package,
+                    ignore=shutil.ignore_patterns("__pycache__"))
+    key = checkpoint.sources_key(package)
+    assert key == checkpoint.code_key()
+    for edited, changes in (("campaign/report.py", False), ("evaluation/scoring.py", False),
+                            ("core/physics.py", True), ("run/steppers.py", True), ("cases/soliton.py", True),
+                            ("gpu/kernels.py", True)):
+        before = checkpoint.sources_key(package)
+        with open(package / edited, "a") as f:
+            f.write("\n# edited\n")
+        assert (checkpoint.sources_key(package) != before) is changes, edited

@@ -4,7 +4,8 @@ A checkpoint is the loop's ``LoopState`` written with h5py, field by field (numb
 and lists as datasets, the row tables and snapshots as groups): plain data, so opening a checkpoint found in
 a results folder cannot run code, as unpickling could. It is written atomically (an interruption while
 writing keeps the previous checkpoint) and carries a fingerprint of the scene, its scheme and the package
-version; resuming another scene, or with another version of the code, is refused in one line.
+version, and a hash of the sources a trajectory depends on (``code_key``); resuming another scene, or with
+other code (another version, or the same version edited), is refused in one line.
 A resumed run repeats exactly the steps the interrupted one would have taken (the particle re-sorting goes by
 step count), so it ends with the same result as an uninterrupted run.
 """
@@ -12,6 +13,7 @@ step count), so it ends with the same result as an uninterrupted run.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import hashlib
 import json
 from pathlib import Path
@@ -19,12 +21,15 @@ from pathlib import Path
 import h5py
 import numpy as np
 
+from sphbench.compiled_cache import source_key
 from sphbench.run.loop_state import LoopState
 from sphbench.run.result import Snapshot, atomic_target
 from sphbench.run.schema import Checks
 
 FORMAT = 2    # 1 was a pickle, refused (it could run code)
 _NONE = "none"
+# the subpackages a run's trajectory depends on (a scene's build, its solver, its loop); scoring and reports not
+_SIMULATING = ("core", "run", "gpu", "cases")
 
 
 class CheckpointError(ValueError):
@@ -37,6 +42,19 @@ def scene_fingerprint(scene) -> str:
     text = json.dumps({"scene": scene.describe(), "scheme": scene.scheme.describe(), "version": __version__},
                       sort_keys=True, default=str)
     return hashlib.sha256(text.encode()).hexdigest()
+
+
+def sources_key(package: Path) -> str:
+    """A hash of a package folder's simulating sources (``_SIMULATING``)."""
+    return source_key(sorted(path for sub in _SIMULATING for path in (package / sub).rglob("*.py")))
+
+
+@functools.lru_cache(maxsize=1)
+def code_key() -> str:
+    """The running package's ``sources_key``: its version names a release, not the code that runs, and a run
+    resumed by edited code would be two solvers' halves. Once per process: the code that runs is what was
+    imported."""
+    return sources_key(Path(__file__).resolve().parent.parent)
 
 
 def _write_field(f, name, value) -> None:
@@ -91,6 +109,7 @@ def save(path, scene, loop: LoopState) -> Path:
         with h5py.File(tmp, "w") as f:
             f.attrs["format"] = FORMAT
             f.attrs["fingerprint"] = scene_fingerprint(scene)
+            f.attrs["code"] = code_key()
             for fld in dataclasses.fields(LoopState):
                 _write_field(f, fld.name, getattr(loop, fld.name))
     return Path(path)
@@ -116,6 +135,10 @@ def load(path, scene) -> LoopState | None:
         if f.attrs.get("fingerprint") != scene_fingerprint(scene):
             raise CheckpointError(f"checkpoint {path} belongs to another scene or version of sphbench (different "
                                   "parameters or code); delete it or choose another checkpoint path")
+        if f.attrs.get("code") != code_key():
+            raise CheckpointError(f"checkpoint {path} was written by other sphbench code (sources "
+                                  f"{f.attrs.get('code', 'unrecorded')}, these {code_key()}): resume it with the "
+                                  "code that wrote it, or delete it to start afresh")
         try:
             loop = _read(f)
         except (KeyError, TypeError, ValueError) as err:
