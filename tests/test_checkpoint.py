@@ -14,11 +14,15 @@ from sphbench.run.checkpoint import CheckpointError
 from sphbench.core.integrate import rk4_step
 
 
+# beach: the moving piston, shape snapshots instead of evenly spaced ones; soliton: resumed while its piston
+# moves, late enough in the stroke that a paddle law with a memory of its calls would show it
+EXTRA = {"beach": {"shape_from": 0.05, "shape_interval": 0.1},
+         "soliton": {"dx": 0.1 / 6, "t_end": 0.5, "snapshots": 2}}
+
+
 def _scene(case_name="hydrostatic", **overrides):
     case = get_case(case_name)
-    # beach: the moving piston, shape snapshots instead of evenly spaced ones
-    extra = {"shape_from": 0.05, "shape_interval": 0.1} if case_name == "beach" else {"snapshots": 2}
-    params = case.resolve({"dx": 0.1, "t_end": 0.2, **extra, **overrides})
+    params = case.resolve({"dx": 0.1, "t_end": 0.2, **EXTRA.get(case_name, {"snapshots": 2}), **overrides})
     return case, params, case.build(params)
 
 
@@ -48,7 +52,7 @@ def _interrupted_run(tmp_path, monkeypatch, scene, steps=30):
     return path
 
 
-@pytest.mark.parametrize("case_name", ["hydrostatic", "hydrostatic2", "beach"])
+@pytest.mark.parametrize("case_name", ["hydrostatic", "hydrostatic2", "beach", "soliton"])
 def test_resumed_run_equals_the_uninterrupted_run(tmp_path, monkeypatch, case_name):
     case, params, scene = _scene(case_name)
     whole = runner.simulate(scene, case=case.name, parameters=params, progress=False)

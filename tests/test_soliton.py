@@ -561,6 +561,20 @@ def test_goring_scalar_and_array_paths_agree_and_rest_before_start():
     assert p.position(0.5) == 0.0 and p.speed(0.3) == 0.0 and p.accel(0.1) == 0.0
 
 
+@pytest.mark.parametrize("theory", ["first", "grimshaw"])
+def test_goring_paddle_is_a_function_of_time_alone(theory):
+    """The same instant gives the same bits whatever was asked before: a run resumed from a checkpoint
+    evaluates the paddle exactly as the uninterrupted run did (a warm-started Newton did not)."""
+    w = SolitaryWave(0.05, 0.1, theory=theory)
+    t = np.linspace(0.01, 1.2 * GoringPiston(w).duration, 41)
+    walked = GoringPiston(w)
+    for tt in np.arange(0.0, t[-1], 3.3e-4):   # a run's history of instants
+        walked.position(float(tt))
+    for tt in t:
+        fresh = GoringPiston(w)
+        assert tuple(walked.state(float(tt))) == tuple(fresh.state(float(tt))), tt
+
+
 @pytest.mark.parametrize("theory", ["grimshaw", "exact"])
 def test_higher_order_paddle_against_ode_integration(theory):
     """Goring's method for the higher-order wave: the closed-form quadrature vs a DOP853

@@ -50,9 +50,11 @@ class GoringPiston:
 
     Position, speed and acceleration are exact closed forms of the implicit solution of
     ``dX/dt = c eta(X, t)/(h + eta(X, t))`` (module docstring); ``position``, ``speed`` and
-    ``accel`` accept a scalar ``t`` (fast path, warm-started Newton, ~10 us for the closed-form
-    theories) or an array (vectorised Newton). The paddle is at rest at ``x_start`` for
-    ``t <= t_start``.
+    ``accel`` accept a scalar ``t`` (fast path, ~10 us for the closed-form theories) or an array
+    (vectorised). Either is a Newton iteration from the middle of the paddle's bracket, a function
+    of ``t`` alone: a warm start from the previous call would make the last bits depend on which
+    instants were asked before (a run resumed from a checkpoint would then leave the uninterrupted
+    run's trajectory). The paddle is at rest at ``x_start`` for ``t <= t_start``.
     """
 
     parameters: ClassVar[dict[str, str]] = {
@@ -97,9 +99,6 @@ class GoringPiston:
         self._h = wave.h
         self._Q_lambda = wave._scalar_profile(self.shift)[2]
         self._Q_inf = 0.5 * wave.mass
-        self._last_s = self.shift
-        self._last_tau = 0.0
-        self._last_eta = wave._scalar_profile(self.shift)[0]
         self._cache_t = None
         self._cache = None
 
@@ -152,12 +151,8 @@ class GoringPiston:
         c, h, lam, Ql = self._c, self._h, self.shift, self._Q_lambda
         lo = lam - c * tau
         hi = lo + self.stroke
-        # predictor from the last solve: ds/dt = -c h/(h + eta)
-        s = self._last_s - c * h / (h + self._last_eta) * (tau - self._last_tau)
-        if not lo <= s <= hi:
-            s = lo + 0.5 * self.stroke
+        s = lo + 0.5 * self.stroke   # not the last call's root: the result must not depend on the calls before
         prof = self.wave._scalar_profile
-        eta = 0.0
         for _ in range(60):
             eta, _, Q = prof(s)
             G = (Ql - Q) / h - s + lam - c * tau
@@ -175,7 +170,6 @@ class GoringPiston:
             s = s_new
             if converged:
                 break
-        self._last_s, self._last_tau, self._last_eta = s, tau, eta
         return s
 
     def _solve_array(self, tau: np.ndarray) -> np.ndarray:

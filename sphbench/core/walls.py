@@ -212,8 +212,7 @@ class WallSet:
         """(origin, velocity, acceleration) arrays of every wall at time t (fresh arrays, the caller's own).
 
         The motion laws are evaluated once per instant: a step asks for t, t + h/2 and t + h, about 14
-        times in all, and a law may solve an equation at each call (Goring's piston: a Newton iteration
-        whose warm start would make repeated calls differ in their last bits)."""
+        times in all, and a law may solve an equation at each call (Goring's piston: a Newton iteration)."""
         recent = self._recent.get(t)
         if recent is None:
             recent = self._evaluate(t)

@@ -55,8 +55,8 @@ def compile_host_kernels(solver, monitor, state, dt):
     kernel (or loading it from numba's cache) is set-up time: on a cold cache it is tens of seconds, which
     would otherwise be counted in the loop's time and its steps per second.
 
-    Everything is evaluated at t = 0: a moving wall's law may keep a warm start between calls (Goring's
-    piston does, for its Newton iteration), and a call at another time would change the run's last bits."""
+    Everything is evaluated at t = 0, an instant the run asks for anyway (a moving wall's law is a function
+    of t alone, so the trial leaves nothing of itself in the run)."""
     trial = rk4_step(lambda _t, s: solver.derivatives(0.0, s), 0.0, state, dt)
     if np.isfinite(trial).all():
         monitor.reflect(trial, 0.0, state, 0.0, solver.mass)
