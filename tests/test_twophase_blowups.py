@@ -56,17 +56,27 @@ def test_chen_with_an_open_top_is_refused():
     case.resolve({"dx": 0.06, "interface": "chen"})   # closed: accepted (stable at ci to t_end)
 
 
-def test_chen_floor_leaves_an_expanded_air_particle_and_its_ghosts_without_pressure():
+# the two blow-ups of an air particle at a wall's foot: dambreak2's right wall with an open top (t = 0.63 s), the
+# two-phase beach's slope and wall, where the coarse lattice leaves the corner to the air (t = 3.2-3.8 s)
+WALL_FEET = {"dambreak2": ({"dx": 0.06}, (3.22, 0.0)),
+             "beach": ({"dx": 0.1, "depth": 0.7185, "model": "two_phase"}, (14.5, 0.7104))}
+
+
+@pytest.mark.parametrize("case_name", sorted(WALL_FEET))
+def test_chen_floor_leaves_an_expanded_air_particle_and_its_ghosts_without_pressure(case_name):
     """The cause: Chen's EOS floor at rho0 gives an air particle below its rest density, and every ghost the
-    walls make of it, exactly zero pressure, so neither the air nor the wall resists its expansion (at the
-    right wall's foot at t = 0.63 s: 0.95 -> 0.69 rho0 in 40 steps); the thesis's model (no floor) pulls it
-    back with the tension P0 ((rho/rho0)^1.4 - 1)."""
-    case = get_case("dambreak2")
+    walls make of it, exactly zero pressure, so neither the air nor the wall resists its expansion (at
+    dambreak2's right wall's foot at t = 0.63 s: 0.95 -> 0.69 rho0 in 40 steps; at the beach's, 1.04 -> 0.75
+    rho0 in 8 steps after the air particle was sent back from the wall at 25 m/s); the thesis's model (no
+    floor) pulls it back with the tension P0 ((rho/rho0)^1.4 - 1)."""
+    case = get_case(case_name)
+    overrides, foot = WALL_FEET[case_name]
     for interface in ("chen", "none"):
-        scene = case.build(case.resolve({"dx": 0.06, "interface": interface}))
+        # built past the beach's refusal of Chen's variant at this dx, to show what the refusal is for
+        scene = case.build({**case.resolve({**overrides, "interface": "none"}), "interface": interface})
         p = scene.particles
         state = np.stack((p.x, p.y, p.u, p.v, p.rho)).astype(np.float64)
-        corner = np.argmin(np.hypot(p.x - 3.22, p.y))   # the air particle in the right wall's foot
+        corner = np.argmin(np.hypot(p.x - foot[0], p.y - foot[1]))   # the air particle in the wall's foot
         assert p.phase[corner] == AIR
         state[4, corner] = 0.8 * scene.phases[AIR].eos.rho0
         nbh = Solver(scene).neighbourhood(0.0, state)
@@ -79,3 +89,20 @@ def test_chen_floor_leaves_an_expanded_air_particle_and_its_ghosts_without_press
         else:
             p0 = scene.phases[AIR].background_pressure
             assert np.all(pressure < -0.2 * p0)
+
+
+# ---------------------------------------------------------------------- the two-phase beach, Chen's variant
+def test_chen_on_the_two_phase_beach_is_refused_where_the_wall_foot_is_dry():
+    """Six round-off twins at dx = 0.1 m tore below 0.7 rho0 at the wall's foot (t = 3.21-3.72 s), where the
+    still water, 8 mm deep at the wall, is left to the air by a lattice half a spacing clear of the slope."""
+    from sphbench.cases.beach import wall_foot_gap
+    case = get_case("beach")
+    two_phase = {"depth": 0.7185, "model": "two_phase"}
+    assert wall_foot_gap({"dx": 0.1, "depth": 0.7185}) == pytest.approx(1.65)
+    with pytest.raises(CaseError, match=r"parameter 'dx': interface = chen on the two-phase beach needs water at "
+                                        r"the wall's foot.* 1\.65 m from the wall"):
+        case.resolve({"dx": 0.1, **two_phase, "interface": "chen"})
+    case.resolve({"dx": 0.1, **two_phase, "interface": "none"})            # the thesis's model: accepted
+    case.resolve({"dx": 0.1, "interface": "chen"})                          # single phase: no air to tear
+    for dx in (0.005, 0.004, 0.003):   # the thesis's two-phase spacings put water within a spacing of the wall
+        assert wall_foot_gap({"dx": dx, "depth": 0.7185}) <= dx

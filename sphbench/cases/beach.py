@@ -123,6 +123,23 @@ def bottom(x):
     return np.where(np.asarray(x) < TOE, 0.0, (np.asarray(x) - TOE) * SLOPE)
 
 
+def clear_of_bottom(x, y, dx):
+    """Which lattice centres lie half a spacing clear of the bottom, measured along its normal."""
+    cos = np.where(x < TOE, 1.0, 1.0 / math.sqrt(1.0 + SLOPE ** 2))
+    return (y - bottom(x)) * cos >= 0.5 * dx - 1e-9
+
+
+def wall_foot_gap(params) -> float:
+    """How far from the wall the two-phase lattice's last water particle lies (m): over the slope's last metres
+    the still water is thinner than half a spacing clear of the bottom allows, and the lattice leaves it to the
+    air. The lattice's columns over the slope and its rows below the water line only (``particles``'s)."""
+    h, dx = params["depth"], params["dx"]
+    columns = (np.arange(int(LENGTH / dx + 1e-9)) + 0.5) * dx
+    x, y = np.meshgrid(columns[columns >= TOE], (np.arange(int(h / dx) + 1) + 0.5) * dx)
+    wet = clear_of_bottom(x, y, dx) & (y < h)
+    return LENGTH - float(x[wet].max()) if wet.any() else LENGTH - TOE
+
+
 def _beach_parameters():
     params = (
         Parameter("depth", kimmoun.GEOMETRY["depth_single_phase"], "m",
@@ -217,6 +234,17 @@ class BeachCase(Case, name="beach"):
                             f"{params['depth'] / 6:g} m), got {params['dx']:g}")
         if params["depth"] <= RISE:
             raise CaseError(f"parameter 'depth' must exceed the slope's rise {RISE:g} m (water at the wall)")
+        gap = wall_foot_gap(params) if self.two_phase(params) and params["interface"] == "chen" else 0.0
+        if gap > params["dx"]:
+            # measured (docs/results/twophase_blowups.md): six round-off twins at dx = 0.1 m, each torn below
+            # 0.7 rho0 at the wall's foot between t = 3.2 and 3.8 s, and none with the symmetric gradient; the
+            # thesis's two-phase beach is Rusanov's
+            raise CaseError(f"parameter 'dx': interface = chen on the two-phase beach needs water at the wall's "
+                            f"foot, where the still water is {params['depth'] - RISE:.3g} m deep; at dx = "
+                            f"{params['dx']:g} the last water particle is {gap:.3g} m from the wall and the air fills "
+                            "the corner of the slope and the wall, where Chen's plain pressure gradient drives air "
+                            "particles into the walls at tens of m/s and its floor leaves one thrown back without "
+                            "pressure below rho0, so nothing resists its expansion")
 
     def walls(self, params):
         walls = [
@@ -231,11 +259,8 @@ class BeachCase(Case, name="beach"):
 
     def particles(self, params, phases=None):
         h, dx = params["depth"], params["dx"]
-        top = TOP if self.two_phase(params) else h
-        x, y = lattice(0.0, LENGTH, 0.0, top, dx)
-        # half a spacing clear of the bottom, measured along its normal
-        cos = np.where(x < TOE, 1.0, 1.0 / math.sqrt(1.0 + SLOPE ** 2))
-        keep = (y - bottom(x)) * cos >= 0.5 * dx - 1e-9
+        x, y = lattice(0.0, LENGTH, 0.0, TOP if self.two_phase(params) else h, dx)
+        keep = clear_of_bottom(x, y, dx)
         x, y = x[keep], y[keep]
         if phases is None:
             wet = y < h
