@@ -132,10 +132,9 @@ def clear_of_bottom(x, y, dx):
 def wall_foot_gap(params) -> float:
     """How far from the wall the two-phase lattice's last water particle lies (m): over the slope's last metres
     the still water is thinner than half a spacing clear of the bottom allows, and the lattice leaves it to the
-    air. The lattice's columns over the slope and its rows below the water line only (``particles``'s)."""
+    air. Only the lattice's rows up to the water line are built: ``particles``'s rows, whatever its top."""
     h, dx = params["depth"], params["dx"]
-    columns = (np.arange(int(LENGTH / dx + 1e-9)) + 0.5) * dx
-    x, y = np.meshgrid(columns[columns >= TOE], (np.arange(int(h / dx) + 1) + 0.5) * dx)
+    x, y = lattice(0.0, LENGTH, 0.0, h + dx, dx)
     wet = clear_of_bottom(x, y, dx) & (y < h)
     return LENGTH - float(x[wet].max()) if wet.any() else LENGTH - TOE
 
