@@ -341,3 +341,18 @@ def test_a_republished_run_takes_its_metric_s_current_declaration():
     jet_record = {"series": "diffusion=rusanov", "passed": ["wall_pressure_l2", "peak_position"], "failed": [],
                   "verdicts": {"pass": 2, "reported": 4}}
     assert _rejudged_record(jet, jet_record)["verdicts"] == {"pass": 1, "reported": 5}
+
+
+def test_re_rendering_a_report_from_its_own_pieces_is_a_fixed_point(tiny_store, tmp_path):
+    """A page's orders, extrapolations and error plots are computed from the numbers as the page prints them,
+    so re-rendering it from its own tables (``--from-pieces``) changes no digit and no pixel."""
+    out = tmp_path / "report"
+    build_report(tiny_store.root, out)
+    first = {p.relative_to(out): p.read_bytes() for p in sorted(out.rglob("*")) if p.is_file()}
+    assert main(["report", "--from-pieces", "--out", str(out)]) == 0
+    again = {p.relative_to(out): p.read_bytes() for p in sorted(out.rglob("*")) if p.is_file()}
+    assert set(again) == set(first)
+    # the index says the minute it was assembled: every other byte, the pages' PNGs included, is the same
+    changed = sorted(str(p) for p in first if again[p] != first[p] and p.name != "index.md")
+    assert changed == []
+    assert any(p.suffix == ".png" and p.name.startswith("convergence_") for p in first)

@@ -97,6 +97,23 @@ def _fmt(x, digits=4) -> str:
     return f"{x:.{digits}g}"
 
 
+# the digits a page prints of a run's numbers (its runs tables): the page's orders, extrapolations and plots
+# are computed from these, so a page re-rendered from its own tables (``republish``) is the page again
+PRINTED_DIGITS = {"value": 6, "reference": 6, "error": 4, "tolerance": 4}
+
+
+def _printed(x, digits):
+    return float(_fmt(x, digits)) if isinstance(x, float) and math.isfinite(x) else x
+
+
+def as_printed(summary: dict) -> dict:
+    """A run summary with dx, the loop time and each metric's numbers at the precision the page prints."""
+    metrics = [{**m, **{k: _printed(m.get(k), d) for k, d in PRINTED_DIGITS.items() if k in m}}
+               for m in summary["metrics"]]
+    return {**summary, "parameters": {**summary["parameters"], "dx": _printed(summary["parameters"]["dx"], 4)},
+            "loop_time_s": round(summary["loop_time_s"], 1), "metrics": metrics}
+
+
 def _label(series: dict) -> str:
     return ", ".join(f"{k}={_fmt(v) if isinstance(v, float) else v}" for k, v in series.items()) or "all runs"
 
@@ -244,7 +261,7 @@ def _by_machine(groups, keys: dict) -> list:
 
 
 def _case_page(case, store: ResultStore, out: Path, external=()) -> tuple[str, dict]:
-    summaries = store.summaries(case.name)
+    summaries = [as_printed(s) for s in store.summaries(case.name)]
     for s in summaries:   # a run stored before twins existed is twin 0: in the same series as a later twin 0
         s["parameters"].setdefault("twin", 0)
     stable = [s for s in summaries if s["stable"]]
@@ -303,7 +320,7 @@ def _case_page(case, store: ResultStore, out: Path, external=()) -> tuple[str, d
     lines += ensemble_section(case, stable)
     verdicts = [metric_verdict(m) for s in stable for m in s["metrics"]]
     counts = {v: verdicts.count(v) for v in VERDICTS}
-    return "\n".join(lines) + "\n", {"runs": len(summaries), "unstable": len(unstable), "plots": len(plots),
+    return "\n".join(lines).rstrip("\n") + "\n", {"runs": len(summaries), "unstable": len(unstable), "plots": len(plots),
                                       "verdicts": counts, "finest": records}
 
 
@@ -343,8 +360,9 @@ def _case_plots(case, groups, figures: Path) -> list[str]:
 
 def orders_summary(orders) -> str:
     """The finest-rung table's cell of a series' judged orders (``ladder.ladder_orders`` entries: metric,
-    observed_order, expected_order, verdict), e.g. ``h_error 0.98 (expected 1: pass)``."""
-    return "; ".join(f"{o['metric']} {_fmt(o['observed_order'], 2)} (expected {o['expected_order']:g}: "
+    observed_order, expected_order, verdict), e.g. ``h_error 0.98 (expected 1: pass)``: the orders table's
+    three digits rounded to two, so the page re-rendered from that table says the same."""
+    return "; ".join(f"{o['metric']} {_fmt(_printed(o['observed_order'], 3), 2)} (expected {o['expected_order']:g}: "
                      f"{o['verdict'] if o['verdict'] == 'pass' else '**' + o['verdict'] + '**'})"
                      for o in orders if o["expected_order"] is not None)
 

@@ -8,9 +8,10 @@ the orders table, recomputed from the rows' errors and values under the current 
 an order judged only on errors that fall, within its two-sided band; the extrapolation and GCI with their
 uncertainty; a negative extrapolated error norm withdrawn), the two error plots with their caption, and the
 finest-rung table the index's matrix links to (from the case's piece, whose records take the orders judged
-again: the index reads them there). The tables print four significant
-digits, so a recomputed order may differ from the one first published in its third. Everything else on the
-page (its case plots, its drift section) stays as it was published.
+again: the index reads them there). A page's orders and plots are computed from its numbers as its tables print
+them (``report.as_printed``), so re-rendering a page by the same rules is a fixed point; a page published
+before that may see a recomputed order move in its third digit. Everything else on the page (its case plots,
+its drift section) stays as it was published.
 """
 
 from __future__ import annotations
