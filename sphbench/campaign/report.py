@@ -320,8 +320,9 @@ def _case_page(case, store: ResultStore, out: Path, external=()) -> tuple[str, d
     lines += ensemble_section(case, stable)
     verdicts = [metric_verdict(m) for s in stable for m in s["metrics"]]
     counts = {v: verdicts.count(v) for v in VERDICTS}
-    return "\n".join(lines).rstrip("\n") + "\n", {"runs": len(summaries), "unstable": len(unstable), "plots": len(plots),
-                                      "verdicts": counts, "finest": records}
+    page = "\n".join(lines).rstrip("\n") + "\n"
+    return page, {"runs": len(summaries), "unstable": len(unstable), "plots": len(plots), "verdicts": counts,
+                  "finest": records}
 
 
 def _case_plots(case, groups, figures: Path) -> list[str]:

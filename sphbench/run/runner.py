@@ -77,9 +77,8 @@ class _Progress:
             from tqdm import tqdm
             self.bar = tqdm(total=t_end, unit="s(sim)", unit_scale=False, dynamic_ncols=True, leave=True,
                             bar_format="{l_bar}{bar}| t={n:.4g}/{total:.4g} s [{elapsed}<{remaining}{postfix}]")
-        self.t0 = time.perf_counter()
-        self.last = self.t0
-        self.start = None   # (t, step) of this process's first update: a resumed run's rate is its own
+        self.last = time.perf_counter()
+        self.start = None   # (t, step, wall clock) at this process's first update: a resumed run's rate is its own
 
     def update(self, t, step):
         if self.bar is None and not self.log:
