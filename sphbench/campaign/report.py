@@ -100,6 +100,7 @@ def _fmt(x, digits=4) -> str:
 # the digits a page prints of a run's numbers (its runs tables): the page's orders, extrapolations and plots
 # are computed from these, so a page re-rendered from its own tables (``republish``) is the page again
 PRINTED_DIGITS = {"value": 6, "reference": 6, "error": 4, "tolerance": 4}
+ORDER_DIGITS = 3   # an observed order in the orders table
 
 
 def _printed(x, digits):
@@ -178,7 +179,7 @@ def order_cells(label, runs, name, spec, params) -> list[str]:
     if "extrapolated value and GCI withdrawn" in stats["note"]:
         extrapolated, gci = NEGATIVE_EXTRAPOLATION, NEGATIVE_GCI
     shown = "**fail**" if verdict == "fail" else f"**{verdict}**" if verdict == "not converging" else verdict
-    return [label, _fmt(stats["observed_order"], 3), expected_cell, shown, extrapolated, gci, note]
+    return [label, _fmt(stats["observed_order"], ORDER_DIGITS), expected_cell, shown, extrapolated, gci, note]
 
 
 def _metric_table(case, name, groups) -> list[str]:
@@ -198,9 +199,9 @@ def _metric_table(case, name, groups) -> list[str]:
                 continue
             verdict = metric_verdict(m)
             shown = "**fail**" if verdict == "fail" else verdict
+            numbers = " | ".join(_fmt(m.get(k), d) for k, d in PRINTED_DIGITS.items())   # value ... tolerance
             lines.append(f"| {label} | {_fmt(r['parameters']['dx'])} | {r['particles']} | {r['steps']} | "
-                         f"{r['loop_time_s']:.1f} | {_fmt(m.get('value'), 6)} | {_fmt(m.get('reference'), 6)} | "
-                         f"{_fmt(m.get('error'))} | {_fmt(m.get('tolerance'))} | {shown} |")
+                         f"{r['loop_time_s']:.1f} | {numbers} | {shown} |")
         if len(runs) >= 2:
             footer.append("| " + " | ".join(order_cells(label, runs, name, spec, runs[0]["parameters"])) + " |")
     return lines + footer + [""]
@@ -363,7 +364,7 @@ def orders_summary(orders) -> str:
     """The finest-rung table's cell of a series' judged orders (``ladder.ladder_orders`` entries: metric,
     observed_order, expected_order, verdict), e.g. ``h_error 0.98 (expected 1: pass)``: the orders table's
     three digits rounded to two, so the page re-rendered from that table says the same."""
-    return "; ".join(f"{o['metric']} {_fmt(_printed(o['observed_order'], 3), 2)} (expected {o['expected_order']:g}: "
+    return "; ".join(f"{o['metric']} {_fmt(_printed(o['observed_order'], ORDER_DIGITS), 2)} (expected {o['expected_order']:g}: "
                      f"{o['verdict'] if o['verdict'] == 'pass' else '**' + o['verdict'] + '**'})"
                      for o in orders if o["expected_order"] is not None)
 
