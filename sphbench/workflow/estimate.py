@@ -19,6 +19,7 @@ import sys
 from dataclasses import dataclass
 from pathlib import Path
 
+from sphbench.run.progress import duration
 from sphbench.usage import UsageError
 
 # Peak resident bytes per particle in the time loop: the slope of the peak resident memory against the
@@ -50,17 +51,11 @@ class Estimate:
 
     def describe(self) -> str:
         return (f"about {self.particles:.3g} particles, {_gib(self.bytes)} of memory, {self.steps:.3g} steps, "
-                f"about {_duration(self.seconds)} on one core")
+                f"{'about ' if math.isfinite(self.seconds) else ''}{duration(self.seconds)} on one core")
 
 
 def _gib(n) -> str:
     return f"{n / 2**30:.3g} GiB" if n >= 2**30 else f"{n / 2**20:.3g} MiB"
-
-
-def _duration(s) -> str:
-    if not math.isfinite(s):
-        return "forever"
-    return f"{s / 3600:.3g} h" if s >= 3600 else f"{s / 60:.3g} min" if s >= 60 else f"{s:.2g} s"
 
 
 def available_memory() -> int | None:
