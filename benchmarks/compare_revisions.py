@@ -50,17 +50,18 @@ def export_revision(revision: str) -> tuple[str, Path]:
                          capture_output=True, text=True).stdout.strip()
     name = f"sphbench_{sha}"
     root = Path(tempfile.gettempdir()) / "sphbench-revisions" / sha
-    if not (root / name / "__init__.py").exists():
+    if not (root / name).is_dir():
         root.mkdir(parents=True, exist_ok=True)
-        archive = subprocess.run(["git", "-C", str(REPOSITORY), "archive", sha, "sphbench"], check=True,
-                                 capture_output=True).stdout
-        subprocess.run(["tar", "-x", "-C", str(root)], input=archive, check=True)
-        (root / "sphbench").rename(root / name)
-        for path in (root / name).rglob("*.py"):
-            text = re.sub(r"\bsphbench\b", name, path.read_text())
-            # a record class of the copy must not share its name with this checkout's (the module docstring)
-            text = re.sub(r'\b(namedtuple|record)\("(\w+)"', rf'\1("\2_{sha}"', text)
-            path.write_text(text)
+        with tempfile.TemporaryDirectory(dir=root) as scratch:   # renamed into place once whole
+            archive = subprocess.run(["git", "-C", str(REPOSITORY), "archive", sha, "sphbench"], check=True,
+                                     capture_output=True).stdout
+            subprocess.run(["tar", "-x", "-C", scratch], input=archive, check=True)
+            for path in Path(scratch, "sphbench").rglob("*.py"):
+                text = re.sub(r"\bsphbench\b", name, path.read_text())
+                # a record class of the copy must not share its name with this checkout's (the module docstring)
+                text = re.sub(r'\b(namedtuple|record)\("(\w+)"', rf'\1("\2_{sha}"', text)
+                path.write_text(text)
+            Path(scratch, "sphbench").rename(root / name)
     return name, root
 
 
