@@ -10,7 +10,7 @@ import sphbench.run.runner as runner
 from sphbench.workflow.scored import run_scored
 import sphbench.run.steppers as steppers
 from sphbench.cases import get_case
-from sphbench.run.checkpoint import CheckpointError
+from sphbench.run.checkpoint import CheckpointError, reachable
 from sphbench.core.integrate import rk4_step
 
 
@@ -195,3 +195,18 @@ def test_the_code_key_changes_with_the_simulating_sources_only(tmp_path):
         with open(package / edited, "a") as f:
             f.write("\n# edited\n")
         assert (checkpoint.sources_key(package) != before) is changes, edited
+
+
+def test_the_time_of_a_long_run_resumes_with_the_rounding_of_its_steps():
+    """The loop adds its steps one by one (t += h), so after 13 042 steps of the soliton at 32 particles per
+    depth (dt = 1.59e-4 s) t is 5.6e-13 s past 13 042 dt: more than the 1e-9 dt the check once allowed, which
+    refused that run's checkpoint. A time no such sum reaches is still refused."""
+    dt, steps = 0.0001590605717288925, 13042
+    t = 0.0
+    for _ in range(steps):
+        t += dt
+    assert t - steps * dt > 1e-9 * dt
+    assert reachable(t, steps, dt, short=1)
+    assert not reachable(0.5 * t, steps, dt, short=1)
+    assert not reachable(t + dt, steps, dt, short=1)
+    assert reachable(t - dt, steps, dt, short=1) and not reachable(t - 2.5 * dt, steps, dt, short=1)

@@ -153,6 +153,15 @@ class _Refused(CheckpointError):
         super().__init__(f"{message}; delete it to start afresh")
 
 
+def reachable(t: float, steps: int, dt: float, short: int) -> bool:
+    """Can ``steps`` steps of dt reach the time t, ``short`` of them cut short (to land on a snapshot time, and
+    the last on t_end)? The loop adds its steps one by one (t += h), so t carries each addition's rounding, at
+    most half an ulp of t: steps * eps / 2 * t in all (13 042 steps of the soliton at 32 particles per depth:
+    5.6e-13 s, three times 1e-9 dt). Twice that is allowed, on top of 1e-9 dt."""
+    slack = 1e-9 * dt + steps * np.finfo(np.float64).eps * t
+    return (steps - short) * dt - slack <= t <= steps * dt + slack
+
+
 def _checked(loop: LoopState, scene, check: Checks) -> LoopState:
     """``loop`` if the scene can go on from it: the fingerprint says which scene a checkpoint belongs to, not
     that its contents were left as written (a time past t_end would end the run at once, "stable")."""
@@ -162,11 +171,9 @@ def _checked(loop: LoopState, scene, check: Checks) -> LoopState:
         setattr(loop, name, check.number(name, getattr(loop, name), integer=True, low=0))
     for name in ("ghosts_total", "loop_time"):
         setattr(loop, name, check.number(name, getattr(loop, name), low=0.0))
-    # every step is dt long but those cut short to land on a snapshot time (and the last, on t_end)
     dt = scene.time_step()
     tiny = 1e-9 * dt
-    short = len(scene.snapshot_times) + 1
-    if not (loop.step - short) * dt - tiny <= loop.t <= loop.step * dt + tiny:
+    if not reachable(loop.t, loop.step, dt, len(scene.snapshot_times) + 1):
         check.fail(f"t = {loop.t:g} s is not a time {loop.step} steps of dt = {dt:g} s reach")
     loop.reflection_energy = check.number("reflection_energy", loop.reflection_energy)
     loop.next_output = check.number("next_output", loop.next_output, low=loop.t - tiny,
