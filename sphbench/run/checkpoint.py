@@ -157,7 +157,7 @@ def reachable(t: float, steps: int, dt: float, short: int) -> bool:
     """Can ``steps`` steps of dt reach the time t, ``short`` of them cut short (to land on a snapshot time, and
     the last on t_end)? The loop adds its steps one by one (t += h), so t carries each addition's rounding, at
     most half an ulp of t: steps * eps / 2 * t in all (13 042 steps of the soliton at 32 particles per depth:
-    5.6e-13 s, three times 1e-9 dt). Twice that is allowed, on top of 1e-9 dt."""
+    5.6e-13 s, 3.5 times 1e-9 dt). Twice that bound is allowed, on top of 1e-9 dt."""
     slack = 1e-9 * dt + steps * np.finfo(np.float64).eps * t
     return (steps - short) * dt - slack <= t <= steps * dt + slack
 
