@@ -20,9 +20,9 @@ measured a few per cent slower than from the cache: docs/performance.md, 2026-12
 Two pitfalls this script avoids. numba's dispatcher keys a named tuple's type by its class's name and fields,
 not by the class (``numba._dispatcher.compute_fingerprint``): two copies of one record class collide, and the
 copy typed second takes numba's slow path in Python at every call (measured: 0.3 ms more a call, the same pair
-loop at 0.64 of its own speed at 2 000 particles), so the exported copy's record classes are renamed. And the two versions are timed
-in one process, because on these shared machines the same measurement moves by up to a factor of two from one
-process to the next.
+loop at 0.64 of its own speed at 2 000 particles), so the exported copy's record classes are renamed. And the
+two versions are timed in one process, because on these shared machines the same measurement moves by up to a
+factor of two from one process to the next.
 """
 
 from __future__ import annotations
