@@ -39,9 +39,9 @@ from pathlib import Path
 
 import numba as nb
 import numpy as np
+from throughput_ratios import COLUMN_AREA   # the same dam break, the same particle counts
 
 REPOSITORY = Path(__file__).resolve().parents[1]
-COLUMN_AREA = 0.6 * 1.2   # Zhou's column, m^2
 
 
 def export_revision(revision: str) -> tuple[str, Path]:

@@ -364,7 +364,8 @@ def orders_summary(orders) -> str:
     """The finest-rung table's cell of a series' judged orders (``ladder.ladder_orders`` entries: metric,
     observed_order, expected_order, verdict), e.g. ``h_error 0.98 (expected 1: pass)``: the orders table's
     three digits rounded to two, so the page re-rendered from that table says the same."""
-    return "; ".join(f"{o['metric']} {_fmt(_printed(o['observed_order'], ORDER_DIGITS), 2)} (expected {o['expected_order']:g}: "
+    return "; ".join(f"{o['metric']} {_fmt(_printed(o['observed_order'], ORDER_DIGITS), 2)} "
+                     f"(expected {o['expected_order']:g}: "
                      f"{o['verdict'] if o['verdict'] == 'pass' else '**' + o['verdict'] + '**'})"
                      for o in orders if o["expected_order"] is not None)
 
