@@ -31,44 +31,51 @@ Cells = record("Cells", "start xmin ymin size ncx ncy",
 Support = record("Support", "eps kind radius",
     "The kernel: smoothing length eps, its kind (``kernels.GAUSSIAN``, ``WENDLAND``), its support radius.")
 
-# What an evaluation gives the pair terms (the sorted particles' arrays), then the scheme's coefficients
-# (``scheme.Coefficients``, several phases' flattened): a coefficient the scheme adds is a field here with no edit.
-EVALUATION_FIELDS = ("gx", "gy", "sound_speed", "grad_x", "grad_y", "fluid_tags", "tags", "budget", "table", "phase",
-                     "cohesion", "pair_viscosity", "phase_delta")
-Terms = record("Terms", EVALUATION_FIELDS + tuple(f.name for f in fields(Coefficients) if f.name != "multiphase"),
-"""The inputs of the pair terms (``sphbench.core.terms``), built by ``terms``; None where unused.
+# What an evaluation gives the pair terms (the sorted particles' arrays), then what the scene fixes, then the
+# scheme's coefficients (``scheme.Coefficients``, several phases' flattened): a coefficient the scheme adds is a
+# field here with no edit.
+EVALUATION_FIELDS = ("sound_speed", "grad_x", "grad_y", "fluid_tags", "tags", "phase")
+SCENE_FIELDS = ("gx", "gy", "budget", "table", "cohesion", "pair_viscosity", "phase_delta")
+Terms = record("Terms", EVALUATION_FIELDS + SCENE_FIELDS
+               + tuple(f.name for f in fields(Coefficients) if f.name != "multiphase"),
+"""The inputs of the pair terms (``sphbench.core.terms``), built by ``SceneTerms``; None where unused.
 
 Flat (arrays, numbers and None, no record inside): numba's parallel loops cannot take a tuple inside a tuple.
-  gx, gy          gravity
   sound_speed     the sound speed of every sorted particle (the Rusanov flux)
   grad_x, grad_y  the renormalised density gradient of every sorted particle (delta-SPH)
   fluid_tags, tags  Guilcher's convex-corner rule (``Visibility``)
-  budget          True: the pairs' powers into the fluid's energy (walls, viscosity, diffusion)
-  table           the phases' EOS rows (``phases.eos_table``; one row for one fluid); always given
   phase           the phase of every sorted particle (several phases), with per phase ``cohesion`` (a) and
                   ``phase_delta`` (delta c0 eps), per pair of phases ``pair_viscosity`` (alpha eps c_kl rho_kl)
+  gx, gy          gravity
+  budget          True: the pairs' powers into the fluid's energy (walls, viscosity, diffusion)
+  table           the phases' EOS rows (``phases.eos_table``; one row for one fluid); always given
 and every field of ``scheme.Coefficients`` but ``multiphase``: ``viscosity`` (alpha eps c0 rho0 for one phase,
 1 for several, whose pairs have theirs in ``pair_viscosity``), ``delta`` (delta c0 eps), ``plain_gradient``...""")
 
 
-def terms(coefficients: Coefficients, table, gravity=None, sound_speed=None, gradient=None, visibility=None,
-          budget=None, phase=None) -> Terms:
-    """The ``Terms`` of one evaluation: the scheme's ``coefficients`` and the evaluation's inputs (each None where
-    unused): ``gravity`` (gx, gy), ``gradient`` (x, y) of delta-SPH, ``visibility`` a ``Visibility``, ``phase``
-    of the sorted particles (several phases)."""
-    gx, gy = (None, None) if gravity is None else gravity
-    grad_x, grad_y = (None, None) if gradient is None else gradient
-    fluid_tags, tags = (None, None) if visibility is None else visibility
-    given = {name: getattr(coefficients, name) for name in Terms._fields if hasattr(coefficients, name)}
-    cohesion = pair_viscosity = phase_delta = None
-    if phase is not None:
+class SceneTerms:
+    """The ``Terms`` of one scene less an evaluation's arrays: the scheme's ``coefficients``, the EOS rows
+    ``table``, ``gravity`` (gx, gy) and ``budget`` (True or None), fixed once, so that an evaluation's record is
+    one tuple's construction (field by field, by name, it took 2.2 us an evaluation)."""
+
+    def __init__(self, coefficients: Coefficients, table, gravity=None, budget=None):
+        gx, gy = (None, None) if gravity is None else gravity
+        fixed = {name: getattr(coefficients, name) for name in Terms._fields if hasattr(coefficients, name)}
+        fixed.update(gx=gx, gy=gy, budget=budget, table=table, cohesion=None, pair_viscosity=None, phase_delta=None)
         per_phase = coefficients.multiphase
-        cohesion, pair_viscosity, phase_delta = per_phase.cohesion, per_phase.viscosity, per_phase.delta
-        if given["viscosity"] is not None:
-            given["viscosity"] = 1.0   # each pair's coefficient is its phases' (pair_viscosity)
-    return Terms(gx=gx, gy=gy, sound_speed=sound_speed, grad_x=grad_x, grad_y=grad_y, fluid_tags=fluid_tags, tags=tags,
-                 budget=budget, table=table, phase=phase, cohesion=cohesion, pair_viscosity=pair_viscosity,
-                 phase_delta=phase_delta, **given)
+        if per_phase is not None:
+            fixed.update(cohesion=per_phase.cohesion, pair_viscosity=per_phase.viscosity, phase_delta=per_phase.delta)
+            if fixed["viscosity"] is not None:
+                fixed["viscosity"] = 1.0   # each pair's coefficient is its phases' (pair_viscosity)
+        self._fixed = tuple(fixed[name] for name in Terms._fields[len(EVALUATION_FIELDS):])
+
+    def of(self, sound_speed=None, gradient=None, visibility=None, phase=None) -> Terms:
+        """The ``Terms`` of one evaluation, given its inputs (each None where unused): the sorted particles'
+        ``sound_speed``, delta-SPH's ``gradient`` (x, y), ``visibility`` a ``Visibility``, ``phase`` (several
+        phases)."""
+        grad_x, grad_y = (None, None) if gradient is None else gradient
+        fluid_tags, tags = (None, None) if visibility is None else visibility
+        return Terms(sound_speed, grad_x, grad_y, fluid_tags, tags, phase, *self._fixed)
 
 
 Selection = record("Selection", "phase fluid_tags tags",

@@ -12,12 +12,13 @@ from dataclasses import dataclass
 import numba as nb
 import numpy as np
 
+from sphbench.core.bound import Bound
 from sphbench.core.features import Features
 from sphbench.core.memory import keep_freed_memory
 from sphbench.core.neighbours import build_cell_list, grid_bounds
 from sphbench.core.phases import eos_table, phase_pressure, phase_sound_speed
 from sphbench.core.physics import pair_rhs, reinitialised_density, renormalised_density_gradient
-from sphbench.core.records import Cells, Emission, Fluid, Selection, Sorted, Support, Terms, Visibility, terms
+from sphbench.core.records import Cells, Emission, Fluid, SceneTerms, Selection, Sorted, Support, Terms, Visibility
 from sphbench.core.walls import WallSet, convex_zone_tags, generate_ghosts, mapped_gradient
 
 @nb.njit(cache=True, parallel=True)
@@ -157,11 +158,18 @@ class Solver:
         self.gravity = tuple(float(g) for g in scene.gravity) if f.gravity else None
         self.emission = Emission(self.radius, *(self.gravity or (0.0, 0.0)), self.eos_table)
         self.coefficients = scene.scheme.coefficients(self.eps, self.eos_table, f.multiphase)
+        self.scene_terms = SceneTerms(self.coefficients, self.eos_table, self.gravity,
+                                      True if f.energy_budget else None)
         self.mass = scene.particles.mass.copy()
         self.rhs_evaluations = 0
         self.workspace_bytes = 0  # arrays allocated by the last evaluation (what a feature costs in memory)
         self.power = None         # (walls, viscosity, diffusion) power into the fluid's energy, when budgeted
         self._kept = None         # (t, state, neighbourhood) an output built, for the next step's first stage
+        # the kernels of every evaluation, typed once: this solver fixes their arguments' types (core.bound)
+        self._generate_ghosts = Bound(generate_ghosts)
+        self._assemble = Bound(_assemble)
+        self._pair_rhs = Bound(pair_rhs)
+        self._density_gradient = Bound(renormalised_density_gradient)
 
     def reorder(self, perm):
         """Follow a permutation of the particles (the runner re-sorts them by cell)."""
@@ -189,16 +197,17 @@ class Solver:
         return None
 
     def _build(self, t, state) -> Neighbourhood:
-        x, y, u, v, rho = state
+        x, y, u, v, rho = np.ascontiguousarray(state, dtype=np.float64)   # the types the bound kernels take
         f = self.features
         vol = self.mass / rho
         fluid = Fluid(x, y, u, v, rho, vol)
         walls = self.walls.at(t)
-        ghosts = generate_ghosts(fluid, walls, self.emission, self.phase, f.concave_corners, f.diffusion == "delta")
+        ghosts = self._generate_ghosts(fluid, walls, self.emission, self.phase, f.concave_corners,
+                                       f.diffusion == "delta")
         n = x.size
         combined_phase = None if self.phase is None else np.concatenate((self.phase, self.phase[ghosts.source]))
         rusanov = f.diffusion == "rusanov"
-        start, grid, order, rank, xs, ys, us, vs, rhos, ps, vols, phs, cs = _assemble(
+        start, grid, order, rank, xs, ys, us, vs, rhos, ps, vols, phs, cs = self._assemble(
             fluid, ghosts, self.radius, self.eos_table, combined_phase, self.coefficients.density_floor, rusanov)
         phase = None if self.phase is None else phs
         tags = fluid_tags = None
@@ -217,29 +226,28 @@ class Solver:
         if nb_ is None:
             nb_ = self.neighbourhood(t, state)
         inputs = self.pair_terms(nb_.c, self.density_gradients(nb_), nb_.visibility, nb_.phase)
-        rates, p_wall, p_visc, p_diff = pair_rhs(nb_.particles, nb_.cells, self.support, inputs, nb.get_num_threads())
+        rates, p_wall, p_visc, p_diff = self._pair_rhs(nb_.particles, nb_.cells, self.support, inputs,
+                                                       nb.get_num_threads())
         if inputs.budget is not None:
             self.power = np.array([p_wall.sum(), p_visc.sum(), p_diff.sum()])
         self.rhs_evaluations += 1
         # the temporaries, not the returned rates: the neighbourhood and pair_rhs's per-slot sums (3, 6 with a budget)
         self.workspace_bytes = nb_.nbytes() + (6 if inputs.budget else 3) * 8 * nb_.x.size
-        if inputs.grad_x is not None:   # the gradient pass's five per-slot sums; the fluid and ghosts' gradients, sorted
+        if inputs.grad_x is not None:   # the gradient pass's five per-slot sums; the fluid's and ghosts' gradients
             self.workspace_bytes += 5 * 8 * nb_.x.size + 2 * (inputs.grad_x.nbytes + inputs.grad_y.nbytes)
         return rates, nb_
 
     def pair_terms(self, sound_speed, gradient, visibility, phase) -> Terms:
         """The pair terms' inputs (``records.Terms``): this scene's coefficients, gravity and budget, with one
         evaluation's sorted arrays (each None where unused). The CUDA solver builds its own through this too."""
-        budget = True if self.features.energy_budget else None
-        return terms(self.coefficients, self.eos_table, self.gravity, sound_speed, gradient, visibility, budget, phase)
+        return self.scene_terms.of(sound_speed, gradient, visibility, phase)
 
     def density_gradients(self, nb_) -> tuple[np.ndarray, np.ndarray] | None:
         """delta-SPH's renormalised density gradients (x, y) of the sorted particles (None without delta-SPH):
         a pair pass over the fluid, mapped to the ghosts through their sources."""
         if self.features.diffusion != "delta":
             return None
-        gx, gy = renormalised_density_gradient(nb_.particles, nb_.cells, self.support, nb_.selection,
-                                               nb.get_num_threads())
+        gx, gy = self._density_gradient(nb_.particles, nb_.cells, self.support, nb_.selection, nb.get_num_threads())
         ggx, ggy = _map_ghost_gradients(gx, gy, nb_.ghost_source, nb_.ghost_map)
         return np.concatenate((gx, ggx))[nb_.order], np.concatenate((gy, ggy))[nb_.order]
 

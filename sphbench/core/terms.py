@@ -38,8 +38,8 @@ from sphbench.core.specialise import by_types, given
 
 Side = namedtuple("Side", "x y u v rho p vol phase cohesion delta k2 k3 c inv_c2 grad_x grad_y")
 Side.__doc__ = ("One particle of a pair: its fields, its phase, and what its phase and the scene give it (the "
-                "cohesion and delta-SPH coefficients, the hydrostatic series (``eos.jump_series``), the sound speed and 1/c^2, the "
-                "renormalised density gradient); zero where the scene does not use them.")
+                "cohesion and delta-SPH coefficients, the hydrostatic series (``eos.jump_series``), the sound speed "
+                "and 1/c^2, the renormalised density gradient); zero where the scene does not use them.")
 
 Pair = namedtuple("Pair", "dx dy r2 r f gwx gwy")
 Pair.__doc__ = "x_ab = x_a - x_b, r^2, r, F(r) and grad_a W_ab = F x_ab (grad_b W_ba = -grad_a W_ab)."
@@ -143,7 +143,8 @@ def hydrostatic_jumps(own, other, gx, gy):
     """Delta rho of each side: the hydrostatic density difference to its neighbour's position (eq. 2.24)."""
     dphi = gx * (other.x - own.x) + gy * (other.y - own.y)
     series = (own.k2, own.k3)   # one phase: the diffusion pairs no two phases
-    return (hydrostatic_jump(own.rho, dphi, own.inv_c2, series), hydrostatic_jump(other.rho, -dphi, other.inv_c2, series))
+    return (hydrostatic_jump(own.rho, dphi, own.inv_c2, series),
+            hydrostatic_jump(other.rho, -dphi, other.inv_c2, series))
 
 
 @nb.njit(cache=True, inline="always")
@@ -177,7 +178,7 @@ def wall_power(own, other, gwx, gwy, u_dot_gw, visc_power):
 @by_types
 def viscosity_scale(terms):
     """The coefficient of the viscous sum: alpha eps c0 rho0 in one phase, 1 for several phases (their pair
-    coefficients multiply each pair's pi V, ``pair_rates``), as ``records.terms`` sets it; 1 without viscosity."""
+    coefficients multiply each pair's pi V, ``pair_rates``), as ``records.SceneTerms`` sets it; 1 without viscosity."""
     if given(terms, "viscosity"):
         return lambda terms: terms.viscosity
     return lambda terms: 1.0

@@ -151,7 +151,8 @@ def symmetric_sweep(begin, visit, end, particles, cells, support, inputs, acc, z
     ``inputs``: what the visitor reads besides the particles, one flat record (numba's parallel loops take no
     tuple inside a tuple); ``acc``: the kernel's per-slot sums, one row a quantity (numba's parallel loops lose
     writes to arrays reached through a tuple). Pairs of two ghosts and pairs that Guilcher's rule parts (the
-    ``fluid_tags`` and ``tags`` of ``inputs``, None without convex corners) are left out. ``visit`` adds the pair's share of b to b's column of ``acc`` itself, and ``end`` a's sums to a's.
+    ``fluid_tags`` and ``tags`` of ``inputs``, None without convex corners) are left out. ``visit`` adds the
+    pair's share of b to b's column of ``acc`` itself, and ``end`` a's sums to a's.
 
     Each pair is found from one side only (``neighbours.half_stencil``). The grid is cut into tiles, one row of
     cells by TILE_COLUMNS columns, coloured by (row parity, tile parity); the four colours are swept one after
